@@ -1,0 +1,16 @@
+# Strict warnings as errors for binfuse's own targets (third-party headers are SYSTEM includes).
+function(binfuse_set_compiler_options target)
+  target_compile_options(${target} PRIVATE
+    -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow -Wnon-virtual-dtor
+    -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wnull-dereference -Werror)
+  if(BINFUSE_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                             -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+endfunction()
+
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  # -O3 without -ffast-math: the update rules must be reproducible and NaN-safe.
+  add_compile_options(-O3)
+endif()

@@ -1,0 +1,7 @@
+# Dependency arrows (acyclic): core <- io, stereo, geometry <- fusion <- eval;
+# core <- sim (uses io to write); core, geometry <- pose <- eval.
+foreach(module core io stereo geometry fusion sim pose eval)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

@@ -1,0 +1,18 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Small helpers shared by the tests (paths to ../shared/data, temp folders).
+add_library(binfuse_test_support INTERFACE)
+target_include_directories(binfuse_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(binfuse_test_support INTERFACE
+  BINFUSE_SHARED_DATA_DIR="${BINFUSE_SHARED_DIR}/data"
+  BINFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  BINFUSE_BINARY_PATH="$<TARGET_FILE:binfuse>")
+
+foreach(module core io stereo geometry fusion sim pose eval)
+  if(TARGET binfuse_${module} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
+add_subdirectory(cli)
+add_subdirectory(realdata)

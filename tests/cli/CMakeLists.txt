@@ -1,0 +1,1 @@
+binfuse_test_dir(MODULE cli LABEL integration DEPS binfuse::core)

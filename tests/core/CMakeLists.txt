@@ -1,0 +1,1 @@
+binfuse_test_dir(MODULE core LABEL unit DEPS binfuse::core)

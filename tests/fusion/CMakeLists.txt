@@ -1,0 +1,1 @@
+binfuse_test_dir(MODULE fusion LABEL unit DEPS binfuse::fusion)

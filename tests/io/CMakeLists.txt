@@ -1,0 +1,1 @@
+binfuse_test_dir(MODULE io LABEL unit DEPS binfuse::io)

@@ -1,0 +1,1 @@
+binfuse_test_dir(MODULE realdata LABEL realdata DEPS binfuse::core)
