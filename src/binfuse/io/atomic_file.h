@@ -1,0 +1,29 @@
+// Atomic file output: a writer fills "<name>.tmp-<pid>" beside the target, which is then renamed
+// onto the target, so a failure (exception, crash, full disk) never leaves a half-written file
+// under the target's name (DESIGN.md, "Errors"; issue 2, bad input).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace binfuse::io {
+
+// Calls writer(tmp) with tmp = target's folder / (target's file name + ".tmp-<pid>"), then renames
+// tmp onto target. Creates the target's parent folders when missing. When writer throws, tmp is
+// removed and the exception is rethrown; the target is left as it was. Throws binfuse::Error naming
+// the target when the folder cannot be created, the writer left no file, or the rename fails.
+void write_file_atomically(const std::filesystem::path& target,
+                           const std::function<void(const std::filesystem::path& tmp)>& writer);
+
+// Writes bytes to target atomically (via write_file_atomically); Error naming the file on failure.
+void write_bytes_atomically(const std::filesystem::path& target, const std::string& bytes);
+void write_bytes_atomically(const std::filesystem::path& target, const std::vector<uint8_t>& bytes);
+
+// Reads a whole file. Throws binfuse::Error naming the file when it is missing, a folder, or
+// unreadable. `what` names the kind of file in the message ("depth image", "PLY file", ...).
+std::string read_file_bytes(const std::filesystem::path& path, const std::string& what);
+
+}  // namespace binfuse::io
