@@ -1,0 +1,124 @@
+#include "binfuse/fusion/integrator.h"
+
+#include <array>
+
+namespace binfuse::fusion {
+
+void IntegrationConfig::validate() const {
+  require(std::isfinite(truncation_mm) && truncation_mm > 0.0,
+          "truncation must be a positive number of millimetres, got " + std::to_string(truncation_mm),
+          "truncation_mm (--truncation-mm)", "use about 3 voxel sizes, e.g. 1.5 for 0.5 mm voxels");
+  require(!std::isnan(depth_min_mm) && !std::isnan(depth_max_mm) && depth_min_mm >= 0.0 &&
+              depth_max_mm > depth_min_mm,
+          "depth range must satisfy 0 <= depth_min_mm < depth_max_mm", "depth_min_mm / depth_max_mm",
+          "leave them at their defaults (0, infinity) or give a valid range");
+}
+
+namespace detail {
+
+void validate_frame(const DepthImage& depth_mm, const Camera& camera, const Pose& T_world_camera) {
+  camera.validate("camera of the depth image");
+  require(!depth_mm.empty(), "depth image is empty", "depth image",
+          "give a depth image with the camera's size");
+  require(depth_mm.cols == camera.width && depth_mm.rows == camera.height,
+          "depth image is " + std::to_string(depth_mm.cols) + "x" + std::to_string(depth_mm.rows) +
+              " but the camera is " + std::to_string(camera.width) + "x" + std::to_string(camera.height),
+          "depth image", "use the camera file that belongs to these images (or rescale them)");
+  require(is_rigid(T_world_camera.matrix()), "camera pose is not rigid", "T_world_camera",
+          "give an orthonormal rotation with det +1 and last row 0 0 0 1");
+}
+
+namespace {
+
+// Appends the keys of the blocks crossed by segment a -> b (block units) to out.
+void traverse_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, std::vector<uint64_t>& out) {
+  Eigen::Vector3i cell(static_cast<int>(std::floor(a.x())), static_cast<int>(std::floor(a.y())),
+                       static_cast<int>(std::floor(a.z())));
+  const Eigen::Vector3i last(static_cast<int>(std::floor(b.x())), static_cast<int>(std::floor(b.y())),
+                             static_cast<int>(std::floor(b.z())));
+  const Eigen::Vector3d d = b - a;
+  std::array<int, 3> step{};
+  std::array<double, 3> t_max{}, t_delta{};
+  for (int i = 0; i < 3; ++i) {
+    if (d[i] > 0) {
+      step[static_cast<size_t>(i)] = 1;
+      t_delta[static_cast<size_t>(i)] = 1.0 / d[i];
+      t_max[static_cast<size_t>(i)] = (std::floor(a[i]) + 1.0 - a[i]) / d[i];
+    } else if (d[i] < 0) {
+      step[static_cast<size_t>(i)] = -1;
+      t_delta[static_cast<size_t>(i)] = -1.0 / d[i];
+      t_max[static_cast<size_t>(i)] = (a[i] - std::floor(a[i])) / -d[i];
+    } else {
+      t_delta[static_cast<size_t>(i)] = std::numeric_limits<double>::infinity();
+      t_max[static_cast<size_t>(i)] = std::numeric_limits<double>::infinity();
+    }
+  }
+  auto push = [&out](const Eigen::Vector3i& c) {
+    const uint64_t key = pack_block_index(c);
+    if (out.empty() || out.back() != key) out.push_back(key);
+  };
+  push(cell);
+  // A segment of length L crosses at most 3 * (ceil(L) + 1) cells: bound the loop against
+  // pathological floating-point input.
+  const int max_steps = 3 * (static_cast<int>(d.cwiseAbs().sum()) + 2);
+  for (int n = 0; n < max_steps && cell != last; ++n) {
+    size_t axis = 0;
+    if (t_max[1] < t_max[axis]) axis = 1;
+    if (t_max[2] < t_max[axis]) axis = 2;
+    if (t_max[axis] > 1.0) break;
+    cell[static_cast<int>(axis)] += step[axis];
+    t_max[axis] += t_delta[axis];
+    push(cell);
+  }
+}
+
+void sort_unique(std::vector<uint64_t>& keys) {
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+}
+
+}  // namespace
+
+std::vector<uint64_t> touched_block_keys(const DepthImage& depth_mm, const Camera& camera,
+                                         const Pose& T_world_camera, const IntegrationConfig& config,
+                                         double block_size_mm, size_t& valid_pixels) {
+  const double t = config.truncation_mm;
+  const double inv_block = 1.0 / block_size_mm;
+  struct Local {
+    std::vector<uint64_t> keys;
+    size_t valid = 0;
+  };
+  tbb::enumerable_thread_specific<Local> locals;
+  const Eigen::Matrix3d R = T_world_camera.linear();
+  const Eigen::Vector3d origin = T_world_camera.translation();
+  tbb::parallel_for(tbb::blocked_range<int>(0, depth_mm.rows, 8), [&](const tbb::blocked_range<int>& rows) {
+    Local& local = locals.local();
+    for (int v = rows.begin(); v != rows.end(); ++v) {
+      const float* row = depth_mm.ptr<float>(v);
+      for (int u = 0; u < depth_mm.cols; ++u) {
+        const double z = row[u];
+        if (!(z > config.depth_min_mm && z <= config.depth_max_mm)) continue;
+        ++local.valid;
+        // Ray direction scaled so that its camera z component is 1: points at depth z are origin + z * ray.
+        const Eigen::Vector3d ray = R * Eigen::Vector3d((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0);
+        const double z_near = std::max(z - t, 1e-3);
+        const Eigen::Vector3d a = (origin + z_near * ray) * inv_block;
+        const Eigen::Vector3d b = (origin + (z + t) * ray) * inv_block;
+        traverse_segment(a, b, local.keys);
+      }
+      // Keep thread-local lists compact on large images.
+      if (local.keys.size() > (1u << 20)) sort_unique(local.keys);
+    }
+  });
+  std::vector<uint64_t> keys;
+  valid_pixels = 0;
+  for (Local& local : locals) {
+    keys.insert(keys.end(), local.keys.begin(), local.keys.end());
+    valid_pixels += local.valid;
+  }
+  sort_unique(keys);
+  return keys;
+}
+
+}  // namespace detail
+}  // namespace binfuse::fusion

@@ -1,0 +1,132 @@
+// Projective integration engine (SPEC §6 / §7): one depth image with its camera and pose is fused
+// into a SparseGrid. The engine allocates the blocks that the image's truncation band reaches,
+// computes the projective signed distance F = Z(u) - z_v of every voxel in those blocks, and hands
+// F to an update policy. TSDF and PSDF differ only in the policy (a small functor), so a third
+// fusion model never touches this file.
+//
+// An UpdatePolicy has
+//   using Voxel = ...;
+//   void update(Voxel& voxel, float sdf_mm, size_t pixel_index) const;
+// where sdf_mm is F clamped to [-t, t] (voxels with F < -t are skipped) and pixel_index is
+// row * width + column of the depth pixel the voxel projects to (so per-pixel sigma and inlier
+// probability maps ride along with the policy).
+//
+// Determinism: every voxel is updated by exactly one task and blocks are allocated in sorted key
+// order, so the grid is bit-identical for any thread count.
+#pragma once
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "binfuse/core/camera.h"
+#include "binfuse/core/error.h"
+#include "binfuse/core/image.h"
+#include "binfuse/core/pose.h"
+#include "binfuse/fusion/sparse_grid.h"
+
+namespace binfuse::fusion {
+
+struct IntegrationConfig {
+  double truncation_mm = 1.5;  // t of SPEC §6 (the paper's 1.5 mm = 3 voxels of 0.5 mm)
+  double depth_min_mm = 0.0;   // depths outside [depth_min_mm, depth_max_mm] are ignored
+  double depth_max_mm = std::numeric_limits<double>::infinity();
+
+  void validate() const;
+};
+
+struct IntegrationStats {
+  size_t valid_pixels = 0;       // pixels with a usable depth
+  size_t touched_blocks = 0;     // blocks the truncation band reached in this image
+  size_t allocated_blocks = 0;   // of those, newly allocated
+  size_t updated_voxels = 0;     // voxels whose policy update ran
+};
+
+namespace detail {
+
+// Collects the keys of all blocks crossed by the segments [Z - t, Z + t] of the pixel rays
+// (Amanatides-Woo traversal in block units). Returns sorted unique keys and counts valid pixels.
+std::vector<uint64_t> touched_block_keys(const DepthImage& depth_mm, const Camera& camera,
+                                         const Pose& T_world_camera, const IntegrationConfig& config,
+                                         double block_size_mm, size_t& valid_pixels);
+
+void validate_frame(const DepthImage& depth_mm, const Camera& camera, const Pose& T_world_camera);
+
+}  // namespace detail
+
+template <typename Policy>
+IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const DepthImage& depth_mm,
+                           const Camera& camera, const Pose& T_world_camera,
+                           const IntegrationConfig& config, const Policy& policy) {
+  config.validate();
+  detail::validate_frame(depth_mm, camera, T_world_camera);
+  IntegrationStats stats;
+  const int bs = grid.block_size();
+  const float vs = grid.voxel_size();
+  const std::vector<uint64_t> keys = detail::touched_block_keys(
+      depth_mm, camera, T_world_camera, config, static_cast<double>(vs) * bs, stats.valid_pixels);
+  stats.touched_blocks = keys.size();
+
+  const size_t blocks_before = grid.num_blocks();
+  std::vector<uint32_t> slots(keys.size());
+  for (size_t i = 0; i < keys.size(); ++i) slots[i] = grid.allocate_block(unpack_block_index(keys[i]));
+  stats.allocated_blocks = grid.num_blocks() - blocks_before;
+
+  const Eigen::Isometry3f T_cw = T_world_camera.inverse().cast<float>();
+  const Eigen::Matrix3f R = T_cw.linear();
+  const Eigen::Vector3f step_x = R.col(0) * vs, step_y = R.col(1) * vs, step_z = R.col(2) * vs;
+  const auto fx = static_cast<float>(camera.fx), fy = static_cast<float>(camera.fy);
+  const auto cx = static_cast<float>(camera.cx), cy = static_cast<float>(camera.cy);
+  const int width = camera.width, height = camera.height;
+  const auto t = static_cast<float>(config.truncation_mm);
+  const auto z_min = static_cast<float>(config.depth_min_mm);
+  const auto z_max = static_cast<float>(std::min(config.depth_max_mm, 1e30));
+  const float* depth = depth_mm.ptr<float>(0);
+  const size_t depth_stride = depth_mm.step1();
+
+  tbb::enumerable_thread_specific<size_t> updated(0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, slots.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
+    size_t& count = updated.local();
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      typename Policy::Voxel* voxels = grid.block(slots[i]);
+      const BlockIndex b = grid.block_indices()[slots[i]];
+      const Eigen::Vector3f origin = grid.voxel_centre(b * bs);
+      const Eigen::Vector3f p0 = T_cw * origin;
+      size_t local = 0;
+      for (int z = 0; z < bs; ++z) {
+        for (int y = 0; y < bs; ++y) {
+          Eigen::Vector3f p = p0 + step_y * static_cast<float>(y) + step_z * static_cast<float>(z);
+          for (int x = 0; x < bs; ++x, ++local, p += step_x) {
+            if (p.z() <= 0.0f) continue;
+            const float inv_z = 1.0f / p.z();
+            const float u = fx * p.x() * inv_z + cx;
+            const float v = fy * p.y() * inv_z + cy;
+            // Nearest pixel; the bounds test also rejects NaN.
+            if (!(u >= -0.5f && v >= -0.5f && u < static_cast<float>(width) - 0.5f &&
+                  v < static_cast<float>(height) - 0.5f))
+              continue;
+            const auto ui = static_cast<int>(u + 0.5f);
+            const auto vi = static_cast<int>(v + 0.5f);
+            const float zd = depth[static_cast<size_t>(vi) * depth_stride + static_cast<size_t>(ui)];
+            if (!(zd > z_min && zd <= z_max)) continue;  // invalid (0, NaN) or out of range
+            float sdf = zd - p.z();
+            if (sdf < -t) continue;
+            if (sdf > t) sdf = t;
+            policy.update(voxels[local], sdf,
+                          static_cast<size_t>(vi) * static_cast<size_t>(width) + static_cast<size_t>(ui));
+            ++count;
+          }
+        }
+      }
+    }
+  });
+  for (size_t c : updated) stats.updated_voxels += c;
+  return stats;
+}
+
+}  // namespace binfuse::fusion

@@ -1,0 +1,131 @@
+// Sparse voxel grid: cubic voxel blocks (block_size^3 voxels, default 8^3) allocated on demand and
+// found through a hash map (DESIGN.md: storage separate from integration separate from update
+// policy). The grid knows nothing about TSDF or PSDF: Voxel is any default-constructible struct
+// whose default value means "never observed".
+//
+// Geometry: voxel (i, j, k) has its centre at ((i, j, k) + 0.5) * voxel_size_mm in the world frame;
+// block b holds the voxels b * block_size + [0, block_size)^3.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "binfuse/core/error.h"
+#include "binfuse/fusion/block_hash_map.h"
+#include "binfuse/fusion/block_index.h"
+
+namespace binfuse::fusion {
+
+struct GridConfig {
+  double voxel_size_mm = 0.5;  // SPEC §6 default (the paper's 0.5 mm)
+  int block_size = 8;          // voxels per block edge (8^3 = 512 voxels per block)
+
+  // Throws binfuse::Error naming the parameter when a value is unusable.
+  void validate() const {
+    require(std::isfinite(voxel_size_mm) && voxel_size_mm > 0.0,
+            "voxel size must be a positive number of millimetres, got " + std::to_string(voxel_size_mm),
+            "voxel_size_mm (--voxel-mm)", "use for example 0.5 for bins, 10 for rooms");
+    require(block_size >= 2 && block_size <= 32,
+            "block size must be between 2 and 32 voxels, got " + std::to_string(block_size),
+            "block_size (--block-size)", "the default 8 suits most scenes");
+  }
+};
+
+template <typename Voxel>
+class SparseGrid {
+ public:
+  using VoxelType = Voxel;
+
+  explicit SparseGrid(const GridConfig& config = {}) : config_(config) {
+    config_.validate();
+    voxel_size_ = static_cast<float>(config_.voxel_size_mm);
+    block_size_ = config_.block_size;
+    voxels_per_block_ = static_cast<size_t>(block_size_) * static_cast<size_t>(block_size_) *
+                        static_cast<size_t>(block_size_);
+  }
+
+  const GridConfig& config() const { return config_; }
+  float voxel_size() const { return voxel_size_; }
+  int block_size() const { return block_size_; }
+  size_t voxels_per_block() const { return voxels_per_block_; }
+  size_t num_blocks() const { return block_indices_.size(); }
+  size_t num_voxels() const { return num_blocks() * voxels_per_block_; }
+
+  // Blocks in allocation order (deterministic: the integrator allocates in sorted key order).
+  const std::vector<BlockIndex>& block_indices() const { return block_indices_; }
+  Voxel* block(size_t slot) { return blocks_[slot].get(); }
+  const Voxel* block(size_t slot) const { return blocks_[slot].get(); }
+
+  // Slot of block b, or BlockHashMap::kNotFound.
+  uint32_t find_slot(const BlockIndex& b) const { return map_.find(pack_block_index(b)); }
+  Voxel* find_block(const BlockIndex& b) {
+    const uint32_t s = find_slot(b);
+    return s == BlockHashMap::kNotFound ? nullptr : blocks_[s].get();
+  }
+  const Voxel* find_block(const BlockIndex& b) const {
+    const uint32_t s = find_slot(b);
+    return s == BlockHashMap::kNotFound ? nullptr : blocks_[s].get();
+  }
+  // Allocates block b (voxels default-initialised) unless present; returns its slot.
+  uint32_t allocate_block(const BlockIndex& b) {
+    require(b.cwiseAbs().maxCoeff() <= kBlockCoordinateLimit, "block coordinate out of range",
+            "sparse grid", "the scene extends beyond +-2^20 blocks; use a larger voxel size");
+    const auto next = static_cast<uint32_t>(blocks_.size());
+    const uint32_t slot = map_.insert(pack_block_index(b), next);
+    if (slot == next) {
+      blocks_.push_back(std::make_unique<Voxel[]>(voxels_per_block_));
+      block_indices_.push_back(b);
+    }
+    return slot;
+  }
+
+  // Index of a voxel inside its block: x fastest.
+  size_t local_index(int x, int y, int z) const {
+    return static_cast<size_t>((z * block_size_ + y) * block_size_ + x);
+  }
+  BlockIndex block_of(const VoxelIndex& v) const {
+    return {floor_div(v.x(), block_size_), floor_div(v.y(), block_size_), floor_div(v.z(), block_size_)};
+  }
+  const Voxel* find_voxel(const VoxelIndex& v) const {
+    const BlockIndex b = block_of(v);
+    const Voxel* data = find_block(b);
+    if (data == nullptr) return nullptr;
+    const VoxelIndex l = v - b * block_size_;
+    return data + local_index(l.x(), l.y(), l.z());
+  }
+  Voxel* find_voxel(const VoxelIndex& v) {
+    return const_cast<Voxel*>(static_cast<const SparseGrid*>(this)->find_voxel(v));
+  }
+  // Centre of voxel v in world coordinates, mm.
+  Eigen::Vector3f voxel_centre(const VoxelIndex& v) const {
+    return (v.cast<float>() + Eigen::Vector3f::Constant(0.5f)) * voxel_size_;
+  }
+  // Voxel that contains world point p.
+  VoxelIndex voxel_containing(const Eigen::Vector3f& p) const {
+    const Eigen::Vector3f q = p / voxel_size_;
+    return {static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y())),
+            static_cast<int>(std::floor(q.z()))};
+  }
+
+  // Bytes of voxel storage plus hash map and block index bookkeeping.
+  size_t memory_bytes() const {
+    return num_voxels() * sizeof(Voxel) + map_.memory_bytes() +
+           block_indices_.capacity() * sizeof(BlockIndex) +
+           blocks_.capacity() * sizeof(std::unique_ptr<Voxel[]>);
+  }
+
+ private:
+  GridConfig config_;
+  float voxel_size_ = 0.5f;
+  int block_size_ = 8;
+  size_t voxels_per_block_ = 512;
+  BlockHashMap map_;
+  std::vector<BlockIndex> block_indices_;
+  std::vector<std::unique_ptr<Voxel[]>> blocks_;
+};
+
+}  // namespace binfuse::fusion
