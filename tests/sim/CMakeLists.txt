@@ -1,0 +1,1 @@
+binfuse_test_dir(MODULE sim LABEL unit DEPS binfuse::sim)
