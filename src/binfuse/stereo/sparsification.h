@@ -1,0 +1,69 @@
+// Evaluation of confidence measures (issue 4 item 5; Hu & Mordohai 2012's protocol):
+// sparsification curves, their area under the curve (AUC), the optimal AUC from the true errors,
+// and how confidence relates to the disparity error (the paper's Fig. 3b).
+//
+// Sparsification: sort the pixels by confidence (highest first); for kept fractions
+// p = 1/steps, 2/steps, ..., 1 the error rate of the kept pixels (error > threshold). Ties in
+// confidence are broken "on average": a tie group cut by the kept fraction contributes its mean
+// error rate, so the curve is the expectation over random tie orders and a constant confidence
+// gives the flat curve of random ordering. AUC is the mean of the curve over those p (Riemann sum
+// on the same grid for every measure); random ordering has AUC = the error rate of all pixels.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "binfuse/core/image.h"
+
+namespace binfuse::stereo {
+
+struct SparsificationConfig {
+  int steps = 20;                   // 5 % steps, as Hu & Mordohai
+  double error_threshold_px = 1.0;  // a pixel is wrong when |shift error| > this
+};
+
+struct SparsificationCurve {
+  std::vector<double> kept_fraction;  // ascending, last = 1
+  std::vector<double> error_rate;     // of the kept pixels
+  double auc = 0.0;
+};
+
+// Curve of per-sample confidences and wrong/right labels (same length).
+SparsificationCurve sparsification_curve(const std::vector<float>& confidence,
+                                         const std::vector<uint8_t>& wrong, int steps);
+
+struct SparsificationResult {
+  long pixels = 0;              // pixels evaluated
+  double error_rate = 0.0;      // of all of them (= AUC of random ordering)
+  SparsificationCurve curve;    // by confidence
+  SparsificationCurve optimal;  // by the true errors (all right pixels first)
+  // Closed form of the optimal AUC for continuous p: eps + (1 - eps) ln(1 - eps).
+  double optimal_auc_continuous = 0.0;
+};
+
+// Pixels where mask != 0 (empty mask = all), confidence is finite and abs_shift_error_px is
+// finite (NaN = no ground truth) take part.
+SparsificationResult evaluate_sparsification(const FloatImage& confidence,
+                                             const FloatImage& abs_shift_error_px,
+                                             const cv::Mat_<uint8_t>& mask,
+                                             const SparsificationConfig& config);
+
+// Pixels where every map is finite (so that measures are compared on the same pixels).
+cv::Mat_<uint8_t> common_valid_pixels(const std::vector<FloatImage>& maps);
+
+// Confidence vs error (Fig. 3b): per confidence bin over [0, 1] the number of pixels, their mean
+// absolute shift error and error rate; and Spearman's rank correlation of confidence and error.
+struct ConfidenceErrorRelation {
+  std::vector<double> bin_lower;       // confidence bin lower edges
+  std::vector<long> count;
+  std::vector<double> mean_abs_error_px;
+  std::vector<double> error_rate;
+  double spearman = 0.0;
+};
+ConfidenceErrorRelation confidence_error_relation(const FloatImage& confidence,
+                                                  const FloatImage& abs_shift_error_px,
+                                                  const cv::Mat_<uint8_t>& mask, int bins,
+                                                  double error_threshold_px);
+
+}  // namespace binfuse::stereo
