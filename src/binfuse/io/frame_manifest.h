@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "binfuse/core/camera.h"
+#include "binfuse/core/image.h"
 #include "binfuse/core/pose.h"
 
 namespace binfuse::io {
