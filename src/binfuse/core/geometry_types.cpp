@@ -1,4 +1,5 @@
 // Validation and small computations on PointCloud and Mesh.
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "binfuse/core/error.h"

@@ -83,6 +83,7 @@ std::vector<uint64_t> touched_block_keys(const DepthImage& depth_mm, const Camer
                                          const Pose& T_world_camera, const IntegrationConfig& config,
                                          double block_size_mm, size_t& valid_pixels) {
   const double t = config.truncation_mm;
+  const double z_max = std::min(config.depth_max_mm, 1e30);  // also rejects +infinity
   const double inv_block = 1.0 / block_size_mm;
   struct Local {
     std::vector<uint64_t> keys;
@@ -97,7 +98,7 @@ std::vector<uint64_t> touched_block_keys(const DepthImage& depth_mm, const Camer
       const float* row = depth_mm.ptr<float>(v);
       for (int u = 0; u < depth_mm.cols; ++u) {
         const double z = row[u];
-        if (!(z > config.depth_min_mm && z <= config.depth_max_mm)) continue;
+        if (!(z > config.depth_min_mm && z <= z_max)) continue;
         ++local.valid;
         // Ray direction scaled so that its camera z component is 1: points at depth z are origin + z * ray.
         const Eigen::Vector3d ray = R * Eigen::Vector3d((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0);

@@ -1,6 +1,7 @@
 #include "binfuse/fusion/marching_cubes_table.h"
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <vector>
 
 namespace binfuse::fusion {
