@@ -1,0 +1,1 @@
+binfuse_test_dir(MODULE stereo LABEL unit DEPS binfuse::stereo)
