@@ -1,0 +1,1 @@
+binfuse_module(NAME geometry DEPS binfuse::core TBB::tbb nanoflann::nanoflann)

@@ -1,0 +1,192 @@
+#include "binfuse/geometry/geometric_uncertainty.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <cmath>
+
+#include "binfuse/core/error.h"
+
+namespace binfuse::geometry {
+
+std::string to_string(SigmaForm form) { return form == SigmaForm::paper ? "paper" : "centered"; }
+
+SigmaForm sigma_form_from_string(const std::string& name, const std::string& where) {
+  if (name == "centered") return SigmaForm::centered;
+  if (name == "paper") return SigmaForm::paper;
+  throw Error("unknown sigma form '" + name + "'", where, "use 'centered' (default) or 'paper'");
+}
+
+void GeometricUncertaintyConfig::validate(const std::string& where) const {
+  require(neighbours >= 7,
+          "N = " + std::to_string(neighbours) +
+              " neighbours cannot support the quadric: it has 6 coefficients, so N must be >= 7 "
+              "for the residuals to carry any information",
+          where + ".neighbours", "use N >= 7 (the default is 24)");
+  require(std::isfinite(sigma_min_mm) && sigma_min_mm > 0.0,
+          "sigma_min_mm must be a positive number of millimetres", where + ".sigma_min_mm",
+          "use e.g. 0.05");
+  WindowKnnConfig{neighbours, initial_window_radius_px, max_window_radius_px}.validate(where);
+}
+
+PointUncertainty point_uncertainty(const Eigen::Vector3d& p,
+                                   std::span<const Eigen::Vector3d> neighbours,
+                                   const Eigen::Vector3d& viewpoint, SigmaForm form,
+                                   double sigma_min_mm, std::span<double> offsets_scratch) {
+  PointUncertainty r;
+  LocalSurface surface;
+  const std::span<double> eps = offsets_scratch.subspan(0, neighbours.size());
+  r.status = fit_local_surface(neighbours, viewpoint, surface, eps);
+  if (r.status != SurfaceFitStatus::ok) return r;
+  r.offset_mm = surface.offset(p);
+  double sum_centered = 0.0, sum_squares = 0.0;
+  for (const double e : eps) {
+    sum_centered += (e - r.offset_mm) * (e - r.offset_mm);
+    sum_squares += e * e;
+  }
+  const double n = static_cast<double>(eps.size());
+  double variance = form == SigmaForm::centered ? sum_centered / n
+                                                : sum_squares / n - r.offset_mm * r.offset_mm;
+  r.variance_mm2 = variance;
+  if (variance < 0.0) {
+    r.clamped = true;
+    variance = 0.0;
+  }
+  double sigma = std::sqrt(variance);
+  if (!(sigma >= sigma_min_mm)) {
+    r.floored = true;
+    sigma = sigma_min_mm;
+  }
+  r.sigma_mm = static_cast<float>(sigma);
+  return r;
+}
+
+namespace {
+
+struct AtomicStats {
+  std::atomic<size_t> points{0}, estimated{0}, too_few{0}, degenerate{0}, ill{0}, limited{0},
+      clamped{0}, floored{0};
+  void add(const GeometricUncertaintyStats& s) {
+    points += s.points;
+    estimated += s.estimated;
+    too_few += s.too_few_neighbours;
+    degenerate += s.degenerate;
+    ill += s.ill_conditioned;
+    limited += s.window_limited;
+    clamped += s.negative_clamped;
+    floored += s.floored;
+  }
+  GeometricUncertaintyStats get() const {
+    return {points.load(),     estimated.load(), too_few.load(), degenerate.load(),
+            ill.load(),        limited.load(),   clamped.load(), floored.load()};
+  }
+};
+
+void count(const PointUncertainty& r, GeometricUncertaintyStats& s) {
+  switch (r.status) {
+    case SurfaceFitStatus::ok:
+      ++s.estimated;
+      s.negative_clamped += r.clamped ? 1 : 0;
+      s.floored += r.floored ? 1 : 0;
+      break;
+    case SurfaceFitStatus::too_few_points: ++s.too_few_neighbours; break;
+    case SurfaceFitStatus::degenerate_frame: ++s.degenerate; break;
+    case SurfaceFitStatus::ill_conditioned: ++s.ill_conditioned; break;
+  }
+}
+
+}  // namespace
+
+GeometricUncertaintyResult geometric_uncertainty(const DepthImage& depth_mm, const Camera& camera,
+                                                 const GeometricUncertaintyConfig& config) {
+  config.validate("geometric uncertainty config");
+  return geometric_uncertainty(organised_cloud_from_depth(depth_mm, camera), config);
+}
+
+GeometricUncertaintyResult geometric_uncertainty(const OrganisedCloud& cloud,
+                                                 const GeometricUncertaintyConfig& config) {
+  config.validate("geometric uncertainty config");
+  GeometricUncertaintyResult out;
+  out.sigma_mm = FloatImage(cloud.height, cloud.width, 0.0f);
+  out.offset_mm = FloatImage(cloud.height, cloud.width, 0.0f);
+  const WindowKnnConfig knn{config.neighbours, config.initial_window_radius_px,
+                            config.max_window_radius_px};
+  const size_t n = static_cast<size_t>(config.neighbours);
+  const Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  // camera centre, camera frame
+  AtomicStats totals;
+  tbb::parallel_for(tbb::blocked_range<int>(0, cloud.height), [&](const tbb::blocked_range<int>& rows) {
+    // Scratch memory per task, reused for every pixel of its rows.
+    KnnScratch scratch;
+    const size_t side = 2 * static_cast<size_t>(config.max_window_radius_px) + 1;
+    scratch.candidates.reserve(side * side);
+    std::vector<Eigen::Vector3d> neighbours(n);
+    std::vector<double> offsets(n);
+    GeometricUncertaintyStats local;
+    for (int y = rows.begin(); y < rows.end(); ++y) {
+      float* sigma_row = out.sigma_mm[y];
+      float* offset_row = out.offset_mm[y];
+      for (int x = 0; x < cloud.width; ++x) {
+        const size_t i = cloud.index(x, y);
+        if (!cloud.valid[i]) continue;
+        ++local.points;
+        const WindowKnnResult found = window_knn(cloud, x, y, knn, scratch);
+        if (found.status == KnnStatus::too_few) {
+          ++local.too_few_neighbours;
+          continue;
+        }
+        for (size_t j = 0; j < n; ++j) neighbours[j] = cloud.points[found.neighbours[j].index].cast<double>();
+        const PointUncertainty r = point_uncertainty(cloud.points[i].cast<double>(), neighbours,
+                                                     viewpoint, config.form, config.sigma_min_mm, offsets);
+        count(r, local);
+        if (r.status != SurfaceFitStatus::ok) continue;
+        if (found.status == KnnStatus::window_limited) ++local.window_limited;
+        sigma_row[x] = r.sigma_mm;
+        offset_row[x] = static_cast<float>(r.offset_mm);
+      }
+    }
+    totals.add(local);
+  });
+  out.stats = totals.get();
+  return out;
+}
+
+PointCloudUncertainty geometric_uncertainty(std::span<const Eigen::Vector3f> points,
+                                            const Eigen::Vector3d& viewpoint,
+                                            const GeometricUncertaintyConfig& config) {
+  config.validate("geometric uncertainty config");
+  PointCloudUncertainty out;
+  out.sigma_mm.assign(points.size(), 0.0f);
+  out.offset_mm.assign(points.size(), 0.0f);
+  if (points.empty()) return out;
+  const KdTree tree(points);
+  const size_t n = static_cast<size_t>(config.neighbours);
+  AtomicStats totals;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 1024), [&](const tbb::blocked_range<size_t>& range) {
+    std::vector<Neighbour> found;
+    found.reserve(n);
+    std::vector<Eigen::Vector3d> neighbours(n);
+    std::vector<double> offsets(n);
+    GeometricUncertaintyStats local;
+    for (size_t i = range.begin(); i < range.end(); ++i) {
+      ++local.points;
+      tree.knn(points[i], config.neighbours, found);
+      if (found.size() < n) {
+        ++local.too_few_neighbours;
+        continue;
+      }
+      for (size_t j = 0; j < n; ++j) neighbours[j] = points[found[j].index].cast<double>();
+      const PointUncertainty r = point_uncertainty(points[i].cast<double>(), neighbours, viewpoint,
+                                                   config.form, config.sigma_min_mm, offsets);
+      count(r, local);
+      if (r.status != SurfaceFitStatus::ok) continue;
+      out.sigma_mm[i] = r.sigma_mm;
+      out.offset_mm[i] = static_cast<float>(r.offset_mm);
+    }
+    totals.add(local);
+  });
+  out.stats = totals.get();
+  return out;
+}
+
+}  // namespace binfuse::geometry

@@ -1,0 +1,86 @@
+// Local surface of a point's neighbourhood (SPEC §5, paper §III-B, after Rusu et al. 2008):
+// a PCA frame (u, v, n) over the neighbours, origin at their centroid, and the least-squares
+// quadric f(u, v) = a u^2 + b v^2 + c uv + d u + e v + f fitted to their heights n. The offset of a
+// point from the surface is eps = n_p - f(u_p, v_p).
+//
+// Choices the paper leaves open (written down in docs/geometric-uncertainty.md):
+//  - n is oriented towards a viewpoint (the camera centre for a depth map), so eps > 0 means "in
+//    front of the surface, towards the camera"; (u, v, n) is right-handed.
+//  - The quadric is solved by the 6x6 normal equations in coordinates scaled by the neighbourhood's
+//    in-plane RMS radius (so the matrix entries are O(1)), with a Cholesky (LLT) factorisation;
+//    its conditioning guard rejects a fit whose smallest pivot is below min_relative_pivot times
+//    the largest (points on a line or on two lines, where u^2 or v^2 is a combination of the
+//    other monomials).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+
+namespace binfuse::geometry {
+
+struct LocalFrame {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // centroid of the neighbours (mm)
+  Eigen::Vector3d u = Eigen::Vector3d::UnitX();      // largest-variance direction
+  Eigen::Vector3d v = Eigen::Vector3d::UnitY();      // second
+  Eigen::Vector3d n = Eigen::Vector3d::UnitZ();      // smallest-variance direction (the normal)
+  // Variances (mm^2) of the neighbours along n, v, u (ascending eigenvalues of the covariance).
+  Eigen::Vector3d variances = Eigen::Vector3d::Zero();
+
+  // (u, v, height) of a point in this frame.
+  Eigen::Vector3d to_local(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d d = p - origin;
+    return {u.dot(d), v.dot(d), n.dot(d)};
+  }
+};
+
+// f(u, v) = a u^2 + b v^2 + c uv + d u + e v + f (u, v, f in mm; a, b, c in 1/mm; d, e unitless).
+struct Quadric {
+  std::array<double, 6> coefficients{};  // a, b, c, d, e, f
+  double operator()(double u, double v) const {
+    const auto& k = coefficients;
+    return k[0] * u * u + k[1] * v * v + k[2] * u * v + k[3] * u + k[4] * v + k[5];
+  }
+};
+
+struct LocalSurface {
+  LocalFrame frame;
+  Quadric quadric;
+  // SPEC §5: eps = n_p - f(u_p, v_p), signed, mm (> 0: on the viewpoint's side of the surface).
+  double offset(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d l = frame.to_local(p);
+    return l.z() - quadric(l.x(), l.y());
+  }
+};
+
+enum class SurfaceFitStatus : uint8_t {
+  ok,
+  too_few_points,    // fewer than 6 points: the quadric has 6 coefficients
+  degenerate_frame,  // coincident or collinear points: no plane, PCA frame undefined
+  ill_conditioned,   // the 6x6 normal equations failed the conditioning guard
+};
+std::string to_string(SurfaceFitStatus);
+
+struct SurfaceFitConfig {
+  // Frame guard: variance along v must exceed this fraction of the variance along u.
+  double min_planarity = 1e-10;
+  // Quadric guard: smallest / largest Cholesky pivot (squared diagonal) of the scaled system.
+  double min_relative_pivot = 1e-10;
+};
+
+// PCA frame of points; n oriented so that n . (viewpoint - origin) >= 0. Returns
+// degenerate_frame for fewer than 3 points or (nearly) collinear / coincident points.
+SurfaceFitStatus fit_local_frame(std::span<const Eigen::Vector3d> points,
+                                 const Eigen::Vector3d& viewpoint, LocalFrame& frame,
+                                 const SurfaceFitConfig& config = {});
+
+// Frame and quadric over points. When offsets is not empty (it must then have points.size()
+// entries), it receives each point's eps. `out` is only meaningful when the status is ok.
+SurfaceFitStatus fit_local_surface(std::span<const Eigen::Vector3d> points,
+                                   const Eigen::Vector3d& viewpoint, LocalSurface& out,
+                                   std::span<double> offsets = {},
+                                   const SurfaceFitConfig& config = {});
+
+}  // namespace binfuse::geometry

@@ -1,0 +1,1 @@
+binfuse_test_dir(MODULE geometry LABEL unit DEPS binfuse::geometry)
