@@ -16,6 +16,8 @@ class RobiSequence final : public DepthSequence {
   size_t size() const override { return scene_.views.size(); }
   const Camera& camera() const override { return scene_.rig.left; }
   DepthFrame load(size_t index) const override {
+    require(index < size(), "view index out of range", scene_.scene_dir.string(),
+            "use an index below the number of views");
     return {scene_.views.at(index).name, scene_.load_depth(index),
             scene_.views.at(index).T_world_camera};
   }

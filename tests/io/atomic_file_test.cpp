@@ -1,0 +1,82 @@
+#include "binfuse/io/atomic_file.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "binfuse/core/error.h"
+#include "test_support.h"
+
+namespace binfuse::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+size_t files_in(const fs::path& dir) {
+  size_t n = 0;
+  for ([[maybe_unused]] const auto& e : fs::recursive_directory_iterator(dir)) ++n;
+  return n;
+}
+
+TEST(AtomicFile, WritesAndCreatesParentFolders) {
+  test::TempDir tmp;
+  const fs::path target = tmp / "a/b/out.txt";
+  write_bytes_atomically(target, std::string("hello\n"));
+  EXPECT_EQ(read_file_bytes(target, "test file"), "hello\n");
+  // a, a/b, a/b/out.txt and nothing else (no temporary file left).
+  EXPECT_EQ(files_in(tmp.path()), 3u);
+}
+
+TEST(AtomicFile, ReplacesExistingFile) {
+  test::TempDir tmp;
+  const fs::path target = tmp / "out.txt";
+  write_bytes_atomically(target, std::string("old"));
+  write_bytes_atomically(target, std::vector<uint8_t>{'n', 'e', 'w'});
+  EXPECT_EQ(read_file_bytes(target, "test file"), "new");
+  EXPECT_EQ(files_in(tmp.path()), 1u);
+}
+
+TEST(AtomicFile, FailingWriterLeavesTargetUntouchedAndNoTemporary) {
+  test::TempDir tmp;
+  const fs::path target = tmp / "out.txt";
+  write_bytes_atomically(target, std::string("complete"));
+  fs::path seen_tmp;
+  EXPECT_THROW(write_file_atomically(target,
+                                     [&](const fs::path& t) {
+                                       seen_tmp = t;
+                                       std::ofstream(t) << "half";
+                                       throw Error("simulated failure", t.string(), "");
+                                     }),
+               Error);
+  EXPECT_EQ(read_file_bytes(target, "test file"), "complete");
+  EXPECT_FALSE(fs::exists(seen_tmp));
+  EXPECT_NE(seen_tmp.filename().string().find("out.txt.tmp-"), std::string::npos);
+  EXPECT_EQ(files_in(tmp.path()), 1u);
+}
+
+TEST(AtomicFile, WriterThatWritesNothingIsAnError) {
+  test::TempDir tmp;
+  EXPECT_THROW(write_file_atomically(tmp / "out.txt", [](const fs::path&) {}), Error);
+  EXPECT_FALSE(fs::exists(tmp / "out.txt"));
+}
+
+TEST(AtomicFile, TargetThatIsAFolderIsAnError) {
+  test::TempDir tmp;
+  fs::create_directories(tmp / "dir");
+  EXPECT_THROW(write_bytes_atomically(tmp / "dir", std::string("x")), Error);
+}
+
+TEST(AtomicFile, ReadErrorsNameTheFile) {
+  test::TempDir tmp;
+  try {
+    read_file_bytes(tmp / "missing.png", "depth image");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.png"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos);
+  }
+  EXPECT_THROW(read_file_bytes(tmp.path(), "depth image"), Error);
+}
+
+}  // namespace
+}  // namespace binfuse::io
