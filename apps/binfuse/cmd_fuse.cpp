@@ -1,0 +1,86 @@
+// binfuse fuse: fuses the depth maps of a ROBI scene or a frame manifest into a mesh (SPEC §6, §8).
+#include <chrono>
+#include <fmt/format.h>
+#include <iostream>
+
+#include "binfuse/core/error.h"
+#include "binfuse/core/parallel.h"
+#include "binfuse/fusion/marching_cubes.h"
+#include "binfuse/io/depth_sequence.h"
+#include "binfuse/io/ply.h"
+#include "command.h"
+#include "fuse_config.h"
+#include "progress.h"
+#include "view_selection.h"
+
+namespace binfuse::cli {
+namespace {
+
+struct FuseArgs {
+  std::string input;
+  std::string out;
+  std::string config_file;
+  std::string camera_dir;
+  std::string data_root;
+  FuseConfig config;
+};
+
+void run_fuse(const CLI::App& sub, FuseArgs& args) {
+  if (!args.config_file.empty()) apply_config_file(args.config_file, sub, args.config);
+  const FuseConfig& config = args.config;
+  config.validate();
+  require(!args.out.empty(), "no output file given", "--out", "give --out mesh.ply");
+  const std::filesystem::path out(args.out);
+  require(out.extension() == ".ply", "the output must be a .ply file", "--out " + args.out, "name it mesh.ply");
+  require(!out.has_parent_path() || std::filesystem::is_directory(out.parent_path()),
+          "the output folder does not exist", "--out " + args.out, "create the folder first");
+
+  io::RobiReadOptions robi;
+  if (!args.camera_dir.empty()) robi.camera_dir = args.camera_dir;
+  std::optional<std::filesystem::path> data_root;
+  if (!args.data_root.empty()) data_root = args.data_root;
+  const auto sequence = io::open_depth_sequence(args.input, robi, data_root);
+  std::vector<std::string> names;
+  // View names come with the frames; index names are enough for selection by index.
+  for (size_t i = 0; i < sequence->size(); ++i) names.push_back(std::to_string(i));
+  const std::vector<size_t> views = select_views(config.views, names);
+
+  ThreadLimit threads(config.threads);
+  const auto start = std::chrono::steady_clock::now();
+  fusion::SparseGrid<fusion::TsdfVoxel> grid(config.grid);
+  const fusion::TsdfPolicy policy(config.tsdf);
+  size_t empty_views = 0;
+  Progress progress("fusing", views.size());
+  for (size_t v : views) {
+    const io::DepthFrame frame = sequence->load(v);
+    const auto stats = fusion::integrate(grid, frame.depth_mm, sequence->camera(), frame.T_world_camera,
+                                         config.integration, policy);
+    if (stats.valid_pixels == 0) ++empty_views;
+    progress.step(frame.name);
+  }
+  progress.done();
+  const float min_weight = config.method == "tsdf-wthr" ? static_cast<float>(config.tsdf.weight_threshold) : 1.0f;
+  const Mesh mesh = fusion::extract_mesh(grid, fusion::TsdfSurface{min_weight});
+  io::write_ply(out, mesh);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (empty_views > 0)
+    std::cerr << "warning: " << empty_views << " of " << views.size() << " views had no valid depth\n";
+  std::cout << fmt::format("{}: {} views, {} blocks, {} voxels, {} vertices, {} triangles, {:.2f} s -> {}\n",
+                           config.method, views.size(), grid.num_blocks(), grid.num_voxels(),
+                           mesh.num_vertices(), mesh.num_triangles(), seconds, out.string());
+}
+
+const RegisterCommand reg("fuse", [](CLI::App& app) {
+  auto args = std::make_shared<FuseArgs>();
+  CLI::App* sub = app.add_subcommand("fuse", "fuse depth maps (ROBI scene folder or manifest.json) into a mesh");
+  sub->add_option("input", args->input, "ROBI scene folder (.../<Object>/Scene_<n>) or frame manifest .json")->required();
+  sub->add_option("--out", args->out, "output mesh (.ply, binary)")->required();
+  sub->add_option("--config", args->config_file, "JSON file with the same keys as the flags (flags win)");
+  sub->add_option("--camera-dir", args->camera_dir, "folder with Ensenso_{LEFT,RIGHT,DEPTH}.yml when <root>/cam has none");
+  sub->add_option("--data-root", args->data_root, "root folder for a manifest's relative paths");
+  add_fuse_flags(*sub, args->config);
+  sub->callback([sub, args] { run_fuse(*sub, *args); });
+});
+
+}  // namespace
+}  // namespace binfuse::cli

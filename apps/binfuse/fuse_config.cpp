@@ -1,0 +1,102 @@
+#include "fuse_config.h"
+
+#include <fstream>
+#include <functional>
+#include <vector>
+
+#include "binfuse/core/error.h"
+
+namespace binfuse::cli {
+namespace {
+
+// One row per field: flag, JSON key, and how to read / write the value.
+struct Field {
+  std::string flag;
+  std::string key;
+  std::function<void(const nlohmann::json&, FuseConfig&)> read;
+  std::function<nlohmann::json(const FuseConfig&)> write;
+};
+
+template <typename T, typename Get>
+Field field(std::string flag, std::string key, Get get) {
+  return Field{std::move(flag), key,
+               [get](const nlohmann::json& j, FuseConfig& c) { get(c) = j.get<T>(); },
+               [get](const FuseConfig& c) { return nlohmann::json(get(const_cast<FuseConfig&>(c))); }};
+}
+
+const std::vector<Field>& fields() {
+  static const std::vector<Field> f = {
+      field<std::string>("--method", "method", [](FuseConfig& c) -> std::string& { return c.method; }),
+      field<double>("--voxel-mm", "voxel_size_mm", [](FuseConfig& c) -> double& { return c.grid.voxel_size_mm; }),
+      field<int>("--block-size", "block_size", [](FuseConfig& c) -> int& { return c.grid.block_size; }),
+      field<double>("--truncation-mm", "truncation_mm", [](FuseConfig& c) -> double& { return c.integration.truncation_mm; }),
+      field<double>("--depth-min-mm", "depth_min_mm", [](FuseConfig& c) -> double& { return c.integration.depth_min_mm; }),
+      field<double>("--depth-max-mm", "depth_max_mm", [](FuseConfig& c) -> double& { return c.integration.depth_max_mm; }),
+      field<double>("--max-weight", "max_weight", [](FuseConfig& c) -> double& { return c.tsdf.max_weight; }),
+      field<double>("--weight-threshold", "weight_threshold", [](FuseConfig& c) -> double& { return c.tsdf.weight_threshold; }),
+      field<std::string>("--views", "views", [](FuseConfig& c) -> std::string& { return c.views; }),
+      field<int>("--threads", "threads", [](FuseConfig& c) -> int& { return c.threads; }),
+  };
+  return f;
+}
+
+}  // namespace
+
+void FuseConfig::validate() const {
+  require(method == "tsdf" || method == "tsdf-wthr", "unknown fusion method '" + method + "'", "--method",
+          "use tsdf or tsdf-wthr");
+  grid.validate();
+  integration.validate();
+  require(std::isfinite(tsdf.max_weight) && tsdf.max_weight >= 0.0, "max weight must be >= 0 (0 = no cap)",
+          "--max-weight", "leave it at 0 for the plain running mean");
+  require(std::isfinite(tsdf.weight_threshold) && tsdf.weight_threshold >= 1.0,
+          "weight threshold W_thr must be >= 1", "--weight-threshold", "the paper uses 3");
+  require(threads >= 0, "thread count must be >= 0", "--threads", "use 0 for all cores");
+}
+
+void add_fuse_flags(CLI::App& sub, FuseConfig& c) {
+  sub.add_option("--method", c.method, "fusion method: tsdf | tsdf-wthr")->capture_default_str();
+  sub.add_option("--voxel-mm", c.grid.voxel_size_mm, "voxel size, mm")->capture_default_str();
+  sub.add_option("--block-size", c.grid.block_size, "voxels per block edge")->capture_default_str();
+  sub.add_option("--truncation-mm", c.integration.truncation_mm, "truncation distance t, mm")->capture_default_str();
+  sub.add_option("--depth-min-mm", c.integration.depth_min_mm, "ignore depths at or below, mm")->capture_default_str();
+  sub.add_option("--depth-max-mm", c.integration.depth_max_mm, "ignore depths above, mm")->capture_default_str();
+  sub.add_option("--max-weight", c.tsdf.max_weight, "TSDF weight cap (0 = none)")->capture_default_str();
+  sub.add_option("--weight-threshold", c.tsdf.weight_threshold, "W_thr of tsdf-wthr: min observations")->capture_default_str();
+  sub.add_option("--views", c.views, "all | N (first N) | list such as 0,3,10-19,view_7")->capture_default_str();
+  sub.add_option("--threads", c.threads, "worker threads (0 = all cores)")->capture_default_str();
+}
+
+void apply_config_file(const std::filesystem::path& path, const CLI::App& sub, FuseConfig& config) {
+  std::ifstream in(path);
+  require(in.good(), "cannot open the config file", path.string(), "check the --config path");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(std::string("invalid JSON: ") + e.what(), path.string(), "fix the file's syntax");
+  }
+  require(j.is_object(), "the config must be a JSON object", path.string(), "write {\"voxel_size_mm\": 0.5, ...}");
+  for (const auto& [key, value] : j.items()) {
+    const auto& f = fields();
+    const auto it = std::find_if(f.begin(), f.end(), [&](const Field& x) { return x.key == key; });
+    std::string known;
+    for (const Field& x : f) known += (known.empty() ? "" : ", ") + x.key;
+    require(it != f.end(), "unknown key '" + key + "'", path.string(), "known keys: " + known);
+    if (sub.count(it->flag) > 0) continue;  // the command line wins
+    try {
+      it->read(value, config);
+    } catch (const nlohmann::json::exception&) {
+      throw Error("key '" + key + "' has the wrong type", path.string(),
+                  "give it the type of " + it->flag + " (see binfuse fuse --help)");
+    }
+  }
+}
+
+nlohmann::json to_json(const FuseConfig& config) {
+  nlohmann::json j;
+  for (const Field& f : fields()) j[f.key] = f.write(config);
+  return j;
+}
+
+}  // namespace binfuse::cli

@@ -1,0 +1,34 @@
+// Configuration of `binfuse fuse`: the library's config structs, mapped 1:1 onto command-line
+// flags and onto the keys of an optional --config JSON file (flags given on the command line win).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "binfuse/fusion/integrator.h"
+#include "binfuse/fusion/sparse_grid.h"
+#include "binfuse/fusion/tsdf.h"
+
+namespace binfuse::cli {
+
+struct FuseConfig {
+  std::string method = "tsdf";            // tsdf | tsdf-wthr
+  fusion::GridConfig grid;                // voxel_size_mm, block_size
+  fusion::IntegrationConfig integration;  // truncation_mm, depth_min_mm, depth_max_mm
+  fusion::TsdfConfig tsdf;                // max_weight, weight_threshold
+  std::string views = "all";              // all | N | list (0,3,10-19,view_7)
+  int threads = 0;                        // 0 = all cores
+
+  void validate() const;
+};
+
+// Adds the flags of every FuseConfig field to `sub`, bound to `config`.
+void add_fuse_flags(CLI::App& sub, FuseConfig& config);
+// For every field whose flag was not given on the command line, takes the value from the JSON
+// file. Unknown keys and wrong types are errors naming the file and key.
+void apply_config_file(const std::filesystem::path& path, const CLI::App& sub, FuseConfig& config);
+nlohmann::json to_json(const FuseConfig& config);
+
+}  // namespace binfuse::cli
