@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
 #include <numeric>
 
 #include "binfuse/core/error.h"
@@ -161,6 +163,78 @@ ConfidenceErrorRelation confidence_error_relation(const FloatImage& confidence,
     }
   if (cs.size() >= 2) r.spearman = pearson(ranks(cs), ranks(es));
   return r;
+}
+
+FloatImage shift_error(const FloatImage& assigned_shifts, const FloatImage& true_shifts) {
+  require(assigned_shifts.size() == true_shifts.size(),
+          "disparity map is " + std::to_string(assigned_shifts.cols) + "x" +
+              std::to_string(assigned_shifts.rows) + " but the ground truth is " +
+              std::to_string(true_shifts.cols) + "x" + std::to_string(true_shifts.rows),
+          "ground truth", "pass the ground truth of the same view");
+  FloatImage e(assigned_shifts.size());
+  for (int y = 0; y < e.rows; ++y)
+    for (int x = 0; x < e.cols; ++x) {
+      const float a = assigned_shifts(y, x), t = true_shifts(y, x);
+      e(y, x) = std::isfinite(a) && std::isfinite(t) ? std::abs(a - t)
+                                                     : std::numeric_limits<float>::quiet_NaN();
+    }
+  return e;
+}
+
+const MeasureEvaluation& ConfidenceEvaluation::measure(const std::string& name) const {
+  for (const auto& m : measures)
+    if (m.name == name) return m;
+  throw Error("no measure named " + name, "confidence evaluation",
+              "use confidence, mlm, ncc or left_right (the latter when computed)");
+}
+
+ConfidenceEvaluation evaluate_confidence_maps(const ConfidenceMaps& maps,
+                                              const FloatImage& assigned_shifts,
+                                              const FloatImage& true_shifts,
+                                              const SparsificationConfig& config) {
+  const FloatImage error = shift_error(assigned_shifts, true_shifts);
+  std::vector<std::pair<std::string, FloatImage>> named = {
+      {"confidence", maps.confidence}, {"mlm", maps.mlm}, {"ncc", maps.ncc}};
+  if (!maps.left_right.empty()) named.emplace_back("left_right", maps.left_right);
+  std::vector<FloatImage> all = {error};
+  for (const auto& [name, map] : named) all.push_back(map);
+  const cv::Mat_<uint8_t> mask = common_valid_pixels(all);
+  ConfidenceEvaluation out;
+  for (const auto& [name, map] : named) {
+    MeasureEvaluation m;
+    m.name = name;
+    m.sparsification = evaluate_sparsification(map, error, mask, config);
+    if (name != "left_right")  // its values are -|px| differences, not in [0, 1]
+      m.relation = confidence_error_relation(map, error, mask, 10, config.error_threshold_px);
+    out.measures.push_back(std::move(m));
+  }
+  out.pixels = out.measures.front().sparsification.pixels;
+  out.error_rate = out.measures.front().sparsification.error_rate;
+  out.optimal_auc = out.measures.front().sparsification.optimal.auc;
+  return out;
+}
+
+std::string ConfidenceEvaluation::to_json() const {
+  nlohmann::json j;
+  j["pixels"] = pixels;
+  j["error_rate"] = error_rate;
+  j["random_auc"] = error_rate;
+  j["optimal_auc"] = optimal_auc;
+  for (const auto& m : measures) {
+    nlohmann::json e;
+    e["auc"] = m.sparsification.curve.auc;
+    e["kept_fraction"] = m.sparsification.curve.kept_fraction;
+    e["error_rate"] = m.sparsification.curve.error_rate;
+    if (!m.relation.count.empty()) {
+      e["relation"] = {{"bin_lower", m.relation.bin_lower},
+                       {"count", m.relation.count},
+                       {"mean_abs_error_px", m.relation.mean_abs_error_px},
+                       {"error_rate", m.relation.error_rate},
+                       {"spearman", m.relation.spearman}};
+    }
+    j["measures"][m.name] = e;
+  }
+  return j.dump(2) + "\n";
 }
 
 }  // namespace binfuse::stereo

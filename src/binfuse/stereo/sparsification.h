@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "binfuse/core/image.h"
+#include "binfuse/stereo/confidence.h"
 
 namespace binfuse::stereo {
 
@@ -65,5 +66,28 @@ ConfidenceErrorRelation confidence_error_relation(const FloatImage& confidence,
                                                   const FloatImage& abs_shift_error_px,
                                                   const cv::Mat_<uint8_t>& mask, int bins,
                                                   double error_threshold_px);
+
+// |assigned - true| in px; NaN where either is missing (not finite).
+FloatImage shift_error(const FloatImage& assigned_shifts, const FloatImage& true_shifts);
+
+// All measures of ConfidenceMaps (C, C_MLM, NCC alone, left-right consistency when computed)
+// evaluated on the same pixels: those where every measure and the error are finite.
+struct MeasureEvaluation {
+  std::string name;  // "confidence", "mlm", "ncc", "left_right"
+  SparsificationResult sparsification;
+  ConfidenceErrorRelation relation;
+};
+struct ConfidenceEvaluation {
+  long pixels = 0;
+  double error_rate = 0.0;   // = AUC of random ordering
+  double optimal_auc = 0.0;  // on the same grid
+  std::vector<MeasureEvaluation> measures;
+  const MeasureEvaluation& measure(const std::string& name) const;  // Error when absent
+  std::string to_json() const;  // curves, AUCs, relation bins
+};
+ConfidenceEvaluation evaluate_confidence_maps(const ConfidenceMaps& maps,
+                                              const FloatImage& assigned_shifts,
+                                              const FloatImage& true_shifts,
+                                              const SparsificationConfig& config);
 
 }  // namespace binfuse::stereo
