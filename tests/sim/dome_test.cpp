@@ -26,9 +26,12 @@ void check_dome(const DomeConfig& c, size_t expected_views) {
     const double elevation = std::asin(-to_target.z() / to_target.norm()) * 180.0 / std::numbers::pi;
     EXPECT_NEAR(elevation, v.elevation_deg, 1e-6);
     EXPECT_GE(elevation, c.min_elevation_deg - 1e-6);
-    // The optical axis (z) points at the target.
-    const Eigen::Vector3d axis = v.T_world_camera.linear().col(2);
-    EXPECT_NEAR(axis.dot(to_target.normalized()), 1.0, 1e-9);
+    // The target appears at the configured image position: its camera-frame direction is
+    // (target_direction, 1) up to scale.
+    const Eigen::Vector3d in_camera = v.T_world_camera.linear().transpose() * to_target;
+    EXPECT_GT(in_camera.z(), 0.0);
+    EXPECT_NEAR(in_camera.x() / in_camera.z(), c.target_direction.x(), 1e-9);
+    EXPECT_NEAR(in_camera.y() / in_camera.z(), c.target_direction.y(), 1e-9);
     EXPECT_TRUE(v.T_world_camera.isApprox(v.T_world_camera_recorded));
   }
   EXPECT_EQ(tops, 1);

@@ -42,7 +42,13 @@ Pose camera_pose(const DomeConfig& c, double elevation_deg, double azimuth_deg, 
   // Image "up" is world +z for inclined views (the baseline stays horizontal, as with a camera on
   // a robot flange); straight above the bin it is world +y.
   const Eigen::Vector3d up = elevation_deg > 89.9 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
-  return look_at(eye, c.target_mm, up);
+  Pose pose = look_at(eye, c.target_mm, up);
+  // Turn the camera about its centre so the target lies along target_direction: R_c maps the
+  // desired direction onto the optical axis (R_new^T (target - eye) is parallel to the direction).
+  const Eigen::Vector3d wanted = Eigen::Vector3d(c.target_direction.x(), c.target_direction.y(), 1.0).normalized();
+  const Eigen::Matrix3d r_c = Eigen::Quaterniond::FromTwoVectors(wanted, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  pose.linear() = pose.linear() * r_c;
+  return pose;
 }
 
 }  // namespace

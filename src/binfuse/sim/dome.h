@@ -21,6 +21,11 @@ struct DomeConfig {
   double min_distance_mm = 400.0;   // camera to target
   double max_distance_mm = 520.0;
   Eigen::Vector3d target_mm{0.0, 0.0, 20.0};  // the point the cameras look at (bin centre)
+  // Where the target appears in the left image, as normalised image coordinates ((u - cx) / fx,
+  // (v - cy) / fy). The Ensenso's left principal point (379, 509) is far left of the image centre
+  // (640, 512), so aiming the optical axis at the bin would put the bin at the left edge; the
+  // default puts the target at the left image's centre, as a robot operator would.
+  Eigen::Vector2d target_direction{(640.0 - 379.326874) / 1083.097046, (512.0 - 509.437195) / 1083.097046};
   // Calibration noise on the recorded poses (0 = off). ROBI reports about 0.26 mm closest-point
   // residual after calibration; 0.15 mm and 0.02 degrees per axis give about that at 450 mm.
   double pose_noise_translation_mm = 0.0;

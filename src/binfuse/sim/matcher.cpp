@@ -1,0 +1,153 @@
+#include "binfuse/sim/matcher.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/calib3d.hpp>
+#include <tbb/parallel_for.h>
+
+#include "binfuse/core/error.h"
+
+namespace binfuse::sim {
+
+void MatcherConfig::validate() const {
+  require(mode == "sgbm" || mode == "hh" || mode == "3way", "unknown matcher mode '" + mode + "'",
+          "matcher mode", "use sgbm, hh or 3way");
+  require(block_size_px >= 1 && block_size_px % 2 == 1, "block size must be odd and >= 1",
+          "block_size_px", "use for example 5");
+  require(p1_per_pixel > 0 && p2_per_pixel > p1_per_pixel, "need 0 < P1 < P2", "p1/p2_per_pixel",
+          "use for example 8 and 32");
+  require(refine_iterations >= 0 && refine_window_px >= 1 && refine_window_px <= 15 &&
+              refine_window_px % 2 == 1 &&
+              refine_max_step_px > 0.0,
+          "refinement needs iterations >= 0, an odd window and a positive step limit", "refine_*",
+          "use 3 iterations, an odd window up to 15 (7), step 1");
+  require(uniqueness_percent >= 0 && lr_max_diff_px >= 0 && speckle_window_px >= 0 &&
+              speckle_range_px >= 0 && prefilter_cap > 0,
+          "matcher filter settings must be non-negative", "matcher", "use the documented defaults");
+}
+
+ShiftRange shift_range_for_depths(const StereoRig& rig, double z_min_mm, double z_max_mm) {
+  require(z_min_mm > 0.0 && z_max_mm >= z_min_mm, "depth range must satisfy 0 < min <= max",
+          "depth range", "check the view's working volume");
+  // Shift decreases with depth.
+  return {static_cast<int>(std::floor(rig.shift_from_depth(z_max_mm))) - 1,
+          static_cast<int>(std::ceil(rig.shift_from_depth(z_min_mm))) + 1};
+}
+
+ShiftRange shift_range_for_bin(const StereoRig& rig, const Pose& T_world_left, const BinConfig& bin,
+                               double rim_margin_mm) {
+  const double hx = bin.inner_length_mm / 2 + bin.wall_mm, hy = bin.inner_width_mm / 2 + bin.wall_mm;
+  const Pose T_left_world = T_world_left.inverse();
+  double z_min = std::numeric_limits<double>::max(), z_max = 0.0;
+  for (double x : {-hx, hx})
+    for (double y : {-hy, hy})
+      for (double z : {0.0, bin.inner_height_mm + rim_margin_mm}) {
+        const double depth = (T_left_world * Eigen::Vector3d(x, y, z)).z();
+        z_min = std::min(z_min, depth);
+        z_max = std::max(z_max, depth);
+      }
+  require(z_min > 1.0, "the bin is not in front of the camera", "view pose",
+          "point the camera at the bin");
+  return shift_range_for_depths(rig, z_min, z_max);
+}
+
+void refine_shifts(const GrayImage& left, const GrayImage& right, const MatcherConfig& config,
+                   FloatImage& shift) {
+  if (config.refine_iterations == 0) return;
+  const int r = config.refine_window_px / 2;
+  const int w = left.cols, h = left.rows;
+  const FloatImage shift_in = shift.clone();
+  tbb::parallel_for(r, h - r, [&](int y) {
+    for (int x = r; x < w - r; ++x) {
+      const float s0 = shift_in(y, x);
+      if (!std::isfinite(s0)) continue;
+      double s = s0;
+      bool ok = true;
+      for (int it = 0; it < config.refine_iterations && ok; ++it) {
+        // Right samples at x + i - s (linear interpolation) and their x-derivative.
+        double sum_l = 0, sum_r = 0, sum_g = 0;
+        double ll[15 * 15], rr[15 * 15], gg[15 * 15];
+        int k = 0;
+        for (int j = -r; j <= r; ++j) {
+          const uint8_t* lrow = left[y + j];
+          const uint8_t* rrow = right[y + j];
+          for (int i = -r; i <= r; ++i, ++k) {
+            const double xr = x + i - s;
+            const int x0 = static_cast<int>(std::floor(xr));
+            if (x0 < 0 || x0 + 1 >= w) { ok = false; break; }
+            const double f = xr - x0;
+            ll[k] = lrow[x + i];
+            rr[k] = (1 - f) * rrow[x0] + f * rrow[x0 + 1];
+            gg[k] = static_cast<double>(rrow[x0 + 1]) - rrow[x0];
+            sum_l += ll[k], sum_r += rr[k], sum_g += gg[k];
+          }
+          if (!ok) break;
+        }
+        if (!ok) break;
+        const double inv = 1.0 / k, ml = sum_l * inv, mr = sum_r * inv, mg = sum_g * inv;
+        // e(s) = (L - mL) - (R(x - s) - mR); de/ds = (g - mg). Gauss-Newton: ds = -sum e g / sum g^2.
+        double num = 0, den = 0;
+        for (int q = 0; q < k; ++q) {
+          const double e = (ll[q] - ml) - (rr[q] - mr), g = gg[q] - mg;
+          num += e * g, den += g * g;
+        }
+        if (den < 1e-6) { ok = false; break; }
+        s -= num / den;
+        if (std::abs(s - s0) > config.refine_max_step_px) ok = false;
+      }
+      if (ok) shift(y, x) = static_cast<float>(s);
+    }
+  });
+}
+
+DepthImage match_depth(const GrayImage& left, const GrayImage& right, const StereoRig& rig,
+                       const ShiftRange& range, const MatcherConfig& config, FloatImage* shift_out) {
+  config.validate();
+  require(!left.empty() && left.size() == right.size(), "left and right images must have the same size",
+          "match_depth", "pass a rectified pair");
+  require(range.max_shift >= range.min_shift, "empty shift range", "match_depth",
+          "check the view's depth range");
+  const int offset = range.min_shift;
+  const int n = ((range.max_shift - range.min_shift + 1 + 15) / 16) * 16;
+  const int w = left.cols, h = left.rows;
+  // left_pad(X) = left(X - n); right_pad(X) = right(X - n - offset): SGBM's d at X = x_l + n
+  // compares right(x_l - d - offset), i.e. shift s = d + offset.
+  GrayImage left_pad(h, w + n, uint8_t{0}), right_pad(h, w + n, uint8_t{0});
+  left.copyTo(left_pad(cv::Rect(n, 0, w, h)));
+  const int dst0 = std::max(0, n + offset), src0 = dst0 - n - offset;
+  const int span = std::min(w + n - dst0, w - src0);
+  if (span > 0) right(cv::Rect(src0, 0, span, h)).copyTo(right_pad(cv::Rect(dst0, 0, span, h)));
+
+  const int bs = config.block_size_px;
+  int mode = cv::StereoSGBM::MODE_SGBM;
+  if (config.mode == "hh") mode = cv::StereoSGBM::MODE_HH;
+  if (config.mode == "3way") mode = cv::StereoSGBM::MODE_SGBM_3WAY;
+  auto sgbm = cv::StereoSGBM::create(0, n, bs, config.p1_per_pixel * bs * bs,
+                                     config.p2_per_pixel * bs * bs, config.lr_max_diff_px,
+                                     config.prefilter_cap, config.uniqueness_percent,
+                                     config.speckle_window_px, config.speckle_range_px, mode);
+  cv::Mat disparity;
+  sgbm->compute(left_pad, right_pad, disparity);  // CV_16S, 16 x disparity, < 0 invalid
+
+  FloatImage shift(h, w, std::numeric_limits<float>::quiet_NaN());
+  for (int y = 0; y < h; ++y) {
+    const auto* d = disparity.ptr<int16_t>(y) + n;
+    for (int x = 0; x < w; ++x)
+      // Disparities at the window's ends are clamped guesses, not matches.
+      if (d[x] > 0 && d[x] < 16 * (n - 1)) shift(y, x) = static_cast<float>(d[x] / 16.0 + offset);
+  }
+  refine_shifts(left, right, config, shift);
+  DepthImage depth(h, w, 0.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (!std::isfinite(shift(y, x))) continue;
+      const double z = rig.depth_from_shift(shift(y, x));
+      if (z > 0.0) depth(y, x) = static_cast<float>(z);
+      else shift(y, x) = std::numeric_limits<float>::quiet_NaN();
+    }
+  if (shift_out) *shift_out = shift;
+  return depth;
+}
+
+}  // namespace binfuse::sim

@@ -1,0 +1,69 @@
+#include "binfuse/sim/projector.h"
+
+#include <cmath>
+
+#include "binfuse/core/error.h"
+
+namespace binfuse::sim {
+
+namespace {
+
+// SplitMix64 finaliser: a well-mixed hash of the cell coordinates, so the pattern needs no storage.
+uint64_t mix(uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+double unit(uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; }
+
+}  // namespace
+
+void ProjectorConfig::validate() const {
+  require(dot_cell_px > 0.5, "dot cell must be larger than half a pixel", "dot_cell_px",
+          "use about 2.5 pixels");
+  require(dot_density > 0.0 && dot_density <= 1.0, "dot density must be in (0, 1]", "dot_density",
+          "use for example 0.5");
+  require(dot_radius_cells > 0.0 && dot_radius_cells < 1.0, "dot radius must be in (0, 1) cells",
+          "dot_radius_cells", "use for example 0.28");
+  require(background_level >= 0.0 && background_level < 1.0 && ambient >= 0.0,
+          "background level must be in [0, 1) and ambient >= 0", "background_level / ambient",
+          "use small non-negative values");
+  require(reference_distance_mm > 0.0, "reference distance must be positive",
+          "reference_distance_mm", "use 450");
+}
+
+DotPattern::DotPattern(const ProjectorConfig& config, double fx_px) : config_(config) {
+  config.validate();
+  cell_ = config.dot_cell_px / fx_px;
+  sigma_ = config.dot_radius_cells * cell_;
+}
+
+double DotPattern::value(const Eigen::Vector3d& p, double footprint_rad) const {
+  if (p.z() <= 0.0) return 0.0;
+  const double a = p.x() / p.z() / cell_, b = p.y() / p.z() / cell_;  // in cells
+  const double fa = std::floor(a), fb = std::floor(b);
+  const auto ia = static_cast<int64_t>(fa), ib = static_cast<int64_t>(fb);
+  // Blurring a Gaussian dot by the footprint widens it and keeps its energy.
+  const double s2 = (sigma_ * sigma_ + footprint_rad * footprint_rad) / (cell_ * cell_);
+  const double gain = (sigma_ * sigma_) / (cell_ * cell_) / s2;
+  double dots = 0.0;
+  for (int64_t dj = -1; dj <= 1; ++dj)
+    for (int64_t di = -1; di <= 1; ++di) {
+      const uint64_t key = static_cast<uint64_t>(ia + di) * 0x8DA6B343ull ^
+                           static_cast<uint64_t>(ib + dj) * 0xD8163841ull ^ config_.seed;
+      const uint64_t h = mix(key);
+      if (unit(h) >= config_.dot_density) continue;
+      const uint64_t h2 = mix(h);
+      // Dot centre jittered inside its cell (kept 0.2 cells from the border).
+      const double ca = static_cast<double>(ia + di) + 0.2 + 0.6 * unit(h2);
+      const double cb = static_cast<double>(ib + dj) + 0.2 + 0.6 * unit(mix(h2));
+      const double d2 = (a - ca) * (a - ca) + (b - cb) * (b - cb);
+      dots += gain * std::exp(-0.5 * d2 / s2);
+    }
+  dots = std::min(dots, 1.0);
+  return config_.background_level + (1.0 - config_.background_level) * dots;
+}
+
+}  // namespace binfuse::sim

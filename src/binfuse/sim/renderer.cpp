@@ -1,0 +1,259 @@
+#include "binfuse/sim/renderer.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "binfuse/core/error.h"
+
+namespace binfuse::sim {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+struct Radiance {
+  double projector = 0.0;  // projector-lit (units: grey value / exposure_dn)
+  double ambient = 0.0;    // room light only
+};
+
+double schlick(double f0, double cos_theta) {
+  const double m = std::clamp(1.0 - cos_theta, 0.0, 1.0);
+  return f0 + (1.0 - f0) * m * m * m * m * m;
+}
+
+// GGX / Trowbridge-Reitz microfacet BRDF with Smith-Schlick visibility and Schlick Fresnel.
+double ggx_brdf(const Material& m, double ndl, double ndv, double ndh, double vdh) {
+  const double a2 = m.roughness * m.roughness;
+  const double denom = ndh * ndh * (a2 - 1.0) + 1.0;
+  const double d = a2 / (kPi * denom * denom);
+  const double k = m.roughness / 2.0;
+  const double g = (ndl / (ndl * (1.0 - k) + k)) * (ndv / (ndv * (1.0 - k) + k));
+  return d * g * schlick(m.specular_weight, vdh) / (4.0 * ndl * ndv);
+}
+
+class Shader {
+ public:
+  Shader(const RayScene& scene, const RenderConfig& config, const Pose& T_world_projector, double fx)
+      : scene_(scene),
+        config_(config),
+        pattern_(config.projector, fx),
+        T_projector_world_(T_world_projector.inverse()),
+        projector_(T_world_projector.translation()),
+        fx_(fx) {}
+
+  // Radiance leaving point p (normal n, facing the viewer) towards unit direction `to_viewer`,
+  // lit by the projector and the room. `path_mm`: distance travelled from the camera, for the
+  // pixel footprint. `sprayed` evaluates the matte coating instead of the material.
+  Radiance direct(const Eigen::Vector3d& p, const Eigen::Vector3d& n, const Material& m,
+                  const Eigen::Vector3d& to_viewer, double path_mm, bool lit, double pattern) const {
+    Radiance r;
+    r.ambient = config_.projector.ambient * m.albedo;
+    if (!lit) return r;
+    const Eigen::Vector3d to_light = projector_ - p;
+    const double dist = to_light.norm();
+    const Eigen::Vector3d l = to_light / dist;
+    const double ndl = n.dot(l), ndv = n.dot(to_viewer);
+    if (ndl <= 0.0 || ndv <= 0.0) return r;
+    const double ref = config_.projector.reference_distance_mm;
+    const double irradiance = pattern * ref * ref / (dist * dist) * ndl;
+    double brdf_pi = m.albedo;  // pi x BRDF: a white Lambertian dot centre at 450 mm gives 1
+    if (m.specular_weight > 0.0) {
+      const Eigen::Vector3d h = (l + to_viewer).normalized();
+      brdf_pi += kPi * ggx_brdf(m, ndl, ndv, std::max(0.0, n.dot(h)), std::max(0.0, to_viewer.dot(h)));
+    }
+    (void)path_mm;
+    r.projector = irradiance * brdf_pi;
+    return r;
+  }
+
+  // Whether p sees the projector, and the pattern value there.
+  bool lit(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double path_mm, double& pattern) const {
+    const Eigen::Vector3d to_light = projector_ - p;
+    if (n.dot(to_light) <= 0.0) return false;
+    if (scene_.occluded(p + config_.surface_offset_mm * n, to_light, 0.0, 1.0 - 1e-4)) return false;
+    const Eigen::Vector3d q = T_projector_world_ * p;
+    // Camera pixel footprint seen from the projector: the pixel's angular size scaled by the
+    // distance ratio, as a standard deviation (a box of width 1 has sigma 0.29; optics add some).
+    const double footprint = 0.35 / fx_ * path_mm / std::max(q.norm(), 1e-6);
+    pattern = pattern_.value(q, footprint);
+    return true;
+  }
+
+  struct Pixel {
+    Radiance real, sprayed;
+  };
+
+  // Shades the camera ray origin + t dir (dir not necessarily unit) that hit `hit`.
+  Pixel shade(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, const RayHit& hit) const {
+    Pixel px;
+    const Eigen::Vector3d unit_dir = dir.normalized();
+    const double path = hit.t * dir.norm();
+    const Eigen::Vector3d p = origin + hit.t * dir;
+    const Eigen::Vector3d& n = hit.normal;
+    const Material& m = scene_.materials()[static_cast<size_t>(hit.material)];
+    double pattern = 0.0;
+    const bool is_lit = lit(p, n, path, pattern);
+    px.real = direct(p, n, m, -unit_dir, path, is_lit, pattern);
+    px.sprayed = hit.label > 0 ? direct(p, n, sprayed_, -unit_dir, path, is_lit, pattern) : px.real;
+    if (config_.mirror_bounce && m.has_mirror_bounce()) {
+      const Eigen::Vector3d r = unit_dir - 2.0 * unit_dir.dot(n) * n;
+      const double weight = m.mirror_weight * schlick(m.specular_weight, std::max(0.0, -unit_dir.dot(n)));
+      const Eigen::Vector3d start = p + config_.surface_offset_mm * n;
+      const RayHit second = scene_.intersect(start, r, 0.0, 1e30);
+      if (second.hit) {
+        const Eigen::Vector3d q = start + second.t * r;
+        const Material& mq = scene_.materials()[static_cast<size_t>(second.material)];
+        double pattern_q = 0.0;
+        const bool lit_q = lit(q, second.normal, path + second.t, pattern_q);
+        const Radiance rq = direct(q, second.normal, mq, -r, path + second.t, lit_q, pattern_q);
+        px.real.projector += weight * rq.projector;
+        px.real.ambient += weight * rq.ambient;
+      }
+    }
+    return px;
+  }
+
+ private:
+  const RayScene& scene_;
+  const RenderConfig& config_;
+  DotPattern pattern_;
+  Pose T_projector_world_;
+  Eigen::Vector3d projector_;
+  double fx_;
+  Material sprayed_ = sprayed_material();
+};
+
+Eigen::Vector3d pixel_ray(const Camera& c, const Pose& T_world_camera, int u, int v) {
+  return T_world_camera.linear() * Eigen::Vector3d((u - c.cx) / c.fx, (v - c.cy) / c.fy, 1.0);
+}
+
+struct CameraRadiance {
+  FloatImage real_on, real_off, sprayed_on;
+};
+
+CameraRadiance render_camera(const RayScene& scene, const Shader& shader, const Camera& cam,
+                             const Pose& T_world_camera, DepthImage* depth, LabelImage* labels,
+                             cv::Mat_<uint8_t>* materials) {
+  CameraRadiance out{FloatImage(cam.height, cam.width, 0.0f), FloatImage(cam.height, cam.width, 0.0f),
+                     FloatImage(cam.height, cam.width, 0.0f)};
+  if (depth) *depth = DepthImage(cam.height, cam.width, 0.0f);
+  if (labels) *labels = LabelImage(cam.height, cam.width, -1);
+  if (materials) *materials = cv::Mat_<uint8_t>(cam.height, cam.width, uint8_t{0});
+  const Eigen::Vector3d origin = T_world_camera.translation();
+  tbb::parallel_for(tbb::blocked_range<int>(0, cam.height, 4), [&](const tbb::blocked_range<int>& rows) {
+    for (int v = rows.begin(); v < rows.end(); ++v)
+      for (int u = 0; u < cam.width; ++u) {
+        const Eigen::Vector3d dir = pixel_ray(cam, T_world_camera, u, v);  // camera-frame z = 1
+        const RayHit hit = scene.intersect(origin, dir);
+        if (!hit.hit) continue;
+        if (depth) (*depth)(v, u) = static_cast<float>(hit.t);
+        if (labels) (*labels)(v, u) = hit.label;
+        if (materials) (*materials)(v, u) = static_cast<uint8_t>(std::min(hit.material + 1, 255));
+        const Shader::Pixel px = shader.shade(origin, dir, hit);
+        out.real_on(v, u) = static_cast<float>(px.real.projector + px.real.ambient);
+        out.real_off(v, u) = static_cast<float>(px.real.ambient);
+        out.sprayed_on(v, u) = static_cast<float>(px.sprayed.projector + px.sprayed.ambient);
+      }
+  });
+  return out;
+}
+
+}  // namespace
+
+void RenderConfig::validate() const {
+  projector.validate();
+  sensor.validate();
+  require(surface_offset_mm > 0.0 && surface_offset_mm < 1.0, "surface offset must be in (0, 1) mm",
+          "surface_offset_mm", "use about 0.01 mm");
+}
+
+Pose projector_pose(const StereoRig& rig, const Pose& T_world_left) {
+  Pose offset = Pose::Identity();
+  offset.translation() = Eigen::Vector3d(rig.baseline_mm / 2.0, 0.0, 0.0);
+  return T_world_left * offset;
+}
+
+Pose right_camera_pose(const StereoRig& rig, const Pose& T_world_left) {
+  Pose offset = Pose::Identity();
+  offset.translation() = Eigen::Vector3d(rig.baseline_mm, 0.0, 0.0);
+  return T_world_left * offset;
+}
+
+ViewImages render_view(const RayScene& scene, const StereoRig& rig, const Pose& T_world_left,
+                       const RenderConfig& config, uint64_t seed) {
+  config.validate();
+  rig.validate("render_view");
+  const Shader shader(scene, config, projector_pose(rig, T_world_left), rig.left.fx);
+  ViewImages v;
+  const CameraRadiance left = render_camera(scene, shader, rig.left, T_world_left, &v.exact_depth,
+                                            &v.labels, &v.material_ids);
+  const CameraRadiance right =
+      render_camera(scene, shader, rig.right, right_camera_pose(rig, T_world_left), nullptr, nullptr, nullptr);
+  const SensorConfig& s = config.sensor;
+  v.pattern_left = expose(left.real_on, s, 1.0, seed, 0);
+  v.pattern_right = expose(right.real_on, s, 1.0, seed, 1);
+  if (config.projector_off_images) {
+    v.stereo_left = expose(left.real_off, s, s.ambient_exposure_gain, seed, 2);
+    v.stereo_right = expose(right.real_off, s, s.ambient_exposure_gain, seed, 3);
+  }
+  if (config.sprayed_images) {
+    v.sprayed_left = expose(left.sprayed_on, s, 1.0, seed, 4);
+    v.sprayed_right = expose(right.sprayed_on, s, 1.0, seed, 5);
+  }
+  return v;
+}
+
+void render_truth(const RayScene& scene, const Camera& cam, const Pose& T_world_camera,
+                  DepthImage& depth, LabelImage& labels) {
+  depth = DepthImage(cam.height, cam.width, 0.0f);
+  labels = LabelImage(cam.height, cam.width, -1);
+  const Eigen::Vector3d origin = T_world_camera.translation();
+  tbb::parallel_for(0, cam.height, [&](int v) {
+    for (int u = 0; u < cam.width; ++u) {
+      const RayHit hit = scene.intersect(origin, pixel_ray(cam, T_world_camera, u, v));
+      if (!hit.hit) continue;
+      depth(v, u) = static_cast<float>(hit.t);
+      labels(v, u) = hit.label;
+    }
+  });
+}
+
+double Visibility::fraction(int object) const {
+  const auto k = static_cast<size_t>(object);
+  if (k >= projected_px.size() || projected_px[k] == 0) return 0.0;
+  return static_cast<double>(visible_px[k]) / static_cast<double>(projected_px[k]);
+}
+
+Visibility compute_visibility(const RayScene& scene, const Camera& cam, const Pose& T_world_camera,
+                              const LabelImage& labels) {
+  const auto n = static_cast<size_t>(scene.num_objects() + 1);
+  tbb::combinable<std::vector<int64_t>> projected([n] { return std::vector<int64_t>(n, 0); });
+  const Eigen::Vector3d origin = T_world_camera.translation();
+  tbb::parallel_for(0, cam.height, [&](int v) {
+    auto& counts = projected.local();
+    std::vector<int> hit_labels;
+    for (int u = 0; u < cam.width; ++u) {
+      hit_labels.clear();
+      scene.all_labels(origin, pixel_ray(cam, T_world_camera, u, v), hit_labels);
+      for (int l : hit_labels)
+        if (l > 0) ++counts[static_cast<size_t>(l)];
+    }
+  });
+  Visibility vis;
+  vis.projected_px.assign(n, 0);
+  vis.visible_px.assign(n, 0);
+  projected.combine_each([&](const std::vector<int64_t>& c) {
+    for (size_t k = 0; k < n; ++k) vis.projected_px[k] += c[k];
+  });
+  for (int v = 0; v < labels.rows; ++v)
+    for (int u = 0; u < labels.cols; ++u)
+      if (labels(v, u) > 0 && static_cast<size_t>(labels(v, u)) < n) ++vis.visible_px[static_cast<size_t>(labels(v, u))];
+  return vis;
+}
+
+}  // namespace binfuse::sim

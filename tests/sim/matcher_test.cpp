@@ -1,0 +1,96 @@
+#include "binfuse/sim/matcher.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "binfuse/core/error.h"
+#include "binfuse/sim/renderer.h"
+
+namespace binfuse::sim {
+namespace {
+
+double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+GrayImage random_texture(int w, int h, uint32_t seed) {
+  GrayImage img(h, w);
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> dist(0, 255);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) img(y, x) = static_cast<uint8_t>(dist(rng));
+  GrayImage blurred;
+  cv::GaussianBlur(img, blurred, cv::Size(0, 0), 0.8);
+  return blurred;
+}
+
+TEST(Matcher, RecoversIntegerShiftsOfEitherSign) {
+  const StereoRig rig = StereoRig::ensenso_default().scaled(0.25);
+  const GrayImage left = random_texture(320, 256, 1);
+  for (int shift : {-37, 12}) {
+    // right(x_l - s) = left(x_l)
+    GrayImage right(left.size(), uint8_t{0});
+    for (int y = 0; y < left.rows; ++y)
+      for (int x = 0; x < left.cols; ++x)
+        if (x - shift >= 0 && x - shift < left.cols) right(y, x - shift) = left(y, x);
+    FloatImage s;
+    match_depth(left, right, rig, {shift - 20, shift + 25}, MatcherConfig{}, &s);
+    std::vector<double> err;
+    for (int y = 10; y < s.rows - 10; ++y)
+      for (int x = 40; x < s.cols - 40; ++x)
+        if (std::isfinite(s(y, x))) err.push_back(std::abs(s(y, x) - static_cast<double>(shift)));
+    EXPECT_GT(err.size(), 0.8 * 236 * 240) << shift;
+    EXPECT_LT(median(err), 0.05) << shift;
+  }
+}
+
+TEST(Matcher, MatteTexturedPlaneAt450mmFullScaleIsBelow0p2mm) {
+  // Full-scale intrinsics, rendered on a crop of the image (same pixel size, less time): the
+  // bin floor (matte) seen from 450 mm, slightly tilted so shifts vary over the picture. The right
+  // crop starts 113 px further right, where the floor appears in the right image (this changes
+  // cx_r - cx_l, not the pixel geometry).
+  StereoRig rig = StereoRig::ensenso_default();
+  const int w = 480, h = 240, x0 = 379 - w / 2, y0 = 509 - h / 2, x0_right = x0 + 113;
+  rig.left.cx -= x0, rig.right.cx -= x0_right;
+  for (Camera* c : {&rig.left, &rig.right}) c->cy -= y0, c->width = w, c->height = h;
+  SimScene scene;
+  const RayScene rays(scene);
+  const Pose pose = look_at({-20, -30, 450}, {0, 0, 0}, Eigen::Vector3d::UnitY());
+  const ViewImages v = render_view(rays, rig, pose, RenderConfig{}, 11);
+  const ShiftRange range = shift_range_for_bin(rig, pose, scene.bin);
+  const DepthImage raw = match_depth(v.pattern_left, v.pattern_right, rig, range, MatcherConfig{});
+  std::vector<double> err;
+  int floor_px = 0;
+  for (int y = 0; y < raw.rows; ++y)
+    for (int x = 0; x < raw.cols; ++x) {
+      // Floor pixels by geometry: the exact surface point lies on z = 0.
+      const double z = v.exact_depth(y, x);
+      if (z <= 0) continue;
+      const Eigen::Vector3d p = pose * rig.left.backproject(x, y, z);
+      if (std::abs(p.z()) > 0.01) continue;
+      ++floor_px;
+      if (raw(y, x) > 0) err.push_back(std::abs(raw(y, x) - z));
+    }
+  ASSERT_GT(floor_px, 0.9 * w * h);
+  EXPECT_GT(static_cast<double>(err.size()), 0.9 * floor_px);  // nearly complete
+  EXPECT_LT(median(err), 0.2);
+  EXPECT_NEAR(v.exact_depth(h / 2, w / 2), 450.0, 30.0);
+}
+
+TEST(Matcher, BadInputIsAClearError) {
+  const StereoRig rig = StereoRig::ensenso_default().scaled(0.25);
+  const GrayImage a = random_texture(64, 48, 2), b = random_texture(32, 48, 3);
+  EXPECT_THROW(match_depth(a, b, rig, {0, 16}, MatcherConfig{}), Error);
+  MatcherConfig bad;
+  bad.mode = "fast";
+  EXPECT_THROW(match_depth(a, a, rig, {0, 16}, bad), Error);
+  EXPECT_THROW(match_depth(a, a, rig, {10, 0}, MatcherConfig{}), Error);
+  EXPECT_THROW(shift_range_for_depths(rig, -1, 10), Error);
+}
+
+}  // namespace
+}  // namespace binfuse::sim
