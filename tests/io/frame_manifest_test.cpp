@@ -164,6 +164,22 @@ TEST_F(FrameManifestTest, BadManifestsAreErrorsNamingTheProblem) {
   EXPECT_THROW(read_frame_manifest(tmp_ / "data/bad.json"), Error);
 }
 
+TEST_F(FrameManifestTest, RotationToleranceIsAParameter) {
+  // A rotation scaled by 1.0002 (|R^T R - I| = 4e-4, like 7-Scenes' slightly off poses).
+  std::ofstream(tmp_ / "data/p0.txt") << "1.0002 0 0 0  0 1.0002 0 0  0 0 1.0002 0  0 0 0 1";
+  nlohmann::json j = base_manifest();
+  EXPECT_THROW(read_frame_manifest(write(j)).load_pose(0), Error);
+  j["pose_rotation_tolerance"] = 1e-3;
+  const Pose p = read_frame_manifest(write(j)).load_pose(0);
+  // Accepted and re-orthonormalised.
+  EXPECT_NEAR((p.linear() - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-12);
+  // A clearly non-rigid pose stays an error.
+  j["frames"][1]["pose"] = {1.5, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  EXPECT_THROW(read_frame_manifest(write(j)), Error);
+  j["pose_rotation_tolerance"] = 0.5;
+  EXPECT_THROW(read_frame_manifest(write(j)), Error);
+}
+
 TEST(PoseTextFile, ReadsSixteenNumbersInRowMajorOrder) {
   test::TempDir tmp;
   std::ofstream(tmp / "p.txt") << "  7.0352107e-001\t  3.1905547e-001\t -6.3492483e-001\t -9.1287065e-001\t\n"

@@ -150,6 +150,11 @@ FrameManifest read_frame_manifest(const fs::path& path, const ManifestReadOption
   else if (unit == "m") m.pose_unit = PoseUnit::metre;
   else throw Error("pose_unit '" + unit + "' is unknown", where, "use \"m\" or \"mm\"");
 
+  m.pose_rotation_tolerance = get_number(j, "pose_rotation_tolerance", where, 1e-4);
+  require(m.pose_rotation_tolerance > 0.0 && m.pose_rotation_tolerance <= 0.1,
+          "pose_rotation_tolerance must be in (0, 0.1]", where,
+          "the default 1e-4 suits poses printed with 6+ digits; 1e-3 tolerates slightly scaled ones");
+
   require(j.contains("frames") && j["frames"].is_array() && !j["frames"].empty(),
           "manifest has no frames", where, "give \"frames\": [{\"depth\": ..., \"pose\": ...}, ...]");
   for (size_t i = 0; i < j["frames"].size(); ++i) {
@@ -172,7 +177,17 @@ FrameManifest read_frame_manifest(const fs::path& path, const ManifestReadOption
               frame.pose_path->string(), "check the manifest " + fwhere + " and the data root");
     } else {
       // Checked for shape and rigidity now (units and convention do not change rigidity).
-      frame.pose_inline = pose_to_row_major(pose_from_json(pose, fwhere + " pose"));
+      // Raw numbers are kept; the rigidity check (with the manifest's tolerance) runs now.
+      require(pose.is_array() && pose.size() == 16, "inline pose must be 16 numbers", fwhere,
+              "write 16 numbers, row-major 4x4, or a pose file name");
+      std::array<double, 16> values{};
+      for (size_t k = 0; k < 16; ++k) {
+        require(pose[k].is_number(), "inline pose entry is not a number", fwhere,
+                "write 16 numbers, row-major 4x4");
+        values[k] = pose[k].get<double>();
+      }
+      pose_from_row_major(values, fwhere + " pose", RigidityCheck{m.pose_rotation_tolerance});
+      frame.pose_inline = values;
     }
     m.frames.push_back(std::move(frame));
   }
@@ -220,7 +235,7 @@ Pose FrameManifest::load_pose(size_t frame) const {
   const std::string where = f.pose_path ? f.pose_path->string()
                                         : manifest_path.string() + " (frame " + f.name + " pose)";
   const std::array<double, 16> values = f.pose_path ? read_pose_text_file(*f.pose_path) : *f.pose_inline;
-  Pose pose = pose_from_row_major(values, where);
+  Pose pose = pose_from_row_major(values, where, RigidityCheck{pose_rotation_tolerance});
   if (pose_unit == PoseUnit::metre) pose.translation() *= 1000.0;
   if (pose_convention == PoseConvention::T_camera_world) pose = pose.inverse(Eigen::Isometry);
   return pose;

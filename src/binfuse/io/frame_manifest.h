@@ -37,6 +37,9 @@ struct FrameManifest {
   std::vector<int> invalid_raw_values;   // raw PNG values that mean "no depth" besides 0 (e.g. 65535)
   PoseConvention pose_convention = PoseConvention::T_world_camera;
   PoseUnit pose_unit = PoseUnit::millimetre;
+  // Largest accepted |R^T R - I| and |det R - 1| of a pose's rotation; rotations within it are
+  // re-orthonormalised (SVD). 7-Scenes poses deviate by about 1.6e-4, so its manifest uses 1e-3.
+  double pose_rotation_tolerance = 1e-4;
   std::vector<ManifestFrame> frames;
 
   // The frame's depth in mm (invalid = 0), validated size == camera size.
