@@ -1,0 +1,235 @@
+// binfuse confidence: photometric confidence C (SPEC §3) of one stereo pair with its depth or
+// disparity map, or of every view of a ROBI scene; optionally the inlier probability (SPEC §4),
+// an evaluation against ground truth (sparsification AUC) and a Fig. 3a-style picture.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "binfuse/core/error.h"
+#include "binfuse/core/parallel.h"
+#include "binfuse/io/atomic_file.h"
+#include "binfuse/io/depth_png.h"
+#include "binfuse/io/robi.h"
+#include "binfuse/stereo/confidence.h"
+#include "binfuse/stereo/confidence_figure.h"
+#include "binfuse/stereo/inlier_model.h"
+#include "binfuse/stereo/sgbm_matcher.h"
+#include "binfuse/stereo/sparsification.h"
+#include "command.h"
+#include "confidence_io.h"
+
+namespace binfuse::cli {
+namespace {
+
+struct ConfidenceArgs {
+  std::string scene;
+  std::string left, right, depth, disparity, camera, right_camera, camera_dir;
+  double disparity_scale = 1.0;
+  int shift_sign = 1;
+  int min_shift = 0, max_shift = 0;
+  bool match_sgbm = false;
+  std::string out, cost_curve, model, out_probability, gt_depth, gt_disparity, report, figure;
+  int threads = 0;
+  stereo::ConfidenceConfig config;
+  CLI::Option* min_opt = nullptr;
+  CLI::Option* max_opt = nullptr;
+};
+
+std::string summary(const stereo::ConfidenceEvaluation& e) {
+  std::string s = fmt::format("{} pixels, error rate (random AUC) {:.4f}, optimal AUC {:.4f}", e.pixels,
+                              e.error_rate, e.optimal_auc);
+  for (const auto& m : e.measures) s += fmt::format(", {} AUC {:.4f}", m.name, m.sparsification.curve.auc);
+  return s;
+}
+
+void print_cost_curve(const GrayImage& left, const GrayImage& right, const FloatImage& shifts,
+                      const stereo::ShiftRange& range, const std::string& spec,
+                      const stereo::ConfidenceConfig& config) {
+  int x = -1, y = -1;
+  char comma = 0;
+  std::istringstream in(spec);
+  require(static_cast<bool>(in >> x >> comma >> y) && comma == ',', "cannot read the pixel '" + spec + "'",
+          "--cost-curve", "give the pixel as x,y (column, row), e.g. --cost-curve 200,150");
+  const auto curve = stereo::cost_curve(left, right, x, y, range, {config.window_size_px});
+  const float s = shifts(y, x);
+  std::vector<float> costs;
+  for (const auto& p : curve) costs.push_back(p.cost);
+  std::cout << "shift,cost,local_minimum,assigned\n";
+  const int s1 = std::isfinite(s) ? static_cast<int>(std::lround(s)) : INT32_MIN;
+  std::vector<int> minima;
+  if (range.contains(s1)) minima = stereo::confidence_of_curve(costs, range.min_shift, s1, config.mlm_sigma).local_minima;
+  for (const auto& p : curve) {
+    const bool is_min = std::find(minima.begin(), minima.end(), p.shift) != minima.end();
+    std::cout << fmt::format("{},{:.6f},{},{}\n", p.shift, p.cost, is_min ? 1 : 0, p.shift == s1 ? 1 : 0);
+  }
+  if (range.contains(s1)) {
+    const auto c = stereo::confidence_of_curve(costs, range.min_shift, s1, config.mlm_sigma);
+    std::cerr << fmt::format("pixel ({}, {}): assigned shift {:.2f} -> {}, {} local minima, C_MLM {:.4f}, C {:.4f}\n",
+                             x, y, s, s1, c.local_minima.size(), c.mlm, c.confidence);
+  } else {
+    std::cerr << fmt::format("pixel ({}, {}): no assigned shift in the range\n", x, y);
+  }
+}
+
+void run_pair(ConfidenceArgs& a) {
+  require(!a.left.empty() && !a.right.empty(), "a pair needs --left and --right", "binfuse confidence",
+          "give --left L.bmp --right R.bmp, or a ROBI scene folder");
+  const int sources = int(!a.depth.empty()) + int(!a.disparity.empty()) + int(a.match_sgbm);
+  require(sources == 1, "give exactly one of --depth, --disparity, --match-sgbm", "binfuse confidence",
+          "--depth D.png (with --camera) for a ROBI-like rig, --disparity D.png for a plain rectified pair");
+  require((a.min_opt->count() > 0) == (a.max_opt->count() > 0), "give both --min-shift and --max-shift or neither",
+          "--min-shift/--max-shift", "e.g. --min-shift 0 --max-shift 63");
+  require(!a.out.empty(), "no output file given", "--out", "give --out conf.tiff");
+  const GrayImage left = io::read_gray_image(a.left), right = io::read_gray_image(a.right);
+  std::optional<StereoRig> rig;
+  if (!a.depth.empty() || !a.gt_depth.empty()) rig = read_rig(a.camera, a.right_camera);
+  FloatImage shifts;
+  std::optional<stereo::ShiftRange> range;
+  if (a.min_opt->count() > 0) range = stereo::ShiftRange{a.min_shift, a.max_shift};
+  if (!a.depth.empty()) {
+    shifts = stereo::shifts_from_depth(read_depth_any(a.depth, rig->depth_unit_mm), *rig);
+  } else if (!a.disparity.empty()) {
+    const cv::Mat d = read_disparity(a.disparity);
+    require(d.size() == left.size(),
+            fmt::format("disparity map is {}x{} but the images are {}x{}", d.cols, d.rows, left.cols, left.rows),
+            a.disparity, "pass the disparity map of this left image");
+    shifts = stereo::shifts_from_disparity(d, a.disparity_scale, a.shift_sign);
+  } else {
+    require(range.has_value(), "--match-sgbm needs the search range", "--min-shift/--max-shift",
+            "e.g. --min-shift 0 --max-shift 63 for Middlebury 2003");
+    shifts = stereo::sgbm_shifts(left, right, *range);
+  }
+  if (!range) range = stereo::shift_range_of(shifts, a.config.shift_margin_px);
+  require(!range->empty(), "the depth/disparity map has no valid pixel, so the shift range is empty",
+          a.depth.empty() ? a.disparity : a.depth, "check the file, or give --min-shift and --max-shift");
+  if (!a.cost_curve.empty()) print_cost_curve(left, right, shifts, *range, a.cost_curve, a.config);
+
+  ThreadLimit threads(a.threads);
+  a.config.left_right_baseline = !a.report.empty();
+  const auto maps = stereo::compute_confidence(left, right, shifts, *range, a.config);
+  if (maps.pixels_outside_range > 0)
+    spdlog::warn("{} of {} pixels have their assigned shift outside [{}, {}]: confidence NaN",
+                 maps.pixels_outside_range, maps.pixels_with_shift, range->min_shift, range->max_shift);
+  write_float_tiff(a.out, maps.confidence);
+  std::cout << fmt::format("confidence of {} pixels over shifts [{}, {}] -> {}\n", maps.pixels_with_shift,
+                           range->min_shift, range->max_shift, a.out);
+  if (!a.model.empty()) {
+    require(!a.out_probability.empty(), "--model needs --out-probability", "--out-probability",
+            "give --out-probability pi.tiff");
+    const auto model = stereo::InlierModel::load(a.model);
+    write_float_tiff(a.out_probability, model.probability_map(maps.confidence));
+  }
+  FloatImage truth;
+  if (!a.gt_depth.empty()) truth = stereo::shifts_from_depth(read_depth_any(a.gt_depth, rig->depth_unit_mm), *rig);
+  if (!a.gt_disparity.empty()) {
+    const cv::Mat d = read_disparity(a.gt_disparity);
+    require(d.size() == left.size(), "ground-truth disparity does not fit the images", a.gt_disparity,
+            "pass the ground truth of this left image");
+    truth = stereo::shifts_from_disparity(d, a.disparity_scale, a.shift_sign);
+  }
+  if (!a.report.empty()) {
+    require(!truth.empty(), "--report needs ground truth", "--report", "give --gt-disparity or --gt-depth");
+    const auto e = stereo::evaluate_confidence_maps(maps, shifts, truth, {});
+    io::write_bytes_atomically(a.report, e.to_json());
+    std::cout << summary(e) << " -> " << a.report << "\n";
+  }
+  if (!a.figure.empty()) {
+    const FloatImage error = truth.empty() ? FloatImage() : stereo::shift_error(shifts, truth);
+    write_png(a.figure, stereo::render_confidence_figure(shifts, maps.confidence, error));
+  }
+}
+
+void run_scene(ConfidenceArgs& a) {
+  require(!a.out.empty(), "no output folder given", "--out", "give --out <folder> for CONF_<view>.tiff");
+  io::RobiReadOptions options;
+  if (!a.camera_dir.empty()) options.camera_dir = a.camera_dir;
+  const io::RobiScene scene = io::read_robi_scene(a.scene, options);
+  std::optional<stereo::InlierModel> model;
+  if (!a.model.empty()) model = stereo::InlierModel::load(a.model);
+  ThreadLimit threads(a.threads);
+  const std::filesystem::path out(a.out);
+  std::filesystem::create_directories(out);
+  nlohmann::json report;
+  report["scene"] = scene.scene_dir.string();
+  report["window_size_px"] = a.config.window_size_px;
+  report["mlm_sigma"] = a.config.mlm_sigma;
+  size_t done = 0;
+  for (size_t v = 0; v < scene.views.size(); ++v) {
+    const auto& view = scene.views[v];
+    if (!view.has_pattern) {
+      spdlog::warn("view {} has no StereoPattern pair: skipped", view.name);
+      continue;
+    }
+    const auto [left, right] = scene.load_pattern_pair(v);
+    const FloatImage shifts = stereo::shifts_from_depth(scene.load_depth(v), scene.rig);
+    const stereo::ShiftRange range = stereo::shift_range_of(shifts, a.config.shift_margin_px);
+    if (range.empty()) {
+      spdlog::warn("view {} has no valid depth: skipped", view.name);
+      continue;
+    }
+    stereo::ConfidenceConfig config = a.config;
+    config.left_right_baseline = view.has_gt_depth;
+    const auto maps = stereo::compute_confidence(left, right, shifts, range, config);
+    write_float_tiff(out / ("CONF_" + view.name + ".tiff"), maps.confidence);
+    if (model) write_float_tiff(out / ("PI_" + view.name + ".tiff"), model->probability_map(maps.confidence));
+    nlohmann::json jv = {{"view", view.name}, {"min_shift", range.min_shift}, {"max_shift", range.max_shift},
+                         {"pixels", maps.pixels_with_shift}};
+    if (view.has_gt_depth) {
+      const FloatImage truth = stereo::shifts_from_depth(scene.load_gt_depth(v), scene.rig);
+      const auto e = stereo::evaluate_confidence_maps(maps, shifts, truth, {});
+      jv["evaluation"] = nlohmann::json::parse(e.to_json());
+      std::cout << view.name << ": " << summary(e) << "\n";
+    }
+    report["views"].push_back(jv);
+    ++done;
+  }
+  io::write_bytes_atomically(out / "confidence_report.json", report.dump(2) + "\n");
+  std::cout << fmt::format("{} of {} views -> {}\n", done, scene.views.size(), out.string());
+}
+
+const RegisterCommand reg("confidence", [](CLI::App& app) {
+  auto a = std::make_shared<ConfidenceArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "confidence", "photometric confidence (NCC + MLM, SPEC §3) of a stereo pair's depth/disparity, or of a ROBI scene");
+  sub->add_option("scene", a->scene, "ROBI scene folder (.../<Object>/Scene_<n>): all views, --out is a folder");
+  sub->add_option("--left", a->left, "left rectified (pattern) image; colour is converted to grey");
+  sub->add_option("--right", a->right, "right rectified (pattern) image");
+  sub->add_option("--depth", a->depth, "raw depth: 16-bit PNG (x depth_unit) or float TIFF, mm; needs --camera");
+  sub->add_option("--disparity", a->disparity, "raw disparity of a plain rectified pair (PNG/TIFF)");
+  sub->add_flag("--match-sgbm", a->match_sgbm, "compute the raw disparity with OpenCV StereoSGBM over --min/--max-shift");
+  sub->add_option("--disparity-scale", a->disparity_scale, "shift = sign x scale x stored value (Middlebury: 0.25)")
+      ->capture_default_str();
+  sub->add_option("--shift-sign", a->shift_sign, "+1: x_r = x_l - d (Middlebury), -1: x_r = x_l + d")
+      ->capture_default_str();
+  sub->add_option("--camera", a->camera, "camera folder (Ensenso_{LEFT,RIGHT,DEPTH}.yml) or the left camera's YAML");
+  sub->add_option("--right-camera", a->right_camera, "right camera YAML when --camera is a file (default: the left)");
+  sub->add_option("--camera-dir", a->camera_dir, "scene mode: camera folder when <root>/cam has none");
+  a->min_opt = sub->add_option("--min-shift", a->min_shift, "smallest shift x_l - x_r searched (default: from the map)");
+  a->max_opt = sub->add_option("--max-shift", a->max_shift, "largest shift searched");
+  sub->add_option("--out", a->out, "confidence TIFF (pair) or output folder (scene)")->required();
+  sub->add_option("--cost-curve", a->cost_curve, "x,y: print that pixel's cost curve as CSV to stdout");
+  sub->add_option("--model", a->model, "inlier model JSON: also write the inlier probability");
+  sub->add_option("--out-probability", a->out_probability, "inlier probability TIFF (pair mode, with --model)");
+  sub->add_option("--gt-disparity", a->gt_disparity, "ground-truth disparity (same scale and sign flags)");
+  sub->add_option("--gt-depth", a->gt_depth, "ground-truth depth (as --depth)");
+  sub->add_option("--report", a->report, "evaluation JSON: sparsification curves and AUC vs NCC alone and left-right");
+  sub->add_option("--figure", a->figure, "PNG: confidence over disparity | error map (as the paper's Fig. 3a)");
+  sub->add_option("--threads", a->threads, "worker threads (0 = all)")->capture_default_str();
+  add_confidence_flags(*sub, a->config);
+  sub->callback([a] {
+    stereo::validate(a->config);
+    if (!a->scene.empty()) {
+      require(a->left.empty() && a->right.empty(), "give a scene folder or --left/--right, not both",
+              "binfuse confidence", "drop one of them");
+      run_scene(*a);
+    } else {
+      run_pair(*a);
+    }
+  });
+});
+
+}  // namespace
+}  // namespace binfuse::cli
