@@ -132,6 +132,43 @@ TEST(DepthPng, BadFilesAreErrorsNamingTheFile) {
   expect_error_naming([&] { read_depth_png(tmp / "full.png", 0.0); }, "full.png");
 }
 
+// Nothing crashes: truncated and randomly changed PNG / BMP files read or give a binfuse::Error.
+TEST(DepthPng, TruncatedAndMutatedFilesNeverCrash) {
+  test::TempDir tmp;
+  DepthImage d(16, 24);
+  cv::randu(d, 1.0f, 2000.0f);
+  write_depth_png(tmp / "d.png", d, kUnit);
+  GrayImage g(16, 24);
+  cv::randu(g, 0, 256);
+  write_gray_image(tmp / "g.bmp", g);
+  write_gray_image(tmp / "g.png", g);
+  cv::RNG rng(5);
+  size_t errors = 0;
+  for (const char* name : {"d.png", "g.bmp", "g.png"}) {
+    const std::string original = read_file_bytes(tmp / name, "test");
+    const bool depth = name[0] == 'd';
+    const auto attempt = [&](const std::string& bytes) {
+      write_bytes_atomically(tmp / (std::string("fuzz_") + name), bytes);
+      try {
+        if (depth) read_depth_png(tmp / (std::string("fuzz_") + name), kUnit);
+        else read_gray_image(tmp / (std::string("fuzz_") + name));
+      } catch (const Error&) {
+        ++errors;
+      }
+    };
+    for (size_t n = 0; n < original.size(); n += 7) attempt(original.substr(0, n));
+    for (int k = 0; k < 100; ++k) {
+      std::string bytes = original;
+      // Headers are where decoders go wrong: mutate the first 64 bytes mostly.
+      const int span = k % 2 == 0 ? std::min<int>(64, static_cast<int>(bytes.size()))
+                                  : static_cast<int>(bytes.size());
+      bytes[static_cast<size_t>(rng.uniform(0, span))] = static_cast<char>(rng.uniform(0, 256));
+      attempt(bytes);
+    }
+  }
+  EXPECT_GT(errors, 50u);
+}
+
 TEST(GrayImage, BmpAndPngRoundTripsAreBitExact) {
   test::TempDir tmp;
   GrayImage g(31, 45);

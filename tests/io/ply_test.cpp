@@ -235,5 +235,45 @@ TEST(Ply, CorruptFilesAreErrorsNamingTheFile) {
   EXPECT_THROW(read_ply_mesh(tmp / "missing.ply"), Error);
 }
 
+// Nothing crashes: every truncation and many random byte changes of valid files either read or
+// give a binfuse::Error (never another exception, never a crash or a read past the buffer).
+TEST(Ply, TruncatedAndMutatedFilesNeverCrash) {
+  test::TempDir tmp;
+  Mesh m = sample_mesh();
+  m.vertices.resize(6);
+  m.normals.resize(6);
+  for (auto& [name, values] : m.vertex_attributes) values.resize(6);
+  m.triangles = {{0, 1, 2}, {3, 4, 5}};
+  write_ply(tmp / "ascii.ply", m, PlyWriteOptions{false});
+  std::vector<std::string> originals = {binary_file(false), binary_file(true),
+                                        read_file_bytes(tmp / "ascii.ply", "ply")};
+  write_ply(tmp / "bin.ply", m);
+  originals.push_back(read_file_bytes(tmp / "bin.ply", "ply"));
+  cv::RNG rng(11);
+  size_t errors = 0, reads = 0;
+  const auto attempt = [&](const std::string& bytes) {
+    write_bytes_atomically(tmp / "fuzz.ply", bytes);
+    try {
+      read_ply_mesh(tmp / "fuzz.ply");
+      read_ply_cloud(tmp / "fuzz.ply");
+      ++reads;
+    } catch (const Error&) {
+      ++errors;
+    }
+  };
+  for (const std::string& original : originals) {
+    for (size_t n = 0; n < original.size(); ++n) attempt(original.substr(0, n));
+    for (int k = 0; k < 300; ++k) {
+      std::string bytes = original;
+      for (int flips = rng.uniform(1, 4); flips > 0; --flips)
+        bytes[static_cast<size_t>(rng.uniform(0, static_cast<int>(bytes.size())))] =
+            static_cast<char>(rng.uniform(0, 256));
+      attempt(bytes);
+    }
+  }
+  EXPECT_GT(errors, 1000u);
+  EXPECT_GT(reads, 10u);  // some mutations only change values
+}
+
 }  // namespace
 }  // namespace binfuse::io

@@ -72,6 +72,7 @@ void expect_on_plane(const RobiScene& s, size_t view, const DepthImage& depth, c
       worst = std::max(worst, std::abs(p.z()));
     }
   EXPECT_GT(valid, static_cast<size_t>(depth.total() / 2)) << what << " view " << view;
+  std::cout << what << " view " << view << ": " << valid << " valid, worst abs(z_world) " << worst << " mm\n";
   EXPECT_LT(worst, 0.1) << what << " view " << view << ": worst |z_world| = " << worst << " mm";
 }
 
@@ -113,6 +114,7 @@ TEST(RealdataRobiSample, PatternPairMatchesTheRigFormula) {
   for (size_t v = 0; v < s.views.size(); ++v) {
     const double right_formula = mean_abs_difference(s, v, 1.0);
     const double no_offset = mean_abs_difference(s, v, 0.0);
+    std::cout << "view " << v << ": mean abs difference " << right_formula << " (rig formula) vs " << no_offset << " (no principal offset)\n";
     EXPECT_LT(right_formula, 0.5 * no_offset) << "view " << v << ": " << right_formula << " vs " << no_offset;
   }
   const auto [l, r] = s.load_stereo_pair(0);

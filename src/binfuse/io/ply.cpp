@@ -212,6 +212,15 @@ class BodyReader {
   std::string where_;
 };
 
+// double -> float without undefined behaviour for values beyond float's range (they become +-inf,
+// which Mesh::validate then reports for positions).
+float to_float(double v) {
+  constexpr double kMax = static_cast<double>(std::numeric_limits<float>::max());
+  if (v > kMax) return std::numeric_limits<float>::infinity();
+  if (v < -kMax) return -std::numeric_limits<float>::infinity();
+  return static_cast<float>(v);
+}
+
 struct PlyData {
   std::vector<Eigen::Vector3f> vertices;
   std::vector<Eigen::Vector3f> normals;
@@ -294,7 +303,7 @@ PlyData read_ply(const fs::path& path, bool want_faces) {
             skip_property(in, p);
             continue;
           }
-          const auto value = static_cast<float>(in.read(p.kind));
+          const float value = to_float(in.read(p.kind));
           if (role[i] < 3) position[role[i]] = value;
           else if (role[i] < 6) normal[role[i] - 3] = value;
           else attribute_of[i]->push_back(value);
