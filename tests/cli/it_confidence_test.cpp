@@ -1,0 +1,137 @@
+// binfuse confidence / train-inlier-model end to end on files written here: a random-dot pair
+// with a known shift, and the bad inputs of issue 4 (exit status 2 and a clear message).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <cmath>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <sstream>
+
+#include "test_support.h"
+
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string output;  // stdout + stderr
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(BINFUSE_BINARY_PATH) + " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf{};
+  size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+class ConfidenceCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::mt19937 rng(3);
+    std::uniform_int_distribution<int> d(0, 255);
+    cv::Mat_<uint8_t> left(60, 100), right(60, 100);
+    for (int y = 0; y < 60; ++y)
+      for (int x = 0; x < 100; ++x) left(y, x) = static_cast<uint8_t>(d(rng));
+    for (int y = 0; y < 60; ++y)
+      for (int x = 0; x < 100; ++x) right(y, x) = left(y, std::min(99, x + 5));  // shift 5
+    cv::imwrite(path("L.png"), left);
+    cv::imwrite(path("R.png"), right);
+    cv::Mat colour;
+    cv::cvtColor(right, colour, cv::COLOR_GRAY2BGR);
+    cv::imwrite(path("Rcolour.png"), colour);
+    cv::imwrite(path("small.png"), cv::Mat_<uint8_t>(50, 100, uint8_t{0}));
+    cv::Mat_<uint16_t> disp(60, 100, uint16_t{20});  // 5 px at scale 0.25
+    cv::imwrite(path("D.png"), disp);
+    cv::imwrite(path("Dsmall.png"), cv::Mat_<uint16_t>(30, 100, uint16_t{20}));
+    cv::imwrite(path("Dzero.png"), cv::Mat_<uint16_t>(60, 100, uint16_t{0}));
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string pair(const std::string& right = "R.png") const {
+    return "confidence --left " + path("L.png") + " --right " + path(right);
+  }
+  binfuse::test::TempDir dir_;
+};
+
+TEST_F(ConfidenceCli, PairWithDisparityWritesConfidenceAndCostCurve) {
+  const Result r = run(pair() + " --disparity " + path("D.png") + " --disparity-scale 0.25 --out " +
+                       path("c.tiff") + " --cost-curve 50,30 --figure " + path("f.png"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const cv::Mat c = cv::imread(path("c.tiff"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(c.type(), CV_32F);
+  EXPECT_GT(c.at<float>(30, 50), 0.9f);
+  EXPECT_NE(r.output.find("shift,cost,local_minimum,assigned"), std::string::npos);
+  EXPECT_NE(r.output.find("\n5,0.000000,1,1"), std::string::npos) << r.output;
+  EXPECT_FALSE(cv::imread(path("f.png")).empty());
+}
+
+TEST_F(ConfidenceCli, ColourIsConvertedWithAWarning) {
+  const Result r = run(pair("Rcolour.png") + " --disparity " + path("D.png") +
+                       " --disparity-scale 0.25 --out " + path("c.tiff"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("converted to grey"), std::string::npos) << r.output;
+}
+
+TEST_F(ConfidenceCli, BadInputExitsWithStatus2AndSaysWhy) {
+  const std::string d = " --disparity " + path("D.png") + " --disparity-scale 0.25 --out " + path("x.tiff");
+  Result r = run(pair("small.png") + d);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("100x60"), std::string::npos) << r.output;  // sizes named
+  r = run(pair() + " --disparity " + path("Dsmall.png") + " --out " + path("x.tiff"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("disparity"), std::string::npos) << r.output;
+  r = run(pair() + " --disparity " + path("Dzero.png") + " --out " + path("x.tiff"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("empty"), std::string::npos) << r.output;
+  r = run(pair() + d + " --min-shift 9 --max-shift 3");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("empty"), std::string::npos) << r.output;
+  r = run(pair() + d + " --window 81");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("larger than the image"), std::string::npos) << r.output;
+  r = run(pair() + " --out " + path("x.tiff"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_FALSE(std::filesystem::exists(path("x.tiff")));
+  r = run(pair() + " --depth " + path("D.png") + " --out " + path("x.tiff"));  // no camera
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--camera"), std::string::npos) << r.output;
+}
+
+TEST_F(ConfidenceCli, TrainInlierModelRejectsUnknownFolders) {
+  const Result r = run("train-inlier-model " + dir_.path().string() + " --out " + path("m.json"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("neither a ROBI scene"), std::string::npos) << r.output;
+}
+
+TEST(ConfidenceCliRealdata, TrainOnMiddleburyAndApply) {
+  BINFUSE_REQUIRE_SHARED_DATA("stereo/middlebury2003/cones");
+  binfuse::test::TempDir dir;
+  const auto m = binfuse::test::shared_data() / "stereo/middlebury2003";
+  Result r = run("train-inlier-model " + (m / "cones").string() + " --out " + (dir / "model.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run("confidence --left " + (m / "teddy/im2.png").string() + " --right " + (m / "teddy/im6.png").string() +
+          " --match-sgbm --min-shift 0 --max-shift 63 --out " + (dir / "c.tiff").string() + " --model " +
+          (dir / "model.json").string() + " --out-probability " + (dir / "pi.tiff").string() +
+          " --gt-disparity " + (m / "teddy/disp2.png").string() + " --disparity-scale 0.25 --report " +
+          (dir / "r.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const cv::Mat pi = cv::imread((dir / "pi.tiff").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(pi.type(), CV_32F);
+  double lo = 0, hi = 0;
+  cv::Mat finite = pi == pi;  // NaN != NaN
+  cv::minMaxLoc(pi, &lo, &hi, nullptr, nullptr, finite);
+  EXPECT_GE(lo, 0.0);
+  EXPECT_LE(hi, 1.0);
+  EXPECT_GT(hi, 0.9);  // confident pixels map to a high inlier probability
+}
+
+}  // namespace
