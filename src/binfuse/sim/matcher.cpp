@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
 
 #include "binfuse/core/error.h"
@@ -23,7 +24,7 @@ void MatcherConfig::validate() const {
           "refinement needs iterations >= 0, an odd window and a positive step limit", "refine_*",
           "use 3 iterations, an odd window up to 15 (7), step 1");
   require(uniqueness_percent >= 0 && lr_max_diff_px >= 0 && speckle_window_px >= 0 &&
-              speckle_range_px >= 0 && prefilter_cap > 0,
+              speckle_range_px >= 0 && prefilter_cap > 0 && min_texture_dn >= 0.0,
           "matcher filter settings must be non-negative", "matcher", "use the documented defaults");
 }
 
@@ -138,6 +139,19 @@ DepthImage match_depth(const GrayImage& left, const GrayImage& right, const Ster
       if (d[x] > 0 && d[x] < 16 * (n - 1)) shift(y, x) = static_cast<float>(d[x] / 16.0 + offset);
   }
   refine_shifts(left, right, config, shift);
+  if (config.min_texture_dn > 0.0) {
+    // Local standard deviation from box-filtered moments (O(1) per pixel).
+    cv::Mat_<float> l, mean, mean_sq;
+    left.convertTo(l, CV_32F);
+    const cv::Size win(config.refine_window_px, config.refine_window_px);
+    cv::boxFilter(l, mean, CV_32F, win);
+    cv::boxFilter(l.mul(l), mean_sq, CV_32F, win);
+    const auto min_var = static_cast<float>(config.min_texture_dn * config.min_texture_dn);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        if (mean_sq(y, x) - mean(y, x) * mean(y, x) < min_var)
+          shift(y, x) = std::numeric_limits<float>::quiet_NaN();
+  }
   DepthImage depth(h, w, 0.0f);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {

@@ -25,6 +25,9 @@ struct MatcherConfig {
   int speckle_window_px = 100;      // connected regions smaller than this are removed ...
   int speckle_range_px = 1;         // ... when their shifts vary less than this
   int prefilter_cap = 31;
+  // Texture test of the firmware: a left pixel whose window (refine_window_px) has a grey-value
+  // standard deviation below this gets no depth (dark mirror surfaces, saturated highlights).
+  double min_texture_dn = 3.0;
   // Sub-pixel refinement after SGBM (0 = off): Gauss-Newton steps minimising the zero-mean SSD
   // between the left window and the linearly interpolated right window over a continuous shift.
   // SGBM's parabola fit alone is biased towards integer shifts by about 0.1 px ("pixel locking"),

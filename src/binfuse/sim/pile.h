@@ -1,0 +1,41 @@
+// Piles of parts in the bin by rigid-body physics (SPEC §11 "Scene"): Bullet, parts collide as
+// compounds of convex hulls (their convex pieces), the bin as static boxes; parts are dropped
+// with random orientations and simulated until at rest. "full" bins stack many parts (severe
+// occlusion), "low" bins drop a few parts at separated places. Deterministic for a seed:
+// single-threaded Bullet, fixed time step, no wall-clock dependence.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "binfuse/sim/scene.h"
+
+namespace binfuse::sim {
+
+struct PileConfig {
+  std::string bin = "full";     // full | low
+  int num_parts = 0;            // 0 = the part's full_bin_count / low_bin_count
+  uint64_t seed = 0;
+  double time_step_s = 1.0 / 300.0;  // fixed physics step (CCD guards thin parts)
+  double max_time_s = 10.0;          // simulated time limit
+  double rest_motion_mm = 0.5;       // at rest: over rest_hold_s no part moved more than this ...
+  double rest_turn_deg = 0.5;        // ... nor turned more than this
+  double rest_hold_s = 0.5;
+  double friction = 0.6;
+  double restitution = 0.05;
+  double density_g_cm3 = 7.8;        // steel; only ratios matter (one kind of part per bin)
+  void validate() const;
+};
+
+struct PileResult {
+  std::vector<SceneObject> objects;  // parts that ended inside the bin
+  int dropped = 0;                   // parts dropped
+  bool at_rest = false;              // false when max_time_s ran out first
+  double simulated_s = 0.0;
+};
+
+// Drops parts of `part_index` (into scene.parts) into scene.bin; scene.objects is not changed.
+PileResult drop_pile(const SimScene& scene, int part_index, const PileConfig& config);
+
+}  // namespace binfuse::sim
