@@ -54,7 +54,7 @@ class Bytes {
 
 TEST(Ply, ReadsHandWrittenAscii) {
   test::TempDir tmp;
-  std::ofstream(tmp / "quad.ply") << "ply\nformat ascii 1.0\ncomment hand-written\n"
+  std::ofstream(tmp / "quad.ply") << "ply\r\nformat ascii 1.0\r\ncomment hand-written, not end_header\n"
                                      "element vertex 4\nproperty float x\nproperty float y\n"
                                      "property float z\nproperty uchar red\nproperty float sigma\n"
                                      "element face 2\nproperty list uchar int vertex_indices\n"

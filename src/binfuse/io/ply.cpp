@@ -78,14 +78,26 @@ Header parse_header(const std::string& bytes, const std::string& where) {
   require(bytes.size() >= 4 && bytes.compare(0, 3, "ply") == 0 &&
               (bytes[3] == '\n' || bytes[3] == '\r'),
           "not a PLY file (it does not start with 'ply')", where, fix);
-  const size_t end = bytes.find("end_header");
-  require(end != std::string::npos && end < (size_t{1} << 20),
+  // The header ends at the first line that is exactly "end_header" (a comment may mention it).
+  size_t end = std::string::npos;
+  size_t body = 0;
+  for (size_t start = 0; start < bytes.size() && start < (size_t{1} << 20);) {
+    const size_t newline = bytes.find('\n', start);
+    if (newline == std::string::npos) break;
+    std::string text = bytes.substr(start, newline - start);
+    while (!text.empty() && (text.back() == '\r' || text.back() == ' ' || text.back() == '\t'))
+      text.pop_back();
+    if (text == "end_header") {
+      end = start;
+      body = newline + 1;
+      break;
+    }
+    start = newline + 1;
+  }
+  require(end != std::string::npos,
           "PLY header has no 'end_header' line (truncated or garbage header)", where, fix);
-  size_t body = bytes.find('\n', end);
-  require(body != std::string::npos, "PLY header ends without a newline after end_header", where,
-          fix);
   Header h;
-  h.body_offset = body + 1;
+  h.body_offset = body;
   std::istringstream lines(bytes.substr(0, end));
   std::string line;
   std::getline(lines, line);  // "ply"
