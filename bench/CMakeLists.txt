@@ -1,1 +1,27 @@
 find_package(benchmark REQUIRED)
+
+# geometry (issue 5): sigma_p of a full 1280x1024 depth map; PCL's MovingLeastSquares as the peer
+# when PCL is installed (libpcl-dev, scripts/install-deps.sh --bench).
+if(TARGET binfuse_geometry)
+  add_executable(bench_geometry geometric_uncertainty_bench.cpp)
+  target_link_libraries(bench_geometry PRIVATE binfuse::geometry benchmark::benchmark)
+  target_include_directories(bench_geometry PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  binfuse_set_compiler_options(bench_geometry)
+  # Debian's PCLConfig loads VTK, whose targets name MPI::MPI_C: that needs C enabled and MPI found
+  # first, or the configuration fails even though the bench uses no VTK.
+  enable_language(C)
+  find_package(MPI QUIET COMPONENTS C)
+  find_package(PCL QUIET COMPONENTS common kdtree search surface)
+  if(PCL_FOUND)
+    target_include_directories(bench_geometry SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+    target_link_libraries(bench_geometry PRIVATE ${PCL_LIBRARIES})
+    target_compile_definitions(bench_geometry PRIVATE BINFUSE_HAVE_PCL=1)
+  endif()
+endif()
+
+# stereo (issue 4): confidence of a 1280x1024 pattern pair vs OpenCV StereoSGBM on the same pair.
+if(TARGET binfuse_stereo)
+  add_executable(bench_stereo stereo_confidence_bench.cpp)
+  target_link_libraries(bench_stereo PRIVATE binfuse::stereo benchmark::benchmark)
+  binfuse_set_compiler_options(bench_stereo)
+endif()

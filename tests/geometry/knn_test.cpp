@@ -176,6 +176,35 @@ TEST(Knn, WindowGrowsAcrossHolesAndStaysExact) {
   EXPECT_GT(grown, 100);
 }
 
+TEST(Knn, WarmStartAndOrderNeverChangeTheNeighbours) {
+  // The analytic scene with noise and outliers (depth edges, steep box sides, flying points): the
+  // warm-started, unsorted search the sigma loop uses gives the same sets as a cold sorted search.
+  const Camera cam = test::ensenso_left_camera(0.125);
+  test::NoiseModel model;
+  model.outlier_fraction = 0.03;
+  const DepthImage d = test::add_depth_noise(test::render_analytic_scene(cam), model, 8);
+  const OrganisedCloud cloud = organised_cloud_from_depth(d, cam);
+  KnnScratch cold_scratch, warm_scratch;
+  const WindowKnnConfig config{24, 3, 32};
+  size_t compared = 0;
+  for (int y = 0; y < cam.height; ++y) {
+    KnnWarmStart warm;
+    for (int x = 0; x < cam.width; ++x) {
+      if (!cloud.valid[cloud.index(x, y)]) continue;
+      const WindowKnnResult cold = window_knn(cloud, x, y, config, cold_scratch);
+      const WindowKnnResult hot = window_knn(cloud, x, y, config, warm_scratch, warm, false);
+      warm = KnnWarmStart::from(hot);
+      ASSERT_EQ(cold.status, hot.status);
+      std::vector<uint32_t> a = indices_of(cold.neighbours), b = indices_of(hot.neighbours);
+      std::sort(a.begin(), a.end());
+      std::sort(b.begin(), b.end());
+      ASSERT_EQ(a, b) << x << "," << y;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 15000u);
+}
+
 TEST(Knn, IsolatedPixelHasTooFewNeighbours) {
   const Camera cam = small_camera(100, 100, 300.0);
   DepthImage d(100, 100, 0.0f);

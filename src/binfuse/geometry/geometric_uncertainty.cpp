@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 
@@ -36,18 +37,19 @@ PointUncertainty point_uncertainty(const Eigen::Vector3d& p,
                                    double sigma_min_mm, std::span<double> offsets_scratch) {
   PointUncertainty r;
   LocalSurface surface;
-  const std::span<double> eps = offsets_scratch.subspan(0, neighbours.size());
+  // eps_i are only written when the caller gave room for them; sigma needs only their sums.
+  const std::span<double> eps =
+      offsets_scratch.size() >= neighbours.size() ? offsets_scratch.subspan(0, neighbours.size())
+                                                  : std::span<double>();
   r.status = fit_local_surface(neighbours, viewpoint, surface, eps);
   if (r.status != SurfaceFitStatus::ok) return r;
   r.offset_mm = surface.offset(p);
-  double sum_centered = 0.0, sum_squares = 0.0;
-  for (const double e : eps) {
-    sum_centered += (e - r.offset_mm) * (e - r.offset_mm);
-    sum_squares += e * e;
-  }
-  const double n = static_cast<double>(eps.size());
-  double variance = form == SigmaForm::centered ? sum_centered / n
-                                                : sum_squares / n - r.offset_mm * r.offset_mm;
+  // mean (eps_i - eps_p)^2 = (S2 - 2 eps_p S1 + n eps_p^2) / n and mean eps_i^2 - eps_p^2 with
+  // S1 = sum eps_i (zero up to rounding: least squares with a constant term), S2 = sum eps_i^2.
+  const double n = static_cast<double>(neighbours.size());
+  const double s1 = surface.residual_sum, s2 = surface.residual_sum_squares, e = r.offset_mm;
+  double variance = form == SigmaForm::centered ? (s2 - 2.0 * e * s1) / n + e * e
+                                                : s2 / n - e * e;
   r.variance_mm2 = variance;
   if (variance < 0.0) {
     r.clamped = true;
@@ -119,25 +121,29 @@ GeometricUncertaintyResult geometric_uncertainty(const OrganisedCloud& cloud,
     // Scratch memory per task, reused for every pixel of its rows.
     KnnScratch scratch;
     const size_t side = 2 * static_cast<size_t>(config.max_window_radius_px) + 1;
-    scratch.candidates.reserve(side * side);
+    scratch.keys.resize(side * side + n);
+    scratch.neighbours.reserve(n);
     std::vector<Eigen::Vector3d> neighbours(n);
-    std::vector<double> offsets(n);
     GeometricUncertaintyStats local;
     for (int y = rows.begin(); y < rows.end(); ++y) {
+      KnnWarmStart warm;  // speed only (see window_knn)
       float* sigma_row = out.sigma_mm[y];
       float* offset_row = out.offset_mm[y];
       for (int x = 0; x < cloud.width; ++x) {
         const size_t i = cloud.index(x, y);
         if (!cloud.valid[i]) continue;
         ++local.points;
-        const WindowKnnResult found = window_knn(cloud, x, y, knn, scratch);
+        // Unsorted: the fit does not need the order, and the order is deterministic per row.
+        const WindowKnnResult found = window_knn(cloud, x, y, knn, scratch, warm, false);
+        warm = KnnWarmStart::from(found);
+        warm.radius_px = std::max(config.initial_window_radius_px, warm.radius_px - 1);
         if (found.status == KnnStatus::too_few) {
           ++local.too_few_neighbours;
           continue;
         }
         for (size_t j = 0; j < n; ++j) neighbours[j] = cloud.points[found.neighbours[j].index].cast<double>();
         const PointUncertainty r = point_uncertainty(cloud.points[i].cast<double>(), neighbours,
-                                                     viewpoint, config.form, config.sigma_min_mm, offsets);
+                                                     viewpoint, config.form, config.sigma_min_mm, {});
         count(r, local);
         if (r.status != SurfaceFitStatus::ok) continue;
         if (found.status == KnnStatus::window_limited) ++local.window_limited;
@@ -166,7 +172,6 @@ PointCloudUncertainty geometric_uncertainty(std::span<const Eigen::Vector3f> poi
     std::vector<Neighbour> found;
     found.reserve(n);
     std::vector<Eigen::Vector3d> neighbours(n);
-    std::vector<double> offsets(n);
     GeometricUncertaintyStats local;
     for (size_t i = range.begin(); i < range.end(); ++i) {
       ++local.points;
@@ -177,7 +182,7 @@ PointCloudUncertainty geometric_uncertainty(std::span<const Eigen::Vector3f> poi
       }
       for (size_t j = 0; j < n; ++j) neighbours[j] = points[found[j].index].cast<double>();
       const PointUncertainty r = point_uncertainty(points[i].cast<double>(), neighbours, viewpoint,
-                                                   config.form, config.sigma_min_mm, offsets);
+                                                   config.form, config.sigma_min_mm, {});
       count(r, local);
       if (r.status != SurfaceFitStatus::ok) continue;
       out.sigma_mm[i] = r.sigma_mm;

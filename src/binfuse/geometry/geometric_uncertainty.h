@@ -68,7 +68,8 @@ struct PointUncertainty {
   bool clamped = false;       // paper form: variance was negative
   bool floored = false;
 };
-// offsets_scratch must hold at least neighbours.size() entries (it receives the eps_i).
+// When offsets_scratch holds at least neighbours.size() entries it receives the eps_i; it may be
+// empty (sigma needs only their sums).
 PointUncertainty point_uncertainty(const Eigen::Vector3d& p,
                                    std::span<const Eigen::Vector3d> neighbours,
                                    const Eigen::Vector3d& viewpoint, SigmaForm form,

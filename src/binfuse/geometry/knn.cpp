@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <nanoflann.hpp>
 #include <string>
@@ -93,53 +94,104 @@ double outside_window_distance_bound(const OrganisedCloud& cloud, int x, int y, 
   return bound;
 }
 
+namespace {
+inline uint64_t neighbour_key(float sq_distance, size_t index) {
+  uint32_t bits;
+  std::memcpy(&bits, &sq_distance, sizeof bits);
+  return (static_cast<uint64_t>(bits) << 32) | static_cast<uint64_t>(index);
+}
+inline Neighbour neighbour_from_key(uint64_t key) {
+  const auto bits = static_cast<uint32_t>(key >> 32);
+  float d;
+  std::memcpy(&d, &bits, sizeof d);
+  return {d, static_cast<uint32_t>(key & 0xffffffffu)};
+}
+}  // namespace
+
 WindowKnnResult window_knn(const OrganisedCloud& cloud, int x, int y,
-                           const WindowKnnConfig& config, KnnScratch& scratch) {
+                           const WindowKnnConfig& config, KnnScratch& scratch,
+                           KnnWarmStart warm, bool sorted) {
   const size_t k = static_cast<size_t>(config.neighbours);
-  const Eigen::Vector3f& p = cloud.points[cloud.index(x, y)];
-  std::vector<Neighbour>& cand = scratch.candidates;
-  int radius = std::min(config.initial_radius_px, config.max_radius_px);
+  const Eigen::Vector3f p = cloud.points[cloud.index(x, y)];
+  // The candidate list lives in scratch.keys, sized once for the largest window plus k so that
+  // the scan can write without capacity checks (branch-free: write, then advance when kept).
+  const size_t side = 2 * static_cast<size_t>(config.max_radius_px) + 1;
+  if (scratch.keys.size() < side * side + k) scratch.keys.resize(side * side + k);
+  uint64_t* const keys = scratch.keys.data();
+  size_t count = 0;
+  // Once k candidates are known, a new one only matters when it beats the current k-th key (the k
+  // best can only improve as the window grows), so the list is cut back to k after each step and
+  // later candidates are filtered against that threshold.
+  uint64_t threshold = std::numeric_limits<uint64_t>::max();
+  auto scan_row = [&](int yy, int xa, int xb) {
+    const size_t row = cloud.index(0, yy);
+    const uint8_t* valid = cloud.valid.data() + row;
+    const Eigen::Vector3f* pts = cloud.points.data() + row;
+    for (int xx = xa; xx <= xb; ++xx) {
+      const auto c = static_cast<size_t>(xx);
+      const uint64_t key = neighbour_key(squared_distance(p, pts[c]), row + c);
+      keys[count] = key;
+      count += static_cast<size_t>(valid[c] != 0 && key < threshold);
+    }
+  };
+  auto keep_best_k = [&] {
+    if (count < k) return;
+    if (count > k) {
+      std::nth_element(keys, keys + (k - 1), keys + count);
+      count = k;
+      threshold = keys[k - 1];
+    } else {
+      threshold = *std::max_element(keys, keys + count);
+    }
+  };
+  int radius = std::clamp(warm.radius_px > 0 ? warm.radius_px : config.initial_radius_px, 1,
+                          config.max_radius_px);
+  // Window [x0, x1] x [y0, y1] already scanned; each growth scans only the new ring, so every
+  // pixel is looked at once.
+  int x0 = std::max(0, x - radius), x1 = std::min(cloud.width - 1, x + radius);
+  int y0 = std::max(0, y - radius), y1 = std::min(cloud.height - 1, y + radius);
+  if (warm.kth_sq_distance > 0.0f) {
+    // Pre-filter with the guessed d_k (10% slack): valid only when at least k candidates pass.
+    threshold = neighbour_key(warm.kth_sq_distance * 1.21f, 0xffffffffu);
+    for (int yy = y0; yy <= y1; ++yy) scan_row(yy, x0, x1);
+    if (count < k) {
+      count = 0;
+      threshold = std::numeric_limits<uint64_t>::max();
+    }
+  }
+  if (count == 0)
+    for (int yy = y0; yy <= y1; ++yy) scan_row(yy, x0, x1);
+  keep_best_k();
   WindowKnnResult result;
   for (;;) {
-    const int x0 = std::max(0, x - radius), x1 = std::min(cloud.width - 1, x + radius);
-    const int y0 = std::max(0, y - radius), y1 = std::min(cloud.height - 1, y + radius);
-    cand.clear();  // keeps its capacity: no allocation once the largest window was seen
-    for (int yy = y0; yy <= y1; ++yy) {
-      const size_t row = cloud.index(0, yy);
-      for (int xx = x0; xx <= x1; ++xx) {
-        const size_t i = row + static_cast<size_t>(xx);
-        if (!cloud.valid[i]) continue;
-        cand.push_back({squared_distance(p, cloud.points[i]), static_cast<uint32_t>(i)});
-      }
-    }
+    const bool full = count >= k;
     const bool whole_image = x0 == 0 && y0 == 0 && x1 == cloud.width - 1 && y1 == cloud.height - 1;
-    result.radius_px = radius;
-    if (cand.size() >= k) {
-      std::nth_element(cand.begin(), cand.begin() + static_cast<std::ptrdiff_t>(k - 1), cand.end());
-      const double dk2 = cand[k - 1].sq_distance;
+    bool certified = whole_image;
+    if (full && !certified) {
       const double bound = outside_window_distance_bound(cloud, x, y, x0, x1, y0, y1);
-      const bool certified = dk2 <= bound * bound * (1.0 - kCertificateMargin);
-      if (certified || whole_image || radius >= config.max_radius_px) {
-        std::sort(cand.begin(), cand.begin() + static_cast<std::ptrdiff_t>(k));
-        result.neighbours = std::span<const Neighbour>(cand.data(), k);
-        result.status = (certified || whole_image) ? KnnStatus::exact : KnnStatus::window_limited;
-        return result;
-      }
-      // B grows about linearly with the radius: jump to the radius where B would reach d_k (the
-      // true d_k can only be smaller in the larger window), at least by 2 pixels.
-      const double needed = (radius + 1) * std::sqrt(dk2) / std::max(bound, 1e-12) * 1.05;
-      const int next = needed > config.max_radius_px ? config.max_radius_px
-                                                     : static_cast<int>(std::ceil(needed));
-      radius = std::min(config.max_radius_px, std::max(radius + 2, next));
-    } else {
-      if (whole_image || radius >= config.max_radius_px) {
-        std::sort(cand.begin(), cand.end());
-        result.neighbours = std::span<const Neighbour>(cand.data(), cand.size());
-        result.status = KnnStatus::too_few;
-        return result;
-      }
-      radius = std::min(config.max_radius_px, radius * 2);  // a hole: grow the window
+      certified = neighbour_from_key(threshold).sq_distance <= bound * bound * (1.0 - kCertificateMargin);
     }
+    if ((full && certified) || whole_image || radius >= config.max_radius_px) {
+      result.radius_px = radius;
+      result.status = !full ? KnnStatus::too_few : certified ? KnnStatus::exact : KnnStatus::window_limited;
+      if (sorted) std::sort(keys, keys + count);
+      scratch.neighbours.resize(count);
+      for (size_t j = 0; j < count; ++j) scratch.neighbours[j] = neighbour_from_key(keys[j]);
+      result.neighbours = std::span<const Neighbour>(scratch.neighbours.data(), count);
+      return result;
+    }
+    // Grow by one pixel (holes: by doubling while the window holds fewer than k valid pixels).
+    radius = std::min(config.max_radius_px, full ? radius + 1 : radius * 2);
+    const int nx0 = std::max(0, x - radius), nx1 = std::min(cloud.width - 1, x + radius);
+    const int ny0 = std::max(0, y - radius), ny1 = std::min(cloud.height - 1, y + radius);
+    for (int yy = ny0; yy < y0; ++yy) scan_row(yy, nx0, nx1);
+    for (int yy = y1 + 1; yy <= ny1; ++yy) scan_row(yy, nx0, nx1);
+    for (int yy = y0; yy <= y1; ++yy) {
+      if (nx0 < x0) scan_row(yy, nx0, x0 - 1);
+      if (nx1 > x1) scan_row(yy, x1 + 1, nx1);
+    }
+    x0 = nx0, x1 = nx1, y0 = ny0, y1 = ny1;
+    keep_best_k();
   }
 }
 

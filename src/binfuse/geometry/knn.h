@@ -22,6 +22,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -77,18 +78,42 @@ enum class KnnStatus : uint8_t {
 
 // Per-thread memory of window_knn, reused from pixel to pixel (no per-pixel allocation).
 struct KnnScratch {
-  std::vector<Neighbour> candidates;
+  // Candidates as 64-bit keys (float bits of the squared distance << 32 | index): non-negative
+  // floats order like their bit patterns, so integer comparison ranks by (distance, index) without
+  // branches on two fields.
+  std::vector<uint64_t> keys;
+  std::vector<Neighbour> neighbours;  // the result, decoded
 };
 
 struct WindowKnnResult {
-  std::span<const Neighbour> neighbours;  // k (or fewer when too_few), sorted; views the scratch
+  // k (or fewer when too_few) neighbours, views the scratch. Sorted by (distance, index) when
+  // `sorted` was asked for; otherwise in an unspecified but deterministic order (the same for
+  // the same cloud, pixel and warm start).
+  std::span<const Neighbour> neighbours;
   KnnStatus status = KnnStatus::too_few;
   int radius_px = 0;  // the window's final half-size
 };
 
+// Speed hints from the previous pixel (they never change the neighbour set, see window_knn).
+struct KnnWarmStart {
+  int radius_px = 0;              // first window half-size (0: config.initial_radius_px)
+  float kth_sq_distance = 0.0f;   // a guess of d_k^2 (0: none)
+  static KnnWarmStart from(const WindowKnnResult& r) {
+    if (r.status != KnnStatus::exact || r.neighbours.empty()) return {};
+    float worst = 0.0f;
+    for (const auto& n : r.neighbours) worst = std::max(worst, n.sq_distance);
+    return {r.radius_px, worst};
+  }
+};
+
 // The k nearest valid points of pixel (x, y), which must be valid, by the window search above.
+// The warm start (the previous pixel's radius and d_k^2) only changes the speed, never the
+// neighbour set: a certified result is the true kNN whatever window certified it, the other
+// outcomes depend on max_radius_px only, and a d_k guess is only used to pre-filter candidates
+// when at least k of them pass it (then the k nearest all pass it).
 WindowKnnResult window_knn(const OrganisedCloud& cloud, int x, int y,
-                           const WindowKnnConfig& config, KnnScratch& scratch);
+                           const WindowKnnConfig& config, KnnScratch& scratch,
+                           KnnWarmStart warm = {}, bool sorted = true);
 
 // Lower bound B (mm) of the 3D distance from the point of pixel (x, y) to any point whose pixel is
 // outside the window [x0, x1] x [y0, y1] (infinity when the window covers the whole image).

@@ -7,8 +7,8 @@
 //  - n is oriented towards a viewpoint (the camera centre for a depth map), so eps > 0 means "in
 //    front of the surface, towards the camera"; (u, v, n) is right-handed.
 //  - The quadric is solved by the 6x6 normal equations in coordinates scaled by the neighbourhood's
-//    in-plane RMS radius (so the matrix entries are O(1)), with a Cholesky (LLT) factorisation;
-//    its conditioning guard rejects a fit whose smallest pivot is below min_relative_pivot times
+//    in-plane RMS radius (so the matrix entries are O(1)), with a Cholesky (L L^T) factorisation;
+//    its conditioning guard rejects a fit whose smallest pivot (L_jj^2) is below min_relative_pivot times
 //    the largest (points on a line or on two lines, where u^2 or v^2 is a combination of the
 //    other monomials).
 #pragma once
@@ -48,6 +48,10 @@ struct Quadric {
 struct LocalSurface {
   LocalFrame frame;
   Quadric quadric;
+  // Over the fitted points: sum of eps_i and of eps_i^2 (mm, mm^2), from the normal equations'
+  // moments (sum eps^2 = sum h^2 - 2 k.b + k.A k), so no second pass over the points is needed.
+  double residual_sum = 0.0;
+  double residual_sum_squares = 0.0;
   // SPEC §5: eps = n_p - f(u_p, v_p), signed, mm (> 0: on the viewpoint's side of the surface).
   double offset(const Eigen::Vector3d& p) const {
     const Eigen::Vector3d l = frame.to_local(p);
@@ -64,8 +68,10 @@ enum class SurfaceFitStatus : uint8_t {
 std::string to_string(SurfaceFitStatus);
 
 struct SurfaceFitConfig {
-  // Frame guard: variance along v must exceed this fraction of the variance along u.
-  double min_planarity = 1e-10;
+  // Frame guard: variance along v must exceed this fraction of the variance along u. 1e-6 (an
+  // in-plane aspect ratio of 1000:1) sits well above the ~1e-8 relative error that the closed-form
+  // 3x3 eigensolver has on the double root of collinear points.
+  double min_planarity = 1e-6;
   // Quadric guard: smallest / largest Cholesky pivot (squared diagonal) of the scaled system.
   double min_relative_pivot = 1e-10;
 };
