@@ -18,10 +18,3 @@ if(TARGET binfuse_geometry)
     target_compile_definitions(bench_geometry PRIVATE BINFUSE_HAVE_PCL=1)
   endif()
 endif()
-
-# stereo (issue 4): confidence of a 1280x1024 pattern pair vs OpenCV StereoSGBM on the same pair.
-if(TARGET binfuse_stereo)
-  add_executable(bench_stereo stereo_confidence_bench.cpp)
-  target_link_libraries(bench_stereo PRIVATE binfuse::stereo benchmark::benchmark)
-  binfuse_set_compiler_options(bench_stereo)
-endif()
