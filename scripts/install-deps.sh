@@ -13,7 +13,8 @@ PACKAGES=(
   libopen3d-dev
 )
 # Peers used only by `make bench` (benchmarks compare binfuse against them).
-BENCH_PACKAGES=(libopencv-contrib-dev)
+# libpcl-dev: PCL MovingLeastSquares, the peer of bench_geometry (geometric sigma).
+BENCH_PACKAGES=(libopencv-contrib-dev libpcl-dev)
 
 want=("${PACKAGES[@]}")
 if [[ "${1:-}" == "--bench" ]]; then want+=("${BENCH_PACKAGES[@]}"); fi
