@@ -54,7 +54,7 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
     }
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const aiFace& face = am->mFaces[f];
-      if (face.mNumIndices != 3) continue;  // points and lines (SortByPType keeps them apart)
+      if (face.mNumIndices != 3) continue;  // points and lines
       const Triangle t{local[face.mIndices[0]], local[face.mIndices[1]], local[face.mIndices[2]]};
       if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
         ++degenerate;
@@ -75,8 +75,9 @@ Mesh import_cad(const fs::path& path, const CadImportOptions& options) {
   require(std::isfinite(options.scale_to_mm) && options.scale_to_mm > 0.0,
           "scale_to_mm must be positive", where, "use 1 for mm, 1000 for metres");
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(
-      path.string(), aiProcess_Triangulate | aiProcess_SortByPType);
+  // Triangulate only: points and lines are skipped below. (aiProcess_SortByPType would do that
+  // too, but with Triangulate on a points-only file assimp 5.2 leaks the removed meshes.)
+  const aiScene* scene = importer.ReadFile(path.string(), aiProcess_Triangulate);
   require(scene != nullptr && scene->mRootNode != nullptr,
           std::string("cannot read the CAD model: ") + importer.GetErrorString(), where,
           "give an STL, OBJ, PLY, OFF or another format assimp reads");
