@@ -31,6 +31,7 @@ TEST(RealdataRobiSample, LayoutPosesAndCamerasAreRead) {
   EXPECT_EQ(s.rig.right.cx, 91.999580);
   EXPECT_EQ(s.rig.left.cy, 63.679649);
   EXPECT_EQ(s.rig.right.cy, 63.679649);
+  EXPECT_EQ(s.rig.left.scaling, 0.125);  // 160 of the Ensenso's 1280 pixels
   EXPECT_EQ(s.rig.baseline_mm, 101.1839);
   EXPECT_EQ(s.rig.depth_unit_mm, 0.03125);
   ASSERT_EQ(s.views.size(), 2u);

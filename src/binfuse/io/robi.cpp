@@ -103,6 +103,12 @@ StereoRig read_rig_from_camera_dir(const fs::path& dir) {
                    "left camera for depth",
                    depth_file.string());
   }
+  // ROBI camera files do not record the image scale; the Ensenso sensor is 1280 pixels wide, so a
+  // file without binfuse's `scaling` key is taken as scaled by width / 1280 (the robi-sample
+  // fixture: 160 / 1280 = 1/8). Informational only: the intrinsics are used as written.
+  for (Camera* c : {&rig.left, &rig.right})
+    if (c->scaling == 1.0 && c->width != StereoRig::ensenso_default().left.width)
+      c->scaling = static_cast<double>(c->width) / StereoRig::ensenso_default().left.width;
   if (left.baseline_mm != right.baseline_mm)
     spdlog::warn("{}: left and right camera files give different baselines ({} vs {} mm)",
                  dir.string(), left.baseline_mm, right.baseline_mm);
