@@ -16,9 +16,10 @@ namespace binfuse::sim {
 
 namespace {
 
-// Bullet works best with bodies of 0.05-10 units: one unit is 1 cm here.
-constexpr double kUnitMm = 10.0;
-constexpr double kGravityUnits = 981.0;  // cm / s^2
+// Bullet works best with bodies of 0.05-10 units and its internal contact thresholds are tuned
+// for that: one unit is 2.5 mm here.
+constexpr double kUnitMm = 2.5;
+constexpr double kGravityUnits = 9810.0 / kUnitMm;
 
 btVector3 to_bt(const Eigen::Vector3d& p_mm) {
   return {static_cast<btScalar>(p_mm.x() / kUnitMm), static_cast<btScalar>(p_mm.y() / kUnitMm),
@@ -90,7 +91,9 @@ struct World {
     btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(mass), motion_states.back().get(),
                                                   shape, inertia);
     info.m_friction = static_cast<btScalar>(c.friction);
-    info.m_rollingFriction = static_cast<btScalar>(0.002);
+    // Rolling and spinning resistance: without them cylinders (screws, tubes) roll for ever.
+    info.m_rollingFriction = static_cast<btScalar>(0.1);
+    info.m_spinningFriction = static_cast<btScalar>(0.1);
     info.m_restitution = static_cast<btScalar>(c.restitution);
     bodies.push_back(std::make_unique<btRigidBody>(info));
     btRigidBody* body = bodies.back().get();
@@ -152,7 +155,7 @@ PileResult drop_pile(const SimScene& scene, int part_index, const PileConfig& c)
     for (const Eigen::Vector3f& v : piece) hull->addPoint(to_bt(Eigen::Vector3d(v.cast<double>() - com)), false);
     hull->recalcLocalAabb();
     hull->optimizeConvexHull();
-    hull->setMargin(static_cast<btScalar>(0.02));  // 0.2 mm
+    hull->setMargin(static_cast<btScalar>(0.2 / kUnitMm));  // 0.2 mm
     btTransform id;
     id.setIdentity();
     compound->addChildShape(id, hull.get());
@@ -193,12 +196,12 @@ PileResult drop_pile(const SimScene& scene, int part_index, const PileConfig& c)
     pose.translation() = Eigen::Vector3d(x + jitter * (2 * unit(rng) - 1), y + jitter * (2 * unit(rng) - 1),
                                          (full ? 0.6 * d : 0.55 * d) + layer * 1.05 * d + 2.0);
     btRigidBody* body = w.add(shape, mass_kg, to_bt(pose), c);
-    body->setCcdMotionThreshold(static_cast<btScalar>(0.05));
-    body->setCcdSweptSphereRadius(static_cast<btScalar>(0.05));
+    body->setCcdMotionThreshold(static_cast<btScalar>(0.5 / kUnitMm));
+    body->setCcdSweptSphereRadius(static_cast<btScalar>(0.5 / kUnitMm));
     body->setDamping(static_cast<btScalar>(0.05), static_cast<btScalar>(0.2));
-    // Bullet puts a body to sleep after 2 s below these speeds (0.5 cm/s, 0.05 rad/s); sleeping
-    // counts as at rest, as does the explicit speed test below.
-    body->setSleepingThresholds(static_cast<btScalar>(0.05), static_cast<btScalar>(0.05));
+    // Bullet puts a body to sleep after 2 s below 3 mm/s and 0.3 rad/s: that ends the contact
+    // jitter of lying cylinders; a sleeping body is at rest (it wakes when something hits it).
+    body->setSleepingThresholds(static_cast<btScalar>(3.0 / kUnitMm), static_cast<btScalar>(0.3));
     parts.push_back(body);
   }
 
@@ -225,7 +228,11 @@ PileResult drop_pile(const SimScene& scene, int part_index, const PileConfig& c)
     for (size_t i = 0; i < parts.size(); ++i) {
       const btTransform& now = parts[i]->getWorldTransform();
       moved = std::max(moved, static_cast<double>((now.getOrigin() - snapshot[i].getOrigin()).length()) * kUnitMm);
-      turned = std::max(turned, static_cast<double>(now.getRotation().angleShortestPath(snapshot[i].getRotation())));
+      // Angle of the relative rotation by atan2 (Bullet's angleShortestPath takes acos of a value
+      // that rounding can push above 1, giving NaN for a body that did not move).
+      const btQuaternion q = snapshot[i].getRotation().inverse() * now.getRotation();
+      const double vec = std::sqrt(static_cast<double>(q.x() * q.x() + q.y() * q.y() + q.z() * q.z()));
+      turned = std::max(turned, 2.0 * std::atan2(vec, std::abs(static_cast<double>(q.w()))));
       snapshot[i] = now;
     }
     if (moved < c.rest_motion_mm && turned < c.rest_turn_deg * std::numbers::pi / 180.0 &&

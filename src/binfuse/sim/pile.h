@@ -20,7 +20,7 @@ struct PileConfig {
   double time_step_s = 1.0 / 300.0;  // fixed physics step (CCD guards thin parts)
   double max_time_s = 10.0;          // simulated time limit
   double rest_motion_mm = 0.5;       // at rest: over rest_hold_s no part moved more than this ...
-  double rest_turn_deg = 0.5;        // ... nor turned more than this
+  double rest_turn_deg = 2.0;        // ... nor turned more than this
   double rest_hold_s = 0.5;
   double friction = 0.6;
   double restitution = 0.05;
