@@ -1,0 +1,130 @@
+// binfuse uncertainty: geometric uncertainty sigma_p (SPEC §5) of every view (or the chosen views)
+// of a ROBI scene. Writes per view SIGMA_<view>.tiff (float32, mm, 0 = no estimate) and
+// SIGMA_<view>.png (colour-mapped: turbo from 0 to --png-max-mm, black = no estimate), and
+// uncertainty_report.json with the counts of each view.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "binfuse/core/error.h"
+#include "binfuse/core/parallel.h"
+#include "binfuse/geometry/geometric_uncertainty.h"
+#include "binfuse/io/atomic_file.h"
+#include "binfuse/io/robi.h"
+#include "command.h"
+#include "confidence_io.h"
+#include "view_selection.h"
+
+namespace binfuse::cli {
+namespace {
+
+struct UncertaintyArgs {
+  std::string scene, views = "all", out, form = "centered", camera_dir;
+  double png_max_mm = 1.0;
+  int threads = 0;
+  geometry::GeometricUncertaintyConfig config;
+};
+
+// Turbo colour map of sigma over [0, max_mm] (saturating), black where sigma is 0 (no estimate).
+cv::Mat colour_map(const FloatImage& sigma_mm, double max_mm) {
+  cv::Mat_<uint8_t> scaled(sigma_mm.size());
+  for (int y = 0; y < sigma_mm.rows; ++y)
+    for (int x = 0; x < sigma_mm.cols; ++x)
+      scaled(y, x) = cv::saturate_cast<uint8_t>(sigma_mm(y, x) / max_mm * 255.0);
+  cv::Mat colour;
+  cv::applyColorMap(scaled, colour, cv::COLORMAP_TURBO);
+  colour.setTo(cv::Scalar(0, 0, 0), sigma_mm <= 0.0f);
+  return colour;
+}
+
+nlohmann::json stats_json(const geometry::GeometricUncertaintyStats& s) {
+  return {{"points", s.points},
+          {"estimated", s.estimated},
+          {"too_few_neighbours", s.too_few_neighbours},
+          {"degenerate", s.degenerate},
+          {"ill_conditioned", s.ill_conditioned},
+          {"window_limited", s.window_limited},
+          {"negative_clamped", s.negative_clamped},
+          {"floored", s.floored}};
+}
+
+void run(UncertaintyArgs& a) {
+  a.config.form = geometry::sigma_form_from_string(a.form, "--form");
+  a.config.validate("binfuse uncertainty");
+  require(a.png_max_mm > 0.0, "the colour scale's top must be positive", "--png-max-mm", "use e.g. 1.0");
+  io::RobiReadOptions options;
+  if (!a.camera_dir.empty()) options.camera_dir = a.camera_dir;
+  const io::RobiScene scene = io::read_robi_scene(a.scene, options);
+  std::vector<std::string> names;
+  for (const auto& v : scene.views) names.push_back(v.name);
+  const std::vector<size_t> selected = select_views(a.views, names);
+  ThreadLimit threads(a.threads);
+  const std::filesystem::path out(a.out);
+  std::filesystem::create_directories(out);
+  nlohmann::json report = {{"scene", scene.scene_dir.string()},
+                           {"camera", scene.rig_source},
+                           {"neighbours", a.config.neighbours},
+                           {"form", geometry::to_string(a.config.form)},
+                           {"sigma_min_mm", a.config.sigma_min_mm},
+                           {"max_window_radius_px", a.config.max_window_radius_px},
+                           {"png_max_mm", a.png_max_mm},
+                           {"views", nlohmann::json::array()}};
+  for (const size_t v : selected) {
+    const std::string& name = scene.views[v].name;
+    const DepthImage depth = scene.load_depth(v);
+    const auto result = geometry::geometric_uncertainty(depth, scene.rig.left, a.config);
+    write_float_tiff(out / ("SIGMA_" + name + ".tiff"), result.sigma_mm);
+    write_png(out / ("SIGMA_" + name + ".png"), colour_map(result.sigma_mm, a.png_max_mm));
+    std::vector<float> valid;
+    for (int y = 0; y < result.sigma_mm.rows; ++y)
+      for (int x = 0; x < result.sigma_mm.cols; ++x)
+        if (result.sigma_mm(y, x) > 0.0f) valid.push_back(result.sigma_mm(y, x));
+    double median = 0.0;
+    if (!valid.empty()) {
+      std::nth_element(valid.begin(), valid.begin() + static_cast<std::ptrdiff_t>(valid.size() / 2), valid.end());
+      median = valid[valid.size() / 2];
+    }
+    nlohmann::json jv = {{"view", name}, {"median_sigma_mm", median}, {"stats", stats_json(result.stats)}};
+    report["views"].push_back(jv);
+    std::cout << fmt::format("{}: sigma for {} of {} points (median {:.3f} mm; {} too few neighbours, {} degenerate, "
+                             "{} window-limited{}) -> SIGMA_{}.tiff/.png\n",
+                             name, result.stats.estimated, result.stats.points, median,
+                             result.stats.too_few_neighbours, result.stats.degenerate + result.stats.ill_conditioned,
+                             result.stats.window_limited,
+                             a.config.form == geometry::SigmaForm::paper
+                                 ? fmt::format(", {} negative clamped", result.stats.negative_clamped)
+                                 : std::string(),
+                             name);
+  }
+  io::write_bytes_atomically(out / "uncertainty_report.json", report.dump(2) + "\n");
+}
+
+const RegisterCommand reg("uncertainty", [](CLI::App& app) {
+  auto a = std::make_shared<UncertaintyArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "uncertainty", "geometric uncertainty sigma_p (local quadric fits, SPEC §5) of a ROBI scene's depth maps");
+  sub->add_option("scene", a->scene, "ROBI scene folder (.../<Object>/Scene_<n>)")->required();
+  sub->add_option("--view,--views", a->views,
+                  "views: all, a count N, or indices/ranges/names (\"0,3,10-19,view_42\")")
+      ->capture_default_str();
+  sub->add_option("--out", a->out, "output folder for SIGMA_<view>.tiff/.png and uncertainty_report.json")->required();
+  sub->add_option("--neighbours", a->config.neighbours, "N nearest neighbours in 3D, the point included (>= 7)")
+      ->capture_default_str();
+  sub->add_option("--form", a->form, "centered: mean (eps_i - eps_p)^2; paper: eq. 14 as printed, clamped at 0")
+      ->capture_default_str();
+  sub->add_option("--sigma-min-mm", a->config.sigma_min_mm, "floor of sigma, mm")->capture_default_str();
+  sub->add_option("--max-window-radius-px", a->config.max_window_radius_px,
+                  "largest image window of the kNN search (half-size, pixels)")
+      ->capture_default_str();
+  sub->add_option("--png-max-mm", a->png_max_mm, "sigma at the top of the PNG colour scale, mm")->capture_default_str();
+  sub->add_option("--camera-dir", a->camera_dir, "camera folder when <root>/cam has none");
+  sub->add_option("--threads", a->threads, "worker threads (0 = all)")->capture_default_str();
+  sub->callback([a] { run(*a); });
+});
+
+}  // namespace
+}  // namespace binfuse::cli

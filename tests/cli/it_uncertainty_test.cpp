@@ -1,0 +1,105 @@
+// binfuse uncertainty end to end on a ROBI-layout scene written here by hand (not by binfuse's
+// writer): a plane at 450 mm with one pixel lifted 5 mm towards the camera, and the bad inputs
+// (exit status 2 with a message naming the parameter).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "test_support.h"
+
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string output;  // stdout + stderr
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(BINFUSE_BINARY_PATH) + " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf{};
+  size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+void write_text(const std::filesystem::path& p, const std::string& text) {
+  std::filesystem::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+}
+
+class UncertaintyCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    // The Ensenso at 1/8 scale, as ../shared/data/robi-sample.
+    const std::string common = "depth_unit: 0.03125\nwidth: 160\nheight: 128\nfx: 135.387131\nfy: 135.387131\n";
+    const std::string rest = "cy: 63.679649\nbaseline: 101.1839\ndisparity_shift: 0\n";
+    write_text(dir_ / "cam/Ensenso_LEFT.yml", common + "cx: 47.415859\n" + rest);
+    write_text(dir_ / "cam/Ensenso_RIGHT.yml", common + "cx: 91.999580\n" + rest);
+    write_text(dir_ / "cam/Ensenso_DEPTH.yml", common + "cx: 47.415859\n" + rest);
+    write_text(scene() / "Ensenso/list.txt", "view_0\nview_1\n");
+    cv::Mat_<uint16_t> depth(128, 160, uint16_t{14400});  // 450 mm / 0.03125
+    depth(60, 80) = static_cast<uint16_t>((450.0 - 5.0) / 0.03125);
+    std::filesystem::create_directories(scene() / "Ensenso/Depth");
+    for (const char* v : {"view_0", "view_1"}) {
+      cv::imwrite((scene() / "Ensenso/Depth" / (std::string("DEPTH_") + v + ".png")).string(), depth);
+      write_text(scene() / "Ensenso/Depth" / (std::string("DEPTH_") + v + ".json"),
+                 "{\"cam_pose\": [1,0,0,0, 0,-1,0,0, 0,0,-1,450, 0,0,0,1]}");
+    }
+  }
+  std::filesystem::path scene() const { return dir_ / "Obj/Scene_1"; }
+  std::string out() const { return (dir_ / "out").string(); }
+  binfuse::test::TempDir tmp_;
+  std::filesystem::path dir_ = tmp_.path();
+};
+
+TEST_F(UncertaintyCli, WritesSigmaMapsThatFindTheLiftedPixel) {
+  const Result r = run("uncertainty " + scene().string() + " --view view_1 --out " + out());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("view_1: sigma for 20480 of 20480 points"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "out/SIGMA_view_0.tiff"));  // not selected
+  const cv::Mat sigma = cv::imread((dir_ / "out/SIGMA_view_1.tiff").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(sigma.type(), CV_32FC1);
+  ASSERT_EQ(sigma.size(), cv::Size(160, 128));
+  EXPECT_FLOAT_EQ(sigma.at<float>(10, 10), 0.05f);  // plane: the default floor
+  EXPECT_GT(sigma.at<float>(60, 80), 2.5f);         // the 5 mm outlier
+  const cv::Mat png = cv::imread((dir_ / "out/SIGMA_view_1.png").string(), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(png.type(), CV_8UC3);
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "out/uncertainty_report.json"));
+  for (const auto& e : std::filesystem::directory_iterator(dir_ / "out"))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+
+  const Result paper = run("uncertainty " + scene().string() + " --form paper --out " + out());
+  ASSERT_EQ(paper.status, 0) << paper.output;
+  EXPECT_NE(paper.output.find("negative clamped"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "out/SIGMA_view_0.tiff"));
+}
+
+TEST_F(UncertaintyCli, BadInputExitsWithTwoAndSaysWhy) {
+  const std::string base = "uncertainty " + scene().string() + " --out " + out();
+  Result r = run(base + " --neighbours 6");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("neighbours"), std::string::npos) << r.output;
+  r = run(base + " --form median");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--form"), std::string::npos) << r.output;
+  r = run(base + " --sigma-min-mm 0");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("sigma_min_mm"), std::string::npos) << r.output;
+  r = run(base + " --view view_7");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("view_7"), std::string::npos) << r.output;
+  r = run("uncertainty " + (dir_ / "nothing").string() + " --out " + out());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("error:"), std::string::npos) << r.output;
+}
+
+}  // namespace
