@@ -40,6 +40,14 @@ TEST(CameraYaml, OptionalKeysDefaultAndOpenCvHeaderIsAccepted) {
   EXPECT_EQ(f.disparity_shift, 0.0);
 }
 
+TEST(CameraYaml, DepthScaleIsAnAliasOfDepthUnit) {
+  // The public toolkit's Ensenso_LEFT.yml, verbatim keys.
+  test::TempDir tmp;
+  std::ofstream(tmp / "l.yml") << "depth_scale: 0.0625\nwidth: 1280\nheight: 1024\nfx: 1083.097046\n"
+                                  "fy: 1083.097046\ncx: 379.326874\ncy: 509.437195\ndistortion: [0, 0]\n";
+  EXPECT_EQ(read_camera_yaml(tmp / "l.yml").depth_unit_mm, 0.0625);
+}
+
 TEST(CameraYaml, RoundTripIsExact) {
   test::TempDir tmp;
   CameraFile f;

@@ -194,6 +194,17 @@ TEST(GrayImage, ColourIsConvertedToGrey) {
   EXPECT_EQ(g(0, 0), 76);  // ITU-R BT.601: 0.299 * 255 = 76.2
 }
 
+TEST(GrayImage, ThreeEqualChannelsAreGreyAsIs) {
+  test::TempDir tmp;
+  GrayImage g(5, 7);
+  cv::randu(g, 0, 256);
+  cv::Mat bgr;
+  cv::merge(std::vector<cv::Mat>{g, g, g}, bgr);
+  cv::imwrite((tmp / "grey24.bmp").string(), bgr);
+  ASSERT_EQ(cv::imread((tmp / "grey24.bmp").string(), cv::IMREAD_UNCHANGED).channels(), 3);
+  EXPECT_EQ(cv::norm(read_gray_image(tmp / "grey24.bmp"), g, cv::NORM_INF), 0.0);
+}
+
 TEST(GrayImage, BadFilesAreErrors) {
   test::TempDir tmp;
   EXPECT_THROW(read_gray_image(tmp / "missing.bmp"), Error);

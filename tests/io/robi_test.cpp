@@ -210,6 +210,47 @@ TEST(Robi, CameraDirOptionIsUsedWhenRootHasNoCamFolder) {
   EXPECT_THROW(read_robi_scene(w.scene_dir(), options), Error);
 }
 
+TEST(Robi, GtDepthIsMatchedByPoseWhenNumberedOnItsOwn) {
+  // As the public toolkit documents for some scenes: GT view_0 is Ensenso view_2, GT view_1 is
+  // Ensenso view_0, in a folder called GT_Depth.
+  test::TempDir tmp;
+  std::vector<ViewData> data;
+  const fs::path dir = write_scene(tmp.path(), data);
+  const fs::path gt = dir / "GT_Depth_Raw";
+  for (const char* ext : {".png", ".json"}) {
+    fs::rename(gt / (std::string("DEPTH_view_0") + ext), gt / (std::string("DEPTH_tmp") + ext));
+    fs::rename(gt / (std::string("DEPTH_view_2") + ext), gt / (std::string("DEPTH_view_0") + ext));
+    fs::rename(gt / (std::string("DEPTH_tmp") + ext), gt / (std::string("DEPTH_view_1") + ext));
+  }
+  fs::rename(gt, dir / "GT_Depth");
+  const RobiScene s = read_robi_scene(dir);
+  EXPECT_EQ(s.gt_depth_dir.filename(), "GT_Depth");
+  ASSERT_TRUE(s.views[0].has_gt_depth);
+  EXPECT_EQ(s.views[0].gt_depth_name, "view_1");
+  EXPECT_TRUE(same_bits(s.load_gt_depth(0), data[0].gt));
+  EXPECT_FALSE(s.views[1].has_gt_depth);  // GT DEPTH_view_1 has view_0's pose
+  ASSERT_TRUE(s.views[2].has_gt_depth);
+  EXPECT_EQ(s.views[2].gt_depth_name, "view_0");
+  EXPECT_TRUE(same_bits(s.load_gt_depth(2), data[2].gt));
+}
+
+TEST(Robi, MissingRightCameraFileUsesTheEnsensoOffset) {
+  test::TempDir tmp;
+  const StereoRig rig = small_rig();
+  RobiWriter w(tmp.path(), "Gear", 1, false);
+  w.write_cameras(rig);
+  w.write_view("view_0", view_pose(0), view_pose(0),
+               DepthImage(rig.left.height, rig.left.width, 400.0f), {}, {}, {}, {});
+  w.finish();
+  fs::remove(tmp / "cam/Ensenso_RIGHT.yml");
+  const RobiScene s = read_robi_scene(w.scene_dir());
+  EXPECT_TRUE(s.rig.left == rig.left);
+  EXPECT_NEAR(s.rig.right.cx - s.rig.left.cx, (735.996643 - 379.326874) / 8.0, 1e-9);
+  EXPECT_EQ(s.rig.right.fx, rig.left.fx);
+  fs::remove(tmp / "cam/Ensenso_LEFT.yml");  // no LEFT: the built-in rig (scaled to the images)
+  EXPECT_NE(read_robi_scene(w.scene_dir()).rig_source.find("built-in"), std::string::npos);
+}
+
 class RobiBadInput : public ::testing::Test {
  protected:
   void SetUp() override {

@@ -64,7 +64,9 @@ CameraFile read_camera_yaml(const std::filesystem::path& path) {
   file.camera.cx = number(root, "cx", path, std::nullopt);
   file.camera.cy = number(root, "cy", path, std::nullopt);
   file.baseline_mm = number(root, "baseline", path, 101.1839);
-  file.depth_unit_mm = number(root, "depth_unit", path, 0.03125);
+  // The public toolkit's Ensenso_LEFT.yml spells it depth_scale; Ensenso_DEPTH.yml depth_unit.
+  file.depth_unit_mm = root["depth_unit"] ? number(root, "depth_unit", path, 0.03125)
+                                          : number(root, "depth_scale", path, 0.03125);
   file.disparity_shift = number(root, "disparity_shift", path, 0.0);
   // Not a ROBI key: binfuse writes it for scaled (simulated) rigs so that a round trip keeps it.
   file.camera.scaling = number(root, "scaling", path, 1.0);

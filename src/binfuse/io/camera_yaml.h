@@ -2,7 +2,9 @@
 //   depth_unit width height fx fy cx cy baseline disparity_shift
 // e.g. cam/Ensenso_LEFT.yml. Missing optional keys take the Ensenso defaults: baseline 101.1839 mm
 // (the public Ensenso_DEPTH.yml lacks it in some versions), depth_unit 0.03125 mm,
-// disparity_shift 0. An OpenCV-style "%YAML:1.0" first line is accepted.
+// disparity_shift 0. `depth_scale` is accepted for depth_unit (the public toolkit's
+// Ensenso_LEFT.yml uses it); unknown keys are ignored. An OpenCV-style "%YAML:1.0" first line is
+// accepted.
 #pragma once
 
 #include <filesystem>

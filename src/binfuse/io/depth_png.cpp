@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <vector>
 
 #include "binfuse/core/error.h"
 #include "binfuse/io/atomic_file.h"
@@ -149,7 +150,17 @@ GrayImage read_gray_image(const std::filesystem::path& path) {
           "grey image must have 8 bits per channel, found " + std::to_string(8 * image.elemSize1()),
           path.string(), "convert the image to 8-bit grey");
   if (image.channels() == 1) return GrayImage(image);
-  spdlog::warn("{}: {}-channel image converted to grey", path.string(), image.channels());
+  require(image.channels() == 3 || image.channels() == 4,
+          "grey image has " + std::to_string(image.channels()) + " channels", path.string(),
+          "convert the image to 8-bit grey");
+  // A 24-bit BMP whose three channels are equal is grey already (no warning); a real colour
+  // image is converted with ITU-R BT.601 weights and a warning.
+  std::vector<cv::Mat> channels;
+  cv::split(image, channels);
+  const bool grey = cv::countNonZero(channels[0] != channels[1]) == 0 &&
+                    cv::countNonZero(channels[1] != channels[2]) == 0;
+  if (grey) return GrayImage(channels[0].clone());
+  spdlog::warn("{}: {}-channel colour image converted to grey", path.string(), image.channels());
   cv::Mat gray;
   cv::cvtColor(image, gray, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
   return GrayImage(gray);

@@ -61,6 +61,63 @@ bool same_pose(const Pose& a, const Pose& b) {
   return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff() < 1e-6;
 }
 
+// The same camera placement within what re-reading a robot pose gives: 1 mm, 1e-3 in rotation.
+bool same_viewpoint(const Pose& a, const Pose& b) {
+  return (a.translation() - b.translation()).norm() < 1.0 &&
+         (a.linear() - b.linear()).cwiseAbs().maxCoeff() < 1e-3;
+}
+
+// Assigns GT depth files to views. The SPEC layout names them like the views
+// (GT_Depth_Raw/DEPTH_<view>.png), but the public toolkit documents scenes whose GT views are
+// numbered on their own (GT view_0 = Ensenso view_71, ...). So a same-named file is used when its
+// cam_pose is the view's; otherwise the GT file with the view's pose is looked for; a GT file
+// without .json is trusted by name. Folder: GT_Depth_Raw, or GT_Depth (older naming).
+void match_gt_depth(RobiScene& scene) {
+  scene.gt_depth_dir = scene.scene_dir / "GT_Depth_Raw";
+  if (!fs::is_directory(scene.gt_depth_dir) && fs::is_directory(scene.scene_dir / "GT_Depth"))
+    scene.gt_depth_dir = scene.scene_dir / "GT_Depth";
+  if (!fs::is_directory(scene.gt_depth_dir)) return;
+  struct GtFile {
+    std::string name;
+    std::optional<Pose> pose;
+  };
+  std::vector<GtFile> files;
+  std::map<std::string, size_t> by_name;
+  for (const auto& entry : fs::directory_iterator(scene.gt_depth_dir)) {
+    const std::string file = entry.path().filename().string();
+    if (entry.path().extension() != ".png" || file.rfind("DEPTH_", 0) != 0) continue;
+    GtFile gt;
+    gt.name = entry.path().stem().string().substr(6);
+    const fs::path json = entry.path().parent_path() / ("DEPTH_" + gt.name + ".json");
+    if (fs::exists(json)) gt.pose = read_cam_pose(json);
+    by_name[gt.name] = files.size();
+    files.push_back(std::move(gt));
+  }
+  for (RobiView& view : scene.views) {
+    const auto same_name = by_name.find(view.name);
+    const GtFile* match = nullptr;
+    if (same_name != by_name.end()) {
+      const GtFile& gt = files[same_name->second];
+      if (!gt.pose || same_viewpoint(*gt.pose, view.T_world_camera)) match = &gt;
+    }
+    if (match == nullptr)
+      for (const GtFile& gt : files)
+        if (gt.pose && same_viewpoint(*gt.pose, view.T_world_camera)) {
+          match = &gt;
+          break;
+        }
+    if (match == nullptr && same_name != by_name.end())
+      spdlog::warn("{}: its cam_pose is not that of view {} and no GT depth has that view's pose; "
+                   "the view has no GT depth",
+                   (scene.gt_depth_dir / ("DEPTH_" + view.name + ".json")).string(), view.name);
+    if (match == nullptr) continue;
+    view.has_gt_depth = true;
+    view.gt_depth_name = match->name;
+    if (match->name != view.name)
+      spdlog::debug("view {}: GT depth DEPTH_{} matched by camera pose", view.name, match->name);
+  }
+}
+
 void check_size(const cv::Mat& image, const Camera& camera, const fs::path& path,
                 const std::string& which) {
   require(image.cols == camera.width && image.rows == camera.height,
@@ -82,7 +139,21 @@ bool looks_like_robi_scene(const fs::path& dir) {
 
 StereoRig read_rig_from_camera_dir(const fs::path& dir) {
   const CameraFile left = read_camera_yaml(dir / "Ensenso_LEFT.yml");
-  const CameraFile right = read_camera_yaml(dir / "Ensenso_RIGHT.yml");
+  CameraFile right = left;
+  const fs::path right_file = dir / "Ensenso_RIGHT.yml";
+  if (fs::exists(right_file)) {
+    right = read_camera_yaml(right_file);
+  } else {
+    // Some versions of the public toolkit ship no Ensenso_RIGHT.yml. The rectified right camera
+    // equals the left one except for its principal point; take the built-in Ensenso offset
+    // cx_r - cx_l (SPEC §2.1), scaled to the image width.
+    const StereoRig ensenso = StereoRig::ensenso_default();
+    const double s = static_cast<double>(left.camera.width) / ensenso.left.width;
+    right.camera.cx = left.camera.cx + ensenso.principal_offset() * s;
+    spdlog::warn("{} is missing; right camera = left camera with the built-in Ensenso principal "
+                 "point offset ({:.3f} px)",
+                 right_file.string(), ensenso.principal_offset() * s);
+  }
   StereoRig rig;
   rig.left = camera_of(left);
   rig.right = camera_of(right);
@@ -122,7 +193,9 @@ fs::path RobiScene::depth_path(size_t view) const {
   return scene_dir / kEnsenso / "Depth" / ("DEPTH_" + views.at(view).name + ".png");
 }
 fs::path RobiScene::gt_depth_path(size_t view) const {
-  return scene_dir / "GT_Depth_Raw" / ("DEPTH_" + views.at(view).name + ".png");
+  const RobiView& v = views.at(view);
+  return (gt_depth_dir.empty() ? scene_dir / "GT_Depth_Raw" : gt_depth_dir) /
+         ("DEPTH_" + (v.gt_depth_name.empty() ? v.name : v.gt_depth_name) + ".png");
 }
 fs::path RobiScene::pattern_path(size_t view, bool right) const {
   return scene_dir / kEnsenso / "StereoPattern" /
@@ -235,7 +308,6 @@ RobiScene read_robi_scene(const fs::path& scene_dir_in, const RobiReadOptions& o
     };
     view.has_pattern = pair_exists("StereoPattern");
     view.has_stereo = pair_exists("Stereo");
-    view.has_gt_depth = fs::exists(scene.scene_dir / "GT_Depth_Raw" / ("DEPTH_" + name + ".png"));
 
     for (const char* folder : {"StereoPattern", "Stereo"}) {
       const fs::path left_json = ensenso / folder / ("LEFT_" + name + ".json");
@@ -245,13 +317,9 @@ RobiScene read_robi_scene(const fs::path& scene_dir_in, const RobiReadOptions& o
       const fs::path right_json = ensenso / folder / ("RIGHT_" + name + ".json");
       if (!view.T_world_right && fs::exists(right_json)) view.T_world_right = read_cam_pose(right_json);
     }
-    if (view.has_gt_depth) {
-      const fs::path gt_json = scene.scene_dir / "GT_Depth_Raw" / ("DEPTH_" + name + ".json");
-      if (fs::exists(gt_json) && !same_pose(read_cam_pose(gt_json), view.T_world_camera))
-        spdlog::warn("{}: GT depth pose differs from the raw depth's cam_pose", gt_json.string());
-    }
     scene.views.push_back(std::move(view));
   }
+  match_gt_depth(scene);
 
   const fs::path objects_json = scene.scene_dir / "GT_world2obj.json";
   if (fs::exists(objects_json)) {

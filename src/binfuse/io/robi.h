@@ -27,6 +27,9 @@ struct RobiView {
   Pose T_world_camera;                 // from Depth/DEPTH_<view>.json cam_pose (left camera), mm
   std::optional<Pose> T_world_right;   // from StereoPattern/RIGHT_<view>.json (else Stereo/) when present
   bool has_pattern = false, has_stereo = false, has_gt_depth = false;
+  // The GT depth file's view name (GT_Depth_Raw/DEPTH_<gt_depth_name>.png): normally `name`, but
+  // matched by camera pose when the GT views are numbered on their own (see read_robi_scene).
+  std::string gt_depth_name;
 };
 
 struct RobiScene {
@@ -37,10 +40,11 @@ struct RobiScene {
   std::string rig_source;              // which files (or "built-in Ensenso defaults")
   std::vector<RobiView> views;         // in list.txt order
   std::map<std::string, Pose> objects; // GT_world2obj.json ("Object_1" -> T_world_object)
+  std::filesystem::path gt_depth_dir;  // scene_dir/GT_Depth_Raw (or GT_Depth, older naming)
 
   // Paths of a view's files (they may not exist).
   std::filesystem::path depth_path(size_t view) const;     // Ensenso/Depth/DEPTH_<v>.png
-  std::filesystem::path gt_depth_path(size_t view) const;  // GT_Depth_Raw/DEPTH_<v>.png
+  std::filesystem::path gt_depth_path(size_t view) const;  // GT_Depth_Raw/DEPTH_<gt_depth_name>.png
   std::filesystem::path pattern_path(size_t view, bool right) const;  // StereoPattern/{LEFT,RIGHT}_<v>.bmp
   std::filesystem::path stereo_path(size_t view, bool right) const;   // Stereo/{LEFT,RIGHT}_<v>.bmp
 
@@ -57,7 +61,10 @@ struct RobiReadOptions {
   std::optional<std::filesystem::path> camera_dir;
 };
 
-// Reads list.txt, every view's poses, GT_world2obj.json (optional) and the camera files. Image
+// Reads list.txt, every view's poses, GT_world2obj.json (optional) and the camera files, and
+// assigns GT depth files to views: the same-named GT_Depth_Raw/DEPTH_<view>.png when its cam_pose
+// is the view's (or it has no .json), else the GT file whose cam_pose is the view's (1 mm, 1e-3),
+// since some public scenes number their GT views separately. Image
 // files are only checked for existence here and read by the load_* functions. Throws
 // binfuse::Error naming the file for a missing list.txt / depth PNG / depth JSON, bad JSON, a
 // non-rigid pose or an empty list.
@@ -65,8 +72,10 @@ RobiScene read_robi_scene(const std::filesystem::path& scene_dir, const RobiRead
 // True when dir/Ensenso/list.txt exists.
 bool looks_like_robi_scene(const std::filesystem::path& dir);
 
-// Reads <dir>/Ensenso_{LEFT,RIGHT,DEPTH}.yml into a rig (DEPTH optional: it supplies depth_unit,
-// baseline and disparity_shift when present). Throws binfuse::Error when LEFT or RIGHT is missing.
+// Reads <dir>/Ensenso_{LEFT,RIGHT,DEPTH}.yml into a rig. DEPTH is optional and supplies
+// depth_unit, baseline and disparity_shift when present. RIGHT is optional (some toolkit versions
+// lack it): the right camera is then the left one with the built-in Ensenso principal point
+// offset, with a warning. Throws binfuse::Error when LEFT is missing or any file is invalid.
 StereoRig read_rig_from_camera_dir(const std::filesystem::path& dir);
 
 // A writer for the simulator: creates the layout; each write_* call writes one file atomically.
