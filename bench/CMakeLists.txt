@@ -17,4 +17,21 @@ if(TARGET binfuse_geometry)
     target_link_libraries(bench_geometry PRIVATE ${PCL_LIBRARIES})
     target_compile_definitions(bench_geometry PRIVATE BINFUSE_HAVE_PCL=1)
   endif()
+  # Fig. 5 validation (not a micro-benchmark): writes figures and tables for
+  # docs/geometric-uncertainty.md; the simulator mode needs binfuse_sim.
+  add_executable(validate_geometry geometric_uncertainty_validation.cpp)
+  target_link_libraries(validate_geometry PRIVATE binfuse::geometry fmt::fmt)
+  target_include_directories(validate_geometry PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  binfuse_set_compiler_options(validate_geometry)
+  if(TARGET binfuse_sim)
+    target_link_libraries(validate_geometry PRIVATE binfuse::sim)
+    target_compile_definitions(validate_geometry PRIVATE BINFUSE_HAVE_SIM=1)
+  endif()
+endif()
+
+# stereo (issue 4): confidence of a 1280x1024 pattern pair vs OpenCV StereoSGBM on the same pair.
+if(TARGET binfuse_stereo)
+  add_executable(bench_stereo stereo_confidence_bench.cpp)
+  target_link_libraries(bench_stereo PRIVATE binfuse::stereo benchmark::benchmark)
+  binfuse_set_compiler_options(bench_stereo)
 endif()

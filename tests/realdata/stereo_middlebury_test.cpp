@@ -31,11 +31,14 @@ Pair load(const std::string& name) {
 }
 
 ConfidenceEvaluation run(const Pair& p, double sigma, FloatImage* shifts_out = nullptr) {
-  const FloatImage shifts = sgbm_shifts(p.left, p.right, {0, 63});
+  // The same range for SGBM and the confidence, as `binfuse confidence --match-sgbm
+  // --min-shift 0 --max-shift 63` does (docs/confidence.md).
+  const ShiftRange range{0, 63};
+  const FloatImage shifts = sgbm_shifts(p.left, p.right, range);
   ConfidenceConfig config;
   config.mlm_sigma = sigma;
   config.left_right_baseline = true;
-  const auto maps = compute_confidence(p.left, p.right, shifts, shift_range_of(shifts, config.shift_margin_px), config);
+  const auto maps = compute_confidence(p.left, p.right, shifts, range, config);
   if (shifts_out) *shifts_out = shifts;
   return evaluate_confidence_maps(maps, shifts, p.truth, SparsificationConfig{});
 }

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
 #include <climits>
 #include <cmath>
 #include <limits>
@@ -16,30 +17,25 @@ namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr int kNoShift = INT_MIN;
-constexpr int kRowsPerBlock = 16;  // fixed, so the work split never depends on the thread count
+constexpr int kRowsPerBlock = 8;  // fixed, so the work split never depends on the thread count
 
 size_t idx(long i) { return static_cast<size_t>(i); }
 
-enum : uint8_t { kDescending = 1, kAssignedIsMinimum = 2, kHaveAssignedCost = 4 };
-
-// Running MLM denominator sum_m exp(-c_m k) kept as (min cost m, sum of exp(-(c - m) k)) so that
-// no term underflows whatever sigma is (log-sum-exp streaming).
-inline void add_minimum(float c, float k, float& min_cost, float& sum) {
-  if (c < min_cost) {
-    sum = sum * std::exp((c - min_cost) * k) + 1.0f;  // exp(-inf) = 0 on the first minimum
-    min_cost = c;
-  } else {
-    sum += std::exp((min_cost - c) * k);
-  }
-}
-
-// C_MLM from the running denominator and the assigned cost c1 (k = 1 / (2 sigma^2)).
-inline double mlm_value(double c1, bool assigned_is_minimum, double min_cost, double sum, double k) {
-  const double ref = std::min(min_cost, c1);
-  double total = std::isfinite(min_cost) ? sum * std::exp((ref - min_cost) * k) : 0.0;
-  const double assigned = std::exp((ref - c1) * k);
-  if (!assigned_is_minimum) total += assigned;
-  return assigned / total;  // total >= assigned > 0: s1 is always in the denominator
+// exp(x) for the MLM terms, written so that the compiler vectorises the per-pixel loop (std::exp
+// does not vectorise without -ffast-math). x is clamped to [-87, 88] (the float range: a term
+// below e^-87 is 0 for the sum, one above e^88 already makes C_MLM ~ 0). Range reduction
+// x = (i + f) ln 2 with i = round(x / ln 2), |f ln 2| <= 0.35, and a degree-5 Taylor polynomial:
+// relative error < 3e-6, far below what matters for a confidence.
+inline float fast_exp(float x) {
+  x = x < -87.0f ? -87.0f : x;  // selects, not std::clamp, so that callers vectorise
+  x = x > 88.0f ? 88.0f : x;
+  const float t = x * 1.44269504f;
+  int i = static_cast<int>(t + 0.5f);  // truncation toward zero ...
+  i -= static_cast<float>(i) > t + 0.5f ? 1 : 0;  // ... corrected to floor(t + 0.5)
+  const float u = (t - static_cast<float>(i)) * 0.693147181f;
+  const float p =
+      1.0f + u * (1.0f + u * (0.5f + u * (1.0f / 6 + u * (1.0f / 24 + u * (1.0f / 120)))));
+  return p * std::bit_cast<float>((i + 127) << 23);
 }
 
 }  // namespace
@@ -121,12 +117,17 @@ ConfidenceMaps compute_confidence(const GrayImage& left, const GrayImage& right,
   const float k = static_cast<float>(1.0 / (2.0 * config.mlm_sigma * config.mlm_sigma));
   const int blocks = (height + kRowsPerBlock - 1) / kRowsPerBlock;
 
+  // Per pixel and shift, with c1 = c(s1) computed up front by direct summation:
+  //   s - 1 is a local minimum  <=>  descending[i] && prev[i] <= c   (prev = c(s - 1))
+  //   sum[i] += exp(-(c(s-1) - c1) k) for every local minimum other than s1
+  // and at the end C_MLM = 1 / (1 + sum): the terms are relative to c1, so the s1 term is exactly 1
+  // whether or not s1 is a minimum (M u {s1} counts it once), and nothing can divide by zero.
+  // The loop is branch-free so that it vectorises.
   tbb::parallel_for(tbb::blocked_range<int>(0, blocks), [&](const tbb::blocked_range<int>& br) {
     NccCost::Workspace ws;
     const size_t n = idx(kRowsPerBlock) * idx(width);
-    std::vector<float> costs(n), prev(n), c1(n), min_cost(n), sum(n);
-    std::vector<int> s1(n);
-    std::vector<uint8_t> flags(n);
+    std::vector<float> row_costs(idx(width)), prev(n), c1(n), sum(n);
+    std::vector<int32_t> s1(n), descending(n);
     std::vector<float> right_best;
     std::vector<int> right_arg;
     for (int b = br.begin(); b != br.end(); ++b) {
@@ -137,44 +138,47 @@ ConfidenceMaps compute_confidence(const GrayImage& left, const GrayImage& right,
           const size_t i = idx(y - y0) * idx(width) + idx(x);
           const float s = assigned_shifts(y, x);
           s1[i] = std::isfinite(s) && std::abs(s) < 1e6f ? static_cast<int>(std::lround(s)) : kNoShift;
+          if (!range.contains(s1[i])) s1[i] = kNoShift;
+          c1[i] = s1[i] == kNoShift ? 0.0f : cost.cost_at(x, y, s1[i]);
         }
-      // prev = -inf and no "descending" flag: the first shift of the range can never be a minimum.
+      // prev = -inf and not descending: the first shift of the range can never be a minimum.
       std::fill_n(prev.begin(), count, -kInf);
-      std::fill_n(min_cost.begin(), count, kInf);
       std::fill_n(sum.begin(), count, 0.0f);
-      std::fill_n(c1.begin(), count, kNaN);
-      std::fill_n(flags.begin(), count, uint8_t{0});
+      std::fill_n(descending.begin(), count, 0);
       if (config.left_right_baseline) {
         right_best.assign(count, kInf);
         right_arg.assign(count, kNoShift);
       }
 
       for (int s = range.min_shift; s <= range.max_shift; ++s) {
-        cost.block_costs(y0, y1, s, ws, costs.data());
-        for (size_t i = 0; i < count; ++i) {
-          const float c = costs[i];
-          uint8_t f = flags[i];
-          if ((f & kDescending) && prev[i] <= c) {  // s - 1 is a local minimum
-            add_minimum(prev[i], k, min_cost[i], sum[i]);
-            if (s - 1 == s1[i]) f |= kAssignedIsMinimum;
+        cost.start_rows(y0, s, ws);
+        const int previous_shift = s - 1;
+        const int w = width;  // a local copy: the captured reference would block vectorisation
+        for (int y = y0; y < y1; ++y) {
+          // One row of costs, consumed while it is in L1.
+          cost.next_row_costs(y, ws, row_costs.data());
+          const size_t row = idx(y - y0) * idx(width);
+          float* pv = prev.data() + row;
+          float* sm = sum.data() + row;
+          int32_t* de = descending.data() + row;
+          const float* cs = row_costs.data();
+          const float* a1 = c1.data() + row;
+          const int32_t* as = s1.data() + row;
+          for (int x = 0; x < w; ++x) {
+            const float c = cs[x], p = pv[x];
+            const bool minimum = (de[x] != 0) & (p <= c) & (as[x] != previous_shift);
+            const float term = fast_exp((a1[x] - p) * k);
+            sm[x] += minimum ? term : 0.0f;
+            de[x] = c < p ? 1 : 0;
+            pv[x] = c;
           }
-          f = static_cast<uint8_t>(c < prev[i] ? (f | kDescending) : (f & ~kDescending));
-          if (s == s1[i]) {
-            c1[i] = c;
-            f |= kHaveAssignedCost;
-          }
-          flags[i] = f;
-          prev[i] = c;
-        }
-        if (config.left_right_baseline) {
-          // Right pixel x - s sees this cost; winner-take-all over shifts (smallest shift wins ties).
-          for (int y = y0; y < y1; ++y) {
-            const size_t row = idx(y - y0) * idx(width);
+          if (config.left_right_baseline) {
+            // Right pixel x - s sees this cost; winner-take-all over shifts (smallest shift wins).
             const int x_begin = std::max(0, s), x_end = std::min(width, width + s);
             for (int x = x_begin; x < x_end; ++x) {
               const size_t ir = row + idx(x - s);
-              if (costs[row + idx(x)] < right_best[ir]) {
-                right_best[ir] = costs[row + idx(x)];
+              if (cs[x] < right_best[ir]) {
+                right_best[ir] = cs[x];
                 right_arg[ir] = s;
               }
             }
@@ -185,8 +189,8 @@ ConfidenceMaps compute_confidence(const GrayImage& left, const GrayImage& right,
       for (int y = y0; y < y1; ++y)
         for (int x = 0; x < width; ++x) {
           const size_t i = idx(y - y0) * idx(width) + idx(x);
-          if (s1[i] == kNoShift || !(flags[i] & kHaveAssignedCost)) continue;
-          const double mlm = mlm_value(c1[i], flags[i] & kAssignedIsMinimum, min_cost[i], sum[i], k);
+          if (s1[i] == kNoShift) continue;
+          const double mlm = 1.0 / (1.0 + static_cast<double>(sum[i]));
           const double ncc_factor = (2.0 - c1[i]) / 2.0;  // (NCC + 1) / 2 with NCC = 1 - c
           maps.mlm(y, x) = static_cast<float>(mlm);
           maps.ncc(y, x) = 1.0f - c1[i];

@@ -14,7 +14,7 @@
 //  - pixels without an assigned shift, or whose s1 lies outside the range, get NaN.
 //
 // The computation streams over shifts with O(1) state per pixel (previous cost, a "descending"
-// flag, the running MLM denominator as a log-sum-exp pair, the cost at s1) and is parallel over
+// flag, the running MLM denominator relative to the cost at s1, computed first) and is parallel over
 // blocks of rows (oneTBB); results are identical for any thread count.
 #pragma once
 

@@ -12,12 +12,14 @@ namespace {
 size_t idx(int i) { return static_cast<size_t>(i); }
 
 // Sum and sum of squares over every (2r+1)^2 window of a padded image; output (rows - 2r) x
-// (cols - 2r), row-major, as doubles (exact: the values are integers far below 2^53).
-void window_sums(const GrayImage& padded, int r, std::vector<double>& sum,
-                 std::vector<double>& sum_sq) {
+// (cols - 2r), row-major. Sums are exact integers; the squares go straight into the inverse norm
+// 1 / sqrt(n sum_sq - sum^2), 0 for zero variance (which makes NCC 0 and the cost 1).
+void window_sums(const GrayImage& padded, int r, std::vector<int32_t>& sum,
+                 std::vector<float>& inv_norm) {
   const int rows = padded.rows - 2 * r, cols = padded.cols - 2 * r;
-  sum.assign(idx(rows) * idx(cols), 0.0);
-  sum_sq.assign(idx(rows) * idx(cols), 0.0);
+  const int64_t n = int64_t{2 * r + 1} * (2 * r + 1);
+  sum.assign(idx(rows) * idx(cols), 0);
+  inv_norm.assign(idx(rows) * idx(cols), 0.0f);
   std::vector<int64_t> col_s(idx(padded.cols)), col_q(idx(padded.cols));
   for (int y = 0; y < rows; ++y) {
     std::fill(col_s.begin(), col_s.end(), 0);
@@ -37,20 +39,13 @@ void window_sums(const GrayImage& padded, int r, std::vector<double>& sum,
     for (int x = 0; x < cols; ++x) {
       s += col_s[idx(x + 2 * r)];
       q += col_q[idx(x + 2 * r)];
-      sum[idx(y) * idx(cols) + idx(x)] = static_cast<double>(s);
-      sum_sq[idx(y) * idx(cols) + idx(x)] = static_cast<double>(q);
+      const size_t i = idx(y) * idx(cols) + idx(x);
+      sum[i] = static_cast<int32_t>(s);
+      const int64_t var = n * q - s * s;  // n^2 times the variance, exact
+      inv_norm[i] = var > 0 ? static_cast<float>(1.0 / std::sqrt(static_cast<double>(var))) : 0.0f;
       s -= col_s[idx(x)];
       q -= col_q[idx(x)];
     }
-  }
-}
-
-// n * sum_sq - sum^2 is n^2 times the window variance; exact in double for windows up to 101^2.
-// Zero variance gets inverse norm 0, which makes NCC 0 and the cost 1 ("no information").
-void inverse_norms(const std::vector<double>& sum, std::vector<double>& sum_sq_to_inv, double n) {
-  for (size_t i = 0; i < sum.size(); ++i) {
-    const double var = n * sum_sq_to_inv[i] - sum[i] * sum[i];
-    sum_sq_to_inv[i] = var > 0.5 ? 1.0 / std::sqrt(var) : 0.0;
   }
 }
 
@@ -100,70 +95,126 @@ NccCost::NccCost(const GrayImage& left, const GrayImage& right, const ShiftRange
   cv::copyMakeBorder(left, left_padded_, r, r, r, r, cv::BORDER_REPLICATE);
   cv::copyMakeBorder(right, right_padded_, r, r, right_pad_left_, right_pad_right,
                      cv::BORDER_REPLICATE);
-  const double n = static_cast<double>(config.window_size_px) * config.window_size_px;
   window_sums(left_padded_, r, left_sum_, left_inv_norm_);
-  inverse_norms(left_sum_, left_inv_norm_, n);
   // Right sums are indexed by padded column; window_sums drops r columns at each side, so shift
   // the index by r when reading (see block_costs).
   window_sums(right_padded_, r, right_sum_, right_inv_norm_);
-  inverse_norms(right_sum_, right_inv_norm_, n);
+  int32_numerator_ = config.window_size_px <= 13;
 }
 
 void NccCost::block_costs(int y0, int y1, int shift, Workspace& ws, float* out) const {
   require(y0 >= 0 && y1 <= height_ && y0 <= y1, "row block out of the image", "NccCost",
           "call block_costs with 0 <= y0 <= y1 <= height");
+  if (y0 == y1) return;
+  start_rows(y0, shift, ws);
+  for (int y = y0; y < y1; ++y) next_row_costs(y, ws, out + idx(y - y0) * idx(width_));
+}
+
+namespace {
+// The cost of one pixel and shift from its window sums; shared by the row kernel and cost_at so
+// that both give bit-identical values. Rounding can push |NCC| a hair above 1; the cost must stay
+// in [0, 2]. (Selects, not std::clamp, so that the row loop vectorises.)
+inline float cost_int32(int32_t n, int32_t cross, int32_t sl, int32_t sr, float il, float ir) {
+  const int32_t numerator = n * cross - sl * sr;
+  float ncc = static_cast<float>(numerator) * il * ir;
+  ncc = ncc > 1.0f ? 1.0f : ncc;
+  ncc = ncc < -1.0f ? -1.0f : ncc;
+  return 1.0f - ncc;
+}
+inline float cost_double(double n, double cross, int32_t sl, int32_t sr, float il, float ir) {
+  const double numerator = n * cross - static_cast<double>(sl) * static_cast<double>(sr);
+  return cost_from_ncc(numerator * static_cast<double>(il) * static_cast<double>(ir));
+}
+
+// l * r of two 8-bit values fits 16 bits unsigned; written so that the vectoriser uses 16-bit
+// multiplies (SSE2 has no 32-bit one).
+inline int32_t product(uint8_t a, uint8_t b) {
+  return static_cast<uint16_t>(static_cast<uint16_t>(a) * static_cast<uint16_t>(b));
+}
+}  // namespace
+
+void NccCost::start_rows(int y0, int shift, Workspace& ws) const {
+  require(y0 >= 0 && y0 < height_, "row outside the image", "NccCost",
+          "start the row stream at a row of the image");
   require(range_.contains(shift), "shift " + std::to_string(shift) + " outside the cost's range",
           "NccCost", "construct NccCost with a range that contains the shift");
-  const int r = radius_, win = 2 * r + 1;
-  const int wp = width_ + 2 * r;            // padded left width
-  const int rp_cols = right_padded_.cols;   // padded right width
-  const int right_sum_cols = rp_cols - 2 * r;
+  const int r = radius_, win = 2 * r + 1, wp = width_ + 2 * r;
   const int offset = right_pad_left_ - r - shift;  // padded right column of padded left column 0
-  const double n = static_cast<double>(win) * win;
   ws.column_sums.assign(idx(wp), 0);
   ws.prefix.resize(idx(wp) + 1);
   int32_t* col = ws.column_sums.data();
-  int64_t* prefix = ws.prefix.data();
+  // Window rows y0-r..y0+r are padded rows y0..y0+2r.
+  for (int j = 0; j < win; ++j) {
+    const uint8_t* l = left_padded_[y0 + j];
+    const uint8_t* rr = right_padded_[y0 + j] + offset;
+    for (int c = 0; c < wp; ++c) col[c] += product(l[c], rr[c]);
+  }
+  ws.first_row = ws.next_row = y0;
+  ws.shift = shift;
+}
 
-  auto add_row = [&](int padded_row, int sign) {
-    const uint8_t* l = left_padded_[padded_row];
-    const uint8_t* rr = right_padded_[padded_row] + offset;
-    if (sign > 0)
-      for (int c = 0; c < wp; ++c) col[c] += int32_t{l[c]} * int32_t{rr[c]};
-    else
-      for (int c = 0; c < wp; ++c) col[c] -= int32_t{l[c]} * int32_t{rr[c]};
-  };
-  for (int j = 0; j < win; ++j) add_row(y0 + j, +1);
-
-  for (int y = y0; y < y1; ++y) {
-    if (y > y0) {
-      add_row(y + 2 * r, +1);  // window rows y-r..y+r are padded rows y..y+2r
-      add_row(y - 1, -1);
-    }
-    prefix[0] = 0;
-    for (int c = 0; c < wp; ++c) prefix[c + 1] = prefix[c] + col[c];
-    const double* sl = left_sum_.data() + idx(y) * idx(width_);
-    const double* il = left_inv_norm_.data() + idx(y) * idx(width_);
-    // Right window centre of left pixel x: padded right column x - shift + right_pad_left_, whose
-    // window sums sit at index (that column - r) of the right sum arrays.
-    const size_t right_base = idx(y) * idx(right_sum_cols) + idx(right_pad_left_ - shift - r);
-    const double* sr = right_sum_.data() + right_base;
-    const double* ir = right_inv_norm_.data() + right_base;
-    float* o = out + idx(y - y0) * idx(width_);
-    for (int x = 0; x < width_; ++x) {
-      const double cross = static_cast<double>(prefix[x + win] - prefix[x]);
-      const double numerator = n * cross - sl[x] * sr[x];
-      o[x] = cost_from_ncc(numerator * il[x] * ir[x]);
-    }
+void NccCost::next_row_costs(int y, Workspace& ws, float* o) const {
+  require(y == ws.next_row && y < height_, "rows of a stream must come in order", "NccCost",
+          "call start_rows first, then next_row_costs for y0, y0 + 1, ...");
+  const int r = radius_, win = 2 * r + 1, wp = width_ + 2 * r;
+  const int shift = ws.shift;
+  const int offset = right_pad_left_ - r - shift;  // padded right column of padded left column 0
+  const int right_sum_cols = right_padded_.cols - 2 * r;
+  int32_t* col = ws.column_sums.data();
+  uint32_t* prefix = ws.prefix.data();
+  if (y > ws.first_row) {
+    // Slide the window down: add padded row y + 2r, remove padded row y - 1.
+    const uint8_t* ln = left_padded_[y + 2 * r];
+    const uint8_t* rn = right_padded_[y + 2 * r] + offset;
+    const uint8_t* lo = left_padded_[y - 1];
+    const uint8_t* ro = right_padded_[y - 1] + offset;
+    for (int c = 0; c < wp; ++c) col[c] += product(ln[c], rn[c]) - product(lo[c], ro[c]);
+  }
+  ws.next_row = y + 1;
+  // Prefix sums in uint32 with wrap-around: differences of two prefixes are exact as long as
+  // the true window sum is below 2^32 (at most 101^2 * 255^2 < 2^30).
+  prefix[0] = 0;
+  for (int c = 0; c < wp; ++c) prefix[c + 1] = prefix[c] + static_cast<uint32_t>(col[c]);
+  const int32_t* sl = left_sum_.data() + idx(y) * idx(width_);
+  const float* il = left_inv_norm_.data() + idx(y) * idx(width_);
+  // Right window centre of left pixel x: padded right column x - shift + right_pad_left_, whose
+  // window sums sit at index (that column - r) of the right sum arrays.
+  const size_t right_base = idx(y) * idx(right_sum_cols) + idx(right_pad_left_ - shift - r);
+  const int32_t* sr = right_sum_.data() + right_base;
+  const float* ir = right_inv_norm_.data() + right_base;
+  if (int32_numerator_) {
+    const int32_t n32 = win * win;
+    for (int x = 0; x < width_; ++x)
+      o[x] = cost_int32(n32, static_cast<int32_t>(prefix[x + win] - prefix[x]), sl[x], sr[x], il[x], ir[x]);
+  } else {
+    const double n = static_cast<double>(win) * win;
+    for (int x = 0; x < width_; ++x)
+      o[x] = cost_double(n, static_cast<double>(prefix[x + win] - prefix[x]), sl[x], sr[x], il[x], ir[x]);
   }
 }
 
 float NccCost::cost_at(int x, int y, int shift) const {
   require(x >= 0 && x < width_ && y >= 0 && y < height_, "pixel outside the image", "cost_at",
           "pass a pixel inside the left image");
-  const int r = radius_;
-  // Padded left (r border) and an unpadded view of the right image with clamped columns, so that
-  // any shift works.
+  const int r = radius_, win = 2 * r + 1;
+  if (range_.contains(shift)) {
+    // Inside the range the padded buffers hold every window: the same sums as the row kernel.
+    const int offset = right_pad_left_ - r - shift;
+    int64_t cross = 0;
+    for (int j = 0; j < win; ++j) {
+      const uint8_t* l = left_padded_[y + j] + x;
+      const uint8_t* rr = right_padded_[y + j] + x + offset;
+      for (int i = 0; i < win; ++i) cross += product(l[i], rr[i]);
+    }
+    const size_t li = idx(y) * idx(width_) + idx(x);
+    const size_t ri = idx(y) * idx(right_padded_.cols - 2 * r) + idx(x + right_pad_left_ - shift - r);
+    return int32_numerator_
+               ? cost_int32(win * win, static_cast<int32_t>(cross), left_sum_[li], right_sum_[ri],
+                            left_inv_norm_[li], right_inv_norm_[ri])
+               : cost_double(static_cast<double>(win) * win, static_cast<double>(cross),
+                             left_sum_[li], right_sum_[ri], left_inv_norm_[li], right_inv_norm_[ri]);
+  }
+  // Outside the range: an unpadded view of the right image with clamped columns.
   const cv::Mat right = right_padded_(cv::Rect(right_pad_left_, r, width_, height_));
   int64_t sl = 0, sr = 0, sll = 0, srr = 0, slr = 0;
   for (int j = -r; j <= r; ++j) {

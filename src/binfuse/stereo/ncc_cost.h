@@ -53,8 +53,13 @@ class NccCost {
   // Scratch memory of one thread for block_costs (reused across calls).
   struct Workspace {
     std::vector<int32_t> column_sums;
-    std::vector<int64_t> prefix;
+    std::vector<uint32_t> prefix;
+    int first_row = -1, next_row = -1, shift = 0;  // state of a row stream (start_rows / next_row_costs)
   };
+  // Row stream at one shift: start_rows(y0, s) then next_row_costs for rows y0, y0 + 1, ... in
+  // order (each O(width)); lets callers consume a row while it is in cache.
+  void start_rows(int y0, int shift, Workspace& workspace) const;
+  void next_row_costs(int y, Workspace& workspace, float* row_out) const;
   // Costs of rows [y0, y1) at shift `shift` (must lie in range()) into out[(y - y0) * width + x].
   // Const and thread-safe: different threads use different workspaces.
   void block_costs(int y0, int y1, int shift, Workspace& workspace, float* out) const;
@@ -68,9 +73,13 @@ class NccCost {
   ShiftRange range_;
   int right_pad_left_ = 0;  // columns added left of the right image
   GrayImage left_padded_, right_padded_;
-  // Window sums of the left image per pixel, and of the right image per padded column.
-  std::vector<double> left_sum_, left_inv_norm_;
-  std::vector<double> right_sum_, right_inv_norm_;
+  // Window sums of the left image per pixel, and of the right image per padded column (exact
+  // integers), and 1 / sqrt(n^2 var) (0 for zero variance).
+  std::vector<int32_t> left_sum_, right_sum_;
+  std::vector<float> left_inv_norm_, right_inv_norm_;
+  // Windows up to 13x13 keep the NCC numerator n * sum(l r) - sum(l) sum(r) exactly in int32
+  // (|value| < 169^2 * 255^2 < 2^31), which vectorises; larger windows use exact doubles.
+  bool int32_numerator_ = true;
 };
 
 // Full cost volume, one image per shift (range.min_shift first). O(pixels x shifts) memory: for
