@@ -22,15 +22,18 @@ void PointCloud::validate(const std::string& where) const {
 
 void Mesh::validate(const std::string& where) const {
   const auto n = static_cast<uint32_t>(vertices.size());
+  // Per element: `if (...) throw` rather than require(), so that no message string is built for
+  // every index (require() with a composed message made this loop dominate PLY reading/writing).
   for (size_t t = 0; t < triangles.size(); ++t)
     for (uint32_t index : triangles[t])
-      require(index < n,
-              "triangle " + std::to_string(t) + " refers to vertex " + std::to_string(index) +
-                  " of " + std::to_string(n),
-              where, "the file's faces must index existing vertices");
+      if (index >= n)
+        throw Error("triangle " + std::to_string(t) + " refers to vertex " + std::to_string(index) +
+                        " of " + std::to_string(n),
+                    where, "the file's faces must index existing vertices");
   for (size_t i = 0; i < vertices.size(); ++i)
-    require(vertices[i].allFinite(), "vertex " + std::to_string(i) + " is not finite", where,
-            "remove NaN / infinite vertices");
+    if (!vertices[i].allFinite())
+      throw Error("vertex " + std::to_string(i) + " is not finite", where,
+                  "remove NaN / infinite vertices");
   require(normals.empty() || normals.size() == vertices.size(),
           "mesh has " + std::to_string(normals.size()) + " normals for " +
               std::to_string(vertices.size()) + " vertices",
