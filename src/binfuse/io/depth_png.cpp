@@ -123,11 +123,12 @@ void write_depth_png(const std::filesystem::path& path, const DepthImage& depth_
         // Rounded in double: z is a float, z / unit for a multiple of the unit is exact.
         const double units = std::round(static_cast<double>(z) / depth_unit_mm);
         max_depth = std::max(max_depth, static_cast<double>(z));
-        require(units <= 65535.0,
-                "depth " + std::to_string(z) + " mm at pixel (" + std::to_string(c) + ", " +
-                    std::to_string(r) + ") exceeds 65535 units of " +
-                    std::to_string(depth_unit_mm) + " mm",
-                path.string(), "use a larger depth unit or clip the depth range");
+        // Per pixel: `if (...) throw`, so that no message is built for valid pixels.
+        if (units > 65535.0)
+          throw Error("depth " + std::to_string(z) + " mm at pixel (" + std::to_string(c) + ", " +
+                          std::to_string(r) + ") exceeds 65535 units of " +
+                          std::to_string(depth_unit_mm) + " mm",
+                      path.string(), "use a larger depth unit or clip the depth range");
         raw(r, c) = static_cast<uint16_t>(std::max(1.0, units));
       }
     }

@@ -153,7 +153,8 @@ Header parse_header(const std::string& bytes, const std::string& where) {
 }
 
 // Reads values of the body one by one, with bounds checks (a truncated file is an Error, never a
-// read past the buffer).
+// read past the buffer). Hot path: checks are `if (...) throw`, not require(), so that no message
+// string is built per value.
 class BodyReader {
  public:
   BodyReader(const std::string& bytes, size_t offset, Format format, std::string where)
@@ -166,16 +167,18 @@ class BodyReader {
   // List count: must be a non-negative integer.
   uint64_t read_count(Kind kind) {
     const double v = read(kind);
-    require(v >= 0.0 && v == std::floor(v) && v < 1e9, "list count is not a non-negative integer",
-            where_, "the file is corrupt; regenerate it");
+    if (!(v >= 0.0 && v == std::floor(v) && v < 1e9))
+      throw Error("list count is not a non-negative integer", where_,
+                  "the file is corrupt; regenerate it");
     return static_cast<uint64_t>(v);
   }
 
  private:
   template <typename T>
   T take() {
-    require(remaining() >= sizeof(T), "PLY body is truncated (file ends early)", where_,
-            "the file is incomplete; regenerate it");
+    if (remaining() < sizeof(T))
+      throw Error("PLY body is truncated (file ends early)", where_,
+                  "the file is incomplete; regenerate it");
     unsigned char raw[sizeof(T)];
     std::memcpy(raw, bytes_.data() + pos_, sizeof(T));
     pos_ += sizeof(T);
@@ -205,15 +208,16 @@ class BodyReader {
     const char* data = bytes_.data();
     const size_t n = bytes_.size();
     while (pos_ < n && std::isspace(static_cast<unsigned char>(data[pos_]))) ++pos_;
-    require(pos_ < n, "PLY body is truncated (fewer values than the header announces)", where_,
-            "the file is incomplete; regenerate it");
+    if (pos_ >= n)
+      throw Error("PLY body is truncated (fewer values than the header announces)", where_,
+                  "the file is incomplete; regenerate it");
     if (data[pos_] == '+') ++pos_;
     double value = 0.0;
     const auto [ptr, ec] = std::from_chars(data + pos_, data + n, value);
-    require(ec == std::errc() || ec == std::errc::result_out_of_range,
-            "PLY body has a non-number '" + std::string(data + pos_, std::min<size_t>(n - pos_, 16)) +
-                "'",
-            where_, "the file is corrupt; regenerate it");
+    if (ec != std::errc() && ec != std::errc::result_out_of_range)
+      throw Error("PLY body has a non-number '" +
+                      std::string(data + pos_, std::min<size_t>(n - pos_, 16)) + "'",
+                  where_, "the file is corrupt; regenerate it");
     pos_ = static_cast<size_t>(ptr - data);
     return value;
   }
@@ -345,9 +349,9 @@ PlyData read_ply(const fs::path& path, bool want_faces) {
           polygon.clear();
           for (uint64_t k = 0; k < n; ++k) {
             const double index = in.read(p.kind);
-            require(index >= 0.0 && index <= std::numeric_limits<uint32_t>::max(),
-                    "face " + std::to_string(f) + " has a negative or too large vertex index",
-                    where, "the file is corrupt; regenerate it");
+            if (!(index >= 0.0 && index <= std::numeric_limits<uint32_t>::max()))
+              throw Error("face " + std::to_string(f) + " has a negative or too large vertex index",
+                          where, "the file is corrupt; regenerate it");
             polygon.push_back(static_cast<uint32_t>(index));
           }
           if (polygon.size() < 3) {
