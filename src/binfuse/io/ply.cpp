@@ -467,8 +467,14 @@ void write_ply_data(const fs::path& path, const std::vector<Eigen::Vector3f>& ve
         out += static_cast<char>(3);
         for (uint32_t index : t) append_le(out, static_cast<int32_t>(index));
       } else {
-        out += "3 " + std::to_string(t[0]) + ' ' + std::to_string(t[1]) + ' ' +
-               std::to_string(t[2]) + '\n';
+        char buffer[40] = "3";
+        char* end = buffer + 1;
+        for (uint32_t index : t) {
+          *end++ = ' ';
+          end = std::to_chars(end, buffer + sizeof(buffer), index).ptr;
+        }
+        *end++ = '\n';
+        out.append(buffer, end);
       }
     }
   }
