@@ -122,6 +122,21 @@ TEST(Robi, WriteReadRoundTripIsLossless) {
   EXPECT_THROW(s.load_depth(3), Error);
 }
 
+TEST(Robi, TrailingSlashAndRelativePathsAreFine) {
+  test::TempDir tmp;
+  std::vector<ViewData> data;
+  const fs::path dir = write_scene(tmp.path(), data);
+  const RobiScene a = read_robi_scene(dir.string() + "/");
+  EXPECT_EQ(a.object_name, "Gear");
+  EXPECT_EQ(a.dataset_root, fs::weakly_canonical(tmp.path()));
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir / "Ensenso");
+  const RobiScene b = read_robi_scene("..");
+  fs::current_path(cwd);
+  EXPECT_EQ(b.object_name, "Gear");
+  EXPECT_EQ(b.scene_dir, a.scene_dir);
+}
+
 TEST(Robi, ListFileIsTheWriteOrder) {
   test::TempDir tmp;
   const StereoRig rig = small_rig();
