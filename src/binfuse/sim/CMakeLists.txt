@@ -2,7 +2,7 @@
 # SGBM matcher and the scene generator that writes the ROBI layout.
 find_package(embree 3 REQUIRED)
 find_package(Bullet REQUIRED)
-set(binfuse_sim_deps binfuse::core embree ${BULLET_LIBRARIES} binfuse_opencv TBB::tbb
+set(binfuse_sim_deps binfuse::core binfuse::io embree ${BULLET_LIBRARIES} binfuse_opencv TBB::tbb
     nlohmann_json::nlohmann_json spdlog::spdlog)
 binfuse_module(NAME sim DEPS ${binfuse_sim_deps})
 # Debian's BulletConfig.cmake gives the include folder relative to BULLET_ROOT_DIR.

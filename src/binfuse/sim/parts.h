@@ -53,6 +53,10 @@ PartModel make_part(const std::string& name);
 // marks the part not closed when the mesh is not a closed manifold; it still renders.
 PartModel part_from_mesh(const std::string& name, Mesh mesh, const Material& material);
 
+// Loads a CAD model (STL, OBJ, PLY, ... in mm) as a part named after the file's stem, with one
+// material (part_from_mesh). Throws binfuse::Error naming the file when it cannot be read.
+PartModel load_part_model(const std::filesystem::path& file, const Material& material);
+
 // Largest distance between two vertices (brute force over the convex-hull candidates), mm.
 double mesh_diameter(const Mesh& mesh);
 

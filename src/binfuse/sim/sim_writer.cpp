@@ -1,0 +1,80 @@
+#include "binfuse/sim/sim_writer.h"
+
+#include <cstring>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "binfuse/core/error.h"
+#include "binfuse/io/atomic_file.h"
+#include "binfuse/io/depth_png.h"
+#include "binfuse/io/json_util.h"
+
+namespace binfuse::sim {
+
+namespace {
+
+void write_png(const std::filesystem::path& path, const cv::Mat& image) {
+  io::write_file_atomically(path, [&](const std::filesystem::path& tmp) {
+    std::vector<uint8_t> bytes;
+    require(cv::imencode(".png", image, bytes), "PNG encoding failed", path.string(),
+            "check the image type");
+    std::ofstream out(tmp, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    require(out.good(), "could not write the file", path.string(), "check disk space and permissions");
+  });
+}
+
+}  // namespace
+
+void write_sim_view(const std::filesystem::path& scene_dir, const std::string& view,
+                    const DepthImage& exact_depth, const LabelImage& labels,
+                    const cv::Mat_<uint8_t>& material_ids, double depth_unit_mm) {
+  const auto sim = scene_dir / "Sim";
+  io::write_depth_png(sim / "Exact_Depth" / ("DEPTH_" + view + ".png"), exact_depth, depth_unit_mm);
+  cv::Mat_<uint16_t> mask(labels.size(), uint16_t{0});
+  for (int y = 0; y < labels.rows; ++y)
+    for (int x = 0; x < labels.cols; ++x)
+      if (labels(y, x) > 0) mask(y, x) = static_cast<uint16_t>(std::min(labels(y, x), 65535));
+  write_png(sim / "Mask" / ("MASK_" + view + ".png"), mask);
+  write_png(sim / "Material" / ("MATERIAL_" + view + ".png"), material_ids);
+}
+
+void write_sim_json(const std::filesystem::path& scene_dir, const std::string& file_name,
+                    const nlohmann::json& value) {
+  io::write_json_file(scene_dir / "Sim" / file_name, value, 1);
+}
+
+void write_stl(const std::filesystem::path& path, const Mesh& mesh) {
+  std::string bytes(80, '\0');
+  const std::string header = "binfuse simulator mesh, mm";
+  std::memcpy(bytes.data(), header.data(), header.size());
+  const auto put = [&](const void* p, size_t n) { bytes.append(static_cast<const char*>(p), n); };
+  const auto count = static_cast<uint32_t>(mesh.triangles.size());
+  put(&count, 4);
+  for (const Triangle& t : mesh.triangles) {
+    const Eigen::Vector3f a = mesh.vertices[t[0]], b = mesh.vertices[t[1]], c = mesh.vertices[t[2]];
+    Eigen::Vector3f n = (b - a).cross(c - a);
+    if (n.norm() > 0) n.normalize();
+    for (const Eigen::Vector3f& v : {n, a, b, c}) put(v.data(), 12);
+    const uint16_t attribute = 0;
+    put(&attribute, 2);
+  }
+  io::write_bytes_atomically(path, bytes);
+}
+
+LabelImage read_sim_mask(const std::filesystem::path& scene_dir, const std::string& view) {
+  const auto path = scene_dir / "Sim" / "Mask" / ("MASK_" + view + ".png");
+  const cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  require(!m.empty() && m.type() == CV_16UC1, "missing or invalid mask image", path.string(),
+          "re-run binfuse simulate for this scene");
+  LabelImage labels;
+  m.convertTo(labels, CV_32S);
+  return labels;
+}
+
+DepthImage read_sim_exact_depth(const std::filesystem::path& scene_dir, const std::string& view,
+                                double depth_unit_mm) {
+  return io::read_depth_png(scene_dir / "Sim" / "Exact_Depth" / ("DEPTH_" + view + ".png"), depth_unit_mm);
+}
+
+}  // namespace binfuse::sim
