@@ -23,6 +23,9 @@ include(BinfuseModule)
 
 add_subdirectory(src/binfuse)
 add_subdirectory(apps/binfuse)
+if(BINFUSE_BUILD_TESTS OR BINFUSE_BUILD_BENCH)
+  add_subdirectory(peers)
+endif()
 
 if(BINFUSE_BUILD_TESTS)
   enable_testing()
