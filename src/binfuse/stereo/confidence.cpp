@@ -25,17 +25,37 @@ size_t idx(long i) { return static_cast<size_t>(i); }
 // does not vectorise without -ffast-math). x is clamped to [-87, 88] (the float range: a term
 // below e^-87 is 0 for the sum, one above e^88 already makes C_MLM ~ 0). Range reduction
 // x = (i + f) ln 2 with i = round(x / ln 2), |f ln 2| <= 0.35, and a degree-5 Taylor polynomial:
-// relative error < 3e-6, far below what matters for a confidence.
+// relative error < 1e-5, far below what matters for a confidence.
 inline float fast_exp(float x) {
   x = x < -87.0f ? -87.0f : x;  // selects, not std::clamp, so that callers vectorise
   x = x > 88.0f ? 88.0f : x;
   const float t = x * 1.44269504f;
-  int i = static_cast<int>(t + 0.5f);  // truncation toward zero ...
-  i -= static_cast<float>(i) > t + 0.5f ? 1 : 0;  // ... corrected to floor(t + 0.5)
-  const float u = (t - static_cast<float>(i)) * 0.693147181f;
+  // Round t to the nearest integer by adding 1.5 * 2^23 (exact for |t| < 2^22); the integer is
+  // then in the low mantissa bits. (A float -> int conversion would block vectorisation.)
+  const float shifted = t + 12582912.0f;
+  const int32_t i = std::bit_cast<int32_t>(shifted) - 0x4B400000;
+  const float u = (t - (shifted - 12582912.0f)) * 0.693147181f;
   const float p =
       1.0f + u * (1.0f + u * (0.5f + u * (1.0f / 6 + u * (1.0f / 24 + u * (1.0f / 120)))));
   return p * std::bit_cast<float>((i + 127) << 23);
+}
+
+// The per-pixel state update of one row at one shift (see compute_confidence), compiled for AVX2
+// and baseline x86-64 and picked at load time; both give identical results (same IEEE float
+// operations, no FMA contraction in ISO C++ mode).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void update_row(const float* costs, float* prev, float* sum, int32_t* descending,
+                const float* c1, const int32_t* s1, int previous_shift, float k, int width) {
+  for (int x = 0; x < width; ++x) {
+    const float c = costs[x], p = prev[x];
+    const bool minimum = (descending[x] != 0) & (p <= c) & (s1[x] != previous_shift);
+    const float term = fast_exp((c1[x] - p) * k);
+    sum[x] += minimum ? term : 0.0f;
+    descending[x] = c < p ? 1 : 0;
+    prev[x] = c;
+  }
 }
 
 }  // namespace
@@ -153,25 +173,14 @@ ConfidenceMaps compute_confidence(const GrayImage& left, const GrayImage& right,
       for (int s = range.min_shift; s <= range.max_shift; ++s) {
         cost.start_rows(y0, s, ws);
         const int previous_shift = s - 1;
-        const int w = width;  // a local copy: the captured reference would block vectorisation
         for (int y = y0; y < y1; ++y) {
           // One row of costs, consumed while it is in L1.
           cost.next_row_costs(y, ws, row_costs.data());
           const size_t row = idx(y - y0) * idx(width);
-          float* pv = prev.data() + row;
-          float* sm = sum.data() + row;
-          int32_t* de = descending.data() + row;
+          update_row(row_costs.data(), prev.data() + row, sum.data() + row,
+                     descending.data() + row, c1.data() + row, s1.data() + row, previous_shift, k,
+                     width);
           const float* cs = row_costs.data();
-          const float* a1 = c1.data() + row;
-          const int32_t* as = s1.data() + row;
-          for (int x = 0; x < w; ++x) {
-            const float c = cs[x], p = pv[x];
-            const bool minimum = (de[x] != 0) & (p <= c) & (as[x] != previous_shift);
-            const float term = fast_exp((a1[x] - p) * k);
-            sm[x] += minimum ? term : 0.0f;
-            de[x] = c < p ? 1 : 0;
-            pv[x] = c;
-          }
           if (config.left_right_baseline) {
             // Right pixel x - s sees this cost; winner-take-all over shifts (smallest shift wins).
             const int x_begin = std::max(0, s), x_end = std::min(width, width + s);

@@ -131,6 +131,31 @@ inline float cost_double(double n, double cross, int32_t sl, int32_t sr, float i
 inline int32_t product(uint8_t a, uint8_t b) {
   return static_cast<uint16_t>(static_cast<uint16_t>(a) * static_cast<uint16_t>(b));
 }
+
+// The hot loops, compiled twice (AVX2 and baseline x86-64) and picked at load time by the CPU
+// (GCC function multi-versioning). Both versions give identical results: integer arithmetic is
+// exact, the float operations are the same IEEE operations (ISO C++ mode: no FMA contraction).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define BINFUSE_HOT_LOOP __attribute__((target_clones("avx2", "default")))
+#else
+#define BINFUSE_HOT_LOOP
+#endif
+
+BINFUSE_HOT_LOOP void add_products(int32_t* col, const uint8_t* l, const uint8_t* r, int n) {
+  for (int c = 0; c < n; ++c) col[c] += product(l[c], r[c]);
+}
+
+BINFUSE_HOT_LOOP void slide_products(int32_t* col, const uint8_t* l_in, const uint8_t* r_in,
+                                     const uint8_t* l_out, const uint8_t* r_out, int n) {
+  for (int c = 0; c < n; ++c) col[c] += product(l_in[c], r_in[c]) - product(l_out[c], r_out[c]);
+}
+
+BINFUSE_HOT_LOOP void costs_int32(float* o, const uint32_t* prefix, int win, const int32_t* sl,
+                                  const int32_t* sr, const float* il, const float* ir, int width) {
+  const int32_t n32 = win * win;
+  for (int x = 0; x < width; ++x)
+    o[x] = cost_int32(n32, static_cast<int32_t>(prefix[x + win] - prefix[x]), sl[x], sr[x], il[x], ir[x]);
+}
 }  // namespace
 
 void NccCost::start_rows(int y0, int shift, Workspace& ws) const {
@@ -147,7 +172,7 @@ void NccCost::start_rows(int y0, int shift, Workspace& ws) const {
   for (int j = 0; j < win; ++j) {
     const uint8_t* l = left_padded_[y0 + j];
     const uint8_t* rr = right_padded_[y0 + j] + offset;
-    for (int c = 0; c < wp; ++c) col[c] += product(l[c], rr[c]);
+    add_products(col, l, rr, wp);
   }
   ws.first_row = ws.next_row = y0;
   ws.shift = shift;
@@ -168,7 +193,7 @@ void NccCost::next_row_costs(int y, Workspace& ws, float* o) const {
     const uint8_t* rn = right_padded_[y + 2 * r] + offset;
     const uint8_t* lo = left_padded_[y - 1];
     const uint8_t* ro = right_padded_[y - 1] + offset;
-    for (int c = 0; c < wp; ++c) col[c] += product(ln[c], rn[c]) - product(lo[c], ro[c]);
+    slide_products(col, ln, rn, lo, ro, wp);
   }
   ws.next_row = y + 1;
   // Prefix sums in uint32 with wrap-around: differences of two prefixes are exact as long as
@@ -183,9 +208,7 @@ void NccCost::next_row_costs(int y, Workspace& ws, float* o) const {
   const int32_t* sr = right_sum_.data() + right_base;
   const float* ir = right_inv_norm_.data() + right_base;
   if (int32_numerator_) {
-    const int32_t n32 = win * win;
-    for (int x = 0; x < width_; ++x)
-      o[x] = cost_int32(n32, static_cast<int32_t>(prefix[x + win] - prefix[x]), sl[x], sr[x], il[x], ir[x]);
+    costs_int32(o, prefix, win, sl, sr, il, ir, width_);
   } else {
     const double n = static_cast<double>(win) * win;
     for (int x = 0; x < width_; ++x)
