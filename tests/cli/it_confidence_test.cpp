@@ -48,6 +48,7 @@ class ConfidenceCli : public ::testing::Test {
     cv::imwrite(path("R.png"), right);
     cv::Mat colour;
     cv::cvtColor(right, colour, cv::COLOR_GRAY2BGR);
+    colour.forEach<cv::Vec3b>([](cv::Vec3b& p, const int*) { p[0] = static_cast<uint8_t>(p[0] / 2); });
     cv::imwrite(path("Rcolour.png"), colour);
     cv::imwrite(path("small.png"), cv::Mat_<uint8_t>(50, 100, uint8_t{0}));
     cv::Mat_<uint16_t> disp(60, 100, uint16_t{20});  // 5 px at scale 0.25
