@@ -1,5 +1,18 @@
 find_package(benchmark REQUIRED)
 
+# `make bench` builds the target `benchmarks` (all bench executables); they are not part of `all`,
+# so `make test` does not spend time compiling them.
+add_custom_target(benchmarks)
+
+# fusion (issue 2): binfuse TSDF vs Open3D VoxelBlockGrid / ScalableTSDFVolume.
+if(TARGET binfuse_peer_open3d)
+  add_executable(bench_fusion EXCLUDE_FROM_ALL fusion_bench.cpp)
+  target_link_libraries(bench_fusion PRIVATE binfuse::fusion binfuse::io binfuse_peer_open3d benchmark::benchmark)
+  target_compile_definitions(bench_fusion PRIVATE BINFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  binfuse_set_compiler_options(bench_fusion)
+  add_dependencies(benchmarks bench_fusion)
+endif()
+
 # geometry (issue 5): sigma_p of a full 1280x1024 depth map; PCL's MovingLeastSquares as the peer
 # when PCL is installed (libpcl-dev, scripts/install-deps.sh --bench).
 if(TARGET binfuse_geometry)

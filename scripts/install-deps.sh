@@ -14,7 +14,7 @@ PACKAGES=(
 )
 # Peers used only by `make bench` (benchmarks compare binfuse against them).
 # libpcl-dev: PCL MovingLeastSquares, the peer of bench_geometry (geometric sigma).
-BENCH_PACKAGES=(libopencv-contrib-dev libpcl-dev)
+BENCH_PACKAGES=(libopencv-contrib-dev libpcl-dev python3)
 
 want=("${PACKAGES[@]}")
 if [[ "${1:-}" == "--bench" ]]; then want+=("${BENCH_PACKAGES[@]}"); fi

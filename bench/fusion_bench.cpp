@@ -1,0 +1,170 @@
+// Fusion benchmarks (issue 2): binfuse TSDF integration and meshing side by side with Open3D 0.16
+// (VoxelBlockGrid on the CPU and ScalableTSDFVolume) on the same frames, voxel size, truncation
+// and block size:
+//   7scenes  50 real Kinect v1 frames, 640x480, 10 mm voxels, 30 mm truncation
+//   bin      6 views of the analytic bin rendered at 1280x1024 (Ensenso rig), 0.5 mm voxels, 1.5 mm truncation
+// Counters: ms_per_frame, blocks, bytes_per_voxel. scripts/bench.sh turns the JSON into
+// docs/benchmarks.md with ratios.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "binfuse/core/analytic_scene.h"
+#include "binfuse/core/stereo_rig.h"
+#include "binfuse/fusion/integrator.h"
+#include "binfuse/fusion/marching_cubes.h"
+#include "binfuse/fusion/tsdf.h"
+#include "binfuse/io/depth_sequence.h"
+#include "open3d_tsdf.h"
+
+namespace {
+
+using namespace binfuse;
+
+struct Dataset {
+  std::string name;
+  Camera camera;
+  std::vector<DepthImage> depth;
+  std::vector<Pose> poses;
+  double voxel_mm = 0;
+  double truncation_mm = 0;
+};
+
+const Dataset& seven_scenes() {
+  static const Dataset d = [] {
+    Dataset out;
+    out.name = "7scenes";
+    const auto seq = io::open_depth_sequence(std::filesystem::path(BINFUSE_SOURCE_DIR) /
+                                             "data/manifests/7scenes-frames-150-199.json");
+    out.camera = seq->camera();
+    for (size_t i = 0; i < seq->size(); ++i) {
+      auto f = seq->load(i);
+      out.depth.push_back(f.depth_mm);
+      out.poses.push_back(f.T_world_camera);
+    }
+    out.voxel_mm = 10.0;
+    out.truncation_mm = 30.0;
+    return out;
+  }();
+  return d;
+}
+
+const Dataset& bin() {
+  static const Dataset d = [] {
+    Dataset out;
+    out.name = "bin";
+    out.camera = StereoRig::ensenso_default().left;
+    const AnalyticScene scene = AnalyticScene::demo_bin();
+    out.poses = dome_poses(6, {0, 0, 0}, 450.0, 45.0);
+    unsigned long long seed = 1;
+    for (const Pose& p : out.poses) out.depth.push_back(scene.render_depth(out.camera, p, {0.1, seed++}));
+    out.voxel_mm = 0.5;
+    out.truncation_mm = 1.5;
+    return out;
+  }();
+  return d;
+}
+
+const Dataset& dataset(int64_t which) { return which == 0 ? seven_scenes() : bin(); }
+
+void set_common_counters(benchmark::State& state, const Dataset& d, size_t frames_done, size_t blocks,
+                         size_t bytes_per_voxel) {
+  state.SetLabel(d.name);
+  // Per-iteration time / frames = time per frame (computed by scripts/bench_report.py).
+  state.counters["frames"] = static_cast<double>(frames_done) / static_cast<double>(state.iterations());
+  state.counters["blocks"] = static_cast<double>(blocks);
+  state.counters["bytes_per_voxel"] = static_cast<double>(bytes_per_voxel);
+}
+
+void BM_Integrate_binfuse_tsdf(benchmark::State& state) {
+  const Dataset& d = dataset(state.range(0));
+  size_t frames = 0, blocks = 0;
+  for (auto _ : state) {
+    fusion::SparseGrid<fusion::TsdfVoxel> grid(fusion::GridConfig{d.voxel_mm, 8});
+    fusion::IntegrationConfig config;
+    config.truncation_mm = d.truncation_mm;
+    for (size_t i = 0; i < d.depth.size(); ++i)
+      fusion::integrate(grid, d.depth[i], d.camera, d.poses[i], config, fusion::TsdfPolicy{});
+    frames += d.depth.size();
+    blocks = grid.num_blocks();
+    benchmark::DoNotOptimize(grid.block(0));
+  }
+  set_common_counters(state, d, frames, blocks, sizeof(fusion::TsdfVoxel));
+}
+
+void BM_Integrate_open3d_vbg(benchmark::State& state) {
+  const Dataset& d = dataset(state.range(0));
+  size_t frames = 0, blocks = 0;
+  for (auto _ : state) {
+    peers::Open3dTsdfConfig c;
+    c.voxel_size_mm = d.voxel_mm;
+    c.truncation_mm = d.truncation_mm;
+    c.block_resolution = 8;
+    peers::Open3dVoxelBlockGrid grid(c, d.camera, 400000);
+    for (size_t i = 0; i < d.depth.size(); ++i) grid.integrate(d.depth[i], d.poses[i]);
+    frames += d.depth.size();
+    blocks = grid.num_blocks();
+  }
+  set_common_counters(state, d, frames, blocks, 8);
+}
+
+void BM_Integrate_open3d_scalable(benchmark::State& state) {
+  const Dataset& d = dataset(state.range(0));
+  size_t frames = 0;
+  for (auto _ : state) {
+    peers::Open3dTsdfConfig c;
+    c.voxel_size_mm = d.voxel_mm;
+    c.truncation_mm = d.truncation_mm;
+    c.block_resolution = 8;
+    peers::Open3dScalableTsdf volume(c, d.camera);
+    for (size_t i = 0; i < d.depth.size(); ++i) volume.integrate(d.depth[i], d.poses[i]);
+    frames += d.depth.size();
+  }
+  set_common_counters(state, d, frames, 0, 0);
+}
+
+void BM_Mesh_binfuse_tsdf(benchmark::State& state) {
+  const Dataset& d = dataset(state.range(0));
+  fusion::SparseGrid<fusion::TsdfVoxel> grid(fusion::GridConfig{d.voxel_mm, 8});
+  fusion::IntegrationConfig config;
+  config.truncation_mm = d.truncation_mm;
+  for (size_t i = 0; i < d.depth.size(); ++i)
+    fusion::integrate(grid, d.depth[i], d.camera, d.poses[i], config, fusion::TsdfPolicy{});
+  size_t triangles = 0;
+  for (auto _ : state) triangles = fusion::extract_mesh(grid, fusion::TsdfSurface{}).num_triangles();
+  state.SetLabel(d.name);
+  state.counters["triangles"] = static_cast<double>(triangles);
+  state.counters["blocks"] = static_cast<double>(grid.num_blocks());
+  state.counters["grid_bytes_per_allocated_voxel"] =
+      static_cast<double>(grid.memory_bytes()) / static_cast<double>(grid.num_voxels());
+}
+
+void BM_Mesh_open3d_vbg(benchmark::State& state) {
+  const Dataset& d = dataset(state.range(0));
+  peers::Open3dTsdfConfig c;
+  c.voxel_size_mm = d.voxel_mm;
+  c.truncation_mm = d.truncation_mm;
+  c.block_resolution = 8;
+  peers::Open3dVoxelBlockGrid grid(c, d.camera, 400000);
+  for (size_t i = 0; i < d.depth.size(); ++i) grid.integrate(d.depth[i], d.poses[i]);
+  size_t triangles = 0;
+  for (auto _ : state) triangles = grid.extract_mesh().num_triangles();
+  state.SetLabel(d.name);
+  state.counters["triangles"] = static_cast<double>(triangles);
+  state.counters["blocks"] = static_cast<double>(grid.num_blocks());
+}
+
+// range(0): 0 = 7scenes, 1 = bin
+BENCHMARK(BM_Integrate_binfuse_tsdf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Integrate_open3d_vbg)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Integrate_open3d_scalable)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_Mesh_binfuse_tsdf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+// Open3D 0.16's VoxelBlockGrid::ExtractTriangleMesh aborts on the 0.5 mm bin volume
+// ("Internal error: GetVoxelAt returns nullptr", an assertion in VoxelBlockGridImpl.h), so its
+// meshing time is measured on 7-Scenes only.
+BENCHMARK(BM_Mesh_open3d_vbg)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
