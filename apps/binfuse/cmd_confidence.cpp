@@ -32,6 +32,7 @@ struct ConfidenceArgs {
   int min_shift = 0, max_shift = 0;
   bool match_sgbm = false;
   std::string out, cost_curve, model, out_probability, gt_depth, gt_disparity, report, figure;
+  std::string truth = "auto";
   int threads = 0;
   stereo::ConfidenceConfig config;
   CLI::Option* min_opt = nullptr;
@@ -142,8 +143,22 @@ void run_pair(ConfidenceArgs& a) {
   }
 }
 
+// Maps of all views stacked vertically, so that one evaluation pools the pixels of a scene.
+struct Pooled {
+  std::vector<cv::Mat> confidence, mlm, ncc, left_right, shifts, truth, material;
+  stereo::ConfidenceMaps maps() const {
+    stereo::ConfidenceMaps m;
+    cv::vconcat(confidence, m.confidence);
+    cv::vconcat(mlm, m.mlm);
+    cv::vconcat(ncc, m.ncc);
+    cv::vconcat(left_right, m.left_right);
+    return m;
+  }
+};
+
 void run_scene(ConfidenceArgs& a) {
   require(!a.out.empty(), "no output folder given", "--out", "give --out <folder> for CONF_<view>.tiff");
+  check_truth_option(a.truth);
   io::RobiReadOptions options;
   if (!a.camera_dir.empty()) options.camera_dir = a.camera_dir;
   const io::RobiScene scene = io::read_robi_scene(a.scene, options);
@@ -156,7 +171,11 @@ void run_scene(ConfidenceArgs& a) {
   report["scene"] = scene.scene_dir.string();
   report["window_size_px"] = a.config.window_size_px;
   report["mlm_sigma"] = a.config.mlm_sigma;
+  report["shift_margin_px"] = a.config.shift_margin_px;
+  report["truth"] = a.truth;
   size_t done = 0;
+  Pooled pooled;
+  std::vector<std::string> material_names;
   for (size_t v = 0; v < scene.views.size(); ++v) {
     const auto& view = scene.views[v];
     if (!view.has_pattern) {
@@ -170,21 +189,59 @@ void run_scene(ConfidenceArgs& a) {
       spdlog::warn("view {} has no valid depth: skipped", view.name);
       continue;
     }
+    const DepthImage truth_depth = load_truth_depth(scene, v, a.truth);
     stereo::ConfidenceConfig config = a.config;
-    config.left_right_baseline = view.has_gt_depth;
+    config.left_right_baseline = !truth_depth.empty();
     const auto maps = stereo::compute_confidence(left, right, shifts, range, config);
     write_float_tiff(out / ("CONF_" + view.name + ".tiff"), maps.confidence);
     if (model) write_float_tiff(out / ("PI_" + view.name + ".tiff"), model->probability_map(maps.confidence));
     nlohmann::json jv = {{"view", view.name}, {"min_shift", range.min_shift}, {"max_shift", range.max_shift},
                          {"pixels", maps.pixels_with_shift}};
-    if (view.has_gt_depth) {
-      const FloatImage truth = stereo::shifts_from_depth(scene.load_gt_depth(v), scene.rig);
+    if (!truth_depth.empty()) {
+      const FloatImage truth = stereo::shifts_from_depth(truth_depth, scene.rig);
       const auto e = stereo::evaluate_confidence_maps(maps, shifts, truth, {});
       jv["evaluation"] = nlohmann::json::parse(e.to_json());
       std::cout << view.name << ": " << summary(e) << "\n";
+      const MaterialMap materials = load_material_map(scene, v);
+      if (!materials.ids.empty()) {
+        material_names = materials.names;
+        pooled.material.push_back(materials.ids);
+      }
+      pooled.confidence.push_back(maps.confidence);
+      pooled.mlm.push_back(maps.mlm);
+      pooled.ncc.push_back(maps.ncc);
+      pooled.left_right.push_back(maps.left_right);
+      pooled.shifts.push_back(shifts);
+      pooled.truth.push_back(truth);
     }
     report["views"].push_back(jv);
     ++done;
+  }
+  if (!pooled.confidence.empty()) {
+    // All views of the scene pooled, and per material when the simulator says which is which.
+    const auto maps = pooled.maps();
+    cv::Mat shifts, truth;
+    cv::vconcat(pooled.shifts, shifts);
+    cv::vconcat(pooled.truth, truth);
+    const auto all = stereo::evaluate_confidence_maps(maps, shifts, truth, {});
+    report["pooled"]["all"] = nlohmann::json::parse(all.to_json());
+    std::cout << "all views: " << summary(all) << "\n";
+    if (pooled.material.size() == pooled.confidence.size()) {
+      cv::Mat ids;
+      cv::vconcat(pooled.material, ids);
+      for (size_t m = 0; m < material_names.size(); ++m) {
+        const cv::Mat mask_expr = ids == static_cast<int>(m + 1);
+        const cv::Mat_<uint8_t> mask(mask_expr);
+        if (cv::countNonZero(mask) == 0) continue;
+        try {
+          const auto e = stereo::evaluate_confidence_maps(maps, shifts, truth, {}, mask);
+          report["pooled"]["materials"][material_names[m]] = nlohmann::json::parse(e.to_json());
+          std::cout << material_names[m] << ": " << summary(e) << "\n";
+        } catch (const Error&) {
+          // No pixel of this material with depth and ground truth: nothing to report.
+        }
+      }
+    }
   }
   io::write_bytes_atomically(out / "confidence_report.json", report.dump(2) + "\n");
   std::cout << fmt::format("{} of {} views -> {}\n", done, scene.views.size(), out.string());
@@ -217,6 +274,8 @@ const RegisterCommand reg("confidence", [](CLI::App& app) {
   sub->add_option("--gt-depth", a->gt_depth, "ground-truth depth (as --depth)");
   sub->add_option("--report", a->report, "evaluation JSON: sparsification curves and AUC vs NCC alone and left-right");
   sub->add_option("--figure", a->figure, "PNG: confidence over disparity | error map (as the paper's Fig. 3a)");
+  sub->add_option("--truth", a->truth, "scene mode: auto, exact (Sim/Exact_Depth) or sprayed (GT_Depth_Raw)")
+      ->capture_default_str();
   sub->add_option("--threads", a->threads, "worker threads (0 = all)")->capture_default_str();
   add_confidence_flags(*sub, a->config);
   sub->callback([a] {

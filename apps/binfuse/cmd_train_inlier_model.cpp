@@ -24,7 +24,7 @@ namespace {
 
 struct TrainArgs {
   std::vector<std::string> inputs;
-  std::string out, camera_dir;
+  std::string out, camera_dir, truth = "auto";
   int middlebury_max_shift = 63;
   int threads = 0;
   stereo::InlierModelConfig model;
@@ -38,6 +38,7 @@ bool looks_like_middlebury(const std::filesystem::path& dir) {
 
 void run_train(const TrainArgs& a) {
   stereo::validate(a.config);
+  check_truth_option(a.truth);
   ThreadLimit threads(a.threads);
   stereo::InlierHistogram histogram(a.model);
   size_t views = 0;
@@ -50,13 +51,15 @@ void run_train(const TrainArgs& a) {
       if (!a.camera_dir.empty()) options.camera_dir = a.camera_dir;
       const io::RobiScene scene = io::read_robi_scene(dir, options);
       for (size_t v = 0; v < scene.views.size(); ++v) {
-        if (!scene.views[v].has_pattern || !scene.views[v].has_gt_depth) continue;
+        if (!scene.views[v].has_pattern) continue;
+        const DepthImage truth_depth = load_truth_depth(scene, v, a.truth);
+        if (truth_depth.empty()) continue;
         const auto [left, right] = scene.load_pattern_pair(v);
         const FloatImage shifts = stereo::shifts_from_depth(scene.load_depth(v), scene.rig);
         const stereo::ShiftRange range = stereo::shift_range_of(shifts, a.config.shift_margin_px);
         if (range.empty()) continue;
         const auto maps = stereo::compute_confidence(left, right, shifts, range, a.config);
-        const FloatImage truth = stereo::shifts_from_depth(scene.load_gt_depth(v), scene.rig);
+        const FloatImage truth = stereo::shifts_from_depth(truth_depth, scene.rig);
         histogram.add_view(maps.confidence, stereo::shift_error(shifts, truth));
         ++used;
       }
@@ -80,8 +83,8 @@ void run_train(const TrainArgs& a) {
   require(views > 0, "no view with ground truth among the inputs", "train-inlier-model",
           "pass scenes with GT_Depth_Raw (or Middlebury folders)");
   const std::string provenance = fmt::format(
-      "{}; raw shifts vs ground truth; confidence: window {} px, MLM sigma {}, shift margin {} px",
-      sources, a.config.window_size_px, a.config.mlm_sigma, a.config.shift_margin_px);
+      "{}; raw shifts vs ground truth ({}); confidence: window {} px, MLM sigma {}, shift margin {} px",
+      sources, a.truth == "auto" ? "Sim/Exact_Depth when present, else GT_Depth_Raw" : a.truth, a.config.window_size_px, a.config.mlm_sigma, a.config.shift_margin_px);
   const auto model = stereo::InlierModel::train(histogram, provenance);
   model.save(a.out);
   std::cout << fmt::format("{} views, {} labelled pixels, inlier prior {:.4f} -> {}\n", views, histogram.total(),
@@ -99,6 +102,8 @@ const RegisterCommand reg("train-inlier-model", [](CLI::App& app) {
   sub->add_option("--inlier-threshold-px", a->model.inlier_threshold_px, "inlier when |shift error| <= this")
       ->capture_default_str();
   sub->add_option("--camera-dir", a->camera_dir, "camera folder when <root>/cam has none");
+  sub->add_option("--truth", a->truth, "ROBI scenes: auto, exact (Sim/Exact_Depth) or sprayed (GT_Depth_Raw)")
+      ->capture_default_str();
   sub->add_option("--middlebury-max-shift", a->middlebury_max_shift, "SGBM range [0, this] for Middlebury folders")
       ->capture_default_str();
   sub->add_option("--threads", a->threads, "worker threads (0 = all)")->capture_default_str();

@@ -1,5 +1,6 @@
 #include "confidence_io.h"
 
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "binfuse/core/error.h"
@@ -74,6 +75,41 @@ void write_png(const std::filesystem::path& path, const cv::Mat& image) {
   std::vector<uint8_t> bytes;
   require(cv::imencode(".png", image, bytes), "PNG encoding failed", path.string(), "");
   io::write_bytes_atomically(path, bytes);
+}
+
+void check_truth_option(const std::string& truth) {
+  require(truth == "auto" || truth == "exact" || truth == "sprayed", "unknown truth '" + truth + "'",
+          "--truth", "use auto, exact (Sim/Exact_Depth) or sprayed (GT_Depth_Raw)");
+}
+
+DepthImage load_truth_depth(const io::RobiScene& scene, size_t view, const std::string& truth) {
+  check_truth_option(truth);
+  const auto exact = scene.scene_dir / "Sim" / "Exact_Depth" / ("DEPTH_" + scene.views[view].name + ".png");
+  if (truth == "exact" || (truth == "auto" && std::filesystem::exists(exact))) {
+    require(std::filesystem::exists(exact), "the scene has no exact depth (not simulated)", exact.string(),
+            "use --truth sprayed (GT_Depth_Raw) for real data");
+    return io::read_depth_png(exact, scene.rig.depth_unit_mm);
+  }
+  if (!scene.views[view].has_gt_depth) return {};
+  return scene.load_gt_depth(view);
+}
+
+MaterialMap load_material_map(const io::RobiScene& scene, size_t view) {
+  MaterialMap m;
+  const auto png = scene.scene_dir / "Sim" / "Material" / ("MATERIAL_" + scene.views[view].name + ".png");
+  const auto json = scene.scene_dir / "Sim" / "scene.json";
+  if (!std::filesystem::exists(png) || !std::filesystem::exists(json)) return m;
+  const cv::Mat ids = cv::imread(png.string(), cv::IMREAD_UNCHANGED);
+  require(!ids.empty() && ids.type() == CV_8UC1, "material map is not an 8-bit single-channel PNG", png.string(),
+          "re-run binfuse simulate");
+  try {
+    const auto j = nlohmann::json::parse(io::read_file_bytes(json, "simulator scene file"));
+    for (const auto& mat : j.at("materials")) m.names.push_back(mat.at("name").get<std::string>());
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(std::string("cannot read the materials: ") + e.what(), json.string(), "re-run binfuse simulate");
+  }
+  m.ids = ids;
+  return m;
 }
 
 void add_confidence_flags(CLI::App& sub, stereo::ConfidenceConfig& config) {

@@ -5,9 +5,11 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "binfuse/core/image.h"
 #include "binfuse/core/stereo_rig.h"
+#include "binfuse/io/robi.h"
 #include "binfuse/stereo/confidence.h"
 
 namespace binfuse::cli {
@@ -25,6 +27,20 @@ cv::Mat read_disparity(const std::filesystem::path& path);
 void write_float_tiff(const std::filesystem::path& path, const FloatImage& image);
 // 8-bit colour PNG, written atomically.
 void write_png(const std::filesystem::path& path, const cv::Mat& image);
+
+// Ground-truth depth of view v of a ROBI scene for labels and evaluation. truth: "exact" (the
+// simulator's Sim/Exact_Depth, ray-cast), "sprayed" (GT_Depth_Raw, as for real ROBI data) or
+// "auto" (exact when present, else sprayed). Empty when the view has none.
+DepthImage load_truth_depth(const io::RobiScene& scene, size_t view, const std::string& truth);
+void check_truth_option(const std::string& truth);
+
+// Simulator material map of view v (Sim/Material, 0 = nothing, 1 + index into the names) and
+// the material names from Sim/scene.json; empty when the scene has none (real data).
+struct MaterialMap {
+  cv::Mat_<uint8_t> ids;
+  std::vector<std::string> names;
+};
+MaterialMap load_material_map(const io::RobiScene& scene, size_t view);
 
 // --window, --sigma, --shift-margin onto the config.
 void add_confidence_flags(CLI::App& sub, stereo::ConfidenceConfig& config);

@@ -75,3 +75,38 @@ TEST(Sparsification, ConfidenceErrorRelation) {
 
 }  // namespace
 }  // namespace binfuse::stereo
+
+namespace binfuse::stereo {
+namespace {
+
+TEST(Sparsification, EvaluateConfidenceMapsOnCommonPixelsAndMask) {
+  ConfidenceMaps maps;
+  maps.confidence = FloatImage(1, 4);
+  maps.confidence << 0.9f, 0.1f, 0.5f, 0.7f;
+  maps.mlm = maps.confidence.clone();
+  maps.ncc = FloatImage(1, 4);
+  maps.ncc << 0.1f, 0.9f, NAN, 0.5f;  // pixel 2 drops out for every measure
+  FloatImage assigned(1, 4), truth(1, 4);
+  assigned << 10.0f, 12.0f, 3.0f, 7.0f;
+  truth << 10.2f, 5.0f, 3.0f, 7.5f;  // pixel 1 is wrong (7 px)
+  const auto e = evaluate_confidence_maps(maps, assigned, truth, {});
+  EXPECT_EQ(e.pixels, 3);
+  EXPECT_NEAR(e.error_rate, 1.0 / 3.0, 1e-12);
+  // Confidence ranks the wrong pixel last: kept 1/3 and 2/3 are right, all has 1/3 wrong.
+  const auto& c = e.measure("confidence").sparsification.curve;
+  ASSERT_EQ(c.error_rate.size(), 20u);
+  EXPECT_NEAR(c.error_rate.back(), 1.0 / 3.0, 1e-12);
+  EXPECT_NEAR(c.error_rate[9], 0.0, 1e-12);  // p = 0.5 keeps round(1.5) = 2 right pixels
+  // NCC ranks it first: the curve starts at 1.
+  EXPECT_NEAR(e.measure("ncc").sparsification.curve.error_rate[0], 1.0, 1e-12);
+  EXPECT_LT(e.measure("confidence").sparsification.curve.auc,
+            e.measure("ncc").sparsification.curve.auc);
+  EXPECT_THROW(e.measure("left_right"), Error);  // not computed
+  cv::Mat_<uint8_t> mask(1, 4, uint8_t{1});
+  mask(0, 0) = 0;
+  EXPECT_EQ(evaluate_confidence_maps(maps, assigned, truth, {}, mask).pixels, 2);
+  EXPECT_THROW(evaluate_confidence_maps(maps, FloatImage(1, 3), truth, {}), Error);
+}
+
+}  // namespace
+}  // namespace binfuse::stereo

@@ -191,14 +191,21 @@ const MeasureEvaluation& ConfidenceEvaluation::measure(const std::string& name) 
 ConfidenceEvaluation evaluate_confidence_maps(const ConfidenceMaps& maps,
                                               const FloatImage& assigned_shifts,
                                               const FloatImage& true_shifts,
-                                              const SparsificationConfig& config) {
+                                              const SparsificationConfig& config,
+                                              const cv::Mat_<uint8_t>& extra_mask) {
   const FloatImage error = shift_error(assigned_shifts, true_shifts);
   std::vector<std::pair<std::string, FloatImage>> named = {
       {"confidence", maps.confidence}, {"mlm", maps.mlm}, {"ncc", maps.ncc}};
   if (!maps.left_right.empty()) named.emplace_back("left_right", maps.left_right);
   std::vector<FloatImage> all = {error};
   for (const auto& [name, map] : named) all.push_back(map);
-  const cv::Mat_<uint8_t> mask = common_valid_pixels(all);
+  cv::Mat_<uint8_t> mask = common_valid_pixels(all);
+  if (!extra_mask.empty()) {
+    require(extra_mask.size() == mask.size(), "mask does not fit the maps", "confidence evaluation",
+            "pass a mask of the same view");
+    cv::Mat keep = extra_mask != 0;
+    cv::bitwise_and(mask, keep, mask);
+  }
   ConfidenceEvaluation out;
   for (const auto& [name, map] : named) {
     MeasureEvaluation m;

@@ -85,9 +85,11 @@ struct ConfidenceEvaluation {
   const MeasureEvaluation& measure(const std::string& name) const;  // Error when absent
   std::string to_json() const;  // curves, AUCs, relation bins
 };
+// `mask` (optional, same size) restricts the pixels further, e.g. to one material.
 ConfidenceEvaluation evaluate_confidence_maps(const ConfidenceMaps& maps,
                                               const FloatImage& assigned_shifts,
                                               const FloatImage& true_shifts,
-                                              const SparsificationConfig& config);
+                                              const SparsificationConfig& config,
+                                              const cv::Mat_<uint8_t>& mask = {});
 
 }  // namespace binfuse::stereo
