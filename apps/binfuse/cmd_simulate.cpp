@@ -75,6 +75,7 @@ const RegisterCommand reg("simulate", [](CLI::App& app) {
   sub->add_option("--parts", c.num_parts, "parts per bin (0 = the part's default)")->capture_default_str();
   sub->add_flag("--pose-noise", c.pose_noise, "calibration noise on the recorded poses (0.15 mm, 0.02 deg)");
   sub->add_flag("--overwrite", c.overwrite, "replace existing scenes");
+  sub->add_flag("--previews", c.previews, "also write Sim/Preview/PREVIEW_<view>.png (left | raw depth | error)");
   sub->add_option("--matcher", c.matcher.mode, "SGBM mode: sgbm, hh or 3way")->capture_default_str();
   sub->add_option("--threads", a->threads, "worker threads (0 = all cores)")->capture_default_str();
   sub->callback([a] { run(*a); });

@@ -71,6 +71,9 @@ SceneSummary simulate_scene(const SimulationConfig& c, const PartModel& part, in
                       img.pattern_right, img.stereo_left, img.stereo_right);
     if (!sprayed.empty()) writer.write_gt_depth(v.name, v.T_world_camera_recorded, sprayed);
     write_sim_view(writer.scene_dir(), v.name, img.exact_depth, img.labels, img.material_ids, rig.depth_unit_mm);
+    if (c.previews)
+      write_preview(writer.scene_dir() / "Sim" / "Preview" / ("PREVIEW_" + v.name + ".png"), img.pattern_left,
+                    raw, img.exact_depth, img.labels);
     const Visibility vis = compute_visibility(rays, rig.left, v.T_world_camera, img.labels);
     nlohmann::json vj = nlohmann::json::object();
     for (int k = 1; k <= rays.num_objects(); ++k)

@@ -32,6 +32,7 @@ struct SimulationConfig {
   bool overwrite = false;              // replace existing scenes
   bool pose_noise = false;             // calibration noise on the recorded poses (DomeConfig)
   int num_parts = 0;                   // 0 = the part's default count for the bin type
+  bool previews = false;               // write Sim/Preview/PREVIEW_<view>.png (write_preview)
   RenderConfig render;
   MatcherConfig matcher;
   void validate() const;

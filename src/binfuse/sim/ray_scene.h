@@ -43,6 +43,8 @@ class RayScene {
   // Global material table: index 0 is the bin; then every part's materials in order.
   const std::vector<Material>& materials() const { return materials_; }
   int num_objects() const { return num_objects_; }
+  // The Embree scene, for benchmarks that compare against raw rtcIntersect1.
+  RTCScene handle() const { return scene_; }
 
  private:
   struct Geometry {

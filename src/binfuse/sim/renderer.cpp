@@ -5,6 +5,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <numbers>
 
@@ -72,9 +73,11 @@ class Shader {
   }
 
   // Whether p sees the projector, and the pattern value there.
-  bool lit(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double path_mm, double& pattern) const {
+  bool lit(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double path_mm, double& pattern,
+           uint64_t& rays) const {
     const Eigen::Vector3d to_light = projector_ - p;
     if (n.dot(to_light) <= 0.0) return false;
+    ++rays;
     if (scene_.occluded(p + config_.surface_offset_mm * n, to_light, 0.0, 1.0 - 1e-4)) return false;
     const Eigen::Vector3d q = T_projector_world_ * p;
     // Camera pixel footprint seen from the projector: the pixel's angular size scaled by the
@@ -89,7 +92,8 @@ class Shader {
   };
 
   // Shades the camera ray origin + t dir (dir not necessarily unit) that hit `hit`.
-  Pixel shade(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, const RayHit& hit) const {
+  Pixel shade(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, const RayHit& hit,
+              uint64_t& rays) const {
     Pixel px;
     const Eigen::Vector3d unit_dir = dir.normalized();
     const double path = hit.t * dir.norm();
@@ -97,7 +101,7 @@ class Shader {
     const Eigen::Vector3d& n = hit.normal;
     const Material& m = scene_.materials()[static_cast<size_t>(hit.material)];
     double pattern = 0.0;
-    const bool is_lit = lit(p, n, path, pattern);
+    const bool is_lit = lit(p, n, path, pattern, rays);
     px.real = direct(p, n, m, -unit_dir, path, is_lit, pattern);
     px.sprayed = hit.label > 0 ? direct(p, n, sprayed_, -unit_dir, path, is_lit, pattern) : px.real;
     if (config_.mirror_bounce && m.has_mirror_bounce()) {
@@ -105,11 +109,12 @@ class Shader {
       const double weight = m.mirror_weight * schlick(m.specular_weight, std::max(0.0, -unit_dir.dot(n)));
       const Eigen::Vector3d start = p + config_.surface_offset_mm * n;
       const RayHit second = scene_.intersect(start, r, 0.0, 1e30);
+      ++rays;
       if (second.hit) {
         const Eigen::Vector3d q = start + second.t * r;
         const Material& mq = scene_.materials()[static_cast<size_t>(second.material)];
         double pattern_q = 0.0;
-        const bool lit_q = lit(q, second.normal, path + second.t, pattern_q);
+        const bool lit_q = lit(q, second.normal, path + second.t, pattern_q, rays);
         const Radiance rq = direct(q, second.normal, mq, -r, path + second.t, lit_q, pattern_q);
         px.real.projector += weight * rq.projector;
         px.real.ambient += weight * rq.ambient;
@@ -134,6 +139,7 @@ Eigen::Vector3d pixel_ray(const Camera& c, const Pose& T_world_camera, int u, in
 
 struct CameraRadiance {
   FloatImage real_on, real_off, sprayed_on;
+  uint64_t rays = 0;
 };
 
 CameraRadiance render_camera(const RayScene& scene, const Shader& shader, const Camera& cam,
@@ -145,21 +151,25 @@ CameraRadiance render_camera(const RayScene& scene, const Shader& shader, const 
   if (labels) *labels = LabelImage(cam.height, cam.width, -1);
   if (materials) *materials = cv::Mat_<uint8_t>(cam.height, cam.width, uint8_t{0});
   const Eigen::Vector3d origin = T_world_camera.translation();
+  tbb::combinable<uint64_t> rays_cast([] { return uint64_t{0}; });
   tbb::parallel_for(tbb::blocked_range<int>(0, cam.height, 4), [&](const tbb::blocked_range<int>& rows) {
+    uint64_t& rays = rays_cast.local();
     for (int v = rows.begin(); v < rows.end(); ++v)
       for (int u = 0; u < cam.width; ++u) {
         const Eigen::Vector3d dir = pixel_ray(cam, T_world_camera, u, v);  // camera-frame z = 1
         const RayHit hit = scene.intersect(origin, dir);
+        ++rays;
         if (!hit.hit) continue;
         if (depth) (*depth)(v, u) = static_cast<float>(hit.t);
         if (labels) (*labels)(v, u) = hit.label;
         if (materials) (*materials)(v, u) = static_cast<uint8_t>(std::min(hit.material + 1, 255));
-        const Shader::Pixel px = shader.shade(origin, dir, hit);
+        const Shader::Pixel px = shader.shade(origin, dir, hit, rays);
         out.real_on(v, u) = static_cast<float>(px.real.projector + px.real.ambient);
         out.real_off(v, u) = static_cast<float>(px.real.ambient);
         out.sprayed_on(v, u) = static_cast<float>(px.sprayed.projector + px.sprayed.ambient);
       }
   });
+  out.rays = rays_cast.combine(std::plus<uint64_t>());
   return out;
 }
 
@@ -194,6 +204,7 @@ ViewImages render_view(const RayScene& scene, const StereoRig& rig, const Pose& 
                                             &v.labels, &v.material_ids);
   const CameraRadiance right =
       render_camera(scene, shader, rig.right, right_camera_pose(rig, T_world_left), nullptr, nullptr, nullptr);
+  v.rays_cast = left.rays + right.rays;
   const SensorConfig& s = config.sensor;
   v.pattern_left = expose(left.real_on, s, 1.0, seed, 0);
   v.pattern_right = expose(right.real_on, s, 1.0, seed, 1);

@@ -35,6 +35,7 @@ struct ViewImages {
   DepthImage exact_depth;  // left camera, mm along the optical axis, 0 = no surface
   LabelImage labels;       // left camera: -1 nothing, 0 bin, k = Object_k
   cv::Mat_<uint8_t> material_ids;  // left camera: 0 nothing, 1 + RayScene material index
+  uint64_t rays_cast = 0;          // camera, shadow and mirror rays of both cameras
 };
 
 // The projector's pose: between the cameras (half the baseline along the left camera's x axis),

@@ -3,6 +3,7 @@
 #include <cstring>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "binfuse/core/error.h"
 #include "binfuse/io/atomic_file.h"
@@ -60,6 +61,38 @@ void write_stl(const std::filesystem::path& path, const Mesh& mesh) {
     put(&attribute, 2);
   }
   io::write_bytes_atomically(path, bytes);
+}
+
+void write_preview(const std::filesystem::path& path, const GrayImage& left, const DepthImage& raw,
+                   const DepthImage& exact, const LabelImage& labels) {
+  // Depth colour range from the exact depth of the view.
+  double z_min = 1e30, z_max = 0;
+  for (int y = 0; y < exact.rows; ++y)
+    for (int x = 0; x < exact.cols; ++x)
+      if (is_valid_depth(exact(y, x)) && labels(y, x) >= 0)
+        z_min = std::min(z_min, static_cast<double>(exact(y, x))), z_max = std::max(z_max, static_cast<double>(exact(y, x)));
+  if (z_max <= z_min) z_min = 0, z_max = 1;
+  cv::Mat_<uint8_t> depth8(raw.size(), uint8_t{0}), error8(raw.size(), uint8_t{0});
+  for (int y = 0; y < raw.rows; ++y)
+    for (int x = 0; x < raw.cols; ++x) {
+      if (is_valid_depth(raw(y, x)))
+        depth8(y, x) = static_cast<uint8_t>(std::clamp(255.0 * (z_max - raw(y, x)) / (z_max - z_min), 0.0, 255.0));
+      if (is_valid_depth(raw(y, x)) && is_valid_depth(exact(y, x)))
+        error8(y, x) = static_cast<uint8_t>(std::clamp(255.0 * std::abs(raw(y, x) - exact(y, x)) / 3.0, 0.0, 255.0));
+    }
+  cv::Mat depth_c, error_c, left_c;
+  cv::applyColorMap(depth8, depth_c, cv::COLORMAP_TURBO);
+  cv::applyColorMap(error8, error_c, cv::COLORMAP_JET);
+  for (int y = 0; y < raw.rows; ++y)
+    for (int x = 0; x < raw.cols; ++x) {
+      if (!is_valid_depth(raw(y, x))) depth_c.at<cv::Vec3b>(y, x) = {0, 0, 0};
+      if (!is_valid_depth(raw(y, x)) && labels(y, x) > 0) error_c.at<cv::Vec3b>(y, x) = {0, 0, 0};
+      else if (labels(y, x) <= 0) error_c.at<cv::Vec3b>(y, x) = {90, 90, 90};
+    }
+  cv::cvtColor(left, left_c, cv::COLOR_GRAY2BGR);
+  cv::Mat strip;
+  cv::hconcat(std::vector<cv::Mat>{left_c, depth_c, error_c}, strip);
+  write_png(path, strip);
 }
 
 LabelImage read_sim_mask(const std::filesystem::path& scene_dir, const std::string& view) {

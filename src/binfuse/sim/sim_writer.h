@@ -27,6 +27,12 @@ void write_sim_json(const std::filesystem::path& scene_dir, const std::string& f
 // Binary STL (mm), written atomically.
 void write_stl(const std::filesystem::path& path, const Mesh& mesh);
 
+// A preview strip for documentation and eyeballing: [left pattern image | raw depth (colour, near
+// = warm, black = none) | depth error on object pixels (0 mm blue .. 3 mm and more red; black = no
+// depth; grey = bin)], written as PNG to `path`.
+void write_preview(const std::filesystem::path& path, const GrayImage& left, const DepthImage& raw,
+                   const DepthImage& exact, const LabelImage& labels);
+
 // Reading the extras back (for tests, evaluation and `binfuse info`).
 LabelImage read_sim_mask(const std::filesystem::path& scene_dir, const std::string& view);
 DepthImage read_sim_exact_depth(const std::filesystem::path& scene_dir, const std::string& view,

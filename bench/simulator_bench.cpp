@@ -1,0 +1,160 @@
+// Simulator performance (issue 3): one view at full and half scale (render left + right pattern
+// images + SGBM matcher), the generator's complete view (pattern, projector off, sprayed pair,
+// two matchers, visibility), a whole 88-view full bin at 0.5 scale, and the renderer's rays per
+// second against Embree's own single-ray figure (rtcIntersect1 of camera rays, no shading) on the
+// same scene as the ceiling. Run on 2 cores: bench_sim --benchmark_counters_tabular=true
+// (set BINFUSE_THREADS to change the thread count; default 2).
+#include <benchmark/benchmark.h>
+#include <tbb/parallel_for.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+
+#include "binfuse/core/parallel.h"
+#include "binfuse/sim/dome.h"
+#include "binfuse/sim/generator.h"
+#include "binfuse/sim/matcher.h"
+#include "binfuse/sim/pile.h"
+#include "binfuse/sim/renderer.h"
+
+namespace binfuse::sim {
+namespace {
+
+int bench_threads() {
+  const char* t = std::getenv("BINFUSE_THREADS");
+  return t ? std::atoi(t) : 2;
+}
+
+// A full bin of gears (18 parts, fixed seed), built once.
+struct BenchScene {
+  SimScene scene;
+  std::unique_ptr<RayScene> rays;
+  std::vector<DomeView> views = make_dome(DomeConfig::full_bin());
+  BenchScene() {
+    scene.parts.push_back(make_part("Gear"));
+    PileConfig pile;
+    pile.seed = 1;
+    scene.objects = drop_pile(scene, 0, pile).objects;
+    rays = std::make_unique<RayScene>(scene);
+  }
+};
+
+BenchScene& bench_scene() {
+  static BenchScene s;
+  return s;
+}
+
+void BM_ViewPatternPairAndMatcher(benchmark::State& state) {
+  const ThreadLimit limit(bench_threads());
+  const double scale = static_cast<double>(state.range(0)) / 100.0;
+  BenchScene& s = bench_scene();
+  const StereoRig rig = StereoRig::ensenso_default().scaled(scale);
+  const DomeView& view = s.views[static_cast<size_t>(state.range(1))];
+  RenderConfig config;
+  config.projector_off_images = false;
+  config.sprayed_images = false;
+  uint64_t rays = 0;
+  for (auto _ : state) {
+    const ViewImages v = render_view(*s.rays, rig, view.T_world_camera, config, 1);
+    const DepthImage d = match_depth(v.pattern_left, v.pattern_right, rig,
+                                     shift_range_for_bin(rig, view.T_world_camera, s.scene.bin), MatcherConfig{});
+    benchmark::DoNotOptimize(d.data);
+    rays += v.rays_cast;
+  }
+  state.counters["rays_per_s"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+  state.counters["threads"] = bench_threads();
+}
+BENCHMARK(BM_ViewPatternPairAndMatcher)->Args({100, 0})->Args({100, 40})->Args({50, 0})->Args({50, 40})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+void BM_RenderOnly(benchmark::State& state) {
+  const ThreadLimit limit(bench_threads());
+  BenchScene& s = bench_scene();
+  const StereoRig rig = StereoRig::ensenso_default();
+  RenderConfig config;
+  config.projector_off_images = false;
+  config.sprayed_images = false;
+  uint64_t rays = 0;
+  for (auto _ : state) {
+    const ViewImages v = render_view(*s.rays, rig, s.views[40].T_world_camera, config, 1);
+    rays += v.rays_cast;
+  }
+  state.counters["rays_per_s"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderOnly)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+// Embree's ceiling: camera rays of both cameras through rtcIntersect1, TBB over rows, no shading.
+void BM_EmbreeSingleRayCeiling(benchmark::State& state) {
+  const ThreadLimit limit(bench_threads());
+  BenchScene& s = bench_scene();
+  const StereoRig rig = StereoRig::ensenso_default();
+  const Pose left = s.views[40].T_world_camera;
+  const Pose right = right_camera_pose(rig, left);
+  RTCScene scene = s.rays->handle();
+  uint64_t rays = 0;
+  for (auto _ : state) {
+    for (const auto& [cam, pose] : {std::pair{rig.left, left}, std::pair{rig.right, right}}) {
+      const Eigen::Vector3f o = pose.translation().cast<float>();
+      const Eigen::Matrix3f r = pose.linear().cast<float>();
+      tbb::parallel_for(0, cam.height, [&, c = cam](int v) {
+        RTCIntersectContext context;
+        rtcInitIntersectContext(&context);
+        for (int u = 0; u < c.width; ++u) {
+          const Eigen::Vector3f d = r * Eigen::Vector3f(static_cast<float>((u - c.cx) / c.fx),
+                                                        static_cast<float>((v - c.cy) / c.fy), 1.0f);
+          RTCRayHit rh{};
+          rh.ray.org_x = o.x(), rh.ray.org_y = o.y(), rh.ray.org_z = o.z();
+          rh.ray.dir_x = d.x(), rh.ray.dir_y = d.y(), rh.ray.dir_z = d.z();
+          rh.ray.tfar = 1e30f;
+          rh.ray.mask = 0xFFFFFFFFu;
+          rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+          rtcIntersect1(scene, &context, &rh);
+          benchmark::DoNotOptimize(rh.hit.geomID);
+        }
+      });
+      rays += static_cast<uint64_t>(cam.width) * static_cast<uint64_t>(cam.height);
+    }
+  }
+  state.counters["rays_per_s"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_EmbreeSingleRayCeiling)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+// What the generator does per view: all image pairs, two matchers (raw and sprayed), visibility.
+void BM_GeneratorViewComplete(benchmark::State& state) {
+  const ThreadLimit limit(bench_threads());
+  const double scale = static_cast<double>(state.range(0)) / 100.0;
+  BenchScene& s = bench_scene();
+  const StereoRig rig = StereoRig::ensenso_default().scaled(scale);
+  const Pose pose = s.views[40].T_world_camera;
+  for (auto _ : state) {
+    const ViewImages v = render_view(*s.rays, rig, pose, RenderConfig{}, 1);
+    const ShiftRange range = shift_range_for_bin(rig, pose, s.scene.bin);
+    const DepthImage a = match_depth(v.pattern_left, v.pattern_right, rig, range, MatcherConfig{});
+    const DepthImage b = match_depth(v.sprayed_left, v.sprayed_right, rig, range, MatcherConfig{});
+    const Visibility vis = compute_visibility(*s.rays, rig.left, pose, v.labels);
+    benchmark::DoNotOptimize(vis.projected_px.data());
+  }
+}
+BENCHMARK(BM_GeneratorViewComplete)->Arg(100)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A whole full bin (pile + 88 views, written to disk) at 0.5 scale.
+void BM_WholeBin88ViewsHalfScale(benchmark::State& state) {
+  const ThreadLimit limit(bench_threads());
+  const auto out = std::filesystem::temp_directory_path() / "binfuse_bench_sim";
+  for (auto _ : state) {
+    SimulationConfig c;
+    c.out_dir = out;
+    c.object = "Gear";
+    c.scale = 0.5;
+    c.overwrite = true;
+    simulate(c);
+  }
+  std::filesystem::remove_all(out);
+}
+BENCHMARK(BM_WholeBin88ViewsHalfScale)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+}  // namespace
+}  // namespace binfuse::sim
+
+BENCHMARK_MAIN();
