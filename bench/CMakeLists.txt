@@ -48,3 +48,10 @@ if(TARGET binfuse_stereo)
   target_link_libraries(bench_stereo PRIVATE binfuse::stereo benchmark::benchmark)
   binfuse_set_compiler_options(bench_stereo)
 endif()
+
+# sim (issue 3): per-view simulator cost, a whole 88-view bin, rays/s against Embree's ceiling.
+if(TARGET binfuse_sim)
+  add_executable(bench_sim simulator_bench.cpp)
+  target_link_libraries(bench_sim PRIVATE binfuse::sim benchmark::benchmark)
+  binfuse_set_compiler_options(bench_sim)
+endif()
