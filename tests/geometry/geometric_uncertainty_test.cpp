@@ -186,6 +186,10 @@ TEST(GeometricUncertainty, BadInputNeverGivesNaN) {
   EXPECT_EQ(r.stats.points, r.stats.estimated + r.stats.too_few_neighbours + r.stats.degenerate +
                                 r.stats.ill_conditioned);
 
+  const auto empty = geometric_uncertainty(DepthImage(80, 100, 0.0f), cam);
+  EXPECT_EQ(empty.stats.points, 0u);
+  EXPECT_EQ(cv::countNonZero(empty.sigma_mm), 0);
+
   GeometricUncertaintyConfig few;
   few.neighbours = 5;
   EXPECT_THROW(geometric_uncertainty(d, cam, few), Error);

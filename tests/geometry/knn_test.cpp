@@ -242,6 +242,8 @@ TEST(Knn, BadInputIsAnError) {
   EXPECT_THROW(organised_cloud_from_depth(DepthImage(), cam), Error);
   EXPECT_THROW((WindowKnnConfig{0, 3, 32}.validate("knn")), Error);
   EXPECT_THROW((WindowKnnConfig{24, 5, 4}.validate("knn")), Error);
+  EXPECT_THROW((WindowKnnConfig{24, 3, 257}.validate("knn")), Error);
+  EXPECT_NO_THROW((WindowKnnConfig{24, 3, 256}.validate("knn")));
   std::vector<Eigen::Vector3f> bad{{0, 0, 0}, {std::nanf(""), 0, 0}};
   EXPECT_THROW(KdTree{bad}, Error);
 }

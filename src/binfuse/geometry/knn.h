@@ -66,7 +66,8 @@ struct WindowKnnConfig {
   int neighbours = 24;        // k; the query point itself is included (at distance 0)
   int initial_radius_px = 3;  // half-size of the first window (7 x 7 pixels)
   int max_radius_px = 32;     // the window never grows beyond (2 * 32 + 1)^2 pixels
-  // Throws binfuse::Error naming `where` for k < 1 or radii < 1 or initial > max.
+  // Throws binfuse::Error naming `where` for k < 1, radii < 1, initial > max or max > 256 (the
+  // candidate buffer holds a whole window: 513^2 keys at most).
   void validate(const std::string& where) const;
 };
 
