@@ -1,0 +1,131 @@
+// Integration: the binfuse program end to end (analytic-scene -> info -> fuse), and its answers to
+// bad input: a clear "error: ..." naming the file or parameter, exit status 2, no crash, and an
+// existing output file left untouched.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+#include "binfuse/core/analytic_scene.h"
+#include "binfuse/io/ply.h"
+
+#include <algorithm>
+#include "test_support.h"
+
+namespace binfuse {
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string output;  // stdout + stderr
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(BINFUSE_BINARY_PATH) + " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buffer{};
+  size_t n = 0;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+class CliFuse : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new test::TempDir();
+    const Result r = run("analytic-scene --out " + (dir_->path() / "data").string() +
+                         " --views 4 --scale 0.25 --outlier-fraction 0.02");
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static std::string scene() { return (dir_->path() / "data/Analytic/Scene_1").string(); }
+  static test::TempDir* dir_;
+};
+test::TempDir* CliFuse::dir_ = nullptr;
+
+TEST_F(CliFuse, InfoDescribesTheScene) {
+  const Result r = run("info " + scene());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("views         4"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("320x256"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Object_6"), std::string::npos) << r.output;
+}
+
+TEST_F(CliFuse, TsdfAndWthrWriteMeshesOnTheTrueSurface) {
+  const auto out = dir_->path() / "tsdf.ply";
+  const Result r = run("fuse " + scene() + " --method tsdf --voxel-mm 1 --truncation-mm 3 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("tsdf: 4 views"), std::string::npos) << r.output;
+  const Mesh tsdf = io::read_ply_mesh(out);
+  ASSERT_GT(tsdf.num_triangles(), 1000u);
+  // Against the exact analytic bin: the median vertex lies within a third of a voxel.
+  const AnalyticScene truth = AnalyticScene::demo_bin();
+  std::vector<double> d;
+  for (const auto& v : tsdf.vertices) d.push_back(std::abs(truth.signed_distance(v.cast<double>())));
+  std::nth_element(d.begin(), d.begin() + static_cast<ptrdiff_t>(d.size() / 2), d.end());
+  EXPECT_LT(d[d.size() / 2], 0.33);
+
+  const auto out_w = dir_->path() / "wthr.ply";
+  const Result rw = run("fuse " + scene() + " --method tsdf-wthr --voxel-mm 1 --truncation-mm 3 --out " + out_w.string());
+  ASSERT_EQ(rw.status, 0) << rw.output;
+  const Mesh wthr = io::read_ply_mesh(out_w);
+  // W_thr = 3 of 4 views keeps less surface than plain TSDF.
+  EXPECT_LT(wthr.num_vertices(), tsdf.num_vertices());
+  EXPECT_GT(wthr.num_vertices(), 0u);
+}
+
+TEST_F(CliFuse, ConfigFileMapsOntoFlagsAndFlagsWin) {
+  const auto config = dir_->path() / "fuse.json";
+  std::ofstream(config) << R"({"voxel_size_mm": 2.0, "truncation_mm": 6.0, "views": "2"})";
+  const auto out = dir_->path() / "config.ply";
+  Result r = run("fuse " + scene() + " --config " + config.string() + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("tsdf: 2 views"), std::string::npos) << r.output;
+  r = run("fuse " + scene() + " --config " + config.string() + " --views 0,3 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("tsdf: 2 views"), std::string::npos) << r.output;
+  std::ofstream(config) << R"({"voxel_mm": 2.0})";
+  r = run("fuse " + scene() + " --config " + config.string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("unknown key 'voxel_mm'"), std::string::npos) << r.output;
+}
+
+TEST_F(CliFuse, BadInputGivesClearErrorsAndKeepsExistingOutput) {
+  const auto out = dir_->path() / "keep.ply";
+  std::ofstream(out) << "precious";
+  auto expect_error = [&](const std::string& args, const std::string& must_name) {
+    const Result r = run(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(must_name), std::string::npos) << "expected '" << must_name << "' in: " << r.output;
+    std::ifstream in(out);
+    std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(content, "precious") << "the existing output was touched by: " << args;
+  };
+  expect_error("fuse " + scene() + " --voxel-mm 0 --out " + out.string(), "--voxel-mm");
+  expect_error("fuse " + scene() + " --voxel-mm -1 --out " + out.string(), "--voxel-mm");
+  expect_error("fuse " + scene() + " --truncation-mm 0 --out " + out.string(), "--truncation-mm");
+  expect_error("fuse " + scene() + " --method magic --out " + out.string(), "--method");
+  expect_error("fuse " + scene() + " --views 99 --out " + out.string(), "--views");
+  expect_error("fuse " + (dir_->path() / "nowhere").string() + " --out " + out.string(), "nowhere");
+
+  // A corrupt depth PNG in a copy of the scene: the error names the file.
+  const auto broken = dir_->path() / "broken";
+  std::filesystem::copy(dir_->path() / "data", broken, std::filesystem::copy_options::recursive);
+  const auto png = broken / "Analytic/Scene_1/Ensenso/Depth/DEPTH_view_2.png";
+  std::ofstream(png, std::ios::binary | std::ios::trunc) << "\x89PNG garbage";
+  expect_error("fuse " + (broken / "Analytic/Scene_1").string() + " --out " + out.string(), "DEPTH_view_2.png");
+  // A pose that is not rigid.
+  const auto json = broken / "Analytic/Scene_1/Ensenso/Depth/DEPTH_view_1.json";
+  std::ofstream(json, std::ios::trunc) << R"({"cam_pose": [2,0,0,0, 0,1,0,0, 0,0,1,450, 0,0,0,1]})";
+  expect_error("fuse " + (broken / "Analytic/Scene_1").string() + " --out " + out.string(), "DEPTH_view_1.json");
+}
+
+}  // namespace
+}  // namespace binfuse
