@@ -101,6 +101,7 @@ SurfaceFitStatus fit_local_surface(std::span<const Eigen::Vector3d> points,
   // Cholesky factorisation A = L L^T of the 6x6 system, written out (Eigen's general LLT costs
   // several times more at this size); pivots are d_j = L_jj^2.
   double L[6][6] = {};
+  double inv_diag[6];  // 1 / L_jj: one division per column, multiplications elsewhere
   double min_pivot = std::numeric_limits<double>::infinity(), max_pivot = 0.0;
   for (int j = 0; j < 6; ++j) {
     double d = normal(j, j);
@@ -110,10 +111,11 @@ SurfaceFitStatus fit_local_surface(std::span<const Eigen::Vector3d> points,
     max_pivot = std::max(max_pivot, d);
     const double ljj = std::sqrt(d);
     L[j][j] = ljj;
+    inv_diag[j] = 1.0 / ljj;
     for (int i = j + 1; i < 6; ++i) {
       double v = normal(i, j);
       for (int m = 0; m < j; ++m) v -= L[i][m] * L[j][m];
-      L[i][j] = v / ljj;
+      L[i][j] = v * inv_diag[j];
     }
   }
   if (!(min_pivot > config.min_relative_pivot * max_pivot)) return SurfaceFitStatus::ill_conditioned;
@@ -122,12 +124,12 @@ SurfaceFitStatus fit_local_surface(std::span<const Eigen::Vector3d> points,
   for (int i = 0; i < 6; ++i) {  // L w = rhs
     double v = rhs(i);
     for (int m = 0; m < i; ++m) v -= L[i][m] * w[m];
-    w[i] = v / L[i][i];
+    w[i] = v * inv_diag[i];
   }
   for (int i = 5; i >= 0; --i) {  // L^T k = w
     double v = w[i];
     for (int m = i + 1; m < 6; ++m) v -= L[m][i] * k(m);
-    k(i) = v / L[i][i];
+    k(i) = v * inv_diag[i];
   }
   if (!k.allFinite()) return SurfaceFitStatus::ill_conditioned;
   // Back to millimetres: f = A (u/s)^2 + ... -> a = A/s^2, c = C/s^2, d = D/s, ...
