@@ -23,7 +23,8 @@ namespace {
 
 using namespace binfuse;
 
-constexpr int kThreads = 2;
+// Benchmarks take (N, threads); the figure is threads = 2. The 1-thread runs give a ratio
+// to the peer that a busy shared machine distorts less (no OpenMP spinning against other jobs).
 
 struct Fixture {
   Camera camera = test::ensenso_left_camera(1.0);
@@ -47,7 +48,7 @@ const Fixture& fixture() {
 
 void BM_GeometricSigma_DepthMap(benchmark::State& state) {
   const Fixture& f = fixture();
-  ThreadLimit limit(kThreads);
+  ThreadLimit limit(static_cast<int>(state.range(1)));
   geometry::GeometricUncertaintyConfig config;
   config.neighbours = static_cast<int>(state.range(0));
   geometry::GeometricUncertaintyResult r;
@@ -61,11 +62,11 @@ void BM_GeometricSigma_DepthMap(benchmark::State& state) {
   state.counters["points_per_s"] =
       benchmark::Counter(static_cast<double>(r.stats.points), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_GeometricSigma_DepthMap)->Arg(24)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_GeometricSigma_DepthMap)->Args({24, 2})->Args({24, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 void BM_GeometricSigma_KdTree(benchmark::State& state) {
   const Fixture& f = fixture();
-  ThreadLimit limit(kThreads);
+  ThreadLimit limit(static_cast<int>(state.range(1)));
   geometry::GeometricUncertaintyConfig config;
   config.neighbours = static_cast<int>(state.range(0));
   geometry::PointCloudUncertainty r;
@@ -75,7 +76,7 @@ void BM_GeometricSigma_KdTree(benchmark::State& state) {
   }
   state.counters["points"] = static_cast<double>(r.stats.points);
 }
-BENCHMARK(BM_GeometricSigma_KdTree)->Arg(24)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_GeometricSigma_KdTree)->Args({24, 2})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 #ifdef BINFUSE_HAVE_PCL
 // Mean distance of the N-th nearest neighbour over a sample of points: MLS searches by radius, so
@@ -110,14 +111,14 @@ void BM_PclMovingLeastSquares(benchmark::State& state) {
     mls.setPolynomialOrder(2);
     mls.setSearchRadius(radius);
     mls.setComputeNormals(true);
-    mls.setNumberOfThreads(kThreads);
+    mls.setNumberOfThreads(static_cast<unsigned>(state.range(1)));
     mls.process(output);
     benchmark::DoNotOptimize(output.data());
   }
   state.counters["points"] = static_cast<double>(input->size());
   state.counters["radius_mm"] = radius;
 }
-BENCHMARK(BM_PclMovingLeastSquares)->Arg(24)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK(BM_PclMovingLeastSquares)->Args({24, 2})->Args({24, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 #endif
 
 }  // namespace
