@@ -156,6 +156,17 @@ BINFUSE_HOT_LOOP void costs_int32(float* o, const uint32_t* prefix, int win, con
   for (int x = 0; x < width; ++x)
     o[x] = cost_int32(n32, static_cast<int32_t>(prefix[x + win] - prefix[x]), sl[x], sr[x], il[x], ir[x]);
 }
+// The default 7x7 window: the horizontal window sum as seven adds, which vectorise, instead of
+// the sequential prefix sum (same exact integer, so the same result).
+BINFUSE_HOT_LOOP void costs_int32_window7(float* o, const int32_t* col, const int32_t* sl,
+                                          const int32_t* sr, const float* il, const float* ir,
+                                          int width) {
+  for (int x = 0; x < width; ++x) {
+    const int32_t cross =
+        col[x] + col[x + 1] + col[x + 2] + col[x + 3] + col[x + 4] + col[x + 5] + col[x + 6];
+    o[x] = cost_int32(49, cross, sl[x], sr[x], il[x], ir[x]);
+  }
+}
 }  // namespace
 
 void NccCost::start_rows(int y0, int shift, Workspace& ws) const {
@@ -196,10 +207,6 @@ void NccCost::next_row_costs(int y, Workspace& ws, float* o) const {
     slide_products(col, ln, rn, lo, ro, wp);
   }
   ws.next_row = y + 1;
-  // Prefix sums in uint32 with wrap-around: differences of two prefixes are exact as long as
-  // the true window sum is below 2^32 (at most 101^2 * 255^2 < 2^30).
-  prefix[0] = 0;
-  for (int c = 0; c < wp; ++c) prefix[c + 1] = prefix[c] + static_cast<uint32_t>(col[c]);
   const int32_t* sl = left_sum_.data() + idx(y) * idx(width_);
   const float* il = left_inv_norm_.data() + idx(y) * idx(width_);
   // Right window centre of left pixel x: padded right column x - shift + right_pad_left_, whose
@@ -207,6 +214,14 @@ void NccCost::next_row_costs(int y, Workspace& ws, float* o) const {
   const size_t right_base = idx(y) * idx(right_sum_cols) + idx(right_pad_left_ - shift - r);
   const int32_t* sr = right_sum_.data() + right_base;
   const float* ir = right_inv_norm_.data() + right_base;
+  if (win == 7) {
+    costs_int32_window7(o, col, sl, sr, il, ir, width_);
+    return;
+  }
+  // Prefix sums in uint32 with wrap-around: differences of two prefixes are exact as long as
+  // the true window sum is below 2^32 (at most 101^2 * 255^2 < 2^30).
+  prefix[0] = 0;
+  for (int c = 0; c < wp; ++c) prefix[c + 1] = prefix[c] + static_cast<uint32_t>(col[c]);
   if (int32_numerator_) {
     costs_int32(o, prefix, win, sl, sr, il, ir, width_);
   } else {
