@@ -30,8 +30,24 @@ void validate_frame(const DepthImage& depth_mm, const Camera& camera, const Pose
 
 namespace {
 
+// Neighbouring pixels touch the same few blocks; a small direct-mapped cache of recently seen
+// keys drops most repeats before they reach the list that is sorted at the end.
+struct RecentKeys {
+  static constexpr size_t kSize = 512;
+  std::array<uint64_t, kSize> keys;
+  RecentKeys() { keys.fill(~uint64_t{0}); }
+  // True when key was not in the cache (and records it).
+  bool insert(uint64_t key) {
+    uint64_t& slot = keys[(key * 0x9E3779B97F4A7C15ULL) >> 55];
+    if (slot == key) return false;
+    slot = key;
+    return true;
+  }
+};
+
 // Appends the keys of the blocks crossed by segment a -> b (block units) to out.
-void traverse_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, std::vector<uint64_t>& out) {
+void traverse_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, RecentKeys& recent,
+                      std::vector<uint64_t>& out) {
   Eigen::Vector3i cell(static_cast<int>(std::floor(a.x())), static_cast<int>(std::floor(a.y())),
                        static_cast<int>(std::floor(a.z())));
   const Eigen::Vector3i last(static_cast<int>(std::floor(b.x())), static_cast<int>(std::floor(b.y())),
@@ -53,9 +69,9 @@ void traverse_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, std::v
       t_max[static_cast<size_t>(i)] = std::numeric_limits<double>::infinity();
     }
   }
-  auto push = [&out](const Eigen::Vector3i& c) {
+  auto push = [&out, &recent](const Eigen::Vector3i& c) {
     const uint64_t key = pack_block_index(c);
-    if (out.empty() || out.back() != key) out.push_back(key);
+    if (recent.insert(key)) out.push_back(key);
   };
   push(cell);
   // A segment of length L crosses at most 3 * (ceil(L) + 1) cells: bound the loop against
@@ -87,6 +103,7 @@ std::vector<uint64_t> touched_block_keys(const DepthImage& depth_mm, const Camer
   const double inv_block = 1.0 / block_size_mm;
   struct Local {
     std::vector<uint64_t> keys;
+    RecentKeys recent;
     size_t valid = 0;
   };
   tbb::enumerable_thread_specific<Local> locals;
@@ -105,7 +122,7 @@ std::vector<uint64_t> touched_block_keys(const DepthImage& depth_mm, const Camer
         const double z_near = std::max(z - t, 1e-3);
         const Eigen::Vector3d a = (origin + z_near * ray) * inv_block;
         const Eigen::Vector3d b = (origin + (z + t) * ray) * inv_block;
-        traverse_segment(a, b, local.keys);
+        traverse_segment(a, b, local.recent, local.keys);
       }
       // Keep thread-local lists compact on large images.
       if (local.keys.size() > (1u << 20)) sort_unique(local.keys);
