@@ -8,6 +8,7 @@
 #include "binfuse/core/analytic_scene.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/fusion/marching_cubes.h"
+#include "binfuse/fusion/psdf.h"
 #include "binfuse/fusion/tsdf.h"
 
 namespace binfuse::fusion {
@@ -169,6 +170,34 @@ TEST(Integrator, IdenticalForOneAndTwoThreads) {
   ASSERT_EQ(ma.num_vertices(), mb.num_vertices());
   ASSERT_EQ(ma.triangles, mb.triangles);
   ASSERT_EQ(ma.vertices, mb.vertices);
+}
+
+TEST(Integrator, PsdfRunsInTheSameEngineAndMeshesWithAttributes) {
+  AnalyticScene scene;
+  scene.add_sphere({0, 0, 0}, 30.0);
+  SparseGrid<PsdfVoxel> grid(GridConfig{1.0, 8});
+  IntegrationConfig config;
+  config.truncation_mm = 3.0;
+  PsdfConfig psdf;
+  psdf.truncation_mm = 3.0;
+  const FloatImage sigma(kCamera.height, kCamera.width, 0.3f), pi(kCamera.height, kCamera.width, 0.9f);
+  const PsdfPolicy policy(psdf, sigma, pi);
+  for (const Pose& pose : sphere_poses(40, {0, 0, 0}, 250.0))
+    integrate(grid, scene.render_depth(kCamera, pose), kCamera, pose, config, policy);
+  const Mesh mesh = extract_mesh(grid, PsdfSurface{1.0f, 0.5f});
+  ASSERT_GT(mesh.num_vertices(), 1000u);
+  double sum = 0.0;
+  for (const auto& v : mesh.vertices) sum += std::abs(double(v.norm()) - 30.0);
+  EXPECT_LT(sum / double(mesh.num_vertices()), 0.1);
+  ASSERT_EQ(mesh.vertex_attributes.at("sigma").size(), mesh.num_vertices());
+  ASSERT_EQ(mesh.vertex_attributes.at("inlier_probability").size(), mesh.num_vertices());
+  for (float p : mesh.vertex_attributes.at("inlier_probability")) EXPECT_GT(p, 0.5f);
+  // Several views shrink sigma below the single-view tau of 0.3 mm.
+  double mean_sigma = 0.0;
+  for (float s : mesh.vertex_attributes.at("sigma")) mean_sigma += s;
+  EXPECT_LT(mean_sigma / double(mesh.num_vertices()), 0.2);
+  // A gate no voxel passes gives an empty mesh.
+  EXPECT_EQ(extract_mesh(grid, PsdfSurface{1e-4f, 0.5f}).num_vertices(), 0u);
 }
 
 TEST(Integrator, BadInputIsRefusedWithClearErrors) {

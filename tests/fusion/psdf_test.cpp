@@ -1,0 +1,137 @@
+#include "binfuse/fusion/psdf.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "binfuse/core/error.h"
+#include "binfuse/fusion/tsdf.h"
+
+namespace binfuse::fusion {
+namespace {
+
+PsdfConfig config_with_truncation(double t) {
+  PsdfConfig c;
+  c.truncation_mm = t;
+  return c;
+}
+
+TEST(Psdf, FirstObservationInitialisesThePosterior) {
+  PsdfVoxel v;
+  psdf_update(v, 0.7, 0.3, 0.9, config_with_truncation(1.5));
+  EXPECT_FLOAT_EQ(v.mu, 0.7f);
+  EXPECT_FLOAT_EQ(v.sigma2, 0.09f);
+  EXPECT_FLOAT_EQ(v.a, 9.0f);  // kappa pi
+  EXPECT_FLOAT_EQ(v.b, 1.0f);  // kappa (1 - pi)
+  EXPECT_EQ(v.count, 1u);
+}
+
+TEST(Psdf, SecondObservationMatchesHandComputedValues) {
+  // Values computed by hand (SPEC §7, step by step in double precision) for
+  // mu = 0.2, sigma^2 = 0.25, a = b = 5, F = 0.5, tau = 0.4, pi = 0.8, t = 1.5.
+  PsdfVoxel v{0.2f, 0.25f, 5.0f, 5.0f, 1};
+  psdf_update(v, 0.5, 0.4, 0.8, config_with_truncation(1.5));
+  EXPECT_NEAR(v.mu, 0.3591681044096686, 1e-6);
+  EXPECT_NEAR(v.sigma2, 0.12114154419088086, 1e-6);
+  EXPECT_NEAR(v.a, 5.616238165737615, 1e-5);
+  EXPECT_NEAR(v.b, 4.90801528307793, 1e-5);
+  EXPECT_EQ(v.count, 2u);
+}
+
+TEST(Psdf, GuardsKeepTheStateFinite) {
+  const PsdfConfig c = config_with_truncation(1.5);
+  // pi = 1 and an observation far from mu: the Gaussian underflows, the clamped outlier term keeps
+  // C1 + C2 > 0 and the observation is treated as an outlier (mu barely moves).
+  PsdfVoxel v{0.0f, 1e-6f, 50.0f, 1.0f, 10};
+  psdf_update(v, 1.5, 1e-3, 1.0, c);
+  EXPECT_TRUE(std::isfinite(v.mu) && std::isfinite(v.sigma2) && std::isfinite(v.a) && std::isfinite(v.b));
+  EXPECT_NEAR(v.mu, 0.0f, 1e-3f);
+  EXPECT_LT(v.a / (v.a + v.b), 50.0f / 51.0f);  // the inlier ratio drops
+  // Variance floor: identical observations never collapse sigma below min_sigma_mm.
+  PsdfVoxel w;
+  for (int i = 0; i < 2000; ++i) psdf_update(w, 0.1, 1e-6, 0.9, c);
+  EXPECT_GE(std::sqrt(w.sigma2), static_cast<float>(c.min_sigma_mm) * 0.999f);
+  EXPECT_NEAR(w.mu, 0.1f, 1e-6f);
+  EXPECT_TRUE(std::isfinite(w.a) && w.a > 0.0f && std::isfinite(w.b) && w.b > 0.0f);
+}
+
+TEST(Psdf, ConvergesToTheTruthUnderUniformOutliersWhereTsdfIsBiased) {
+  // A voxel whose true signed distance is 0.3 mm; 70% of observations are inliers with 0.2 mm
+  // noise, 30% are uniform on [-t, t] (t = 1.5 mm) but skewed: the outliers are drawn from
+  // [0, t] so that the plain mean is pulled away from the truth.
+  const double truth = 0.3, t = 1.5, noise = 0.2, inlier_ratio = 0.7;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> gauss(0.0, noise);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const PsdfConfig c = config_with_truncation(t);
+  PsdfVoxel psdf;
+  TsdfVoxel tsdf;
+  const TsdfPolicy tsdf_policy;
+  for (int i = 0; i < 400; ++i) {
+    const bool inlier = unit(rng) < inlier_ratio;
+    double F = inlier ? truth + gauss(rng) : t * unit(rng);
+    F = std::min(F, t);
+    psdf_update(psdf, F, noise, 0.6, c);
+    tsdf_policy.update(tsdf, static_cast<float>(F), 0);
+  }
+  EXPECT_NEAR(psdf.mu, truth, 0.05);
+  // The Beta posterior's mean approaches the inlier ratio.
+  EXPECT_NEAR(psdf.a / (psdf.a + psdf.b), inlier_ratio, 0.1);
+  // Plain averaging: 0.7 * 0.3 + 0.3 * 0.75 = 0.435.
+  EXPECT_GT(std::abs(tsdf.sdf - truth), 0.1);
+  EXPECT_LT(std::abs(psdf.mu - truth), std::abs(tsdf.sdf - truth) / 3.0);
+}
+
+TEST(Psdf, PolicyVariantsAndBadMaps) {
+  FloatImage sigma(2, 2, 0.2f), pi(2, 2, 0.9f), small(1, 1, 0.5f);
+  PsdfConfig c;
+  EXPECT_THROW(PsdfPolicy(c, FloatImage(), pi), Error);
+  EXPECT_THROW(PsdfPolicy(c, sigma, FloatImage()), Error);
+  EXPECT_THROW(PsdfPolicy(c, sigma, small), Error);
+  c.kappa = 0.0;
+  EXPECT_THROW(PsdfPolicy(c, sigma, pi), Error);
+  c.kappa = 10.0;
+  // A pixel without a geometric sigma (0 or NaN) gives no observation.
+  sigma(0, 1) = 0.0f;
+  sigma(1, 0) = std::nanf("");
+  const PsdfPolicy policy(c, sigma, pi);
+  PsdfVoxel v;
+  policy.update(v, 0.1f, 1);
+  policy.update(v, 0.1f, 2);
+  EXPECT_EQ(v.count, 0u);
+  policy.update(v, 0.1f, 0);
+  EXPECT_EQ(v.count, 1u);
+  EXPECT_FLOAT_EQ(v.a, 9.0f);
+  // Constant pi (plain Vogiatzis): no pi map needed, the first observation uses constant_pi.
+  c.variant = PsdfVariant::ConstantPi;
+  const PsdfPolicy vogiatzis(c, sigma, FloatImage());
+  PsdfVoxel w;
+  vogiatzis.update(w, 0.1f, 0);
+  EXPECT_FLOAT_EQ(w.a, 5.0f);
+  // Constant tau: no sigma map needed.
+  c.variant = PsdfVariant::ConstantTau;
+  c.constant_tau_mm = 0.7;
+  const PsdfPolicy const_tau(c, FloatImage(), pi);
+  PsdfVoxel x;
+  const_tau.update(x, 0.1f, 1);
+  EXPECT_NEAR(x.sigma2, 0.49f, 1e-6f);
+  EXPECT_EQ(parse_psdf_variant("psdf-const-pi"), PsdfVariant::ConstantPi);
+  EXPECT_THROW(parse_psdf_variant("psdf-magic"), Error);
+}
+
+TEST(Psdf, SurfaceGateNeedsConvergedVoxelsOnBothEnds) {
+  const PsdfSurface gate{0.5f, 0.6f};
+  const PsdfVoxel good{-0.1f, 0.04f, 8.0f, 2.0f, 5};
+  const PsdfVoxel uncertain{0.1f, 1.0f, 8.0f, 2.0f, 5};   // sigma 1 mm
+  const PsdfVoxel outlier{0.1f, 0.04f, 2.0f, 8.0f, 5};    // inlier ratio 0.2
+  EXPECT_TRUE(gate.edge_gate(good, good));
+  EXPECT_FALSE(gate.edge_gate(good, uncertain));
+  EXPECT_FALSE(gate.edge_gate(outlier, good));
+  float attributes[2];
+  gate.attributes(good, attributes);
+  EXPECT_FLOAT_EQ(attributes[0], 0.2f);
+  EXPECT_FLOAT_EQ(attributes[1], 0.8f);
+}
+
+}  // namespace
+}  // namespace binfuse::fusion
