@@ -16,7 +16,7 @@ TEST(Realism, SharesAndMedianFromHandCountedPixels) {
   cv::Mat_<uint8_t> materials(2, 3, uint8_t{1});
   const std::vector<Material> table = {material_preset("chrome")};
   RealismReport r;
-  r.add_view(raw, raw, exact, labels, materials, table);
+  r.add_view(raw, raw, exact, labels, materials, table);  // no right-visibility mask: all matchable
   const auto j = r.to_json();
   const auto& s = j["by_class"]["high_gloss"]["raw"];
   EXPECT_EQ(s["pixels"].get<int>(), 5);

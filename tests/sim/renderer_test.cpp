@@ -91,6 +91,31 @@ TEST(Renderer, BoxTopDepthAreaAndRigFormula) {
   EXPECT_NEAR(rig.right.project(pr).y(), rig.left.project(pl).y(), 1e-9);
 }
 
+TEST(Renderer, RightVisibleMaskMarksTheFloorHiddenBehindABox) {
+  // A 30 mm tall box at the origin; the right camera (101 mm to +x) cannot see the floor just
+  // to the -x side of the box. Height 30 at 420 mm: the hidden strip is 30 x 101 / 390 = 7.8 mm.
+  const SimScene scene = scene_with_boxes({{0, 0, 15}}, {40, 40, 30});
+  const RayScene rays(scene);
+  const StereoRig rig = StereoRig::ensenso_default().scaled(0.25);
+  const Pose left = looking_down(-50, 0, 420);
+  DepthImage dl, dr;
+  LabelImage ll, lr;
+  render_truth(rays, rig.left, left, dl, ll);
+  render_truth(rays, rig.right, right_camera_pose(rig, left), dr, lr);
+  const auto mask = right_visible_mask(rig, dl, dr);
+  int hidden = 0;
+  for (int v = 0; v < dl.rows; ++v)
+    for (int u = 0; u < dl.cols; ++u) {
+      if (ll(v, u) != 0 || mask(v, u) != 0) continue;
+      const Eigen::Vector3d p = left * rig.left.backproject(u, v, dl(v, u));
+      if (std::abs(p.z()) > 0.01 || std::abs(p.y()) > 15 || std::abs(p.x()) > 60) continue;
+      ++hidden;
+      EXPECT_LT(p.x(), -20.0 + 0.5);   // behind the box's -x face ...
+      EXPECT_GT(p.x(), -20.0 - 9.0);   // ... within the shadow strip
+    }
+  EXPECT_GT(hidden, 10);
+}
+
 TEST(Renderer, VisibilityMatchesMasksAndUnoccludedRenders) {
   // Box 2 lies on box 1 and hides part of it from the camera.
   const SimScene both = scene_with_boxes({{0, 0, 10}, {25, 0, 30}}, {60, 30, 20});

@@ -81,7 +81,8 @@ SceneSummary simulate_scene(const SimulationConfig& c, const PartModel& part, in
                                            {"visible_px", vis.visible_px[static_cast<size_t>(k)]},
                                            {"visib_fract", vis.fraction(k)}};
     visibility[v.name] = vj;
-    realism.add_view(raw, sprayed, img.exact_depth, img.labels, img.material_ids, rays.materials());
+    realism.add_view(raw, sprayed, img.exact_depth, img.labels, img.material_ids, rays.materials(),
+                     right_visible_mask(rig, img.exact_depth, img.exact_depth_right));
     view_list.push_back({{"name", v.name}, {"top_centre", v.top_centre}, {"elevation_deg", v.elevation_deg},
                          {"azimuth_deg", v.azimuth_deg}, {"distance_mm", v.distance_mm},
                          {"T_world_left_true", io::pose_to_json(v.T_world_camera)},

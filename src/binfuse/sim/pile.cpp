@@ -109,7 +109,7 @@ void PileConfig::validate() const {
   require(num_parts >= 0, "number of parts must be >= 0", "num_parts", "use 0 for the default");
   require(time_step_s > 0.0 && time_step_s <= 0.01 && max_time_s > 0.0,
           "time step must be in (0, 0.01] s and the time limit positive", "time_step_s / max_time_s",
-          "use 1/300 s and 10 s");
+          "use 1/300 s and 15 s");
   require(friction >= 0.0 && restitution >= 0.0 && restitution <= 1.0 && density_g_cm3 > 0.0,
           "friction, restitution and density out of range", "pile physics",
           "use friction 0.6, restitution 0.05, density 7.8");

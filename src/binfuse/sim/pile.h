@@ -18,7 +18,7 @@ struct PileConfig {
   int num_parts = 0;            // 0 = the part's full_bin_count / low_bin_count
   uint64_t seed = 0;
   double time_step_s = 1.0 / 300.0;  // fixed physics step (CCD guards thin parts)
-  double max_time_s = 10.0;          // simulated time limit
+  double max_time_s = 15.0;          // simulated time limit
   double rest_motion_mm = 0.5;       // at rest: over rest_hold_s no part moved more than this ...
   double rest_turn_deg = 2.0;        // ... nor turned more than this
   double rest_hold_s = 0.5;

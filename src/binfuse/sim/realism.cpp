@@ -8,10 +8,12 @@
 
 namespace binfuse::sim {
 
-void DepthErrorStats::add(float raw, float exact) {
+void DepthErrorStats::add(float raw, float exact, bool is_matchable) {
   ++pixels;
+  if (is_matchable) ++matchable;
   if (!is_valid_depth(raw)) {
     ++missing;
+    if (is_matchable) ++missing_matchable;
     return;
   }
   const double e = std::abs(static_cast<double>(raw) - exact);
@@ -37,6 +39,9 @@ nlohmann::json DepthErrorStats::to_json() const {
   const double median = median_error_mm();
   return {{"pixels", pixels},
           {"missing_share", static_cast<double>(missing) / n},
+          {"matchable_share", static_cast<double>(matchable) / n},
+          {"missing_of_matchable_share",
+           matchable > 0 ? static_cast<double>(missing_matchable) / static_cast<double>(matchable) : 0.0},
           {"error_above_1mm_share", static_cast<double>(above_1mm) / n},
           {"error_above_2mm_share", static_cast<double>(above_2mm) / n},
           {"median_error_mm", std::isfinite(median) ? nlohmann::json(median) : nlohmann::json(nullptr)}};
@@ -44,7 +49,8 @@ nlohmann::json DepthErrorStats::to_json() const {
 
 void RealismReport::add_view(const DepthImage& raw, const DepthImage& sprayed, const DepthImage& exact,
                              const LabelImage& labels, const cv::Mat_<uint8_t>& material_ids,
-                             const std::vector<Material>& materials) {
+                             const std::vector<Material>& materials,
+                             const cv::Mat_<uint8_t>& right_visible) {
   ++views_;
   for (int y = 0; y < exact.rows; ++y)
     for (int x = 0; x < exact.cols; ++x) {
@@ -52,11 +58,12 @@ void RealismReport::add_view(const DepthImage& raw, const DepthImage& sprayed, c
       const Material& m = materials[static_cast<size_t>(material_ids(y, x) - 1)];
       auto& c = by_class_[to_string(m.material_class)];
       auto& n = by_material_[m.name];
-      c[0].add(raw(y, x), exact(y, x));
-      n[0].add(raw(y, x), exact(y, x));
+      const bool matchable = right_visible.empty() || right_visible(y, x) != 0;
+      c[0].add(raw(y, x), exact(y, x), matchable);
+      n[0].add(raw(y, x), exact(y, x), matchable);
       if (!sprayed.empty()) {
-        c[1].add(sprayed(y, x), exact(y, x));
-        n[1].add(sprayed(y, x), exact(y, x));
+        c[1].add(sprayed(y, x), exact(y, x), matchable);
+        n[1].add(sprayed(y, x), exact(y, x), matchable);
       }
     }
 }
@@ -66,7 +73,9 @@ nlohmann::json RealismReport::to_json() const {
   j["views"] = views_;
   j["definition"] =
       "object pixels (exact depth and label > 0) of every view; missing = no raw depth; error = "
-      "|raw - exact| along the optical axis; raw = Ensenso/Depth, sprayed = GT_Depth_Raw";
+      "|raw - exact| along the optical axis; raw = Ensenso/Depth, sprayed = GT_Depth_Raw; "
+      "matchable = also seen by the right camera (not occluded), missing_of_matchable = holes "
+      "the matcher made";
   for (const auto& [name, s] : by_class_) j["by_class"][name] = {{"raw", s[0].to_json()}, {"sprayed", s[1].to_json()}};
   for (const auto& [name, s] : by_material_)
     j["by_material"][name] = {{"raw", s[0].to_json()}, {"sprayed", s[1].to_json()}};
@@ -75,9 +84,11 @@ nlohmann::json RealismReport::to_json() const {
 
 std::string format_realism(const nlohmann::json& r) {
   std::ostringstream out;
-  out << fmt::format("realism over {} views (object pixels; raw depth vs exact):\n", r.value("views", 0));
-  out << fmt::format("  {:<16} {:>9} {:>9} {:>9} {:>9} {:>10} | {:>9} {:>9} {:>10}\n", "material",
-                     "pixels", "missing", ">1mm", ">2mm", "median", "spr.miss", "spr.>1mm", "spr.median");
+  out << fmt::format("realism over {} views (object pixels; raw depth vs exact; miss.m = missing among "
+                     "pixels the right camera also sees):\n", r.value("views", 0));
+  out << fmt::format("  {:<16} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} | {:>9} {:>9} {:>9} {:>10}\n",
+                     "material", "pixels", "missing", "miss.m", ">1mm", ">2mm", "median", "spr.miss",
+                     "spr.miss.m", "spr.>1mm", "spr.median");
   for (const char* group : {"by_class", "by_material"}) {
     if (!r.contains(group)) continue;
     for (const auto& [name, s] : r[group].items()) {
@@ -87,13 +98,13 @@ std::string format_realism(const nlohmann::json& r) {
         return x["median_error_mm"].is_null() ? std::string("-")
                                               : fmt::format("{:.3f} mm", x["median_error_mm"].get<double>());
       };
-      out << fmt::format("  {:<16} {:>9} {:>8.1f}% {:>8.1f}% {:>8.1f}% {:>10} | {:>8.1f}% {:>8.1f}% {:>10}\n",
-                         (std::string(group) == "by_class" ? "[" + name + "]" : name),
-                         a["pixels"].get<int64_t>(), 100 * a["missing_share"].get<double>(),
-                         100 * a["error_above_1mm_share"].get<double>(),
-                         100 * a["error_above_2mm_share"].get<double>(), med(a),
-                         100 * b["missing_share"].get<double>(),
-                         100 * b["error_above_1mm_share"].get<double>(), med(b));
+      out << fmt::format(
+          "  {:<16} {:>9} {:>8.1f}% {:>8.1f}% {:>8.1f}% {:>8.1f}% {:>10} | {:>8.1f}% {:>8.1f}% {:>8.1f}% {:>10}\n",
+          (std::string(group) == "by_class" ? "[" + name + "]" : name), a["pixels"].get<int64_t>(),
+          100 * a["missing_share"].get<double>(), 100 * a["missing_of_matchable_share"].get<double>(),
+          100 * a["error_above_1mm_share"].get<double>(), 100 * a["error_above_2mm_share"].get<double>(),
+          med(a), 100 * b["missing_share"].get<double>(), 100 * b["missing_of_matchable_share"].get<double>(),
+          100 * b["error_above_1mm_share"].get<double>(), med(b));
     }
   }
   return out.str();

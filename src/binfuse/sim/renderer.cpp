@@ -203,7 +203,7 @@ ViewImages render_view(const RayScene& scene, const StereoRig& rig, const Pose& 
   const CameraRadiance left = render_camera(scene, shader, rig.left, T_world_left, &v.exact_depth,
                                             &v.labels, &v.material_ids);
   const CameraRadiance right =
-      render_camera(scene, shader, rig.right, right_camera_pose(rig, T_world_left), nullptr, nullptr, nullptr);
+      render_camera(scene, shader, rig.right, right_camera_pose(rig, T_world_left), &v.exact_depth_right, nullptr, nullptr);
   v.rays_cast = left.rays + right.rays;
   const SensorConfig& s = config.sensor;
   v.pattern_left = expose(left.real_on, s, 1.0, seed, 0);
@@ -217,6 +217,21 @@ ViewImages render_view(const RayScene& scene, const StereoRig& rig, const Pose& 
     v.sprayed_right = expose(right.sprayed_on, s, 1.0, seed, 5);
   }
   return v;
+}
+
+cv::Mat_<uint8_t> right_visible_mask(const StereoRig& rig, const DepthImage& left,
+                                     const DepthImage& right, double tolerance_mm) {
+  cv::Mat_<uint8_t> mask(left.size(), uint8_t{0});
+  for (int y = 0; y < left.rows; ++y)
+    for (int x = 0; x < left.cols; ++x) {
+      const float z = left(y, x);
+      if (!is_valid_depth(z)) continue;
+      const auto xr = static_cast<int>(std::lround(rig.right_column(x, z)));
+      if (xr < 0 || xr >= right.cols || y >= right.rows) continue;
+      // Rectified pair: the point's depth is the same in both cameras.
+      if (std::abs(right(y, xr) - z) < tolerance_mm) mask(y, x) = 255;
+    }
+  return mask;
 }
 
 void render_truth(const RayScene& scene, const Camera& cam, const Pose& T_world_camera,

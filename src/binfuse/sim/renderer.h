@@ -33,6 +33,7 @@ struct ViewImages {
   GrayImage stereo_left, stereo_right;    // projector off (empty unless projector_off_images)
   GrayImage sprayed_left, sprayed_right;  // projector on, parts matte (empty unless sprayed_images)
   DepthImage exact_depth;  // left camera, mm along the optical axis, 0 = no surface
+  DepthImage exact_depth_right;  // the same for the right camera
   LabelImage labels;       // left camera: -1 nothing, 0 bin, k = Object_k
   cv::Mat_<uint8_t> material_ids;  // left camera: 0 nothing, 1 + RayScene material index
   uint64_t rays_cast = 0;          // camera, shadow and mirror rays of both cameras
@@ -47,6 +48,12 @@ Pose right_camera_pose(const StereoRig& rig, const Pose& T_world_left);
 // Renders one view. `seed` selects the sensor noise (images are identical for any thread count).
 ViewImages render_view(const RayScene& scene, const StereoRig& rig, const Pose& T_world_left,
                        const RenderConfig& config, uint64_t seed);
+
+// Left pixels whose surface point the right camera also sees (255) - the only ones a matcher can
+// match: the point's right pixel (SPEC §2.1 rig formula) lies in the image and the right camera's
+// exact depth there is the point's depth (within tolerance_mm), i.e. it is not occluded.
+cv::Mat_<uint8_t> right_visible_mask(const StereoRig& rig, const DepthImage& exact_left,
+                                     const DepthImage& exact_right, double tolerance_mm = 1.0);
 
 // Exact depth (mm along the optical axis, 0 = none) and labels of one camera, by ray casting.
 void render_truth(const RayScene& scene, const Camera& camera, const Pose& T_world_camera,
