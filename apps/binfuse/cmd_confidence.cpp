@@ -120,7 +120,7 @@ void run_pair(ConfidenceArgs& a) {
   if (!a.model.empty()) {
     require(!a.out_probability.empty(), "--model needs --out-probability", "--out-probability",
             "give --out-probability pi.tiff");
-    const auto model = stereo::InlierModel::load(a.model);
+    const auto model = a.model == "builtin" ? stereo::InlierModel::builtin_default() : stereo::InlierModel::load(a.model);
     write_float_tiff(a.out_probability, model.probability_map(maps.confidence));
   }
   FloatImage truth;
@@ -163,7 +163,8 @@ void run_scene(ConfidenceArgs& a) {
   if (!a.camera_dir.empty()) options.camera_dir = a.camera_dir;
   const io::RobiScene scene = io::read_robi_scene(a.scene, options);
   std::optional<stereo::InlierModel> model;
-  if (!a.model.empty()) model = stereo::InlierModel::load(a.model);
+  if (!a.model.empty())
+    model = a.model == "builtin" ? stereo::InlierModel::builtin_default() : stereo::InlierModel::load(a.model);
   ThreadLimit threads(a.threads);
   const std::filesystem::path out(a.out);
   std::filesystem::create_directories(out);
@@ -268,7 +269,7 @@ const RegisterCommand reg("confidence", [](CLI::App& app) {
   a->max_opt = sub->add_option("--max-shift", a->max_shift, "largest shift searched");
   sub->add_option("--out", a->out, "confidence TIFF (pair) or output folder (scene)")->required();
   sub->add_option("--cost-curve", a->cost_curve, "x,y: print that pixel's cost curve as CSV to stdout");
-  sub->add_option("--model", a->model, "inlier model JSON: also write the inlier probability");
+  sub->add_option("--model", a->model, "inlier model JSON, or 'builtin' (the shipped model): also write the inlier probability");
   sub->add_option("--out-probability", a->out_probability, "inlier probability TIFF (pair mode, with --model)");
   sub->add_option("--gt-disparity", a->gt_disparity, "ground-truth disparity (same scale and sign flags)");
   sub->add_option("--gt-depth", a->gt_depth, "ground-truth depth (as --depth)");

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 
+#include "binfuse/io/depth_png.h"
 #include "binfuse/stereo/confidence.h"
 #include "binfuse/stereo/sgbm_matcher.h"
 #include "binfuse/stereo/sparsification.h"
@@ -23,8 +24,10 @@ struct Pair {
 Pair load(const std::string& name) {
   const auto dir = binfuse::test::shared_data() / "stereo/middlebury2003" / name;
   Pair p;
-  p.left = cv::imread((dir / "im2.png").string(), cv::IMREAD_GRAYSCALE);
-  p.right = cv::imread((dir / "im6.png").string(), cv::IMREAD_GRAYSCALE);
+  // The CLI's reader (colour -> grey with BT.601 weights), so that the numbers equal those of
+  // `binfuse confidence` in docs/confidence.md.
+  p.left = io::read_gray_image(dir / "im2.png");
+  p.right = io::read_gray_image(dir / "im6.png");
   p.truth = shifts_from_disparity(cv::imread((dir / "disp2.png").string(), cv::IMREAD_UNCHANGED),
                                   0.25, 1);
   return p;

@@ -28,9 +28,9 @@ namespace binfuse::stereo {
 
 struct ConfidenceConfig {
   int window_size_px = 7;     // NCC window (SPEC §3)
-  // MLM sigma in cost units (c = 1 - NCC in [0, 2]). Default 0.3 (Hu & Mordohai's sigma_MLM
-  // scale); see docs/confidence.md for the sweep.
-  double mlm_sigma = 0.3;
+  // MLM sigma in cost units (c = 1 - NCC in [0, 2]). Default 0.2: the best AUC of C on object
+  // pixels in the sweep 0.05..0.5 on the simulator's training split (docs/confidence.md).
+  double mlm_sigma = 0.2;
   int shift_margin_px = 16;   // added on both sides of the assigned shifts' range
   bool left_right_baseline = false;  // also compute the left-right consistency baseline
 };

@@ -63,6 +63,10 @@ class InlierModel {
                                     double prior_inlier, double inlier_threshold_px,
                                     std::string trained_on);
 
+  // The model that ships with binfuse (default_inlier_model.cpp): trained on the simulator's
+  // training split; its provenance is in trained_on() and docs/confidence.md.
+  static InlierModel builtin_default();
+
   std::string to_json() const;
   static InlierModel from_json(const std::string& text, const std::string& where);
   void save(const std::filesystem::path& path) const;  // atomic (temp file + rename)
