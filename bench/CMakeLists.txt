@@ -44,9 +44,10 @@ endif()
 
 # stereo (issue 4): confidence of a 1280x1024 pattern pair vs OpenCV StereoSGBM on the same pair.
 if(TARGET binfuse_stereo)
-  add_executable(bench_stereo stereo_confidence_bench.cpp)
+  add_executable(bench_stereo EXCLUDE_FROM_ALL stereo_confidence_bench.cpp)
   target_link_libraries(bench_stereo PRIVATE binfuse::stereo benchmark::benchmark)
   binfuse_set_compiler_options(bench_stereo)
+  add_dependencies(benchmarks bench_stereo)
 endif()
 
 # sim (issue 3): per-view simulator cost, a whole 88-view bin, rays/s against Embree's ceiling.
