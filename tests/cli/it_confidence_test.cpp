@@ -113,6 +113,25 @@ TEST_F(ConfidenceCli, TrainInlierModelRejectsUnknownFolders) {
   EXPECT_NE(r.output.find("neither a ROBI scene"), std::string::npos) << r.output;
 }
 
+TEST(ConfidenceCliRealdata, RobiSceneWritesEveryViewAndAReport) {
+  BINFUSE_REQUIRE_SHARED_DATA("robi-sample/Zigzag/Scene_1");
+  binfuse::test::TempDir dir;
+  const auto scene = binfuse::test::shared_data() / "robi-sample/Zigzag/Scene_1";
+  Result r = run("confidence " + scene.string() + " --model builtin --out " + (dir / "out").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* f : {"CONF_view_0.tiff", "CONF_view_1.tiff", "PI_view_0.tiff", "confidence_report.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "out" / f)) << f;
+  const cv::Mat c = cv::imread((dir / "out/CONF_view_0.tiff").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(c.type(), CV_32F);
+  // The sample is a dot-textured plane whose depth is exact: most pixels are confident.
+  cv::Mat finite = c == c;
+  EXPECT_GT(cv::mean(c, finite)[0], 0.6);
+  // Its raw depth equals its GT depth: no outliers, so training must refuse with a clear message.
+  r = run("train-inlier-model " + scene.string() + " --truth sprayed --out " + (dir / "m.json").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("outliers"), std::string::npos) << r.output;
+}
+
 TEST(ConfidenceCliRealdata, TrainOnMiddleburyAndApply) {
   BINFUSE_REQUIRE_SHARED_DATA("stereo/middlebury2003/cones");
   binfuse::test::TempDir dir;

@@ -146,6 +146,43 @@ TEST(Confidence, KnownShiftPair) {
     for (int x = 67; x < 78; ++x) EXPECT_NEAR(good.confidence(y, x), 0.5f, 1e-6f);
 }
 
+// Left-right baseline against a brute-force winner-take-all over the full cost volume.
+TEST(Confidence, LeftRightBaselineEqualsBruteForce) {
+  const int w = 41, h = 13;
+  const GrayImage left = random_image(w, h, 51), right = random_image(w, h, 52);
+  const ShiftRange range{-4, 7};
+  FloatImage shifts(h, w);
+  std::mt19937 rng(9);
+  std::uniform_int_distribution<int> u(-4, 7);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) shifts(y, x) = static_cast<float>(u(rng));
+  ConfidenceConfig config;
+  config.window_size_px = 5;
+  config.left_right_baseline = true;
+  const auto maps = compute_confidence(left, right, shifts, range, config);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int s1 = static_cast<int>(shifts(y, x)), xr = x - s1;
+      if (xr < 0 || xr >= w) {
+        EXPECT_TRUE(std::isnan(maps.left_right(y, x)));
+        continue;
+      }
+      // Right pixel xr: the shift s minimising the cost of left pixel xr + s (inside the image);
+      // the smallest such shift on ties.
+      int best_s = 0;
+      double best = 1e9;
+      for (int s = range.min_shift; s <= range.max_shift; ++s) {
+        if (xr + s < 0 || xr + s >= w) continue;
+        const double c = brute_force_cost(left, right, xr + s, y, s, 2);
+        if (c < best - 1e-6) {
+          best = c;
+          best_s = s;
+        }
+      }
+      EXPECT_EQ(maps.left_right(y, x), -static_cast<float>(std::abs(s1 - best_s))) << x << "," << y;
+    }
+}
+
 TEST(Confidence, ShiftsFromDepthFollowTheRigFormula) {
   StereoRig rig = StereoRig::ensenso_default().scaled(0.125);
   DepthImage depth(rig.left.height, rig.left.width, 0.0f);
