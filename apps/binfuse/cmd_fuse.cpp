@@ -1,4 +1,6 @@
-// binfuse fuse: fuses the depth maps of a ROBI scene or a frame manifest into a mesh (SPEC §6, §8).
+// binfuse fuse: fuses the depth maps of a ROBI scene or a frame manifest into a mesh with TSDF
+// (SPEC §6) or, on ROBI scenes with stereo pattern pairs, with the PSDF of the paper (SPEC §7),
+// then meshes the volume with the method's surface gate (SPEC §8).
 #include <chrono>
 #include <fmt/format.h>
 #include <iostream>
@@ -6,6 +8,7 @@
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/fusion/marching_cubes.h"
+#include "binfuse/fusion/observation.h"
 #include "binfuse/io/depth_sequence.h"
 #include "binfuse/io/ply.h"
 #include "command.h"
@@ -25,6 +28,62 @@ struct FuseArgs {
   FuseConfig config;
 };
 
+struct FuseResult {
+  Mesh mesh;
+  size_t blocks = 0;
+  size_t voxels = 0;
+  size_t empty_views = 0;
+};
+
+FuseResult fuse_tsdf(const io::DepthSequence& sequence, const std::vector<size_t>& views, const FuseConfig& config) {
+  fusion::SparseGrid<fusion::TsdfVoxel> grid(config.grid);
+  const fusion::TsdfPolicy policy(config.tsdf);
+  FuseResult result;
+  Progress progress("fusing", views.size());
+  for (size_t v : views) {
+    const io::DepthFrame frame = sequence.load(v);
+    const auto stats = fusion::integrate(grid, frame.depth_mm, sequence.camera(), frame.T_world_camera,
+                                         config.integration, policy);
+    if (stats.valid_pixels == 0) ++result.empty_views;
+    progress.step(frame.name);
+  }
+  progress.done();
+  const float min_weight = config.method == "tsdf-wthr" ? static_cast<float>(config.tsdf.weight_threshold) : 1.0f;
+  result.mesh = fusion::extract_mesh(grid, fusion::TsdfSurface{min_weight});
+  result.blocks = grid.num_blocks();
+  result.voxels = grid.num_voxels();
+  return result;
+}
+
+FuseResult fuse_psdf(const std::string& input, const io::RobiReadOptions& robi, const std::vector<size_t>& views,
+                     const FuseConfig& config) {
+  require(io::looks_like_robi_scene(input), "the PSDF needs a ROBI scene with stereo pattern pairs", input,
+          "give a ROBI scene folder (.../<Object>/Scene_<n>) or use --method tsdf for depth-only input");
+  const io::RobiScene scene = io::read_robi_scene(input, robi);
+  require(!config.inlier_model.empty(), "the PSDF needs an inlier model", "--inlier-model",
+          "train one with binfuse train-inlier-model <scenes...> --out model.json and pass it");
+  const stereo::InlierModel model = stereo::InlierModel::load(config.inlier_model);
+  fusion::PsdfConfig psdf = config.psdf;
+  psdf.variant = fusion::parse_psdf_variant(config.method);
+  psdf.truncation_mm = config.integration.truncation_mm;
+  fusion::SparseGrid<fusion::PsdfVoxel> grid(config.grid);
+  FuseResult result;
+  Progress progress("fusing", views.size());
+  for (size_t v : views) {
+    const fusion::Observation obs = fusion::build_observation(scene, v, model);
+    const fusion::PsdfPolicy policy(psdf, obs.sigma_mm, obs.inlier_probability);
+    const auto stats = fusion::integrate(grid, obs.depth_mm, obs.camera, obs.T_world_camera, config.integration, policy);
+    if (stats.valid_pixels == 0) ++result.empty_views;
+    progress.step(obs.name);
+  }
+  progress.done();
+  result.mesh = fusion::extract_mesh(
+      grid, fusion::PsdfSurface{static_cast<float>(config.sigma_threshold_mm), static_cast<float>(config.inlier_threshold)});
+  result.blocks = grid.num_blocks();
+  result.voxels = grid.num_voxels();
+  return result;
+}
+
 void run_fuse(const CLI::App& sub, FuseArgs& args) {
   if (!args.config_file.empty()) apply_config_file(args.config_file, sub, args.config);
   const FuseConfig& config = args.config;
@@ -41,33 +100,20 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
   if (!args.data_root.empty()) data_root = args.data_root;
   const auto sequence = io::open_depth_sequence(args.input, robi, data_root);
   std::vector<std::string> names;
-  // View names come with the frames; index names are enough for selection by index.
   for (size_t i = 0; i < sequence->size(); ++i) names.push_back(std::to_string(i));
   const std::vector<size_t> views = select_views(config.views, names);
 
   ThreadLimit threads(config.threads);
   const auto start = std::chrono::steady_clock::now();
-  fusion::SparseGrid<fusion::TsdfVoxel> grid(config.grid);
-  const fusion::TsdfPolicy policy(config.tsdf);
-  size_t empty_views = 0;
-  Progress progress("fusing", views.size());
-  for (size_t v : views) {
-    const io::DepthFrame frame = sequence->load(v);
-    const auto stats = fusion::integrate(grid, frame.depth_mm, sequence->camera(), frame.T_world_camera,
-                                         config.integration, policy);
-    if (stats.valid_pixels == 0) ++empty_views;
-    progress.step(frame.name);
-  }
-  progress.done();
-  const float min_weight = config.method == "tsdf-wthr" ? static_cast<float>(config.tsdf.weight_threshold) : 1.0f;
-  const Mesh mesh = fusion::extract_mesh(grid, fusion::TsdfSurface{min_weight});
-  io::write_ply(out, mesh);
+  const FuseResult r = config.method.rfind("tsdf", 0) == 0 ? fuse_tsdf(*sequence, views, config)
+                                                           : fuse_psdf(args.input, robi, views, config);
+  io::write_ply(out, r.mesh);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (empty_views > 0)
-    std::cerr << "warning: " << empty_views << " of " << views.size() << " views had no valid depth\n";
+  if (r.empty_views > 0)
+    std::cerr << "warning: " << r.empty_views << " of " << views.size() << " views had no valid depth\n";
   std::cout << fmt::format("{}: {} views, {} blocks, {} voxels, {} vertices, {} triangles, {:.2f} s -> {}\n",
-                           config.method, views.size(), grid.num_blocks(), grid.num_voxels(),
-                           mesh.num_vertices(), mesh.num_triangles(), seconds, out.string());
+                           config.method, views.size(), r.blocks, r.voxels, r.mesh.num_vertices(),
+                           r.mesh.num_triangles(), seconds, out.string());
 }
 
 const RegisterCommand reg("fuse", [](CLI::App& app) {

@@ -34,6 +34,11 @@ const std::vector<Field>& fields() {
       field<double>("--depth-max-mm", "depth_max_mm", [](FuseConfig& c) -> double& { return c.integration.depth_max_mm; }),
       field<double>("--max-weight", "max_weight", [](FuseConfig& c) -> double& { return c.tsdf.max_weight; }),
       field<double>("--weight-threshold", "weight_threshold", [](FuseConfig& c) -> double& { return c.tsdf.weight_threshold; }),
+      field<double>("--kappa", "kappa", [](FuseConfig& c) -> double& { return c.psdf.kappa; }),
+      field<double>("--constant-tau-mm", "constant_tau_mm", [](FuseConfig& c) -> double& { return c.psdf.constant_tau_mm; }),
+      field<double>("--sigma-threshold-mm", "sigma_threshold_mm", [](FuseConfig& c) -> double& { return c.sigma_threshold_mm; }),
+      field<double>("--inlier-threshold", "inlier_threshold", [](FuseConfig& c) -> double& { return c.inlier_threshold; }),
+      field<std::string>("--inlier-model", "inlier_model", [](FuseConfig& c) -> std::string& { return c.inlier_model; }),
       field<std::string>("--views", "views", [](FuseConfig& c) -> std::string& { return c.views; }),
       field<int>("--threads", "threads", [](FuseConfig& c) -> int& { return c.threads; }),
   };
@@ -43,9 +48,16 @@ const std::vector<Field>& fields() {
 }  // namespace
 
 void FuseConfig::validate() const {
-  require(method == "tsdf" || method == "tsdf-wthr", "unknown fusion method '" + method + "'", "--method",
-          "use tsdf or tsdf-wthr");
+  require(method == "tsdf" || method == "tsdf-wthr" || method == "psdf" || method == "psdf-const-pi" ||
+              method == "psdf-const-tau",
+          "unknown fusion method '" + method + "'", "--method",
+          "use tsdf, tsdf-wthr, psdf, psdf-const-pi or psdf-const-tau");
+  require(std::isfinite(sigma_threshold_mm) && sigma_threshold_mm > 0.0, "sigma threshold must be positive, mm",
+          "--sigma-threshold-mm", "use e.g. 0.5");
+  require(inlier_threshold >= 0.0 && inlier_threshold < 1.0, "inlier threshold must be in [0, 1)",
+          "--inlier-threshold", "use e.g. 0.5");
   grid.validate();
+  psdf.validate();
   integration.validate();
   require(std::isfinite(tsdf.max_weight) && tsdf.max_weight >= 0.0, "max weight must be >= 0 (0 = no cap)",
           "--max-weight", "leave it at 0 for the plain running mean");
@@ -63,6 +75,11 @@ void add_fuse_flags(CLI::App& sub, FuseConfig& c) {
   sub.add_option("--depth-max-mm", c.integration.depth_max_mm, "ignore depths above, mm")->capture_default_str();
   sub.add_option("--max-weight", c.tsdf.max_weight, "TSDF weight cap (0 = none)")->capture_default_str();
   sub.add_option("--weight-threshold", c.tsdf.weight_threshold, "W_thr of tsdf-wthr: min observations")->capture_default_str();
+  sub.add_option("--kappa", c.psdf.kappa, "PSDF: Beta prior strength of a first observation")->capture_default_str();
+  sub.add_option("--constant-tau-mm", c.psdf.constant_tau_mm, "psdf-const-tau: tau, mm")->capture_default_str();
+  sub.add_option("--sigma-threshold-mm", c.sigma_threshold_mm, "PSDF surface gate: sigma below, mm")->capture_default_str();
+  sub.add_option("--inlier-threshold", c.inlier_threshold, "PSDF surface gate: a/(a+b) above")->capture_default_str();
+  sub.add_option("--inlier-model", c.inlier_model, "PSDF: inlier model JSON (default: built-in)");
   sub.add_option("--views", c.views, "all | N (first N) | list such as 0,3,10-19,view_7")->capture_default_str();
   sub.add_option("--threads", c.threads, "worker threads (0 = all cores)")->capture_default_str();
 }

@@ -1,1 +1,1 @@
-binfuse_module(NAME fusion DEPS binfuse::core TBB::tbb)
+binfuse_module(NAME fusion DEPS binfuse::core binfuse::io binfuse::stereo binfuse::geometry TBB::tbb)
