@@ -2,7 +2,8 @@
 // depth-measured 50 times with independent sensor noise; the per-pixel standard deviation of the
 // raw depth ("measured") is compared with sigma_p estimated from a single depth map, per
 // material (Pearson and Spearman correlation, scatter plot), and sigma is scored as an outlier
-// detector (|raw - exact| > 1 mm) by its ROC AUC. Both forms of SPEC §5 are run.
+// detector (|raw - exact| > 1 mm) by its ROC AUC. Both forms of SPEC §5 are run, and the centered
+// form once more expressed along depth (SigmaDirection::depth), the direction the measured std has.
 //
 //   validate_geometry sim      [--scale 0.5] [--renders 50] --out DIR   (needs the simulator)
 //   validate_geometry analytic [--scale 0.5] [--renders 50] --out DIR   (plane + sphere + box)
@@ -280,9 +281,16 @@ int run(int argc, char** argv) {
   md << "| form | material | pixels | Pearson | Spearman | median estimated / measured | Pearson (mean sigma) | "
         "Spearman (mean sigma) |\n|---|---|---|---|---|---|---|---|\n";
   std::string auc_table = "| form | scored pixels | outliers (> 1 mm) | AUC of sigma | AUC of |eps_p| |\n|---|---|---|---|---|\n";
-  for (const auto form : {geometry::SigmaForm::centered, geometry::SigmaForm::paper}) {
+  struct Variant {
+    geometry::SigmaForm form;
+    geometry::SigmaDirection direction;
+  };
+  for (const Variant variant : {Variant{geometry::SigmaForm::centered, geometry::SigmaDirection::normal},
+                                Variant{geometry::SigmaForm::paper, geometry::SigmaDirection::normal},
+                                Variant{geometry::SigmaForm::centered, geometry::SigmaDirection::depth}}) {
     geometry::GeometricUncertaintyConfig cfg;
-    cfg.form = form;
+    cfg.form = variant.form;
+    cfg.direction = variant.direction;
     const auto est = geometry::geometric_uncertainty(s.raw[0], s.camera, cfg);
     cv::Mat_<float> mean_sigma(H, W, 0.0f);
     cv::Mat_<int32_t> mean_count(H, W, 0);
@@ -320,7 +328,8 @@ int run(int argc, char** argv) {
       std::nth_element(r.begin(), r.begin() + static_cast<ptrdiff_t>(r.size() / 2), r.end());
       return r.empty() ? std::nan("") : r[r.size() / 2];
     };
-    const std::string fname = geometry::to_string(form);
+    const std::string fname = geometry::to_string(variant.form) +
+                              (variant.direction == geometry::SigmaDirection::depth ? "-depth" : "");
     md << fmt::format("| {} | all | {} | {:.3f} | {:.3f} | {:.2f} | {:.3f} | {:.3f} |\n", fname, e_all.size(),
                       pearson(e_all, m_all), spearman(e_all, m_all), ratio(e_all, m_all), pearson(a_all, m_all),
                       spearman(a_all, m_all));

@@ -23,7 +23,7 @@ namespace binfuse::cli {
 namespace {
 
 struct UncertaintyArgs {
-  std::string scene, views = "all", out, form = "centered", camera_dir;
+  std::string scene, views = "all", out, form = "centered", direction = "normal", camera_dir;
   double png_max_mm = 1.0;
   int threads = 0;
   geometry::GeometricUncertaintyConfig config;
@@ -54,6 +54,7 @@ nlohmann::json stats_json(const geometry::GeometricUncertaintyStats& s) {
 
 void run(UncertaintyArgs& a) {
   a.config.form = geometry::sigma_form_from_string(a.form, "--form");
+  a.config.direction = geometry::sigma_direction_from_string(a.direction, "--direction");
   a.config.validate("binfuse uncertainty");
   require(a.png_max_mm > 0.0, "the colour scale's top must be positive", "--png-max-mm", "use e.g. 1.0");
   io::RobiReadOptions options;
@@ -69,6 +70,7 @@ void run(UncertaintyArgs& a) {
                            {"camera", scene.rig_source},
                            {"neighbours", a.config.neighbours},
                            {"form", geometry::to_string(a.config.form)},
+                           {"direction", geometry::to_string(a.config.direction)},
                            {"sigma_min_mm", a.config.sigma_min_mm},
                            {"max_window_radius_px", a.config.max_window_radius_px},
                            {"png_max_mm", a.png_max_mm},
@@ -115,6 +117,9 @@ const RegisterCommand reg("uncertainty", [](CLI::App& app) {
   sub->add_option("--neighbours", a->config.neighbours, "N nearest neighbours in 3D, the point included (>= 7)")
       ->capture_default_str();
   sub->add_option("--form", a->form, "centered: mean (eps_i - eps_p)^2; paper: eq. 14 as printed, clamped at 0")
+      ->capture_default_str();
+  sub->add_option("--direction", a->direction,
+                  "normal: sigma along the surface normal (SPEC §5); depth: along the camera z axis (the SDF's)")
       ->capture_default_str();
   sub->add_option("--sigma-min-mm", a->config.sigma_min_mm, "floor of sigma, mm")->capture_default_str();
   sub->add_option("--max-window-radius-px", a->config.max_window_radius_px,

@@ -81,6 +81,14 @@ TEST_F(UncertaintyCli, WritesSigmaMapsThatFindTheLiftedPixel) {
   ASSERT_EQ(paper.status, 0) << paper.output;
   EXPECT_NE(paper.output.find("negative clamped"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(dir_ / "out/SIGMA_view_0.tiff"));
+
+  const Result depth = run("uncertainty " + scene().string() + " --direction depth --view view_0 --out " + out());
+  ASSERT_EQ(depth.status, 0) << depth.output;
+  std::ifstream report(dir_ / "out/uncertainty_report.json");
+  const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"direction\": \"depth\""), std::string::npos) << text;
+  const cv::Mat sigma_depth = cv::imread((dir_ / "out/SIGMA_view_0.tiff").string(), cv::IMREAD_UNCHANGED);
+  EXPECT_GT(sigma_depth.at<float>(60, 80), 2.5f);
 }
 
 TEST_F(UncertaintyCli, BadInputExitsWithTwoAndSaysWhy) {
@@ -91,6 +99,9 @@ TEST_F(UncertaintyCli, BadInputExitsWithTwoAndSaysWhy) {
   r = run(base + " --form median");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("--form"), std::string::npos) << r.output;
+  r = run(base + " --direction sideways");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--direction"), std::string::npos) << r.output;
   r = run(base + " --sigma-min-mm 0");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("sigma_min_mm"), std::string::npos) << r.output;

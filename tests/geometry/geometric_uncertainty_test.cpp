@@ -159,6 +159,41 @@ TEST(GeometricUncertainty, GaussianNoiseOnAPlaneIsEstimated) {
   std::cout << "mean sigma / true noise = " << mean_sigma / noise << "\n";
 }
 
+TEST(GeometricUncertainty, DepthDirectionUndoesTheIncidence) {
+  // Depth noise of std s on a plane tilted by 60 degrees: the offsets along the normal shrink by
+  // |n . r|, so sigma along the normal is ~cos(incidence) times sigma along depth; the "depth"
+  // direction divides it back: per pixel, depth / normal = |r_z| / |n . r| with the true normal.
+  const Camera cam = camera(160, 120, 500.0);
+  const Eigen::Vector3d n = Eigen::Vector3d(0.0, std::sin(M_PI / 3), -std::cos(M_PI / 3));
+  DepthImage d = plane_depth(cam, n, -500.0 * std::cos(M_PI / 3));
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.0, 0.1);
+  for (int y = 0; y < 120; ++y)
+    for (int x = 0; x < 160; ++x) d(y, x) += static_cast<float>(g(rng));
+  GeometricUncertaintyConfig cfg;
+  cfg.sigma_min_mm = 1e-4;
+  const auto along_normal = geometric_uncertainty(d, cam, cfg);
+  cfg.direction = SigmaDirection::depth;
+  const auto along_depth = geometric_uncertainty(d, cam, cfg);
+  double sum_depth = 0, worst = 0;
+  size_t count = 0;
+  for (int y = 10; y < 110; ++y)
+    for (int x = 10; x < 150; ++x) {
+      const Eigen::Vector3d r = test::ray_direction(cam, x, y).normalized();
+      const double expected = std::abs(r.z()) / std::abs(n.dot(r));
+      worst = std::max(worst, std::abs(along_depth.sigma_mm(y, x) / along_normal.sigma_mm(y, x) / expected - 1.0));
+      sum_depth += along_depth.sigma_mm(y, x);
+      ++count;
+    }
+  EXPECT_LT(worst, 0.05);  // the fitted normal is within a few degrees of the true one
+  // Along depth the estimate is the depth noise again (same 20% band as on a frontal plane).
+  EXPECT_NEAR(sum_depth / static_cast<double>(count), 0.1, 0.02);
+  EXPECT_THROW(sigma_direction_from_string("ray", "--direction"), Error);
+  GeometricUncertaintyConfig bad;
+  bad.max_incidence_deg = 90.0;
+  EXPECT_THROW(bad.validate("cfg"), Error);
+}
+
 TEST(GeometricUncertainty, BadInputNeverGivesNaN) {
   const Camera cam = camera(100, 80, 300.0);
   DepthImage d(80, 100, 0.0f);

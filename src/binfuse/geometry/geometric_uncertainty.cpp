@@ -19,6 +19,15 @@ SigmaForm sigma_form_from_string(const std::string& name, const std::string& whe
   throw Error("unknown sigma form '" + name + "'", where, "use 'centered' (default) or 'paper'");
 }
 
+std::string to_string(SigmaDirection d) { return d == SigmaDirection::depth ? "depth" : "normal"; }
+
+SigmaDirection sigma_direction_from_string(const std::string& name, const std::string& where) {
+  if (name == "normal") return SigmaDirection::normal;
+  if (name == "depth") return SigmaDirection::depth;
+  throw Error("unknown sigma direction '" + name + "'", where,
+              "use 'normal' (default, along the surface normal) or 'depth' (along the camera z axis)");
+}
+
 void GeometricUncertaintyConfig::validate(const std::string& where) const {
   require(neighbours >= 7,
           "N = " + std::to_string(neighbours) +
@@ -28,13 +37,16 @@ void GeometricUncertaintyConfig::validate(const std::string& where) const {
   require(std::isfinite(sigma_min_mm) && sigma_min_mm > 0.0,
           "sigma_min_mm must be a positive number of millimetres", where + ".sigma_min_mm",
           "use e.g. 0.05");
+  require(std::isfinite(max_incidence_deg) && max_incidence_deg >= 0.0 && max_incidence_deg <= 89.0,
+          "max_incidence_deg must be in [0, 89]", where + ".max_incidence_deg", "use e.g. 80");
   WindowKnnConfig{neighbours, initial_window_radius_px, max_window_radius_px}.validate(where);
 }
 
 PointUncertainty point_uncertainty(const Eigen::Vector3d& p,
                                    std::span<const Eigen::Vector3d> neighbours,
                                    const Eigen::Vector3d& viewpoint, SigmaForm form,
-                                   double sigma_min_mm, std::span<double> offsets_scratch) {
+                                   double sigma_min_mm, std::span<double> offsets_scratch,
+                                   SigmaDirection direction, double max_incidence_deg) {
   PointUncertainty r;
   LocalSurface surface;
   // eps_i are only written when the caller gave room for them; sigma needs only their sums.
@@ -56,6 +68,13 @@ PointUncertainty point_uncertainty(const Eigen::Vector3d& p,
     variance = 0.0;
   }
   double sigma = std::sqrt(variance);
+  const Eigen::Vector3d ray = p - viewpoint;
+  const double ray_norm = ray.norm();
+  if (ray_norm > 0.0) r.incidence_cosine = std::abs(surface.frame.n.dot(ray)) / ray_norm;
+  if (direction == SigmaDirection::depth && ray_norm > 0.0) {
+    const double min_cos = std::cos(max_incidence_deg * 3.14159265358979323846 / 180.0);
+    sigma *= std::abs(ray.z()) / ray_norm / std::max(r.incidence_cosine, min_cos);
+  }
   if (!(sigma >= sigma_min_mm)) {
     r.floored = true;
     sigma = sigma_min_mm;
@@ -143,7 +162,8 @@ GeometricUncertaintyResult geometric_uncertainty(const OrganisedCloud& cloud,
         }
         for (size_t j = 0; j < n; ++j) neighbours[j] = cloud.points[found.neighbours[j].index].cast<double>();
         const PointUncertainty r = point_uncertainty(cloud.points[i].cast<double>(), neighbours,
-                                                     viewpoint, config.form, config.sigma_min_mm, {});
+                                                     viewpoint, config.form, config.sigma_min_mm, {},
+                                                     config.direction, config.max_incidence_deg);
         count(r, local);
         if (r.status != SurfaceFitStatus::ok) continue;
         if (found.status == KnnStatus::window_limited) ++local.window_limited;
@@ -182,7 +202,8 @@ PointCloudUncertainty geometric_uncertainty(std::span<const Eigen::Vector3f> poi
       }
       for (size_t j = 0; j < n; ++j) neighbours[j] = points[found[j].index].cast<double>();
       const PointUncertainty r = point_uncertainty(points[i].cast<double>(), neighbours, viewpoint,
-                                                   config.form, config.sigma_min_mm, {});
+                                                   config.form, config.sigma_min_mm, {},
+                                                   config.direction, config.max_incidence_deg);
       count(r, local);
       if (r.status != SurfaceFitStatus::ok) continue;
       out.sigma_mm[i] = r.sigma_mm;

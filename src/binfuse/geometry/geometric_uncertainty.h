@@ -36,15 +36,31 @@ std::string to_string(SigmaForm);
 // "centered" or "paper"; throws binfuse::Error naming `where` otherwise.
 SigmaForm sigma_form_from_string(const std::string& name, const std::string& where);
 
+// Direction in which sigma is expressed (a choice the paper leaves open).
+//  normal (default, SPEC §5 as written): along the local surface normal n, as eps is measured.
+//  depth: along the camera's z axis, the direction of the projective SDF F = Z(u) - z_v of SPEC
+//         §6/§7: a surface offset delta along n moves the depth seen along the ray r by
+//         delta |r_z| / |n . r| (r the unit ray from the viewpoint), so
+//         sigma_depth = sigma_normal |r_z| / max(|n . r|, cos(max_incidence_deg)).
+enum class SigmaDirection : uint8_t { normal, depth };
+std::string to_string(SigmaDirection);
+SigmaDirection sigma_direction_from_string(const std::string& name, const std::string& where);
+
 struct GeometricUncertaintyConfig {
   int neighbours = 24;                    // N, the point itself included; >= 7 (6 coefficients + 1)
   SigmaForm form = SigmaForm::centered;   // "centered" (default) or "paper" (eq. 14 as printed)
   // Floor of sigma (mm). 0.05 mm: about 1/40 px of disparity at the Ensenso's 450 mm working
   // distance (dz = z^2 / (f B) dd), finer than any SGM matcher resolves.
   double sigma_min_mm = 0.05;
+  SigmaDirection direction = SigmaDirection::normal;
+  // depth direction only: incidence angles beyond this (degrees) count as this, so that grazing
+  // views (the real sensor fails below ~30 degrees of elevation, SPEC §11) do not blow sigma up
+  // without bound (factor <= 1 / cos(80 deg) = 5.8).
+  double max_incidence_deg = 80.0;
   int initial_window_radius_px = 3;       // organised kNN: first window 7 x 7 (knn.h)
   int max_window_radius_px = 32;          // organised kNN: largest window 65 x 65
-  // Throws binfuse::Error naming `where`.<field> for N < 7, sigma_min_mm <= 0 or bad radii.
+  // Throws binfuse::Error naming `where`.<field> for N < 7, sigma_min_mm <= 0, bad radii or
+  // max_incidence_deg outside [0, 89].
   void validate(const std::string& where) const;
 };
 
@@ -63,17 +79,21 @@ struct GeometricUncertaintyStats {
 struct PointUncertainty {
   SurfaceFitStatus status = SurfaceFitStatus::too_few_points;
   double offset_mm = 0.0;     // eps_p
-  double variance_mm2 = 0.0;  // sigma_p^2 of the chosen form before clamping and flooring
+  double variance_mm2 = 0.0;  // sigma_p^2 of the chosen form, along n, before clamping and flooring
+  double incidence_cosine = 1.0;  // |n . r|, r the unit ray from the viewpoint to p
   float sigma_mm = 0.0f;      // final sigma (0 when status != ok)
   bool clamped = false;       // paper form: variance was negative
   bool floored = false;
 };
 // When offsets_scratch holds at least neighbours.size() entries it receives the eps_i; it may be
 // empty (sigma needs only their sums).
+// The floor applies last, in the chosen direction.
 PointUncertainty point_uncertainty(const Eigen::Vector3d& p,
                                    std::span<const Eigen::Vector3d> neighbours,
                                    const Eigen::Vector3d& viewpoint, SigmaForm form,
-                                   double sigma_min_mm, std::span<double> offsets_scratch);
+                                   double sigma_min_mm, std::span<double> offsets_scratch,
+                                   SigmaDirection direction = SigmaDirection::normal,
+                                   double max_incidence_deg = 80.0);
 
 struct GeometricUncertaintyResult {
   FloatImage sigma_mm;   // aligned with the depth map; 0 = invalid
