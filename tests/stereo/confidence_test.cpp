@@ -59,8 +59,11 @@ TEST(ConfidenceOfCurve, RangeEndsAreNeverMinimaAndPlateausCountOnce) {
   EXPECT_NEAR(r.mlm, 0.5, 1e-7);  // s1 = 2 is the plateau's second shift, not counted as M
 }
 
-// Streaming result vs the direct definition on brute-force cost curves.
-TEST(Confidence, StreamingEqualsDirectDefinitionOnRandomImages) {
+// Streaming result vs the direct definition on brute-force cost curves, for sigmas on both sides
+// of the switch between the fixed and the per-pixel exponent reference (sigma 0.08).
+class StreamingVsDirect : public ::testing::TestWithParam<double> {};
+
+TEST_P(StreamingVsDirect, OnRandomImages) {
   const int w = 37, h = 21;
   const GrayImage left = random_image(w, h, 21, 40, 200), right = random_image(w, h, 22, 40, 200);
   const ShiftRange range{-5, 9};
@@ -71,7 +74,7 @@ TEST(Confidence, StreamingEqualsDirectDefinitionOnRandomImages) {
     for (int x = 0; x < w; ++x) shifts(y, x) = (x + y) % 7 == 0 ? NAN : u(rng);
   ConfidenceConfig config;
   config.window_size_px = 5;
-  config.mlm_sigma = 0.2;
+  config.mlm_sigma = GetParam();
   const auto maps = compute_confidence(left, right, shifts, range, config);
   long outside = 0, with_shift = 0;
   for (int y = 0; y < h; ++y)
@@ -99,6 +102,8 @@ TEST(Confidence, StreamingEqualsDirectDefinitionOnRandomImages) {
   EXPECT_EQ(maps.pixels_outside_range, outside);
   EXPECT_GT(outside, 0);
 }
+
+INSTANTIATE_TEST_SUITE_P(Sigmas, StreamingVsDirect, ::testing::Values(0.03, 0.07, 0.2, 1.0));
 
 TEST(Confidence, IdenticalForAnyThreadCount) {
   const GrayImage left = random_image(120, 70, 31), right = random_image(120, 70, 32);

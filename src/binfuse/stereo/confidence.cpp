@@ -46,15 +46,21 @@ inline float fast_exp(float x) {
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("avx2", "default")))
 #endif
-void update_row(const float* costs, float* prev, float* sum, int32_t* descending,
-                const float* c1, const int32_t* s1, int previous_shift, float k, int width) {
+// (__restrict: with seven arrays GCC would otherwise give up on runtime alias checks.)
+void update_row(const float* __restrict costs, float* __restrict prev, float* __restrict sum,
+                int32_t* __restrict descending, float* __restrict assigned_cost,
+                const float* __restrict reference, const int32_t* __restrict s1, int shift,
+                float k, int width) {
+  const int previous_shift = shift - 1;
   for (int x = 0; x < width; ++x) {
     const float c = costs[x], p = prev[x];
     const bool minimum = (descending[x] != 0) & (p <= c) & (s1[x] != previous_shift);
-    const float term = fast_exp((c1[x] - p) * k);
+    const float term = fast_exp((reference[x] - p) * k);
     sum[x] += minimum ? term : 0.0f;
     descending[x] = c < p ? 1 : 0;
     prev[x] = c;
+    const float a = assigned_cost[x];
+    assigned_cost[x] = s1[x] == shift ? c : a;
   }
 }
 
@@ -137,16 +143,21 @@ ConfidenceMaps compute_confidence(const GrayImage& left, const GrayImage& right,
   const float k = static_cast<float>(1.0 / (2.0 * config.mlm_sigma * config.mlm_sigma));
   const int blocks = (height + kRowsPerBlock - 1) / kRowsPerBlock;
 
-  // Per pixel and shift, with c1 = c(s1) computed up front by direct summation:
+  // Per pixel and shift, with a per-pixel reference cost R:
   //   s - 1 is a local minimum  <=>  descending[i] && prev[i] <= c   (prev = c(s - 1))
-  //   sum[i] += exp(-(c(s-1) - c1) k) for every local minimum other than s1
-  // and at the end C_MLM = 1 / (1 + sum): the terms are relative to c1, so the s1 term is exactly 1
-  // whether or not s1 is a minimum (M u {s1} counts it once), and nothing can divide by zero.
-  // The loop is branch-free so that it vectorises.
+  //   sum[i] += exp(-(c(s-1) - R) k) for every local minimum other than s1
+  // and at the end C_MLM = 1 / (1 + exp((c1 - R) k) sum), c1 = c(s1) captured on the way: the s1
+  // term is 1 relative to itself whether or not s1 is a minimum (M u {s1} counts it once), and
+  // nothing can divide by zero. The loop is branch-free so that it vectorises.
+  // R = 1 (mid-range of c in [0, 2]) keeps every exponent within [-k, k], safe in float while
+  // k <= 78 (sigma >= 0.08, the default 0.2 gives k = 12.5). For smaller sigma R = c1 itself,
+  // computed up front by direct summation (terms can then only overflow towards C_MLM = 0, which
+  // is the correct limit).
+  const bool fixed_reference = k <= 78.0f;
   tbb::parallel_for(tbb::blocked_range<int>(0, blocks), [&](const tbb::blocked_range<int>& br) {
     NccCost::Workspace ws;
     const size_t n = idx(kRowsPerBlock) * idx(width);
-    std::vector<float> row_costs(idx(width)), prev(n), c1(n), sum(n);
+    std::vector<float> row_costs(idx(width)), prev(n), c1(n), reference(n), sum(n);
     std::vector<int32_t> s1(n), descending(n);
     std::vector<float> right_best;
     std::vector<int> right_arg;
@@ -159,11 +170,12 @@ ConfidenceMaps compute_confidence(const GrayImage& left, const GrayImage& right,
           const float s = assigned_shifts(y, x);
           s1[i] = std::isfinite(s) && std::abs(s) < 1e6f ? static_cast<int>(std::lround(s)) : kNoShift;
           if (!range.contains(s1[i])) s1[i] = kNoShift;
-          c1[i] = s1[i] == kNoShift ? 0.0f : cost.cost_at(x, y, s1[i]);
+          reference[i] = fixed_reference || s1[i] == kNoShift ? 1.0f : cost.cost_at(x, y, s1[i]);
         }
       // prev = -inf and not descending: the first shift of the range can never be a minimum.
       std::fill_n(prev.begin(), count, -kInf);
       std::fill_n(sum.begin(), count, 0.0f);
+      std::fill_n(c1.begin(), count, 0.0f);
       std::fill_n(descending.begin(), count, 0);
       if (config.left_right_baseline) {
         right_best.assign(count, kInf);
@@ -172,14 +184,13 @@ ConfidenceMaps compute_confidence(const GrayImage& left, const GrayImage& right,
 
       for (int s = range.min_shift; s <= range.max_shift; ++s) {
         cost.start_rows(y0, s, ws);
-        const int previous_shift = s - 1;
         for (int y = y0; y < y1; ++y) {
           // One row of costs, consumed while it is in L1.
           cost.next_row_costs(y, ws, row_costs.data());
           const size_t row = idx(y - y0) * idx(width);
           update_row(row_costs.data(), prev.data() + row, sum.data() + row,
-                     descending.data() + row, c1.data() + row, s1.data() + row, previous_shift, k,
-                     width);
+                     descending.data() + row, c1.data() + row, reference.data() + row,
+                     s1.data() + row, s, k, width);
           const float* cs = row_costs.data();
           if (config.left_right_baseline) {
             // Right pixel x - s sees this cost; winner-take-all over shifts (smallest shift wins).
@@ -199,7 +210,9 @@ ConfidenceMaps compute_confidence(const GrayImage& left, const GrayImage& right,
         for (int x = 0; x < width; ++x) {
           const size_t i = idx(y - y0) * idx(width) + idx(x);
           if (s1[i] == kNoShift) continue;
-          const double mlm = 1.0 / (1.0 + static_cast<double>(sum[i]));
+          const double scale =
+              fixed_reference ? std::exp((double(c1[i]) - double(reference[i])) * double(k)) : 1.0;
+          const double mlm = 1.0 / (1.0 + scale * static_cast<double>(sum[i]));
           const double ncc_factor = (2.0 - c1[i]) / 2.0;  // (NCC + 1) / 2 with NCC = 1 - c
           maps.mlm(y, x) = static_cast<float>(mlm);
           maps.ncc(y, x) = 1.0f - c1[i];
