@@ -1,0 +1,81 @@
+// Integration: the paper's pipeline through the binfuse program on a small simulated scene:
+// simulate -> train-inlier-model -> fuse with every method, and the PSDF's answers to bad input.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+
+#include "binfuse/io/ply.h"
+#include "test_support.h"
+
+namespace binfuse {
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(BINFUSE_BINARY_PATH) + " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buffer{};
+  size_t n = 0;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST(CliPsdf, SimulatedSceneFusesWithEveryMethod) {
+  test::TempDir dir;
+  const std::string root = (dir.path() / "sim").string();
+  Result r = run("simulate --out " + root + " --object Gear --bin low --views 4 --scale 0.25 --seed 5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string scene = root + "/Gear/Scene_1";
+  const std::string model = (dir.path() / "model.json").string();
+  r = run("train-inlier-model " + scene + " --out " + model);
+  ASSERT_EQ(r.status, 0) << r.output;
+
+  // 1 mm voxels suit the 0.25 scale images (pixel footprint about 1.7 mm at 450 mm).
+  const std::string common = " --voxel-mm 1 --truncation-mm 3 --inlier-model " + model;
+  size_t tsdf_vertices = 0;
+  for (const std::string method : {"tsdf", "psdf", "psdf-const-pi", "psdf-const-tau"}) {
+    const auto out = dir.path() / (method + ".ply");
+    r = run("fuse " + scene + " --method " + method + common + " --out " + out.string());
+    ASSERT_EQ(r.status, 0) << method << "\n" << r.output;
+    EXPECT_NE(r.output.find(method + ": 4 views"), std::string::npos) << r.output;
+    const Mesh mesh = io::read_ply_mesh(out);
+    EXPECT_GT(mesh.num_triangles(), 100u) << method;
+    if (method == "tsdf") {
+      tsdf_vertices = mesh.num_vertices();
+      EXPECT_EQ(mesh.vertex_attributes.count("weight"), 1u);
+    } else {
+      ASSERT_EQ(mesh.vertex_attributes.count("sigma"), 1u) << method;
+      ASSERT_EQ(mesh.vertex_attributes.count("inlier_probability"), 1u) << method;
+      // The convergence gate (SPEC §8): every vertex interpolates converged voxels.
+      for (float p : mesh.vertex_attributes.at("inlier_probability")) ASSERT_GT(p, 0.5f) << method;
+      for (float s : mesh.vertex_attributes.at("sigma")) ASSERT_LT(s, 0.5f) << method;
+    }
+  }
+  EXPECT_GT(tsdf_vertices, 0u);
+
+  // Bad input.
+  const auto out = dir.path() / "bad.ply";
+  r = run("fuse " + scene + " --method psdf --voxel-mm 1 --out " + out.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--inlier-model"), std::string::npos) << r.output;
+  r = run("fuse " + scene + " --method psdf --inlier-model " + (dir.path() / "none.json").string() + " --out " +
+          out.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("none.json"), std::string::npos) << r.output;
+  r = run("fuse " + scene + " --method psdf --kappa 0" + common + " --out " + out.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("kappa"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+}  // namespace
+}  // namespace binfuse
