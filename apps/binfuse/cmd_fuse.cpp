@@ -1,6 +1,8 @@
 // binfuse fuse: fuses the depth maps of a ROBI scene or a frame manifest into a mesh with TSDF
 // (SPEC §6) or, on ROBI scenes with stereo pattern pairs, with the PSDF of the paper (SPEC §7),
 // then meshes the volume with the method's surface gate (SPEC §8).
+#include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <fmt/format.h>
 #include <iostream>
@@ -25,6 +27,7 @@ struct FuseArgs {
   std::string config_file;
   std::string camera_dir;
   std::string data_root;
+  std::string snapshots;
   FuseConfig config;
 };
 
@@ -33,30 +36,52 @@ struct FuseResult {
   size_t blocks = 0;
   size_t voxels = 0;
   size_t empty_views = 0;
+  std::vector<std::filesystem::path> snapshots;
 };
 
-FuseResult fuse_tsdf(const io::DepthSequence& sequence, const std::vector<size_t>& views, const FuseConfig& config) {
-  fusion::SparseGrid<fusion::TsdfVoxel> grid(config.grid);
-  const fusion::TsdfPolicy policy(config.tsdf);
+// Snapshot k of `out` mesh.ply: mesh_views<k>.ply beside it.
+std::filesystem::path snapshot_path(const std::filesystem::path& out, size_t views) {
+  return out.parent_path() / (out.stem().string() + "_views" + std::to_string(views) + ".ply");
+}
+
+// The view loop shared by every method: integrate(v) fuses view v and returns (name, valid
+// pixels); after the view counts listed in `snapshots` the surface is meshed and written.
+template <typename Voxel, typename Surface, typename Integrate>
+FuseResult fuse_views(fusion::SparseGrid<Voxel>& grid, const std::vector<size_t>& views, const Surface& surface,
+                      const std::vector<size_t>& snapshots, const std::filesystem::path& out, Integrate integrate) {
   FuseResult result;
   Progress progress("fusing", views.size());
-  for (size_t v : views) {
-    const io::DepthFrame frame = sequence.load(v);
-    const auto stats = fusion::integrate(grid, frame.depth_mm, sequence.camera(), frame.T_world_camera,
-                                         config.integration, policy);
-    if (stats.valid_pixels == 0) ++result.empty_views;
-    progress.step(frame.name);
+  for (size_t k = 0; k < views.size(); ++k) {
+    const auto [name, valid_pixels] = integrate(views[k]);
+    if (valid_pixels == 0) ++result.empty_views;
+    progress.step(name);
+    if (std::find(snapshots.begin(), snapshots.end(), k + 1) != snapshots.end() && k + 1 < views.size()) {
+      result.snapshots.push_back(snapshot_path(out, k + 1));
+      io::write_ply(result.snapshots.back(), fusion::extract_mesh(grid, surface));
+    }
   }
   progress.done();
-  const float min_weight = config.method == "tsdf-wthr" ? static_cast<float>(config.tsdf.weight_threshold) : 1.0f;
-  result.mesh = fusion::extract_mesh(grid, fusion::TsdfSurface{min_weight});
+  result.mesh = fusion::extract_mesh(grid, surface);
   result.blocks = grid.num_blocks();
   result.voxels = grid.num_voxels();
   return result;
 }
 
+FuseResult fuse_tsdf(const io::DepthSequence& sequence, const std::vector<size_t>& views, const FuseConfig& config,
+                     const std::vector<size_t>& snapshots, const std::filesystem::path& out) {
+  fusion::SparseGrid<fusion::TsdfVoxel> grid(config.grid);
+  const fusion::TsdfPolicy policy(config.tsdf);
+  const float min_weight = config.method == "tsdf-wthr" ? static_cast<float>(config.tsdf.weight_threshold) : 1.0f;
+  return fuse_views(grid, views, fusion::TsdfSurface{min_weight}, snapshots, out, [&](size_t v) {
+    const io::DepthFrame frame = sequence.load(v);
+    const auto stats = fusion::integrate(grid, frame.depth_mm, sequence.camera(), frame.T_world_camera,
+                                         config.integration, policy);
+    return std::pair<std::string, size_t>(frame.name, stats.valid_pixels);
+  });
+}
+
 FuseResult fuse_psdf(const std::string& input, const io::RobiReadOptions& robi, const std::vector<size_t>& views,
-                     const FuseConfig& config) {
+                     const FuseConfig& config, const std::vector<size_t>& snapshots, const std::filesystem::path& out) {
   require(io::looks_like_robi_scene(input), "the PSDF needs a ROBI scene with stereo pattern pairs", input,
           "give a ROBI scene folder (.../<Object>/Scene_<n>) or use --method tsdf for depth-only input");
   const io::RobiScene scene = io::read_robi_scene(input, robi);
@@ -67,21 +92,31 @@ FuseResult fuse_psdf(const std::string& input, const io::RobiReadOptions& robi, 
   psdf.variant = fusion::parse_psdf_variant(config.method);
   psdf.truncation_mm = config.integration.truncation_mm;
   fusion::SparseGrid<fusion::PsdfVoxel> grid(config.grid);
-  FuseResult result;
-  Progress progress("fusing", views.size());
-  for (size_t v : views) {
+  const fusion::PsdfSurface surface{static_cast<float>(config.sigma_threshold_mm),
+                                    static_cast<float>(config.inlier_threshold)};
+  return fuse_views(grid, views, surface, snapshots, out, [&](size_t v) {
     const fusion::Observation obs = fusion::build_observation(scene, v, model);
     const fusion::PsdfPolicy policy(psdf, obs.sigma_mm, obs.inlier_probability);
     const auto stats = fusion::integrate(grid, obs.depth_mm, obs.camera, obs.T_world_camera, config.integration, policy);
-    if (stats.valid_pixels == 0) ++result.empty_views;
-    progress.step(obs.name);
+    return std::pair<std::string, size_t>(obs.name, stats.valid_pixels);
+  });
+}
+
+// "--snapshots 10,30,88": view counts after which a mesh is written.
+std::vector<size_t> parse_snapshots(const std::string& spec) {
+  std::vector<size_t> counts;
+  size_t start = 0;
+  while (start < spec.size()) {
+    const size_t comma = std::min(spec.find(',', start), spec.size());
+    const std::string item = spec.substr(start, comma - start);
+    start = comma + 1;
+    size_t value = 0;
+    const auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), value);
+    require(ec == std::errc() && ptr == item.data() + item.size() && value > 0,
+            "'" + item + "' is not a positive view count", "--snapshots " + spec, "write counts such as 10,30,88");
+    counts.push_back(value);
   }
-  progress.done();
-  result.mesh = fusion::extract_mesh(
-      grid, fusion::PsdfSurface{static_cast<float>(config.sigma_threshold_mm), static_cast<float>(config.inlier_threshold)});
-  result.blocks = grid.num_blocks();
-  result.voxels = grid.num_voxels();
-  return result;
+  return counts;
 }
 
 void run_fuse(const CLI::App& sub, FuseArgs& args) {
@@ -105,8 +140,9 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
 
   ThreadLimit threads(config.threads);
   const auto start = std::chrono::steady_clock::now();
-  const FuseResult r = config.method.rfind("tsdf", 0) == 0 ? fuse_tsdf(*sequence, views, config)
-                                                           : fuse_psdf(args.input, robi, views, config);
+  const std::vector<size_t> snapshots = parse_snapshots(args.snapshots);
+  const FuseResult r = config.method.rfind("tsdf", 0) == 0 ? fuse_tsdf(*sequence, views, config, snapshots, out)
+                                                           : fuse_psdf(args.input, robi, views, config, snapshots, out);
   io::write_ply(out, r.mesh);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (r.empty_views > 0)
@@ -114,6 +150,7 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
   std::cout << fmt::format("{}: {} views, {} blocks, {} voxels, {} vertices, {} triangles, {:.2f} s -> {}\n",
                            config.method, views.size(), r.blocks, r.voxels, r.mesh.num_vertices(),
                            r.mesh.num_triangles(), seconds, out.string());
+  for (const auto& path : r.snapshots) std::cout << "snapshot -> " << path.string() << "\n";
 }
 
 const RegisterCommand reg("fuse", [](CLI::App& app) {
@@ -124,6 +161,7 @@ const RegisterCommand reg("fuse", [](CLI::App& app) {
   sub->add_option("--config", args->config_file, "JSON file with the same keys as the flags (flags win)");
   sub->add_option("--camera-dir", args->camera_dir, "folder with Ensenso_{LEFT,RIGHT,DEPTH}.yml when <root>/cam has none");
   sub->add_option("--data-root", args->data_root, "root folder for a manifest's relative paths");
+  sub->add_option("--snapshots", args->snapshots, "also mesh after these view counts, e.g. 10,30,88 (mesh_views10.ply ...)");
   add_fuse_flags(*sub, args->config);
   sub->callback([sub, args] { run_fuse(*sub, *args); });
 });

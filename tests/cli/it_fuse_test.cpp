@@ -80,6 +80,21 @@ TEST_F(CliFuse, TsdfAndWthrWriteMeshesOnTheTrueSurface) {
   EXPECT_GT(wthr.num_vertices(), 0u);
 }
 
+TEST_F(CliFuse, SnapshotsAfterTheGivenViewCounts) {
+  const auto out = dir_->path() / "snap.ply";
+  Result r = run("fuse " + scene() + " --voxel-mm 2 --truncation-mm 6 --snapshots 1,2 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Mesh one = io::read_ply_mesh(dir_->path() / "snap_views1.ply");
+  const Mesh two = io::read_ply_mesh(dir_->path() / "snap_views2.ply");
+  const Mesh all = io::read_ply_mesh(out);
+  // More views, more observed surface.
+  EXPECT_LT(one.surface_area(), two.surface_area());
+  EXPECT_LT(two.surface_area(), all.surface_area());
+  r = run("fuse " + scene() + " --snapshots 0,x --out " + out.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--snapshots"), std::string::npos) << r.output;
+}
+
 TEST_F(CliFuse, ConfigFileMapsOntoFlagsAndFlagsWin) {
   const auto config = dir_->path() / "fuse.json";
   std::ofstream(config) << R"({"voxel_size_mm": 2.0, "truncation_mm": 6.0, "views": "2"})";
