@@ -170,10 +170,13 @@ BINFUSE_HOT_LOOP void costs_int32_window7(float* o, const int32_t* col, const in
 }  // namespace
 
 void NccCost::start_rows(int y0, int shift, Workspace& ws) const {
-  require(y0 >= 0 && y0 < height_, "row outside the image", "NccCost",
-          "start the row stream at a row of the image");
-  require(range_.contains(shift), "shift " + std::to_string(shift) + " outside the cost's range",
-          "NccCost", "construct NccCost with a range that contains the shift");
+  // Checked with if/throw, not require(): this runs once per block and shift, and require() would
+  // build its message strings every time.
+  if (y0 < 0 || y0 >= height_)
+    throw Error("row outside the image", "NccCost", "start the row stream at a row of the image");
+  if (!range_.contains(shift))
+    throw Error("shift " + std::to_string(shift) + " outside the cost's range", "NccCost",
+                "construct NccCost with a range that contains the shift");
   const int r = radius_, win = 2 * r + 1, wp = width_ + 2 * r;
   const int offset = right_pad_left_ - r - shift;  // padded right column of padded left column 0
   ws.column_sums.assign(idx(wp), 0);
@@ -190,8 +193,9 @@ void NccCost::start_rows(int y0, int shift, Workspace& ws) const {
 }
 
 void NccCost::next_row_costs(int y, Workspace& ws, float* o) const {
-  require(y == ws.next_row && y < height_, "rows of a stream must come in order", "NccCost",
-          "call start_rows first, then next_row_costs for y0, y0 + 1, ...");
+  if (y != ws.next_row || y >= height_)  // (not require(): once per row and shift)
+    throw Error("rows of a stream must come in order", "NccCost",
+                "call start_rows first, then next_row_costs for y0, y0 + 1, ...");
   const int r = radius_, win = 2 * r + 1, wp = width_ + 2 * r;
   const int shift = ws.shift;
   const int offset = right_pad_left_ - r - shift;  // padded right column of padded left column 0
@@ -232,8 +236,8 @@ void NccCost::next_row_costs(int y, Workspace& ws, float* o) const {
 }
 
 float NccCost::cost_at(int x, int y, int shift) const {
-  require(x >= 0 && x < width_ && y >= 0 && y < height_, "pixel outside the image", "cost_at",
-          "pass a pixel inside the left image");
+  if (x < 0 || x >= width_ || y < 0 || y >= height_)  // (not require(): called per pixel)
+    throw Error("pixel outside the image", "cost_at", "pass a pixel inside the left image");
   const int r = radius_, win = 2 * r + 1;
   if (range_.contains(shift)) {
     // Inside the range the padded buffers hold every window: the same sums as the row kernel.
