@@ -11,6 +11,7 @@
 #include "binfuse/core/parallel.h"
 #include "binfuse/fusion/marching_cubes.h"
 #include "binfuse/fusion/observation.h"
+#include "binfuse/fusion/volume_file.h"
 #include "binfuse/io/depth_sequence.h"
 #include "binfuse/io/ply.h"
 #include "command.h"
@@ -28,8 +29,48 @@ struct FuseArgs {
   std::string camera_dir;
   std::string data_root;
   std::string snapshots;
+  std::string save_volume;
+  std::string load_volume;
   FuseConfig config;
 };
+
+// --load-volume / --save-volume: the grid starts from a saved volume (its voxel size, block size
+// and truncation win unless a flag asks for a different value, which is an error) and is saved
+// after fusion.
+struct VolumeFiles {
+  std::string load, save;
+  bool voxel_flag = false, block_flag = false, truncation_flag = false;
+};
+
+// TSDF and TSDF w/ W_thr share the volume; so do the three PSDF variants' voxels, but their
+// update rules differ, so a PSDF volume is only resumed with the method that made it.
+std::string volume_method(const std::string& method) { return method == "tsdf-wthr" ? "tsdf" : method; }
+
+template <typename Voxel>
+fusion::SparseGrid<Voxel> start_grid(const VolumeFiles& files, FuseConfig& config) {
+  if (files.load.empty()) return fusion::SparseGrid<Voxel>(config.grid);
+  fusion::VolumeHeader h;
+  fusion::SparseGrid<Voxel> grid = fusion::load_volume<Voxel>(files.load, h);
+  require(h.method == volume_method(config.method),
+          "the volume was fused with method '" + h.method + "', not '" + config.method + "'", files.load,
+          "resume it with --method " + h.method);
+  auto adopt = [&](auto& value, auto from_file, bool flag_given, const std::string& flag) {
+    require(!flag_given || value == from_file,
+            flag + " differs from the loaded volume's value " + fmt::format("{}", from_file), files.load,
+            "leave " + flag + " out when resuming a volume");
+    value = from_file;
+  };
+  adopt(config.grid.voxel_size_mm, h.voxel_size_mm, files.voxel_flag, "--voxel-mm");
+  adopt(config.grid.block_size, h.block_size, files.block_flag, "--block-size");
+  adopt(config.integration.truncation_mm, h.truncation_mm, files.truncation_flag, "--truncation-mm");
+  return grid;
+}
+
+template <typename Voxel>
+void finish_grid(const VolumeFiles& files, const fusion::SparseGrid<Voxel>& grid, const FuseConfig& config) {
+  if (!files.save.empty())
+    fusion::save_volume(files.save, grid, volume_method(config.method), config.integration.truncation_mm);
+}
 
 struct FuseResult {
   Mesh mesh;
@@ -67,39 +108,44 @@ FuseResult fuse_views(fusion::SparseGrid<Voxel>& grid, const std::vector<size_t>
   return result;
 }
 
-FuseResult fuse_tsdf(const io::DepthSequence& sequence, const std::vector<size_t>& views, const FuseConfig& config,
-                     const std::vector<size_t>& snapshots, const std::filesystem::path& out) {
-  fusion::SparseGrid<fusion::TsdfVoxel> grid(config.grid);
+FuseResult fuse_tsdf(const io::DepthSequence& sequence, const std::vector<size_t>& views, FuseConfig config,
+                     const std::vector<size_t>& snapshots, const std::filesystem::path& out, const VolumeFiles& files) {
+  auto grid = start_grid<fusion::TsdfVoxel>(files, config);
   const fusion::TsdfPolicy policy(config.tsdf);
   const float min_weight = config.method == "tsdf-wthr" ? static_cast<float>(config.tsdf.weight_threshold) : 1.0f;
-  return fuse_views(grid, views, fusion::TsdfSurface{min_weight}, snapshots, out, [&](size_t v) {
+  FuseResult r = fuse_views(grid, views, fusion::TsdfSurface{min_weight}, snapshots, out, [&](size_t v) {
     const io::DepthFrame frame = sequence.load(v);
     const auto stats = fusion::integrate(grid, frame.depth_mm, sequence.camera(), frame.T_world_camera,
                                          config.integration, policy);
     return std::pair<std::string, size_t>(frame.name, stats.valid_pixels);
   });
+  finish_grid(files, grid, config);
+  return r;
 }
 
 FuseResult fuse_psdf(const std::string& input, const io::RobiReadOptions& robi, const std::vector<size_t>& views,
-                     const FuseConfig& config, const std::vector<size_t>& snapshots, const std::filesystem::path& out) {
+                     FuseConfig config, const std::vector<size_t>& snapshots, const std::filesystem::path& out,
+                     const VolumeFiles& files) {
   require(io::looks_like_robi_scene(input), "the PSDF needs a ROBI scene with stereo pattern pairs", input,
           "give a ROBI scene folder (.../<Object>/Scene_<n>) or use --method tsdf for depth-only input");
   const io::RobiScene scene = io::read_robi_scene(input, robi);
+  auto grid = start_grid<fusion::PsdfVoxel>(files, config);
   require(!config.inlier_model.empty(), "the PSDF needs an inlier model", "--inlier-model",
           "train one with binfuse train-inlier-model <scenes...> --out model.json and pass it");
   const stereo::InlierModel model = stereo::InlierModel::load(config.inlier_model);
   fusion::PsdfConfig psdf = config.psdf;
   psdf.variant = fusion::parse_psdf_variant(config.method);
   psdf.truncation_mm = config.integration.truncation_mm;
-  fusion::SparseGrid<fusion::PsdfVoxel> grid(config.grid);
   const fusion::PsdfSurface surface{static_cast<float>(config.sigma_threshold_mm),
                                     static_cast<float>(config.inlier_threshold)};
-  return fuse_views(grid, views, surface, snapshots, out, [&](size_t v) {
+  FuseResult r = fuse_views(grid, views, surface, snapshots, out, [&](size_t v) {
     const fusion::Observation obs = fusion::build_observation(scene, v, model);
     const fusion::PsdfPolicy policy(psdf, obs.sigma_mm, obs.inlier_probability);
     const auto stats = fusion::integrate(grid, obs.depth_mm, obs.camera, obs.T_world_camera, config.integration, policy);
     return std::pair<std::string, size_t>(obs.name, stats.valid_pixels);
   });
+  finish_grid(files, grid, config);
+  return r;
 }
 
 // "--snapshots 10,30,88": view counts after which a mesh is written.
@@ -141,8 +187,11 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
   ThreadLimit threads(config.threads);
   const auto start = std::chrono::steady_clock::now();
   const std::vector<size_t> snapshots = parse_snapshots(args.snapshots);
-  const FuseResult r = config.method.rfind("tsdf", 0) == 0 ? fuse_tsdf(*sequence, views, config, snapshots, out)
-                                                           : fuse_psdf(args.input, robi, views, config, snapshots, out);
+  VolumeFiles files{args.load_volume, args.save_volume, sub.count("--voxel-mm") > 0, sub.count("--block-size") > 0,
+                    sub.count("--truncation-mm") > 0};
+  const FuseResult r = config.method.rfind("tsdf", 0) == 0
+                           ? fuse_tsdf(*sequence, views, config, snapshots, out, files)
+                           : fuse_psdf(args.input, robi, views, config, snapshots, out, files);
   io::write_ply(out, r.mesh);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (r.empty_views > 0)
@@ -162,6 +211,8 @@ const RegisterCommand reg("fuse", [](CLI::App& app) {
   sub->add_option("--camera-dir", args->camera_dir, "folder with Ensenso_{LEFT,RIGHT,DEPTH}.yml when <root>/cam has none");
   sub->add_option("--data-root", args->data_root, "root folder for a manifest's relative paths");
   sub->add_option("--snapshots", args->snapshots, "also mesh after these view counts, e.g. 10,30,88 (mesh_views10.ply ...)");
+  sub->add_option("--save-volume", args->save_volume, "also save the fused volume (versioned, checksummed)");
+  sub->add_option("--load-volume", args->load_volume, "start from a saved volume and fuse the views into it");
   add_fuse_flags(*sub, args->config);
   sub->callback([sub, args] { run_fuse(*sub, *args); });
 });

@@ -95,6 +95,31 @@ TEST_F(CliFuse, SnapshotsAfterTheGivenViewCounts) {
   EXPECT_NE(r.output.find("--snapshots"), std::string::npos) << r.output;
 }
 
+TEST_F(CliFuse, SavedVolumeResumesToTheSameResult) {
+  const auto d = dir_->path();
+  const std::string grid = " --voxel-mm 2 --truncation-mm 6";
+  Result r = run("fuse " + scene() + grid + " --out " + (d / "all.ply").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run("fuse " + scene() + grid + " --views 0-1 --save-volume " + (d / "v.bfv").string() + " --out " +
+          (d / "first.ply").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  // Resuming takes voxel size and truncation from the volume.
+  r = run("fuse " + scene() + " --views 2-3 --load-volume " + (d / "v.bfv").string() + " --out " +
+          (d / "resumed.ply").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Mesh all = io::read_ply_mesh(d / "all.ply");
+  const Mesh resumed = io::read_ply_mesh(d / "resumed.ply");
+  EXPECT_EQ(all.vertices, resumed.vertices);
+  EXPECT_EQ(all.triangles, resumed.triangles);
+  r = run("fuse " + scene() + " --voxel-mm 1 --load-volume " + (d / "v.bfv").string() + " --out " + (d / "x.ply").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--voxel-mm"), std::string::npos) << r.output;
+  r = run("fuse " + scene() + " --method psdf-const-tau --load-volume " + (d / "v.bfv").string() + " --out " +
+          (d / "x.ply").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("v.bfv"), std::string::npos) << r.output;
+}
+
 TEST_F(CliFuse, ConfigFileMapsOntoFlagsAndFlagsWin) {
   const auto config = dir_->path() / "fuse.json";
   std::ofstream(config) << R"({"voxel_size_mm": 2.0, "truncation_mm": 6.0, "views": "2"})";
