@@ -130,9 +130,8 @@ FuseResult fuse_psdf(const std::string& input, const io::RobiReadOptions& robi, 
           "give a ROBI scene folder (.../<Object>/Scene_<n>) or use --method tsdf for depth-only input");
   const io::RobiScene scene = io::read_robi_scene(input, robi);
   auto grid = start_grid<fusion::PsdfVoxel>(files, config);
-  require(!config.inlier_model.empty(), "the PSDF needs an inlier model", "--inlier-model",
-          "train one with binfuse train-inlier-model <scenes...> --out model.json and pass it");
-  const stereo::InlierModel model = stereo::InlierModel::load(config.inlier_model);
+  const stereo::InlierModel model =
+      config.inlier_model.empty() ? stereo::InlierModel::builtin_default() : stereo::InlierModel::load(config.inlier_model);
   fusion::PsdfConfig psdf = config.psdf;
   psdf.variant = fusion::parse_psdf_variant(config.method);
   psdf.truncation_mm = config.integration.truncation_mm;

@@ -64,9 +64,11 @@ TEST(CliPsdf, SimulatedSceneFusesWithEveryMethod) {
 
   // Bad input.
   const auto out = dir.path() / "bad.ply";
-  r = run("fuse " + scene + " --method psdf --voxel-mm 1 --out " + out.string());
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("--inlier-model"), std::string::npos) << r.output;
+  // Without --inlier-model the built-in model (trained on the simulator's training split) is used.
+  const auto builtin = dir.path() / "builtin.ply";
+  r = run("fuse " + scene + " --method psdf --voxel-mm 1 --truncation-mm 3 --out " + builtin.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_GT(io::read_ply_mesh(builtin).num_triangles(), 100u);
   r = run("fuse " + scene + " --method psdf --inlier-model " + (dir.path() / "none.json").string() + " --out " +
           out.string());
   EXPECT_EQ(r.status, 2);
