@@ -16,7 +16,8 @@ endif()
 # geometry (issue 5): sigma_p of a full 1280x1024 depth map; PCL's MovingLeastSquares as the peer
 # when PCL is installed (libpcl-dev, scripts/install-deps.sh --bench).
 if(TARGET binfuse_geometry)
-  add_executable(bench_geometry geometric_uncertainty_bench.cpp)
+  add_executable(bench_geometry EXCLUDE_FROM_ALL geometric_uncertainty_bench.cpp)
+  add_dependencies(benchmarks bench_geometry)
   target_link_libraries(bench_geometry PRIVATE binfuse::geometry benchmark::benchmark)
   target_include_directories(bench_geometry PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   binfuse_set_compiler_options(bench_geometry)
@@ -32,7 +33,8 @@ if(TARGET binfuse_geometry)
   endif()
   # Fig. 5 validation (not a micro-benchmark): writes figures and tables for
   # docs/geometric-uncertainty.md; the simulator mode needs binfuse_sim.
-  add_executable(validate_geometry geometric_uncertainty_validation.cpp)
+  add_executable(validate_geometry EXCLUDE_FROM_ALL geometric_uncertainty_validation.cpp)
+  add_dependencies(benchmarks validate_geometry)
   target_link_libraries(validate_geometry PRIVATE binfuse::geometry fmt::fmt)
   target_include_directories(validate_geometry PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   binfuse_set_compiler_options(validate_geometry)
@@ -52,7 +54,8 @@ endif()
 
 # sim (issue 3): per-view simulator cost, a whole 88-view bin, rays/s against Embree's ceiling.
 if(TARGET binfuse_sim)
-  add_executable(bench_sim simulator_bench.cpp)
+  add_executable(bench_sim EXCLUDE_FROM_ALL simulator_bench.cpp)
+  add_dependencies(benchmarks bench_sim)
   target_link_libraries(bench_sim PRIVATE binfuse::sim benchmark::benchmark)
   binfuse_set_compiler_options(bench_sim)
 endif()
