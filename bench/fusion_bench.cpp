@@ -14,6 +14,7 @@
 #include "binfuse/core/stereo_rig.h"
 #include "binfuse/fusion/integrator.h"
 #include "binfuse/fusion/marching_cubes.h"
+#include "binfuse/fusion/psdf.h"
 #include "binfuse/fusion/tsdf.h"
 #include "binfuse/io/depth_sequence.h"
 #include "open3d_tsdf.h"
@@ -93,6 +94,28 @@ void BM_Integrate_binfuse_tsdf(benchmark::State& state) {
   set_common_counters(state, d, frames, blocks, sizeof(fusion::TsdfVoxel));
 }
 
+// PSDF (SPEC §7) in the same engine; sigma and pi maps are per-pixel inputs (here constant, the
+// cost of computing them is measured by bench_stereo and bench_geometry).
+void BM_Integrate_binfuse_psdf(benchmark::State& state) {
+  const Dataset& d = dataset(state.range(0));
+  const FloatImage sigma(d.camera.height, d.camera.width, 0.3f), pi(d.camera.height, d.camera.width, 0.8f);
+  size_t frames = 0, blocks = 0;
+  for (auto _ : state) {
+    fusion::SparseGrid<fusion::PsdfVoxel> grid(fusion::GridConfig{d.voxel_mm, 8});
+    fusion::IntegrationConfig config;
+    config.truncation_mm = d.truncation_mm;
+    fusion::PsdfConfig psdf;
+    psdf.truncation_mm = d.truncation_mm;
+    const fusion::PsdfPolicy policy(psdf, sigma, pi);
+    for (size_t i = 0; i < d.depth.size(); ++i)
+      fusion::integrate(grid, d.depth[i], d.camera, d.poses[i], config, policy);
+    frames += d.depth.size();
+    blocks = grid.num_blocks();
+    benchmark::DoNotOptimize(grid.block(0));
+  }
+  set_common_counters(state, d, frames, blocks, sizeof(fusion::PsdfVoxel));
+}
+
 void BM_Integrate_open3d_vbg(benchmark::State& state) {
   const Dataset& d = dataset(state.range(0));
   size_t frames = 0, blocks = 0;
@@ -157,6 +180,7 @@ void BM_Mesh_open3d_vbg(benchmark::State& state) {
 
 // range(0): 0 = 7scenes, 1 = bin
 BENCHMARK(BM_Integrate_binfuse_tsdf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Integrate_binfuse_psdf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Integrate_open3d_vbg)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Integrate_open3d_scalable)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_Mesh_binfuse_tsdf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();

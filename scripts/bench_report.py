@@ -66,6 +66,28 @@ def fusion_tables(runs):
         row.append(f"{ours.get('bytes_per_voxel', 0):.0f} / {vbg.get('bytes_per_voxel', 0):.0f}")
         out.append("| " + " | ".join(row) + " |")
     out.append("")
+    psdf_rows = []
+    for d in datasets:
+        ours = by.get(("BM_Integrate_binfuse_tsdf", d))
+        psdf = by.get(("BM_Integrate_binfuse_psdf", d))
+        vbg = by.get(("BM_Integrate_open3d_vbg", d))
+        if ours and psdf:
+            t = ms(ours) / ours.get("frames", 1)
+            tp = ms(psdf) / psdf.get("frames", 1)
+            row = [d, f"{tp:.1f}", f"{tp / t:.2f}x"]
+            if vbg:
+                tv = ms(vbg) / vbg.get("frames", 1)
+                row += [f"{tv / tp:.2f}x"]
+            else:
+                row += ["n/a"]
+            row.append(f"{psdf.get('bytes_per_voxel', 0):.0f}")
+            psdf_rows.append("| " + " | ".join(row) + " |")
+    if psdf_rows:
+        out.append("### PSDF integration (same engine, per-pixel sigma and pi given)\n")
+        out.append("| data | binfuse PSDF ms/frame | PSDF / binfuse TSDF time | Open3D VBG TSDF / binfuse PSDF time | bytes per voxel |")
+        out.append("|---|---|---|---|---|")
+        out += psdf_rows
+        out.append("")
     out.append("### Mesh extraction (marching cubes over the whole volume)\n")
     out.append("| data | binfuse ms | Open3D VoxelBlockGrid ms | ratio | triangles binfuse / Open3D | grid bytes per allocated voxel (binfuse, incl. hash map) |")
     out.append("|---|---|---|---|---|---|")
