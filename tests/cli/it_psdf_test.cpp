@@ -6,28 +6,14 @@
 #include <cstdio>
 
 #include "binfuse/io/ply.h"
+#include "cli_runner.h"
 #include "test_support.h"
 
 namespace binfuse {
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string output;
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(BINFUSE_BINARY_PATH) + " " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buffer{};
-  size_t n = 0;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using Result = test::CliResult;
+inline Result run(const std::string& args) { return test::run_binfuse(args); }
 
 TEST(CliPsdf, SimulatedSceneFusesWithEveryMethod) {
   test::TempDir dir;
