@@ -17,6 +17,7 @@ std::vector<Material> presets() {
       {"matte", MC::matte, 0.70, 0.00, 0.80, 0.00},
       {"sprayed", MC::matte, 0.75, 0.00, 0.80, 0.00},
       {"bin", MC::matte, 0.45, 0.02, 0.60, 0.00},
+      {"table", MC::matte, 0.30, 0.02, 0.60, 0.00},
       {"black_plastic", MC::matte, 0.08, 0.04, 0.35, 0.00},
       {"sheet_steel", MC::glossy, 0.35, 0.30, 0.30, 0.00},
       {"zinc", MC::high_gloss, 0.12, 0.60, 0.12, 0.45},

@@ -69,6 +69,7 @@ RayScene::RayScene(const SimScene& scene) {
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
 
   materials_.push_back(bin_material());
+  materials_.push_back(material_preset("table"));
   std::vector<int> part_material_base;
   for (const PartModel& part : scene.parts) {
     part_material_base.push_back(static_cast<int>(materials_.size()));
@@ -77,11 +78,11 @@ RayScene::RayScene(const SimScene& scene) {
   const Mesh bin = make_bin_mesh(scene.bin);
   add_mesh(device_, scene_, bin, Pose::Identity());
   geometries_.push_back({0, face_normals(bin, Pose::Identity()), std::vector<int>(bin.triangles.size(), 0)});
-  // The table is background like the bin (label 0); it uses the bin's matte material.
+  // The table is background like the bin (label 0), with its own matte material (index 1).
   const Mesh table = make_table_mesh(scene.bin);
   if (!table.empty()) {
     add_mesh(device_, scene_, table, Pose::Identity());
-    geometries_.push_back({0, face_normals(table, Pose::Identity()), std::vector<int>(table.triangles.size(), 0)});
+    geometries_.push_back({0, face_normals(table, Pose::Identity()), std::vector<int>(table.triangles.size(), 1)});
   }
   int label = 0;
   for (const SceneObject& object : scene.objects) {

@@ -40,7 +40,7 @@ class RayScene {
   void all_labels(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
                   std::vector<int>& labels) const;
 
-  // Global material table: index 0 is the bin; then every part's materials in order.
+  // Global material table: index 0 is the bin, 1 the table; then every part's materials in order.
   const std::vector<Material>& materials() const { return materials_; }
   int num_objects() const { return num_objects_; }
   // The Embree scene, for benchmarks that compare against raw rtcIntersect1.

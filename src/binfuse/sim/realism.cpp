@@ -54,9 +54,12 @@ void RealismReport::add_view(const DepthImage& raw, const DepthImage& sprayed, c
   ++views_;
   for (int y = 0; y < exact.rows; ++y)
     for (int x = 0; x < exact.cols; ++x) {
-      if (labels(y, x) <= 0 || !is_valid_depth(exact(y, x)) || material_ids(y, x) == 0) continue;
+      if (labels(y, x) < 0 || !is_valid_depth(exact(y, x)) || material_ids(y, x) == 0) continue;
       const Material& m = materials[static_cast<size_t>(material_ids(y, x) - 1)];
-      auto& c = by_class_[to_string(m.material_class)];
+      // The bin is the matte reference (its own key, so it does not mix with matte parts); the
+      // table around it lies partly outside the working volume and is left out.
+      if (labels(y, x) == 0 && m.name != "bin") continue;
+      auto& c = by_class_[labels(y, x) == 0 ? std::string("bin") : to_string(m.material_class)];
       auto& n = by_material_[m.name];
       const bool matchable = right_visible.empty() || right_visible(y, x) != 0;
       c[0].add(raw(y, x), exact(y, x), matchable);
@@ -72,7 +75,8 @@ nlohmann::json RealismReport::to_json() const {
   nlohmann::json j;
   j["views"] = views_;
   j["definition"] =
-      "object pixels (exact depth and label > 0) of every view; missing = no raw depth; error = "
+      "object pixels (exact depth and label > 0) of every view, and the bin's pixels as the matte "
+      "reference (key 'bin'); missing = no raw depth; error = "
       "|raw - exact| along the optical axis; raw = Ensenso/Depth, sprayed = GT_Depth_Raw; "
       "matchable = also seen by the right camera (not occluded), missing_of_matchable = holes "
       "the matcher made";

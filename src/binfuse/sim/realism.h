@@ -1,5 +1,5 @@
 // The simulator's own acceptance check (SPEC §11 "Realism check", issue 3 item 7): per material
-// class and per material, the share of object pixels without raw depth and with a raw depth error
+// class and per material (plus the matte bin as reference, key "bin"), the share of object pixels without raw depth and with a raw depth error
 // above 1 mm and 2 mm against the exact depth, and the median error; the same for the sprayed
 // (all matte) depth. Written as Sim/realism.json and printed by `binfuse info`.
 #pragma once
