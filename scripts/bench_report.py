@@ -107,6 +107,31 @@ def fusion_tables(runs):
     return out
 
 
+# (file, binfuse benchmark, peer benchmark, what): ratio rows for the other modules' peers.
+PEER_PAIRS = [
+    ("bench_stereo", "BM_Confidence/", "BM_StereoSGBM/",
+     "confidence of a 1280x1024 pattern pair vs OpenCV StereoSGBM (MODE_SGBM, same shift range), 2 threads"),
+    ("bench_geometry", "BM_GeometricSigma_DepthMap/24/2/", "BM_PclMovingLeastSquares/24/2/",
+     "geometric sigma of a 1280x1024 depth map (N = 24) vs PCL MovingLeastSquares order 2, 2 threads"),
+    ("bench_geometry", "BM_GeometricSigma_DepthMap/24/1/", "BM_PclMovingLeastSquares/24/1/",
+     "the same, 1 thread"),
+]
+
+
+def peer_rows(name, runs):
+    out = []
+    for f, ours_prefix, peer_prefix, what in PEER_PAIRS:
+        if f != name:
+            continue
+        ours = next((b for b in runs if b["name"].startswith(ours_prefix)), None)
+        peer = next((b for b in runs if b["name"].startswith(peer_prefix)), None)
+        if ours and peer:
+            out.append(f"| {what} | {ms(ours):.1f} | {ms(peer):.1f} | {ms(peer) / ms(ours):.2f}x |")
+    if out:
+        out = ["### binfuse vs peer\n", "| what | binfuse ms | peer ms | ratio |", "|---|---|---|---|"] + out + [""]
+    return out
+
+
 def generic_table(runs, title):
     out = [f"### {title}\n", "| benchmark | label | time (ms) | counters |", "|---|---|---|---|"]
     for b in runs:
@@ -142,6 +167,7 @@ def main(paths):
         lines.append(f"## {name}\n")
         if name == "bench_fusion":
             lines += fusion_tables(rs)
+        lines += peer_rows(name, rs)
         lines += generic_table(rs, "all runs")
     print("\n".join(lines))
 
