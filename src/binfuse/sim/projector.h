@@ -18,7 +18,7 @@ struct ProjectorConfig {
   double dot_radius_cells = 0.28;    // Gaussian sigma of a dot, in cells
   double background_level = 0.04;    // light between dots relative to a dot centre
   double reference_distance_mm = 450.0;  // irradiance 1 at normal incidence here (dot centre)
-  double ambient = 0.03;             // uniform room light, relative to the projector at 450 mm
+  double ambient = 0.03;             // room light (from above), relative to the projector at 450 mm
   uint64_t seed = 0x0D075EEDull;     // the pattern (fixed per projector, like the real one)
 
   void validate() const;

@@ -53,7 +53,8 @@ class Shader {
   Radiance direct(const Eigen::Vector3d& p, const Eigen::Vector3d& n, const Material& m,
                   const Eigen::Vector3d& to_viewer, double path_mm, bool lit, double pattern) const {
     Radiance r;
-    r.ambient = config_.projector.ambient * m.albedo;
+    // Room light from above (a sky-like hemisphere): faces turned up are lit more than walls.
+    r.ambient = config_.projector.ambient * m.albedo * (0.6 + 0.4 * std::clamp(n.z(), -1.0, 1.0));
     if (!lit) return r;
     const Eigen::Vector3d to_light = projector_ - p;
     const double dist = to_light.norm();

@@ -12,7 +12,7 @@ namespace binfuse::sim {
 
 struct SensorConfig {
   double exposure_dn = 230.0;        // grey value of a white Lambertian dot centre at 450 mm
-  double ambient_exposure_gain = 5.0;  // longer exposure of the projector-off images (Stereo/)
+  double ambient_exposure_gain = 15.0;  // longer exposure of the projector-off images (Stereo/)
   double full_well_electrons = 6000.0;  // electrons at grey value 255 (shot noise)
   double read_noise_dn = 0.8;        // standard deviation, grey values
   double blur_sigma_px = 0.35;       // optical blur, pixels of the rendered image (0 = off)
