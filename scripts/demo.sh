@@ -1,19 +1,23 @@
 #!/usr/bin/env bash
-# The demo: a small bin scene with exact truth, fused with TSDF and TSDF w/ W_thr.
+# The demo: a small simulated full bin of shiny parts (the digital twin of the ROBI capture), fused
+# with TSDF, TSDF w/ W_thr and the paper's PSDF.
 # Usage: scripts/demo.sh <binfuse binary> <output folder>
 set -euo pipefail
 bin=${1:-build/release/bin/binfuse}
 out=${2:-out/demo}
 mkdir -p "$out"
-echo "== 1. scene: the built-in analytic bin (spheres and boxes), 12 views at 0.5 scale"
-"$bin" analytic-scene --out "$out/data" --views 12 --scale 0.5 --overwrite
-scene="$out/data/Analytic/Scene_1"
+echo "== 1. simulate a full bin of polished-steel gears: 12 views of the ROBI dome at 0.5 scale"
+"$bin" simulate --out "$out/data" --object Gear --bin full --views 12 --scale 0.5 --seed 1 --overwrite
+scene="$out/data/Gear/Scene_1"
 echo
 echo "== 2. what the scene holds"
 "$bin" info "$scene"
 echo
-echo "== 3. fusion (0.5 mm voxels, 1.5 mm truncation)"
-"$bin" fuse "$scene" --method tsdf --voxel-mm 0.5 --truncation-mm 1.5 --out "$out/tsdf.ply"
-"$bin" fuse "$scene" --method tsdf-wthr --voxel-mm 0.5 --truncation-mm 1.5 --out "$out/tsdf-wthr.ply"
+# 1 mm voxels suit the 0.5-scale images (a pixel covers about 0.8 mm at 450 mm).
+grid="--voxel-mm 1 --truncation-mm 3"
+echo "== 3. fusion: TSDF, TSDF w/ W_thr, PSDF (built-in inlier model, geometric sigma)"
+"$bin" fuse "$scene" --method tsdf $grid --out "$out/tsdf.ply"
+"$bin" fuse "$scene" --method tsdf-wthr $grid --out "$out/tsdf-wthr.ply"
+"$bin" fuse "$scene" --method psdf $grid --out "$out/psdf.ply"
 echo
-echo "demo done: meshes in $out/ (open them in any PLY viewer)"
+echo "demo done: the scene is in $scene, the meshes in $out/ (PSDF's carries sigma and inlier_probability per vertex)"
