@@ -33,25 +33,34 @@ void psdf_update(PsdfVoxel& voxel, double F, double tau, double pi, const PsdfCo
     voxel.count = 1;
     return;
   }
-  const double mu = voxel.mu, sigma2 = std::max(static_cast<double>(voxel.sigma2), var_floor);
-  const double a = voxel.a, b = voxel.b;
-  const double s2 = 1.0 / (1.0 / sigma2 + 1.0 / tau2);
-  const double m = s2 * (mu / sigma2 + F / tau2);
-  const double var = sigma2 + tau2;
-  const double normal = std::exp(-0.5 * (F - mu) * (F - mu) / var) / std::sqrt(2.0 * std::numbers::pi * var);
-  const double uniform = 1.0 / (2.0 * config.truncation_mm);
-  double c1 = pi * normal;
-  double c2 = (1.0 - pi) * uniform;
-  const double sum = c1 + c2;  // > 0 by guard 1
-  c1 /= sum;
-  c2 /= sum;
-  const double ab1 = a + b + 1.0, ab2 = a + b + 2.0;
-  const double f = c1 * (a + 1.0) / ab1 + c2 * a / ab1;
-  const double e = c1 * (a + 1.0) * (a + 2.0) / (ab1 * ab2) + c2 * a * (a + 1.0) / (ab1 * ab2);
-  const double mu_new = c1 * m + c2 * mu;
+  // The Gaussian part in float with reciprocals computed once (the hot path of PSDF fusion); the
+  // Beta moment match, where f^2 - e is a small difference of close numbers, in double.
+  const auto floor_f = static_cast<float>(var_floor);
+  const float mu = voxel.mu, sigma2 = std::max(voxel.sigma2, floor_f);
+  const auto tau2_f = static_cast<float>(tau2), F_f = static_cast<float>(F), pi_f = static_cast<float>(pi);
+  const float inv_sigma2 = 1.0f / sigma2, inv_tau2 = 1.0f / tau2_f;
+  const float s2 = 1.0f / (inv_sigma2 + inv_tau2);
+  const float m = s2 * (mu * inv_sigma2 + F_f * inv_tau2);
+  const float inv_var = 1.0f / (sigma2 + tau2_f);
+  const float d = F_f - mu;
+  constexpr float kInvSqrt2Pi = 0.3989422804014327f;
+  const float normal = std::exp(-0.5f * d * d * inv_var) * std::sqrt(inv_var) * kInvSqrt2Pi;
+  const auto uniform = static_cast<float>(0.5 / config.truncation_mm);
+  float c1 = pi_f * normal;
+  float c2 = (1.0f - pi_f) * uniform;
+  const float inv_sum = 1.0f / (c1 + c2);  // c2 > 0 by guard 1
+  c1 *= inv_sum;
+  c2 *= inv_sum;
+  const float mu_new = c1 * m + c2 * mu;
   // Guard 4: the variance of a mixture is >= 0 in exact arithmetic; rounding can make it slightly
   // negative, and it must never collapse below the sensor floor.
-  const double s2_new = std::max(c1 * (s2 + m * m) + c2 * (sigma2 + mu * mu) - mu_new * mu_new, var_floor);
+  const float s2_new = std::max(c1 * (s2 + m * m) + c2 * (sigma2 + mu * mu) - mu_new * mu_new, floor_f);
+
+  const double a = voxel.a, b = voxel.b, C1 = c1, C2 = c2;
+  const double inv_ab1 = 1.0 / (a + b + 1.0);
+  const double inv_ab12 = inv_ab1 / (a + b + 2.0);
+  const double f = (C1 * (a + 1.0) + C2 * a) * inv_ab1;
+  const double e = (C1 * (a + 1.0) * (a + 2.0) + C2 * a * (a + 1.0)) * inv_ab12;
   // Guards 2 and 3: moment matching of the Beta. f > 0 whenever a > 0; the denominator
   // f - e / f = (f^2 - e) / f is <= 0 for any Beta (e >= f^2) and 0 only for a degenerate one:
   // then a and b are kept.
@@ -65,8 +74,8 @@ void psdf_update(PsdfVoxel& voxel, double F, double tau, double pi, const PsdfCo
     a_new = a;
     b_new = b;
   }
-  voxel.mu = static_cast<float>(mu_new);
-  voxel.sigma2 = static_cast<float>(s2_new);
+  voxel.mu = mu_new;
+  voxel.sigma2 = s2_new;
   voxel.a = static_cast<float>(a_new);
   voxel.b = static_cast<float>(b_new);
   ++voxel.count;
