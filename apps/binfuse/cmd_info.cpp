@@ -9,6 +9,7 @@
 #include "binfuse/core/error.h"
 #include "binfuse/io/depth_sequence.h"
 #include "binfuse/io/robi.h"
+#include "binfuse/sim/realism.h"
 #include "command.h"
 
 namespace binfuse::cli {
@@ -75,7 +76,7 @@ void print_robi(const io::RobiScene& scene) {
     std::ifstream in(realism);
     try {
       const auto j = nlohmann::json::parse(in);
-      std::cout << "simulator realism (Sim/realism.json):\n" << j.dump(2) << "\n";
+      std::cout << "simulator realism (Sim/realism.json):\n" << sim::format_realism(j);
     } catch (const nlohmann::json::exception& e) {
       throw Error(std::string("invalid JSON: ") + e.what(), realism.string(), "re-run binfuse simulate");
     }

@@ -8,27 +8,13 @@
 #include <filesystem>
 #include <string>
 
+#include "cli_runner.h"
 #include "test_support.h"
 
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string output;  // stdout + stderr
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(BINFUSE_BINARY_PATH) + " " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using Result = binfuse::test::CliResult;
+inline Result run(const std::string& args) { return binfuse::test::run_binfuse(args); }
 
 TEST(SimulateCli, WritesAScaleThatInfoReadsAndRefusesToOverwrite) {
   binfuse::test::TempDir tmp;
