@@ -1,3 +1,4 @@
+#include "binfuse/core/hash.h"
 #include "binfuse/sim/generator.h"
 
 #include <spdlog/spdlog.h>
@@ -13,13 +14,6 @@ namespace binfuse::sim {
 
 namespace {
 
-uint64_t mix(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
 nlohmann::json material_json(const Material& m) {
   return {{"name", m.name}, {"class", to_string(m.material_class)}, {"albedo", m.albedo},
           {"specular_weight", m.specular_weight}, {"roughness", m.roughness},
@@ -29,7 +23,7 @@ nlohmann::json material_json(const Material& m) {
 SceneSummary simulate_scene(const SimulationConfig& c, const PartModel& part, int scene_number,
                             int& done, int total, const Progress& progress) {
   const auto start = std::chrono::steady_clock::now();
-  const uint64_t scene_seed = mix(c.seed ^ mix(static_cast<uint64_t>(scene_number)));
+  const uint64_t scene_seed = splitmix64(c.seed ^ splitmix64(static_cast<uint64_t>(scene_number)));
   io::RobiWriter writer(c.out_dir, part.name, scene_number, c.overwrite);
 
   SimScene scene;
@@ -60,7 +54,7 @@ SceneSummary simulate_scene(const SimulationConfig& c, const PartModel& part, in
   for (size_t i = 0; i < views.size(); ++i) {
     const DomeView& v = views[i];
     if (progress) progress(done, total, fmt::format("Scene_{} {}", scene_number, v.name));
-    const ViewImages img = render_view(rays, rig, v.T_world_camera, c.render, mix(scene_seed ^ mix(i + 1)));
+    const ViewImages img = render_view(rays, rig, v.T_world_camera, c.render, splitmix64(scene_seed ^ splitmix64(i + 1)));
     const ShiftRange range = shift_range_for_bin(rig, v.T_world_camera, scene.bin);
     const DepthImage raw = match_depth(img.pattern_left, img.pattern_right, rig, range, c.matcher);
     DepthImage sprayed;

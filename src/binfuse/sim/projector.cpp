@@ -1,3 +1,4 @@
+#include "binfuse/core/hash.h"
 #include "binfuse/sim/projector.h"
 
 #include <cmath>
@@ -7,14 +8,6 @@
 namespace binfuse::sim {
 
 namespace {
-
-// SplitMix64 finaliser: a well-mixed hash of the cell coordinates, so the pattern needs no storage.
-uint64_t mix(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
 
 double unit(uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; }
 
@@ -53,12 +46,12 @@ double DotPattern::value(const Eigen::Vector3d& p, double footprint_rad) const {
     for (int64_t di = -1; di <= 1; ++di) {
       const uint64_t key = static_cast<uint64_t>(ia + di) * 0x8DA6B343ull ^
                            static_cast<uint64_t>(ib + dj) * 0xD8163841ull ^ config_.seed;
-      const uint64_t h = mix(key);
+      const uint64_t h = splitmix64(key);
       if (unit(h) >= config_.dot_density) continue;
-      const uint64_t h2 = mix(h);
+      const uint64_t h2 = splitmix64(h);
       // Dot centre jittered inside its cell (kept 0.2 cells from the border).
       const double ca = static_cast<double>(ia + di) + 0.2 + 0.6 * unit(h2);
-      const double cb = static_cast<double>(ib + dj) + 0.2 + 0.6 * unit(mix(h2));
+      const double cb = static_cast<double>(ib + dj) + 0.2 + 0.6 * unit(splitmix64(h2));
       const double d2 = (a - ca) * (a - ca) + (b - cb) * (b - cb);
       dots += gain * std::exp(-0.5 * d2 / s2);
     }

@@ -1,3 +1,4 @@
+#include "binfuse/core/hash.h"
 #include "binfuse/sim/sensor.h"
 
 #include <tbb/parallel_for.h>
@@ -13,16 +14,9 @@ namespace binfuse::sim {
 
 namespace {
 
-uint64_t mix(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
 // Standard normal sample from two hashed uniforms (Box-Muller).
 double gaussian(uint64_t key) {
-  const uint64_t h1 = mix(key), h2 = mix(h1 ^ 0xA5A5A5A5A5A5A5A5ull);
+  const uint64_t h1 = splitmix64(key), h2 = splitmix64(h1 ^ 0xA5A5A5A5A5A5A5A5ull);
   const double u1 = (static_cast<double>(h1 >> 11) + 0.5) * 0x1.0p-53;
   const double u2 = static_cast<double>(h2 >> 11) * 0x1.0p-53;
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
@@ -49,7 +43,7 @@ GrayImage expose(const FloatImage& radiance, const SensorConfig& config, double 
     signal = radiance;
   GrayImage out(radiance.rows, radiance.cols);
   const double electrons_per_dn = config.full_well_electrons / 255.0;
-  const uint64_t base = mix(seed ^ mix(stream + 1));
+  const uint64_t base = splitmix64(seed ^ splitmix64(stream + 1));
   tbb::parallel_for(0, radiance.rows, [&](int y) {
     const float* in = signal[y];
     uint8_t* o = out[y];
@@ -57,7 +51,7 @@ GrayImage expose(const FloatImage& radiance, const SensorConfig& config, double 
       const double dn = std::max(0.0, static_cast<double>(in[x]) * config.exposure_dn * gain);
       const auto pixel = (static_cast<uint64_t>(y) << 20) | static_cast<uint64_t>(x);
       const double shot_sigma = std::sqrt(dn / electrons_per_dn);
-      const double noisy = dn + std::hypot(shot_sigma, config.read_noise_dn) * gaussian(base ^ mix(pixel));
+      const double noisy = dn + std::hypot(shot_sigma, config.read_noise_dn) * gaussian(base ^ splitmix64(pixel));
       o[x] = static_cast<uint8_t>(std::clamp(std::lround(noisy), 0l, 255l));
     }
   });
