@@ -11,6 +11,7 @@
 #include "binfuse/core/parallel.h"
 #include "binfuse/fusion/marching_cubes.h"
 #include "binfuse/fusion/observation.h"
+#include "binfuse/fusion/observation_cache.h"
 #include "binfuse/fusion/volume_file.h"
 #include "binfuse/io/depth_sequence.h"
 #include "binfuse/io/ply.h"
@@ -31,6 +32,7 @@ struct FuseArgs {
   std::string snapshots;
   std::string save_volume;
   std::string load_volume;
+  std::string observation_cache;
   FuseConfig config;
 };
 
@@ -125,7 +127,7 @@ FuseResult fuse_tsdf(const io::DepthSequence& sequence, const std::vector<size_t
 
 FuseResult fuse_psdf(const std::string& input, const io::RobiReadOptions& robi, const std::vector<size_t>& views,
                      FuseConfig config, const std::vector<size_t>& snapshots, const std::filesystem::path& out,
-                     const VolumeFiles& files) {
+                     const VolumeFiles& files, const std::string& cache_dir) {
   require(io::looks_like_robi_scene(input), "the PSDF needs a ROBI scene with stereo pattern pairs", input,
           "give a ROBI scene folder (.../<Object>/Scene_<n>) or use --method tsdf for depth-only input");
   const io::RobiScene scene = io::read_robi_scene(input, robi);
@@ -137,8 +139,10 @@ FuseResult fuse_psdf(const std::string& input, const io::RobiReadOptions& robi, 
   psdf.truncation_mm = config.integration.truncation_mm;
   const fusion::PsdfSurface surface{static_cast<float>(config.sigma_threshold_mm),
                                     static_cast<float>(config.inlier_threshold)};
+  std::optional<fusion::ObservationCache> cache;
+  if (!cache_dir.empty()) cache.emplace(cache_dir);
   FuseResult r = fuse_views(grid, views, surface, snapshots, out, [&](size_t v) {
-    const fusion::Observation obs = fusion::build_observation(scene, v, model);
+    const fusion::Observation obs = cache ? cache->get(scene, v, model) : fusion::build_observation(scene, v, model);
     const fusion::PsdfPolicy policy(psdf, obs.sigma_mm, obs.inlier_probability);
     const auto stats = fusion::integrate(grid, obs.depth_mm, obs.camera, obs.T_world_camera, config.integration, policy);
     return std::pair<std::string, size_t>(obs.name, stats.valid_pixels);
@@ -190,7 +194,7 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
                     sub.count("--truncation-mm") > 0};
   const FuseResult r = config.method.rfind("tsdf", 0) == 0
                            ? fuse_tsdf(*sequence, views, config, snapshots, out, files)
-                           : fuse_psdf(args.input, robi, views, config, snapshots, out, files);
+                           : fuse_psdf(args.input, robi, views, config, snapshots, out, files, args.observation_cache);
   io::write_ply(out, r.mesh);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (r.empty_views > 0)
@@ -212,6 +216,8 @@ const RegisterCommand reg("fuse", [](CLI::App& app) {
   sub->add_option("--snapshots", args->snapshots, "also mesh after these view counts, e.g. 10,30,88 (mesh_views10.ply ...)");
   sub->add_option("--save-volume", args->save_volume, "also save the fused volume (versioned, checksummed)");
   sub->add_option("--load-volume", args->load_volume, "start from a saved volume and fuse the views into it");
+  sub->add_option("--observation-cache", args->observation_cache,
+                  "PSDF: keep each view's confidence / pi / sigma maps in this folder and reuse them");
   add_fuse_flags(*sub, args->config);
   sub->callback([sub, args] { run_fuse(*sub, *args); });
 });

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "binfuse/core/error.h"
+#include "binfuse/core/hash.h"
 #include "binfuse/io/atomic_file.h"
 
 namespace binfuse::fusion::detail {
@@ -10,15 +11,6 @@ namespace {
 
 constexpr char kMagic[8] = {'B', 'I', 'N', 'F', 'U', 'S', 'E', 'V'};
 constexpr uint32_t kVersion = 1;
-
-uint64_t fnv1a(const char* data, size_t n) {
-  uint64_t h = 1469598103934665603ULL;
-  for (size_t i = 0; i < n; ++i) {
-    h ^= static_cast<uint8_t>(data[i]);
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
 
 template <typename T>
 void put(std::string& out, const T& value) {
