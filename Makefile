@@ -3,7 +3,7 @@
 JOBS ?= $(shell nproc)
 RELEASE := build/release
 
-.PHONY: deps configure build demo test bench bench-recon check clean
+.PHONY: deps configure build demo test sanitize bench check clean
 
 deps:
 	bash scripts/install-deps.sh
@@ -17,19 +17,25 @@ build: configure
 demo: build
 	bash scripts/demo.sh $(RELEASE)/bin/binfuse out/demo
 
+# All tests (unit, integration, realdata) on the release build, then the unit tests again under
+# AddressSanitizer + UndefinedBehaviorSanitizer (about 15 min in all on 2 cores).
 test: build
 	ctest --preset release -j $(JOBS)
+	$(MAKE) --no-print-directory sanitize
+
+sanitize:
+	cmake --preset asan
+	cmake --build --preset asan -j $(JOBS)
+	ctest --preset asan -j $(JOBS)
 
 bench: configure
 	bash scripts/install-deps.sh --bench
 	cmake --build --preset release -j $(JOBS) --target binfuse benchmarks
 	bash scripts/bench.sh $(RELEASE)
 
-# Sanitizers (ASan + UBSan) over the unit tests.
+# Only the sanitizer job (ASan + UBSan over the unit tests).
 check: deps
-	cmake --preset asan
-	cmake --build --preset asan -j $(JOBS)
-	ctest --preset asan -j $(JOBS)
+	$(MAKE) --no-print-directory sanitize
 
 clean:
 	rm -rf build out
