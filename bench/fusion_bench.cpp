@@ -78,15 +78,21 @@ void set_common_counters(benchmark::State& state, const Dataset& d, size_t frame
   state.counters["bytes_per_voxel"] = static_cast<double>(bytes_per_voxel);
 }
 
+// All frames of a dataset fused into a fresh binfuse grid with the given policy.
+template <typename Policy>
+fusion::SparseGrid<typename Policy::Voxel> fuse_all(const Dataset& d, const Policy& policy) {
+  fusion::SparseGrid<typename Policy::Voxel> grid(fusion::GridConfig{d.voxel_mm, 8});
+  fusion::IntegrationConfig config;
+  config.truncation_mm = d.truncation_mm;
+  for (size_t i = 0; i < d.depth.size(); ++i) fusion::integrate(grid, d.depth[i], d.camera, d.poses[i], config, policy);
+  return grid;
+}
+
 void BM_Integrate_binfuse_tsdf(benchmark::State& state) {
   const Dataset& d = dataset(state.range(0));
   size_t frames = 0, blocks = 0;
   for (auto _ : state) {
-    fusion::SparseGrid<fusion::TsdfVoxel> grid(fusion::GridConfig{d.voxel_mm, 8});
-    fusion::IntegrationConfig config;
-    config.truncation_mm = d.truncation_mm;
-    for (size_t i = 0; i < d.depth.size(); ++i)
-      fusion::integrate(grid, d.depth[i], d.camera, d.poses[i], config, fusion::TsdfPolicy{});
+    const auto grid = fuse_all(d, fusion::TsdfPolicy{});
     frames += d.depth.size();
     blocks = grid.num_blocks();
     benchmark::DoNotOptimize(grid.block(0));
@@ -100,15 +106,11 @@ void BM_Integrate_binfuse_psdf(benchmark::State& state) {
   const Dataset& d = dataset(state.range(0));
   const FloatImage sigma(d.camera.height, d.camera.width, 0.3f), pi(d.camera.height, d.camera.width, 0.8f);
   size_t frames = 0, blocks = 0;
+  fusion::PsdfConfig psdf;
+  psdf.truncation_mm = d.truncation_mm;
+  const fusion::PsdfPolicy policy(psdf, sigma, pi);
   for (auto _ : state) {
-    fusion::SparseGrid<fusion::PsdfVoxel> grid(fusion::GridConfig{d.voxel_mm, 8});
-    fusion::IntegrationConfig config;
-    config.truncation_mm = d.truncation_mm;
-    fusion::PsdfConfig psdf;
-    psdf.truncation_mm = d.truncation_mm;
-    const fusion::PsdfPolicy policy(psdf, sigma, pi);
-    for (size_t i = 0; i < d.depth.size(); ++i)
-      fusion::integrate(grid, d.depth[i], d.camera, d.poses[i], config, policy);
+    const auto grid = fuse_all(d, policy);
     frames += d.depth.size();
     blocks = grid.num_blocks();
     benchmark::DoNotOptimize(grid.block(0));
@@ -149,11 +151,7 @@ void BM_Integrate_open3d_scalable(benchmark::State& state) {
 
 void BM_Mesh_binfuse_tsdf(benchmark::State& state) {
   const Dataset& d = dataset(state.range(0));
-  fusion::SparseGrid<fusion::TsdfVoxel> grid(fusion::GridConfig{d.voxel_mm, 8});
-  fusion::IntegrationConfig config;
-  config.truncation_mm = d.truncation_mm;
-  for (size_t i = 0; i < d.depth.size(); ++i)
-    fusion::integrate(grid, d.depth[i], d.camera, d.poses[i], config, fusion::TsdfPolicy{});
+  const auto grid = fuse_all(d, fusion::TsdfPolicy{});
   size_t triangles = 0;
   for (auto _ : state) triangles = fusion::extract_mesh(grid, fusion::TsdfSurface{}).num_triangles();
   state.SetLabel(d.name);
