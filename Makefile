@@ -3,7 +3,7 @@
 JOBS ?= $(shell nproc)
 RELEASE := build/release
 
-.PHONY: deps configure build demo test sanitize bench check clean
+.PHONY: deps configure build demo test sanitize bench bench-recon check clean
 
 deps:
 	bash scripts/install-deps.sh
@@ -32,6 +32,10 @@ bench: configure
 	bash scripts/install-deps.sh --bench
 	cmake --build --preset release -j $(JOBS) --target binfuse benchmarks
 	bash scripts/bench.sh $(RELEASE)
+
+# The reconstruction benchmark (Table 1, Fig. 8) on the simulated data set: docs/results.md.
+bench-recon: build
+	$(RELEASE)/bin/binfuse bench-recon --work out/bench-recon --out docs --jobs 1
 
 # Only the sanitizer job (ASan + UBSan over the unit tests).
 check: deps

@@ -6,13 +6,11 @@
 #include <chrono>
 #include <fmt/format.h>
 #include <iostream>
+#include <optional>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
-#include "binfuse/fusion/marching_cubes.h"
-#include "binfuse/fusion/observation.h"
-#include "binfuse/fusion/observation_cache.h"
-#include "binfuse/fusion/volume_file.h"
+#include "binfuse/fusion/scene_fusion.h"
 #include "binfuse/io/depth_sequence.h"
 #include "binfuse/io/ply.h"
 #include "command.h"
@@ -36,119 +34,17 @@ struct FuseArgs {
   FuseConfig config;
 };
 
-// --load-volume / --save-volume: the grid starts from a saved volume (its voxel size, block size
-// and truncation win unless a flag asks for a different value, which is an error) and is saved
-// after fusion.
-struct VolumeFiles {
-  std::string load, save;
-  bool voxel_flag = false, block_flag = false, truncation_flag = false;
-};
-
-// TSDF and TSDF w/ W_thr share the volume; so do the three PSDF variants' voxels, but their
-// update rules differ, so a PSDF volume is only resumed with the method that made it.
-std::string volume_method(const std::string& method) { return method == "tsdf-wthr" ? "tsdf" : method; }
-
-template <typename Voxel>
-fusion::SparseGrid<Voxel> start_grid(const VolumeFiles& files, FuseConfig& config) {
-  if (files.load.empty()) return fusion::SparseGrid<Voxel>(config.grid);
-  fusion::VolumeHeader h;
-  fusion::SparseGrid<Voxel> grid = fusion::load_volume<Voxel>(files.load, h);
-  require(h.method == volume_method(config.method),
-          "the volume was fused with method '" + h.method + "', not '" + config.method + "'", files.load,
-          "resume it with --method " + h.method);
-  auto adopt = [&](auto& value, auto from_file, bool flag_given, const std::string& flag) {
-    require(!flag_given || value == from_file,
-            flag + " differs from the loaded volume's value " + fmt::format("{}", from_file), files.load,
-            "leave " + flag + " out when resuming a volume");
-    value = from_file;
-  };
-  adopt(config.grid.voxel_size_mm, h.voxel_size_mm, files.voxel_flag, "--voxel-mm");
-  adopt(config.grid.block_size, h.block_size, files.block_flag, "--block-size");
-  adopt(config.integration.truncation_mm, h.truncation_mm, files.truncation_flag, "--truncation-mm");
-  return grid;
-}
-
-template <typename Voxel>
-void finish_grid(const VolumeFiles& files, const fusion::SparseGrid<Voxel>& grid, const FuseConfig& config) {
-  if (!files.save.empty())
-    fusion::save_volume(files.save, grid, volume_method(config.method), config.integration.truncation_mm);
-}
-
-struct FuseResult {
-  Mesh mesh;
-  size_t blocks = 0;
-  size_t voxels = 0;
-  size_t empty_views = 0;
-  std::vector<std::filesystem::path> snapshots;
-};
-
 // Snapshot k of `out` mesh.ply: mesh_views<k>.ply beside it.
 std::filesystem::path snapshot_path(const std::filesystem::path& out, size_t views) {
   return out.parent_path() / (out.stem().string() + "_views" + std::to_string(views) + ".ply");
 }
 
-// The view loop shared by every method: integrate(v) fuses view v and returns (name, valid
-// pixels); after the view counts listed in `snapshots` the surface is meshed and written.
-template <typename Voxel, typename Surface, typename Integrate>
-FuseResult fuse_views(fusion::SparseGrid<Voxel>& grid, const std::vector<size_t>& views, const Surface& surface,
-                      const std::vector<size_t>& snapshots, const std::filesystem::path& out, Integrate integrate) {
-  FuseResult result;
-  Progress progress("fusing", views.size());
-  for (size_t k = 0; k < views.size(); ++k) {
-    const auto [name, valid_pixels] = integrate(views[k]);
-    if (valid_pixels == 0) ++result.empty_views;
-    progress.step(name);
-    if (std::find(snapshots.begin(), snapshots.end(), k + 1) != snapshots.end() && k + 1 < views.size()) {
-      result.snapshots.push_back(snapshot_path(out, k + 1));
-      io::write_ply(result.snapshots.back(), fusion::extract_mesh(grid, surface));
-    }
-  }
-  progress.done();
-  result.mesh = fusion::extract_mesh(grid, surface);
-  result.blocks = grid.num_blocks();
-  result.voxels = grid.num_voxels();
-  return result;
-}
-
-FuseResult fuse_tsdf(const io::DepthSequence& sequence, const std::vector<size_t>& views, FuseConfig config,
-                     const std::vector<size_t>& snapshots, const std::filesystem::path& out, const VolumeFiles& files) {
-  auto grid = start_grid<fusion::TsdfVoxel>(files, config);
-  const fusion::TsdfPolicy policy(config.tsdf);
-  const float min_weight = config.method == "tsdf-wthr" ? static_cast<float>(config.tsdf.weight_threshold) : 1.0f;
-  FuseResult r = fuse_views(grid, views, fusion::TsdfSurface{min_weight}, snapshots, out, [&](size_t v) {
-    const io::DepthFrame frame = sequence.load(v);
-    const auto stats = fusion::integrate(grid, frame.depth_mm, sequence.camera(), frame.T_world_camera,
-                                         config.integration, policy);
-    return std::pair<std::string, size_t>(frame.name, stats.valid_pixels);
-  });
-  finish_grid(files, grid, config);
-  return r;
-}
-
-FuseResult fuse_psdf(const std::string& input, const io::RobiReadOptions& robi, const std::vector<size_t>& views,
-                     FuseConfig config, const std::vector<size_t>& snapshots, const std::filesystem::path& out,
-                     const VolumeFiles& files, const std::string& cache_dir) {
-  require(io::looks_like_robi_scene(input), "the PSDF needs a ROBI scene with stereo pattern pairs", input,
-          "give a ROBI scene folder (.../<Object>/Scene_<n>) or use --method tsdf for depth-only input");
-  const io::RobiScene scene = io::read_robi_scene(input, robi);
-  auto grid = start_grid<fusion::PsdfVoxel>(files, config);
-  const stereo::InlierModel model =
-      config.inlier_model.empty() ? stereo::InlierModel::builtin_default() : stereo::InlierModel::load(config.inlier_model);
-  fusion::PsdfConfig psdf = config.psdf;
-  psdf.variant = fusion::parse_psdf_variant(config.method);
-  psdf.truncation_mm = config.integration.truncation_mm;
-  const fusion::PsdfSurface surface{static_cast<float>(config.sigma_threshold_mm),
-                                    static_cast<float>(config.inlier_threshold)};
-  std::optional<fusion::ObservationCache> cache;
-  if (!cache_dir.empty()) cache.emplace(cache_dir);
-  FuseResult r = fuse_views(grid, views, surface, snapshots, out, [&](size_t v) {
-    const fusion::Observation obs = cache ? cache->get(scene, v, model) : fusion::build_observation(scene, v, model);
-    const fusion::PsdfPolicy policy(psdf, obs.sigma_mm, obs.inlier_probability);
-    const auto stats = fusion::integrate(grid, obs.depth_mm, obs.camera, obs.T_world_camera, config.integration, policy);
-    return std::pair<std::string, size_t>(obs.name, stats.valid_pixels);
-  });
-  finish_grid(files, grid, config);
-  return r;
+// A flag given together with --load-volume must agree with the loaded volume's value.
+template <typename T>
+void check_resumed(const CLI::App& sub, const std::string& flag, T asked, T loaded, const std::string& volume) {
+  require(sub.count(flag) == 0 || asked == loaded,
+          flag + " differs from the loaded volume's value " + fmt::format("{}", loaded), volume,
+          "leave " + flag + " out when resuming a volume");
 }
 
 // "--snapshots 10,30,88": view counts after which a mesh is written.
@@ -190,19 +86,47 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
   ThreadLimit threads(config.threads);
   const auto start = std::chrono::steady_clock::now();
   const std::vector<size_t> snapshots = parse_snapshots(args.snapshots);
-  VolumeFiles files{args.load_volume, args.save_volume, sub.count("--voxel-mm") > 0, sub.count("--block-size") > 0,
-                    sub.count("--truncation-mm") > 0};
-  const FuseResult r = config.method.rfind("tsdf", 0) == 0
-                           ? fuse_tsdf(*sequence, views, config, snapshots, out, files)
-                           : fuse_psdf(args.input, robi, views, config, snapshots, out, files, args.observation_cache);
-  io::write_ply(out, r.mesh);
+  std::optional<io::RobiScene> scene;
+  if (config.is_psdf()) {
+    require(io::looks_like_robi_scene(args.input), "the PSDF needs a ROBI scene with stereo pattern pairs", args.input,
+            "give a ROBI scene folder (.../<Object>/Scene_<n>) or use --method tsdf for depth-only input");
+    scene = io::read_robi_scene(args.input, robi);
+  }
+  fusion::SceneFusionInputs inputs;
+  inputs.sequence = sequence.get();
+  inputs.robi = scene ? &*scene : nullptr;
+  inputs.observation_cache = args.observation_cache;
+  inputs.load_volume = args.load_volume;
+  const auto fusion = fusion::make_scene_fusion(config, inputs);
+  if (!args.load_volume.empty()) {
+    check_resumed(sub, "--voxel-mm", config.grid.voxel_size_mm, fusion->config().grid.voxel_size_mm, args.load_volume);
+    check_resumed(sub, "--block-size", config.grid.block_size, fusion->config().grid.block_size, args.load_volume);
+    check_resumed(sub, "--truncation-mm", config.integration.truncation_mm,
+                  fusion->config().integration.truncation_mm, args.load_volume);
+  }
+  size_t empty_views = 0;
+  std::vector<std::filesystem::path> written_snapshots;
+  Progress progress("fusing", views.size());
+  for (size_t k = 0; k < views.size(); ++k) {
+    const auto [name, valid_pixels] = fusion->integrate(views[k]);
+    if (valid_pixels == 0) ++empty_views;
+    progress.step(name);
+    if (std::find(snapshots.begin(), snapshots.end(), k + 1) != snapshots.end() && k + 1 < views.size()) {
+      written_snapshots.push_back(snapshot_path(out, k + 1));
+      io::write_ply(written_snapshots.back(), fusion->extract_mesh());
+    }
+  }
+  progress.done();
+  const Mesh mesh = fusion->extract_mesh();
+  if (!args.save_volume.empty()) fusion->save_volume(args.save_volume);
+  io::write_ply(out, mesh);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (r.empty_views > 0)
-    std::cerr << "warning: " << r.empty_views << " of " << views.size() << " views had no valid depth\n";
+  if (empty_views > 0)
+    std::cerr << "warning: " << empty_views << " of " << views.size() << " views had no valid depth\n";
   std::cout << fmt::format("{}: {} views, {} blocks, {} voxels, {} vertices, {} triangles, {:.2f} s -> {}\n",
-                           config.method, views.size(), r.blocks, r.voxels, r.mesh.num_vertices(),
-                           r.mesh.num_triangles(), seconds, out.string());
-  for (const auto& path : r.snapshots) std::cout << "snapshot -> " << path.string() << "\n";
+                           config.method, views.size(), fusion->num_blocks(), fusion->num_voxels(),
+                           mesh.num_vertices(), mesh.num_triangles(), seconds, out.string());
+  for (const auto& path : written_snapshots) std::cout << "snapshot -> " << path.string() << "\n";
 }
 
 const RegisterCommand reg("fuse", [](CLI::App& app) {

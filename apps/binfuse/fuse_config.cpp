@@ -48,21 +48,7 @@ const std::vector<Field>& fields() {
 }  // namespace
 
 void FuseConfig::validate() const {
-  require(method == "tsdf" || method == "tsdf-wthr" || method == "psdf" || method == "psdf-const-pi" ||
-              method == "psdf-const-tau",
-          "unknown fusion method '" + method + "'", "--method",
-          "use tsdf, tsdf-wthr, psdf, psdf-const-pi or psdf-const-tau");
-  require(std::isfinite(sigma_threshold_mm) && sigma_threshold_mm > 0.0, "sigma threshold must be positive, mm",
-          "--sigma-threshold-mm", "use e.g. 0.5");
-  require(inlier_threshold >= 0.0 && inlier_threshold < 1.0, "inlier threshold must be in [0, 1)",
-          "--inlier-threshold", "use e.g. 0.5");
-  grid.validate();
-  psdf.validate();
-  integration.validate();
-  require(std::isfinite(tsdf.max_weight) && tsdf.max_weight >= 0.0, "max weight must be >= 0 (0 = no cap)",
-          "--max-weight", "leave it at 0 for the plain running mean");
-  require(std::isfinite(tsdf.weight_threshold) && tsdf.weight_threshold >= 1.0,
-          "weight threshold W_thr must be >= 1", "--weight-threshold", "the paper uses 3");
+  MethodConfig::validate();
   require(threads >= 0, "thread count must be >= 0", "--threads", "use 0 for all cores");
 }
 

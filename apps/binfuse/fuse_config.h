@@ -7,23 +7,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "binfuse/fusion/integrator.h"
-#include "binfuse/fusion/psdf.h"
-#include "binfuse/fusion/sparse_grid.h"
-#include "binfuse/fusion/tsdf.h"
+#include "binfuse/fusion/scene_fusion.h"
 
 namespace binfuse::cli {
 
-struct FuseConfig {
-  std::string method = "tsdf";            // tsdf | tsdf-wthr | psdf | psdf-const-pi | psdf-const-tau
-  fusion::GridConfig grid;                // voxel_size_mm, block_size
-  fusion::IntegrationConfig integration;  // truncation_mm, depth_min_mm, depth_max_mm
-  fusion::TsdfConfig tsdf;                // max_weight, weight_threshold
-  fusion::PsdfConfig psdf;                // kappa, constant_tau_mm (truncation comes from integration)
-  // Surface gate of the PSDF (SPEC §8). Provisional defaults until the training-split sweep.
-  double sigma_threshold_mm = 0.5;
-  double inlier_threshold = 0.5;
-  std::string inlier_model;               // JSON from train-inlier-model; empty = the built-in model
+// The library's fusion settings plus what only the command line chooses (views, threads).
+struct FuseConfig : fusion::MethodConfig {
   std::string views = "all";              // all | N | list (0,3,10-19,view_7)
   int threads = 0;                        // 0 = all cores
 

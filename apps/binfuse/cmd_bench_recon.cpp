@@ -1,0 +1,458 @@
+// binfuse bench-recon: the paper's reconstruction comparison (SPEC §9, §12; Table 1, Fig. 8) on a
+// simulated ROBI-like benchmark. Phases (each can run on its own; `all` runs them in order):
+//   simulate  7 parts x (F full + L low) bins into <work>/data (reused when already there with
+//             the same settings)
+//   train     the train split (the first `--train-per-bin` scenes of each bin type): an inlier
+//             model trained on it, and the sweep of kappa, sigma_thr and pi_thr; writes
+//             <work>/train/params.json
+//   test      every test scene of this shard (--shard i/n) fused with every method and evaluated:
+//             <work>/results/<Object>_Scene_<n>.json and <work>/fused/<Object>/Scene_<n>/<method>.ply
+//   report    merges the per-scene JSON into <out>/results.json (table1, convergence, sweep) and
+//             writes <out>/results.md with the plots in <out>/img/
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <mutex>
+#include <numeric>
+#include <sstream>
+#include <thread>
+
+#include "binfuse/core/error.h"
+#include "binfuse/core/parallel.h"
+#include "binfuse/eval/scene_evaluation.h"
+#include "binfuse/eval/table1.h"
+#include "binfuse/io/json_util.h"
+#include "binfuse/sim/generator.h"
+#include "binfuse/sim/parts.h"
+#include "command.h"
+#include "fuse_config.h"
+#include "recon_table.h"
+#include "results_report.h"
+
+namespace binfuse::cli {
+namespace {
+
+struct BenchArgs {
+  std::string work = "out/bench-recon";
+  std::string out_dir = "docs";
+  std::string parts = "all";
+  std::string phase = "all";
+  std::string shard = "0/1";
+  std::string commit;
+  int full_bins = 3, low_bins = 2, train_per_bin = 1, views = 0, jobs = 1;
+  double scale = 0.25;
+  uint64_t seed = 7000;
+  size_t convergence_every = 8;
+  bool sweep = true, keep_cache = false;
+  FuseConfig config;
+};
+
+struct SceneRef {
+  std::string part;
+  int number = 0;
+  std::string bin;
+  bool train = false;
+  std::filesystem::path dir(const std::filesystem::path& data) const {
+    return data / part / ("Scene_" + std::to_string(number));
+  }
+  std::string id() const { return part + "_Scene_" + std::to_string(number); }
+};
+
+std::vector<std::string> chosen_parts(const std::string& spec) {
+  if (spec == "all") return sim::part_names();
+  std::vector<std::string> out;
+  std::stringstream ss(spec);
+  for (std::string p; std::getline(ss, p, ',');) {
+    const auto names = sim::part_names();
+    require(std::find(names.begin(), names.end(), p) != names.end(), "unknown part '" + p + "'", "--parts " + spec,
+            "use all or a comma-separated list of " + fmt::format("{}", fmt::join(names, ",")));
+    out.push_back(p);
+  }
+  return out;
+}
+
+// Scenes 1..F are full bins, F+1..F+L low bins; of each bin type the first train_per_bin are train.
+std::vector<SceneRef> benchmark_scenes(const BenchArgs& a) {
+  std::vector<SceneRef> out;
+  for (const auto& part : chosen_parts(a.parts)) {
+    for (int k = 0; k < a.full_bins; ++k) out.push_back({part, 1 + k, "full", k < a.train_per_bin});
+    for (int k = 0; k < a.low_bins; ++k) out.push_back({part, 1 + a.full_bins + k, "low", k < a.train_per_bin});
+  }
+  return out;
+}
+
+std::pair<int, int> parse_shard(const std::string& s) {
+  int i = -1, n = 0;
+  char slash = 0;
+  std::stringstream ss(s);
+  ss >> i >> slash >> n;
+  require(!ss.fail() && slash == '/' && n >= 1 && i >= 0 && i < n && ss.peek() == EOF,
+          "'" + s + "' is not a shard i/n with 0 <= i < n", "--shard", "use e.g. 0/4 ... 3/4, or 0/1 for all");
+  return {i, n};
+}
+
+// Runs fn over the items with `jobs` worker threads (each scene is parallel inside as well);
+// returns the errors (one line per failed item) instead of stopping at the first.
+template <typename Item, typename Fn>
+std::vector<std::string> run_jobs(const std::vector<Item>& items, int jobs, Fn fn) {
+  std::atomic<size_t> next{0};
+  std::mutex mutex;
+  std::vector<std::string> errors;
+  auto worker = [&] {
+    for (size_t i = next++; i < items.size(); i = next++) {
+      try {
+        fn(items[i]);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(mutex);
+        errors.push_back(items[i].id() + ": " + e.what());
+        spdlog::error("{}: {}", items[i].id(), e.what());
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 1; j < std::max(1, jobs); ++j) threads.emplace_back(worker);
+  worker();
+  for (auto& t : threads) t.join();
+  return errors;
+}
+
+void fail_on(const std::vector<std::string>& errors, const std::string& phase) {
+  if (errors.empty()) return;
+  throw Error(fmt::format("{} of the scenes failed in phase {}: {}", errors.size(), phase, fmt::join(errors, "; ")),
+              "bench-recon", "fix the cause and rerun the phase (finished scenes are kept)");
+}
+
+// ---- simulate ----
+bool scene_matches(const std::filesystem::path& dir, const BenchArgs& a, uint64_t seed, const std::string& bin) {
+  if (!io::looks_like_robi_scene(dir) || !std::filesystem::exists(dir / "Sim" / "scene.json")) return false;
+  const nlohmann::json s = io::read_json_file(dir / "Sim" / "scene.json");
+  const size_t expected_views = a.views > 0 ? static_cast<size_t>(a.views) : (bin == "full" ? 88u : 42u);
+  return s.value("seed", uint64_t{0}) == seed && s.value("bin", std::string()) == bin &&
+         s.value("scale", 0.0) == a.scale && s.value("views", nlohmann::json::array()).size() == expected_views;
+}
+
+void phase_simulate(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
+  const std::filesystem::path data = std::filesystem::path(a.work) / "data";
+  size_t reused = 0;
+  for (const auto& s : scenes) {
+    const uint64_t seed = a.seed + static_cast<uint64_t>(s.number);
+    if (scene_matches(s.dir(data), a, seed, s.bin)) {
+      ++reused;
+      continue;
+    }
+    sim::SimulationConfig c;
+    c.out_dir = data;
+    c.object = s.part;
+    c.bin = s.bin;
+    c.first_scene = s.number;
+    c.scenes = 1;
+    c.views = a.views;
+    c.scale = a.scale;
+    c.seed = seed;
+    c.overwrite = true;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto summary = sim::simulate(c);
+    std::cout << fmt::format("simulated {} ({} bin, {} views, {} parts{}) in {:.1f} s\n", s.id(), s.bin,
+                             summary.front().views, summary.front().objects,
+                             summary.front().at_rest ? "" : ", pile not fully at rest",
+                             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  if (reused > 0) std::cout << reused << " scenes reused from " << data.string() << "\n";
+}
+
+// Ground-truth samples at half the voxel size (SPEC §9: 0.25 mm for the paper's 0.5 mm voxels),
+// so that the outlier % per truth sample means the same at every scale.
+eval::TruthConfig truth_config(const BenchArgs& a) {
+  eval::TruthConfig t;
+  t.sample_spacing_mm = a.config.grid.voxel_size_mm / 2.0;
+  return t;
+}
+
+// ---- train ----
+std::filesystem::path self_executable() { return std::filesystem::read_symlink("/proc/self/exe"); }
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+struct SweepPoint {
+  double kappa, sigma, pi;
+  eval::SurfaceMetrics pooled;  // inliers, outliers, samples, reached summed over the train scenes
+  double distance_sum = 0.0;
+};
+
+void pool(eval::SurfaceMetrics& into, double& distance_sum, const eval::SurfaceMetrics& m) {
+  into.inliers += m.inliers;
+  into.outliers += m.outliers;
+  into.evaluated_vertices += m.evaluated_vertices;
+  into.truth_samples += m.truth_samples;
+  into.truth_samples_reached += m.truth_samples_reached;
+  if (m.inliers > 0) distance_sum += m.mean_distance_mm * static_cast<double>(m.inliers);
+}
+
+nlohmann::json pooled_json(const eval::SurfaceMetrics& m, double distance_sum) {
+  auto ratio = [](double x, double y, double s) { return y > 0 ? s * x / y : std::nan(""); };
+  return {{"mean_distance_mm", ratio(distance_sum, static_cast<double>(m.inliers), 1.0)},
+          {"outlier_pct", ratio(static_cast<double>(m.outliers), static_cast<double>(m.truth_samples), 100.0)},
+          {"completeness_pct",
+           ratio(static_cast<double>(m.truth_samples_reached), static_cast<double>(m.truth_samples), 100.0)}};
+}
+
+void phase_train(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
+  const std::filesystem::path work(a.work), data = work / "data", train_dir = work / "train";
+  std::filesystem::create_directories(train_dir);
+  std::vector<SceneRef> train;
+  for (const auto& s : scenes)
+    if (s.train) train.push_back(s);
+  require(!train.empty(), "the train split is empty", "--train-per-bin", "use 1 or more");
+  for (const auto& s : train)
+    require(io::looks_like_robi_scene(s.dir(data)), "train scene " + s.id() + " is missing", s.dir(data).string(),
+            "run the simulate phase first");
+
+  // 1. The inlier model of the train split (the train-inlier-model command of this binary).
+  const std::filesystem::path model = train_dir / "inlier_model.json";
+  std::string cmd = shell_quote(self_executable().string()) + " train-inlier-model";
+  for (const auto& s : train) cmd += " " + shell_quote(s.dir(data).string());
+  cmd += " --out " + shell_quote(model.string());
+  std::cout << "training the inlier model on " << train.size() << " scenes\n" << std::flush;
+  require(std::system(cmd.c_str()) == 0, "training the inlier model failed", cmd, "see the messages above");
+
+  // 2. The sweep: one PSDF fusion per kappa and scene, meshed with every gate.
+  const std::vector<double> kappas = a.sweep ? std::vector<double>{5, 10, 20} : std::vector<double>{a.config.psdf.kappa};
+  const std::vector<double> sigmas = a.sweep ? std::vector<double>{0.75, 1.0, 1.5, 2.0}
+                                             : std::vector<double>{a.config.sigma_threshold_mm};
+  const std::vector<double> pis = a.sweep ? std::vector<double>{0.3, 0.5, 0.7} : std::vector<double>{a.config.inlier_threshold};
+  std::vector<SweepPoint> points;
+  for (double k : kappas)
+    for (double s : sigmas)
+      for (double p : pis) points.push_back({k, s, p, {}, 0.0});
+  eval::SurfaceMetrics reference;  // TSDF w/ W_thr on the same scenes
+  double reference_sum = 0.0;
+  std::mutex mutex;
+  const auto errors = run_jobs(train, a.jobs, [&](const SceneRef& s) {
+    const io::RobiScene scene = io::read_robi_scene(s.dir(data));
+    std::vector<size_t> views(scene.views.size());
+    std::iota(views.begin(), views.end(), size_t{0});
+    const eval::TruthSurface truth = eval::load_truth(scene, views, truth_config(a));
+    const auto sequence = io::open_depth_sequence(scene.scene_dir);
+    fusion::SceneFusionInputs inputs;
+    inputs.sequence = sequence.get();
+    inputs.robi = &scene;
+    inputs.observation_cache = work / "cache" / s.id();
+    fusion::MethodConfig wthr = a.config;
+    wthr.method = "tsdf-wthr";
+    {
+      const auto f = fusion::make_scene_fusion(wthr, inputs);
+      for (size_t v : views) f->integrate(v);
+      const auto m = eval::evaluate_surface(f->extract_mesh(), truth, {}, s.id() + " tsdf-wthr");
+      std::lock_guard<std::mutex> lock(mutex);
+      pool(reference, reference_sum, m);
+    }
+    for (double k : kappas) {
+      fusion::MethodConfig c = a.config;
+      c.method = "psdf";
+      c.psdf.kappa = k;
+      c.inlier_model = model.string();
+      const auto f = fusion::make_scene_fusion(c, inputs);
+      for (size_t v : views) f->integrate(v);
+      for (auto& p : points) {
+        if (p.kappa != k) continue;
+        f->set_surface_gate(p.sigma, p.pi);
+        const Mesh mesh = f->extract_mesh();
+        eval::SurfaceMetrics m;
+        if (!mesh.empty()) m = eval::evaluate_surface(mesh, truth, {}, s.id() + " psdf");
+        else m.truth_samples = truth.samples.size();
+        std::lock_guard<std::mutex> lock(mutex);
+        pool(p.pooled, p.distance_sum, m);
+      }
+    }
+    if (!a.keep_cache) std::filesystem::remove_all(work / "cache" / s.id());
+    std::cout << "swept " << s.id() << "\n" << std::flush;
+  });
+  fail_on(errors, "train");
+
+  // 3. The rule: the smallest mean distance among the gates whose completeness is within 2 points
+  //    of TSDF w/ W_thr's and whose outlier % is no higher; if none qualifies, the largest
+  //    completeness - outlier %.
+  const nlohmann::json ref = pooled_json(reference, reference_sum);
+  const double ref_c = ref["completeness_pct"].get<double>(), ref_o = ref["outlier_pct"].get<double>();
+  nlohmann::json sweep = nlohmann::json::array();
+  int best = -1;
+  bool qualified = false;
+  double best_score = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < points.size(); ++i) {
+    const nlohmann::json m = pooled_json(points[i].pooled, points[i].distance_sum);
+    sweep.push_back({{"kappa", points[i].kappa}, {"sigma_threshold_mm", points[i].sigma},
+                     {"inlier_threshold", points[i].pi}, {"metrics", m}});
+    const double d = m["mean_distance_mm"].get<double>(), c = m["completeness_pct"].get<double>(),
+                 o = m["outlier_pct"].get<double>();
+    if (!std::isfinite(d)) continue;
+    const bool ok = c >= ref_c - 2.0 && o <= ref_o;
+    const double score = ok ? d : -(c - o);
+    if ((ok && (!qualified || score < best_score)) || (!ok && !qualified && score < best_score)) {
+      best = static_cast<int>(i), best_score = score, qualified = ok;
+    }
+  }
+  require(best >= 0, "no PSDF gate of the sweep gave a surface", "bench-recon train", "check the train scenes");
+  const SweepPoint& b = points[static_cast<size_t>(best)];
+  const nlohmann::json params = {
+      {"kappa", b.kappa}, {"sigma_threshold_mm", b.sigma}, {"inlier_threshold", b.pi},
+      {"inlier_model", std::filesystem::absolute(model).string()},
+      {"rule", qualified ? "smallest mean distance with completeness >= TSDF w/ W_thr's - 2 points and outliers <= its"
+                         : "no gate met the rule (completeness >= W_thr's - 2, outliers <= W_thr's): largest completeness - outlier %"},
+      {"reference_tsdf_wthr", ref},
+      {"train_scenes", [&] {
+         nlohmann::json j = nlohmann::json::array();
+         for (const auto& s : train) j.push_back(s.id());
+         return j;
+       }()},
+      {"sweep", sweep}};
+  io::write_json_file(train_dir / "params.json", params, 2);
+  std::cout << fmt::format("chosen on the train split: kappa {}, sigma_thr {} mm, pi_thr {} -> {}\n", b.kappa, b.sigma,
+                           b.pi, (train_dir / "params.json").string());
+}
+
+// ---- test ----
+void phase_test(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
+  const std::filesystem::path work(a.work), data = work / "data";
+  const auto params_path = work / "train" / "params.json";
+  require(std::filesystem::exists(params_path), "the train phase has not run", params_path.string(),
+          "run binfuse bench-recon --phase train first (or --phase all)");
+  const nlohmann::json params = io::read_json_file(params_path);
+  fusion::MethodConfig config = a.config;
+  config.psdf.kappa = params["kappa"].get<double>();
+  config.sigma_threshold_mm = params["sigma_threshold_mm"].get<double>();
+  config.inlier_threshold = params["inlier_threshold"].get<double>();
+  config.inlier_model = params["inlier_model"].get<std::string>();
+  const auto [shard, shards] = parse_shard(a.shard);
+  std::vector<SceneRef> mine;
+  size_t index = 0;
+  for (const auto& s : scenes)
+    if (!s.train && index++ % static_cast<size_t>(shards) == static_cast<size_t>(shard)) mine.push_back(s);
+  std::filesystem::create_directories(work / "results");
+  const auto errors = run_jobs(mine, a.jobs, [&](const SceneRef& s) {
+    const io::RobiScene scene = io::read_robi_scene(s.dir(data));
+    eval::SceneEvaluationConfig c;
+    c.methods = fusion::fusion_methods();
+    c.fusion = config;
+    c.convergence_every = a.convergence_every;
+    c.truth = truth_config(a);
+    c.mesh_dir = work / "fused" / s.part / ("Scene_" + std::to_string(s.number));
+    c.observation_cache = work / "cache" / s.id();
+    std::filesystem::create_directories(c.mesh_dir);
+    const auto t0 = std::chrono::steady_clock::now();
+    const eval::SceneEvaluation e = eval::evaluate_scene(scene, c);
+    nlohmann::json j = e.to_json();
+    j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    io::write_json_file(work / "results" / (s.id() + ".json"), j, 2);
+    if (!a.keep_cache) std::filesystem::remove_all(c.observation_cache);
+    std::cout << format_scene_table(e) << std::flush;
+  });
+  fail_on(errors, "test");
+}
+
+// ---- report ----
+void phase_report(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
+  const std::filesystem::path work(a.work);
+  std::vector<nlohmann::json> results;
+  std::vector<std::string> missing;
+  for (const auto& s : scenes) {
+    if (s.train) continue;
+    const auto path = work / "results" / (s.id() + ".json");
+    if (std::filesystem::exists(path))
+      results.push_back(io::read_json_file(path));
+    else
+      missing.push_back(s.id());
+  }
+  require(!results.empty(), "no per-scene results to merge", (work / "results").string(),
+          "run the test phase first (all shards)");
+  const auto params_path = work / "train" / "params.json";
+  ReconReport report;
+  report.table1 = eval::make_table1(results);
+  report.convergence = eval::make_convergence_table(results);
+  report.train = std::filesystem::exists(params_path) ? io::read_json_file(params_path) : nlohmann::json::object();
+  report.scenes = results;
+  report.missing = missing;
+  report.settings = {{"scale", a.scale},
+                     {"full_bins", a.full_bins},
+                     {"low_bins", a.low_bins},
+                     {"train_per_bin", a.train_per_bin},
+                     {"views", a.views > 0 ? nlohmann::json(a.views) : nlohmann::json("all (88 full / 42 low)")},
+                     {"seed", a.seed},
+                     {"parts", chosen_parts(a.parts)},
+                     {"convergence_every", a.convergence_every},
+                     {"truth_sample_spacing_mm", truth_config(a).sample_spacing_mm},
+                     {"fusion", to_json(a.config)}};
+  report.commit = a.commit.empty() ? current_commit() : a.commit;
+  write_recon_report(a.out_dir, report);
+  if (!missing.empty())
+    std::cerr << "warning: " << missing.size() << " test scenes have no results yet: " << fmt::format("{}", fmt::join(missing, ", "))
+              << "\n";
+}
+
+void run(BenchArgs& a) {
+  a.config.validate();
+  require(a.full_bins >= 0 && a.low_bins >= 0 && a.full_bins + a.low_bins >= 1, "no bins to simulate",
+          "--full-bins / --low-bins", "use e.g. 3 and 2");
+  require(a.train_per_bin >= 1, "the train split needs at least one scene per bin type", "--train-per-bin", "use 1");
+  require(a.jobs >= 1, "--jobs must be at least 1", "--jobs", "use 1 or the number of scenes to run at once");
+  require(a.views >= 0, "--views must be >= 0 (0 = the whole dome)", "--views", "use 0");
+  const std::vector<std::string> phases = {"simulate", "train", "test", "report"};
+  require(a.phase == "all" || std::find(phases.begin(), phases.end(), a.phase) != phases.end(),
+          "unknown phase '" + a.phase + "'", "--phase", "use all, simulate, train, test or report");
+  parse_shard(a.shard);
+  ThreadLimit threads(a.config.threads);
+  const std::vector<SceneRef> scenes = benchmark_scenes(a);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto phase = [&](const std::string& name, auto fn) {
+    if (a.phase != "all" && a.phase != name) return;
+    const auto t = std::chrono::steady_clock::now();
+    std::cout << "== bench-recon: " << name << "\n" << std::flush;
+    fn(a, scenes);
+    std::cout << fmt::format("== {} done in {:.1f} s\n", name,
+                             std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
+  };
+  phase("simulate", phase_simulate);
+  phase("train", phase_train);
+  phase("test", phase_test);
+  phase("report", phase_report);
+  std::cout << fmt::format("bench-recon: {:.1f} s in all\n",
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+}
+
+const RegisterCommand reg("bench-recon", [](CLI::App& app) {
+  auto a = std::make_shared<BenchArgs>();
+  // Defaults for the 0.25-scale images: a pixel covers about 1.7 mm at 450 mm.
+  a->config.grid.voxel_size_mm = 1.5;
+  a->config.integration.truncation_mm = 4.5;
+  CLI::App* sub = app.add_subcommand("bench-recon", "the reconstruction benchmark (Table 1, Fig. 8) on simulated bins");
+  sub->add_option("--work", a->work, "working folder (data/, train/, results/, fused/)")->capture_default_str();
+  sub->add_option("--out", a->out_dir, "where results.md, results.json and img/ go")->capture_default_str();
+  sub->add_option("--phase", a->phase, "all | simulate | train | test | report")->capture_default_str();
+  sub->add_option("--parts", a->parts, "all or a list such as Gear,Zigzag")->capture_default_str();
+  sub->add_option("--full-bins", a->full_bins, "full bins per part")->capture_default_str();
+  sub->add_option("--low-bins", a->low_bins, "low bins per part")->capture_default_str();
+  sub->add_option("--train-per-bin", a->train_per_bin, "train scenes per part and bin type")->capture_default_str();
+  sub->add_option("--scale", a->scale, "image scale (1 = full 1280x1024)")->capture_default_str();
+  sub->add_option("--scene-views", a->views, "views per scene (0 = the whole dome: 88 full / 42 low)")
+      ->capture_default_str();
+  sub->add_option("--seed", a->seed, "scene n uses seed + n")->capture_default_str();
+  sub->add_option("--jobs", a->jobs, "scenes run at once")->capture_default_str();
+  sub->add_option("--shard", a->shard, "test phase: run test scenes k with k % n == i (i/n)")->capture_default_str();
+  sub->add_option("--convergence-every", a->convergence_every, "convergence point every N views (0 = off)")
+      ->capture_default_str();
+  sub->add_option("--commit", a->commit, "commit recorded in the report (default: git rev-parse in the cwd)");
+  sub->add_flag("!--no-sweep", a->sweep, "train: use the given kappa / gate instead of sweeping");
+  sub->add_flag("--keep-cache", a->keep_cache, "keep the per-view observation caches");
+  add_fuse_flags(*sub, a->config);
+  sub->callback([a] { run(*a); });
+});
+
+}  // namespace
+}  // namespace binfuse::cli

@@ -1,0 +1,106 @@
+// binfuse eval: reconstruction accuracy, outliers and completeness against the ground truth
+// (SPEC §9) of a ROBI scene (simulated: exact meshes; real: TSDF of GT_Depth_Raw), for a given
+// mesh (--mesh) or for fusions that it runs itself (--methods), with the convergence curve.
+#include <fmt/format.h>
+
+#include <iostream>
+#include <sstream>
+
+#include "binfuse/core/error.h"
+#include "binfuse/core/parallel.h"
+#include "binfuse/eval/scene_evaluation.h"
+#include "binfuse/io/json_util.h"
+#include "binfuse/io/ply.h"
+#include "command.h"
+#include "fuse_config.h"
+#include "recon_table.h"
+#include "view_selection.h"
+
+namespace binfuse::cli {
+namespace {
+
+struct EvalArgs {
+  std::string scene, mesh, methods, json, mesh_dir, observation_cache, camera_dir;
+  size_t convergence_every = 0;
+  FuseConfig config;
+  eval::TruthConfig truth;
+  eval::SurfaceMetricsConfig metrics;
+};
+
+std::vector<std::string> split_methods(const std::string& spec) {
+  std::vector<std::string> out;
+  std::stringstream ss(spec);
+  for (std::string item; std::getline(ss, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  for (const auto& m : out) {
+    const auto& all = fusion::fusion_methods();
+    require(std::find(all.begin(), all.end(), m) != all.end(), "unknown fusion method '" + m + "'", "--methods " + spec,
+            "use a comma-separated list of tsdf, tsdf-wthr, psdf, psdf-const-pi, psdf-const-tau");
+  }
+  return out;
+}
+
+void run_eval(EvalArgs& a) {
+  require(a.mesh.empty() != a.methods.empty(), "give exactly one of --mesh and --methods", "binfuse eval",
+          "--mesh m.ply evaluates a mesh; --methods tsdf,psdf fuses and evaluates");
+  a.config.validate();
+  io::RobiReadOptions robi;
+  if (!a.camera_dir.empty()) robi.camera_dir = a.camera_dir;
+  const io::RobiScene scene = io::read_robi_scene(a.scene, robi);
+  std::vector<std::string> names;
+  for (const auto& v : scene.views) names.push_back(v.name);
+  const std::vector<size_t> views = select_views(a.config.views, names);
+  ThreadLimit threads(a.config.threads);
+
+  eval::SceneEvaluation e;
+  if (!a.mesh.empty()) {
+    const Mesh mesh = io::read_ply_mesh(a.mesh);
+    e = eval::evaluate_mesh(scene, mesh, std::filesystem::path(a.mesh).stem().string(), views, a.truth, a.metrics);
+  } else {
+    eval::SceneEvaluationConfig c;
+    c.methods = split_methods(a.methods);
+    c.fusion = a.config;
+    c.views = views;
+    c.truth = a.truth;
+    c.metrics = a.metrics;
+    c.convergence_every = a.convergence_every;
+    c.mesh_dir = a.mesh_dir;
+    c.observation_cache = a.observation_cache;
+    if (!c.mesh_dir.empty())
+      require(std::filesystem::is_directory(c.mesh_dir), "the mesh folder does not exist", "--mesh-dir " + a.mesh_dir,
+              "create it first");
+    e = eval::evaluate_scene(scene, c);
+  }
+  std::cout << format_scene_table(e);
+  for (const auto& r : e.methods)
+    for (const auto& w : r.metrics.warnings) std::cerr << "warning: " << w << "\n";
+  if (!a.json.empty()) {
+    nlohmann::json j = e.to_json();
+    j["settings"] = to_json(a.config);
+    io::write_json_file(a.json, j, 2);
+    std::cout << "-> " << a.json << "\n";
+  }
+}
+
+const RegisterCommand reg("eval", [](CLI::App& app) {
+  auto a = std::make_shared<EvalArgs>();
+  CLI::App* sub = app.add_subcommand("eval", "accuracy / outliers / completeness of a mesh or of fusions against the truth");
+  sub->add_option("scene", a->scene, "ROBI scene folder (simulated or real with GT_Depth_Raw)")->required();
+  sub->add_option("--mesh", a->mesh, "evaluate this mesh (.ply, mm, world frame)");
+  sub->add_option("--methods", a->methods, "fuse with these methods and evaluate each, e.g. tsdf,tsdf-wthr,psdf");
+  sub->add_option("--json", a->json, "also write the results as JSON");
+  sub->add_option("--mesh-dir", a->mesh_dir, "--methods: write <method>.ply into this folder");
+  sub->add_option("--convergence-every", a->convergence_every,
+                  "--methods: SDF error of the observed band voxels after every N views (Fig. 8); 0 = off")
+      ->capture_default_str();
+  sub->add_option("--observation-cache", a->observation_cache, "PSDF: per-view cache folder");
+  sub->add_option("--camera-dir", a->camera_dir, "folder with Ensenso_{LEFT,RIGHT,DEPTH}.yml when <root>/cam has none");
+  sub->add_option("--inlier-distance-mm", a->metrics.inlier_distance_mm, "inlier / outlier distance")
+      ->capture_default_str();
+  sub->add_option("--sample-spacing-mm", a->truth.sample_spacing_mm, "ground-truth sample spacing")->capture_default_str();
+  add_fuse_flags(*sub, a->config);
+  sub->callback([a] { run_eval(*a); });
+});
+
+}  // namespace
+}  // namespace binfuse::cli

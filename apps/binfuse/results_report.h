@@ -1,0 +1,29 @@
+// docs/results.md and docs/results.json of the benchmarks: Table 1 (bench-recon), the convergence
+// plots (Fig. 8), the train-split sweep, and Table 2 when bench-detect has added it to results.json.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace binfuse::cli {
+
+struct ReconReport {
+  nlohmann::json table1, convergence, train, settings;
+  std::vector<nlohmann::json> scenes;
+  std::vector<std::string> missing;  // test scenes without results
+  std::string commit;
+};
+
+// `git rev-parse --short HEAD` in the working directory, or "unknown".
+std::string current_commit();
+
+// Merges the report into <out>/results.json (keys other than the recon ones, such as table2, are
+// kept) and rewrites <out>/results.md from it; the plots go to <out>/img/results_*.png.
+void write_recon_report(const std::filesystem::path& out, const ReconReport& report);
+
+// Rewrites <out>/results.md from <out>/results.json (also after bench-detect added table2).
+void write_results_markdown(const std::filesystem::path& out);
+
+}  // namespace binfuse::cli

@@ -1,0 +1,61 @@
+// Fuse one scene with several methods and evaluate each against the ground truth (SPEC §9): the
+// engine behind `binfuse eval --methods` and the reconstruction benchmark.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "binfuse/eval/convergence.h"
+#include "binfuse/eval/surface_metrics.h"
+#include "binfuse/eval/truth_surface.h"
+#include "binfuse/fusion/scene_fusion.h"
+
+namespace binfuse::eval {
+
+// The paper's object categories (SPEC §9): Large Size (Zigzag), Complex Shape (DIN, D-Sub), High
+// Gloss (the other parts). Simulated scenes record it in Sim/scene.json; otherwise it follows from
+// the object name (unknown objects: "other").
+std::string category_of(const io::RobiScene& scene);
+// "full" or "low" from Sim/scene.json; "unknown" for real scenes.
+std::string bin_of(const io::RobiScene& scene);
+
+struct SceneEvaluationConfig {
+  std::vector<std::string> methods = {"tsdf", "tsdf-wthr", "psdf"};
+  fusion::MethodConfig fusion;       // every setting but `method`, which is taken from `methods`
+  std::vector<size_t> views;         // indices into the scene's views; empty = all
+  TruthConfig truth;
+  SurfaceMetricsConfig metrics;
+  // > 0: the convergence curve (Fig. 8) after every this many views and after the last one.
+  size_t convergence_every = 0;
+  std::filesystem::path mesh_dir;           // when set: <mesh_dir>/<method>.ply is written
+  std::filesystem::path observation_cache;  // PSDF per-view cache folder (empty: none)
+};
+
+struct MethodEvaluation {
+  std::string method;
+  SurfaceMetrics metrics;
+  std::vector<ConvergencePoint> convergence;
+  double fuse_seconds = 0.0;
+  size_t vertices = 0, triangles = 0;
+};
+
+struct SceneEvaluation {
+  std::string scene;     // <Object>/Scene_<n>
+  std::string object, category, bin, truth_source;
+  size_t views = 0, truth_samples = 0, truth_samples_drawn = 0;
+  std::vector<MethodEvaluation> methods;
+  nlohmann::json to_json() const;
+};
+
+// Fused methods run one after another (each parallel inside). Throws binfuse::Error for a scene
+// without ground truth or a bad setting.
+SceneEvaluation evaluate_scene(const io::RobiScene& scene, const SceneEvaluationConfig& config);
+
+// Evaluates a given mesh (one "method" named after the file's stem).
+SceneEvaluation evaluate_mesh(const io::RobiScene& scene, const Mesh& mesh, const std::string& name,
+                              const std::vector<size_t>& views, const TruthConfig& truth_config = {},
+                              const SurfaceMetricsConfig& metrics = {});
+
+}  // namespace binfuse::eval

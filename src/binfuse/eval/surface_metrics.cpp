@@ -1,0 +1,141 @@
+#include "binfuse/eval/surface_metrics.h"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "binfuse/core/error.h"
+#include "binfuse/geometry/knn.h"
+
+namespace binfuse::eval {
+
+void SurfaceMetricsConfig::validate() const {
+  require(std::isfinite(inlier_distance_mm) && inlier_distance_mm > 0.0,
+          "the inlier distance must be a positive number of mm", "inlier_distance_mm", "use 2 (SPEC §9)");
+  require(std::isfinite(units_warning_factor) && units_warning_factor > 1.0, "the units warning factor must be > 1",
+          "units_warning_factor", "use 20");
+}
+
+nlohmann::json SurfaceMetrics::to_json() const {
+  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"mean_distance_mm", number(mean_distance_mm)},
+          {"outlier_pct", number(outlier_pct)},
+          {"outlier_pct_of_vertices", number(outlier_pct_of_vertices)},
+          {"completeness_pct", number(completeness_pct)},
+          {"reconstructed_vertices", reconstructed_vertices},
+          {"evaluated_vertices", evaluated_vertices},
+          {"bin_vertices", bin_vertices},
+          {"inliers", inliers},
+          {"outliers", outliers},
+          {"truth_samples", truth_samples},
+          {"truth_samples_reached", truth_samples_reached},
+          {"seconds", seconds},
+          {"warnings", warnings}};
+}
+
+namespace {
+
+struct VertexSums {
+  size_t evaluated = 0, bin = 0, inliers = 0, outliers = 0;
+  double distance_sum = 0.0;
+  void add(const VertexSums& o) {
+    evaluated += o.evaluated, bin += o.bin, inliers += o.inliers, outliers += o.outliers;
+    distance_sum += o.distance_sum;
+  }
+};
+
+double extent(const std::vector<Eigen::Vector3f>& points) {
+  Eigen::AlignedBox3f box;
+  for (const auto& p : points) box.extend(p);
+  return box.isEmpty() ? 0.0 : static_cast<double>(box.diagonal().norm());
+}
+
+}  // namespace
+
+SurfaceMetrics evaluate_surface(const Mesh& reconstruction, const TruthSurface& truth,
+                                const SurfaceMetricsConfig& config, const std::string& where) {
+  config.validate();
+  const auto start = std::chrono::steady_clock::now();
+  require(!reconstruction.vertices.empty(), "the mesh has no vertices", where,
+          "check that fusion produced a surface (thresholds, views)");
+  for (size_t i = 0; i < reconstruction.vertices.size(); ++i)
+    require(reconstruction.vertices[i].allFinite(), "vertex " + std::to_string(i) + " is not finite (NaN or inf)",
+            where, "remove non-finite vertices before evaluating");
+  require(truth.surface != nullptr && !truth.samples.empty(), "the ground truth has no object surface samples",
+          truth.source, "check that the evaluated views see objects");
+
+  SurfaceMetrics m;
+  m.reconstructed_vertices = reconstruction.vertices.size();
+  m.truth_samples = truth.samples.size();
+  const double mesh_extent = extent(reconstruction.vertices);
+  if (truth.object_extent_mm > 0.0 && mesh_extent > 0.0) {
+    const double ratio = mesh_extent / truth.object_extent_mm;
+    if (ratio > config.units_warning_factor || ratio < 1.0 / config.units_warning_factor) {
+      m.warnings.push_back(fmt::format(
+          "{}: its extent ({:.4g}) is {:.3g}x that of the ground-truth objects ({:.4g} mm); is it in the wrong "
+          "units (binfuse works in mm)?",
+          where, mesh_extent, ratio, truth.object_extent_mm));
+      spdlog::warn("{}", m.warnings.back());
+    }
+  }
+
+  const float inlier = static_cast<float>(config.inlier_distance_mm);
+  const ClosestPointSurface& surface = *truth.surface;
+  const VertexSums sums = tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, reconstruction.vertices.size(), 1024), VertexSums{},
+      [&](const tbb::blocked_range<size_t>& r, VertexSums s) {
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          const ClosestPoint c = surface.closest(reconstruction.vertices[i]);
+          if (!c.found || c.label <= 0) {
+            ++s.bin;
+            continue;
+          }
+          ++s.evaluated;
+          if (c.distance <= inlier) {
+            ++s.inliers;
+            s.distance_sum += c.distance;
+          } else {
+            ++s.outliers;
+          }
+        }
+        return s;
+      },
+      [](VertexSums a, const VertexSums& b) {
+        a.add(b);
+        return a;
+      });
+  m.evaluated_vertices = sums.evaluated;
+  m.bin_vertices = sums.bin;
+  m.inliers = sums.inliers;
+  m.outliers = sums.outliers;
+  m.mean_distance_mm = m.inliers > 0 ? sums.distance_sum / static_cast<double>(m.inliers)
+                                     : std::numeric_limits<double>::quiet_NaN();
+  m.outlier_pct = 100.0 * static_cast<double>(m.outliers) / static_cast<double>(m.truth_samples);
+  m.outlier_pct_of_vertices =
+      m.evaluated_vertices > 0 ? 100.0 * static_cast<double>(m.outliers) / static_cast<double>(m.evaluated_vertices) : 0.0;
+
+  // Completeness: nearest reconstructed vertex of every truth sample (k-d tree, exact).
+  const geometry::KdTree tree(reconstruction.vertices);
+  const float inlier_sq = inlier * inlier;
+  m.truth_samples_reached = tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, truth.samples.size(), 4096), size_t{0},
+      [&](const tbb::blocked_range<size_t>& r, size_t count) {
+        std::vector<geometry::Neighbour> nn;
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          tree.knn(truth.samples[i], 1, nn);
+          if (!nn.empty() && nn[0].sq_distance <= inlier_sq) ++count;
+        }
+        return count;
+      },
+      [](size_t a, size_t b) { return a + b; });
+  m.completeness_pct = 100.0 * static_cast<double>(m.truth_samples_reached) / static_cast<double>(m.truth_samples);
+  m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return m;
+}
+
+}  // namespace binfuse::eval

@@ -1,0 +1,241 @@
+#include "binfuse/eval/truth_surface.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+#include "binfuse/core/error.h"
+#include "binfuse/core/hash.h"
+#include "binfuse/fusion/integrator.h"
+#include "binfuse/fusion/marching_cubes.h"
+#include "binfuse/fusion/tsdf.h"
+#include "binfuse/io/cad_import.h"
+#include "binfuse/io/json_util.h"
+#include "binfuse/sim/sim_writer.h"
+
+namespace binfuse::eval {
+
+void TruthConfig::validate() const {
+  auto positive = [](double v, const std::string& name, const std::string& hint) {
+    require(std::isfinite(v) && v > 0.0, name + " must be a positive number, got " + std::to_string(v), name, hint);
+  };
+  positive(sample_spacing_mm, "sample_spacing_mm", "use 0.25 (SPEC §9) or 0.5 for quick checks");
+  require(std::isfinite(seen_tolerance_mm) && seen_tolerance_mm >= 0.0, "seen_tolerance_mm must be >= 0",
+          "seen_tolerance_mm", "the default 0.5 suits any scale");
+  positive(gt_voxel_size_mm, "gt_voxel_size_mm", "use 0.5");
+  positive(gt_truncation_mm, "gt_truncation_mm", "use 2");
+  positive(object_band_mm, "object_band_mm", "use 3");
+}
+
+namespace {
+
+double uniform01(uint64_t& state) {
+  state = splitmix64(state);
+  return static_cast<double>(state >> 11) * 0x1.0p-53;
+}
+
+void append_mesh(Mesh& into, std::vector<int32_t>& labels, const Mesh& part, const Pose& T, int32_t label) {
+  const auto base = static_cast<uint32_t>(into.vertices.size());
+  for (const auto& v : part.vertices) into.vertices.push_back((T * v.cast<double>()).cast<float>());
+  for (const auto& t : part.triangles) {
+    into.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    labels.push_back(label);
+  }
+}
+
+int32_t object_label(const std::string& name) {
+  // "Object_k" -> k
+  const auto pos = name.find_last_of('_');
+  try {
+    return pos == std::string::npos ? -1 : static_cast<int32_t>(std::stoi(name.substr(pos + 1)));
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+Mesh load_object_model(const io::RobiScene& scene) {
+  const auto path = scene.object_model_path();
+  require(std::filesystem::exists(path), "the object model is missing", path.string(),
+          "put the part's STL into <root>/Object_models/ (the simulator writes it)");
+  return io::import_cad(path);
+}
+
+// Keeps the samples that a view sees (see TruthConfig::seen_tolerance_mm).
+void keep_seen_samples(const io::RobiScene& scene, const std::vector<size_t>& views, const nlohmann::json& sim_views,
+                       const TruthConfig& config, TruthSurface& truth) {
+  const size_t n = truth.samples.size();
+  std::vector<std::atomic<uint8_t>> seen(n);
+  for (auto& s : seen) s.store(0);
+  const Camera& cam = scene.rig.left;
+  for (size_t v : views) {
+    const std::string& name = scene.views[v].name;
+    // The exact depth is rendered from the true pose (recorded poses may carry calibration noise).
+    Pose T_world_camera = scene.views[v].T_world_camera;
+    for (const auto& sv : sim_views)
+      if (sv.value("name", std::string()) == name && sv.contains("T_world_left_true"))
+        T_world_camera = io::pose_from_json(sv["T_world_left_true"], "Sim/scene.json " + name);
+    const DepthImage depth = sim::read_sim_exact_depth(scene.scene_dir, name, scene.rig.depth_unit_mm);
+    const LabelImage mask = sim::read_sim_mask(scene.scene_dir, name);
+    require(depth.cols == cam.width && depth.rows == cam.height && mask.size == depth.size,
+            "Sim/Exact_Depth or Sim/Mask of view " + name + " does not match the camera size",
+            scene.scene_dir.string(), "regenerate the scene with binfuse simulate");
+    const Eigen::Matrix4f T_camera_world = T_world_camera.inverse().matrix().cast<float>();
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i) {
+        if (seen[i].load(std::memory_order_relaxed)) continue;
+        const Eigen::Vector3f p = (T_camera_world * truth.samples[i].homogeneous()).head<3>();
+        if (!(p.z() > 0.0f)) continue;
+        const double u = cam.fx * p.x() / p.z() + cam.cx, w = cam.fy * p.y() / p.z() + cam.cy;
+        const int x0 = static_cast<int>(std::lround(u)), y0 = static_cast<int>(std::lround(w));
+        const float tol = static_cast<float>(config.seen_tolerance_mm + p.z() / cam.fx);
+        bool ok = false;
+        for (int dy = -1; dy <= 1 && !ok; ++dy)
+          for (int dx = -1; dx <= 1 && !ok; ++dx) {
+            const int x = x0 + dx, y = y0 + dy;
+            if (x < 0 || y < 0 || x >= depth.cols || y >= depth.rows) continue;
+            const float z = depth(y, x);
+            ok = mask(y, x) == truth.sample_labels[i] && z > 0.0f && std::abs(z - p.z()) <= tol;
+          }
+        if (ok) seen[i].store(1, std::memory_order_relaxed);
+      }
+    });
+  }
+  size_t out = 0;
+  for (size_t i = 0; i < n; ++i)
+    if (seen[i].load()) {
+      truth.samples[out] = truth.samples[i];
+      truth.sample_labels[out] = truth.sample_labels[i];
+      ++out;
+    }
+  truth.samples.resize(out);
+  truth.sample_labels.resize(out);
+}
+
+double object_extent(const Mesh& mesh, const std::vector<int32_t>& labels) {
+  Eigen::AlignedBox3f box;
+  for (size_t t = 0; t < mesh.triangles.size(); ++t)
+    if (labels[t] > 0)
+      for (uint32_t v : mesh.triangles[t]) box.extend(mesh.vertices[v]);
+  return box.isEmpty() ? 0.0 : static_cast<double>(box.diagonal().norm());
+}
+
+TruthSurface truth_from_simulation(const io::RobiScene& scene, const std::vector<size_t>& views,
+                                   const TruthConfig& config) {
+  const nlohmann::json sim = io::read_json_file(scene.scene_dir / "Sim" / "scene.json");
+  require(!scene.objects.empty(), "the scene has no ground-truth object poses",
+          (scene.scene_dir / "GT_world2obj.json").string(), "regenerate the scene with binfuse simulate");
+  const Mesh model = load_object_model(scene);
+  Mesh all;
+  std::vector<int32_t> labels;
+  for (const auto& [name, T] : scene.objects) {
+    const int32_t label = object_label(name);
+    require(label > 0, "object name '" + name + "' is not of the form Object_<k>",
+            (scene.scene_dir / "GT_world2obj.json").string(), "name the objects Object_1, Object_2, ...");
+    append_mesh(all, labels, model, T, label);
+  }
+  const auto bin_path = scene.scene_dir / "Sim" / "bin.stl";
+  if (std::filesystem::exists(bin_path)) append_mesh(all, labels, io::import_cad(bin_path), Pose::Identity(), 0);
+
+  TruthSurface truth;
+  truth.source = "simulation (exact meshes)";
+  sample_surface(all, labels, config.sample_spacing_mm, config.seed, truth.samples, truth.sample_labels);
+  truth.samples_drawn = truth.samples.size();
+  keep_seen_samples(scene, views, sim.value("views", nlohmann::json::array()), config, truth);
+  truth.object_extent_mm = object_extent(all, labels);
+  truth.surface = std::make_unique<ClosestPointSurface>(std::move(all), std::move(labels));
+  return truth;
+}
+
+TruthSurface truth_from_gt_depth(const io::RobiScene& scene, const std::vector<size_t>& views,
+                                 const TruthConfig& config) {
+  fusion::GridConfig grid_config;
+  grid_config.voxel_size_mm = config.gt_voxel_size_mm;
+  fusion::SparseGrid<fusion::TsdfVoxel> grid(grid_config);
+  fusion::IntegrationConfig integration;
+  integration.truncation_mm = config.gt_truncation_mm;
+  const fusion::TsdfPolicy policy(fusion::TsdfConfig{});
+  for (size_t v : views) {
+    if (!scene.views[v].has_gt_depth) continue;
+    fusion::integrate(grid, scene.load_gt_depth(v), scene.rig.left, scene.views[v].T_world_camera, integration, policy);
+  }
+  Mesh mesh = fusion::extract_mesh(grid, fusion::TsdfSurface{1.0f});
+  require(!mesh.triangles.empty(), "TSDF fusion of GT_Depth_Raw gave no surface", scene.gt_depth_dir.string(),
+          "check that the evaluated views have GT depth files");
+  mesh.vertex_attributes.clear();
+  mesh.normals.clear();
+  // Label each GT triangle with the object whose posed model is nearest (within the band).
+  std::vector<int32_t> labels(mesh.triangles.size(), 0);
+  if (std::filesystem::exists(scene.object_model_path()) && !scene.objects.empty()) {
+    const Mesh model = io::import_cad(scene.object_model_path());
+    Mesh objects;
+    std::vector<int32_t> object_labels;
+    for (const auto& [name, T] : scene.objects) append_mesh(objects, object_labels, model, T, object_label(name));
+    const ClosestPointSurface object_surface(std::move(objects), std::move(object_labels));
+    tbb::parallel_for(size_t{0}, mesh.triangles.size(), [&](size_t t) {
+      const auto& tri = mesh.triangles[t];
+      const Eigen::Vector3f c = (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.0f;
+      const ClosestPoint cp = object_surface.closest(c, static_cast<float>(config.object_band_mm));
+      labels[t] = cp.found ? std::max(cp.label, 1) : 0;
+    });
+  } else {
+    std::fill(labels.begin(), labels.end(), 1);  // no models: the whole GT surface counts
+  }
+  TruthSurface truth;
+  truth.source = "TSDF of GT_Depth_Raw";
+  sample_surface(mesh, labels, config.sample_spacing_mm, config.seed, truth.samples, truth.sample_labels);
+  truth.samples_drawn = truth.samples.size();  // the GT mesh is made of seen surface only
+  truth.object_extent_mm = object_extent(mesh, labels);
+  truth.surface = std::make_unique<ClosestPointSurface>(std::move(mesh), std::move(labels));
+  return truth;
+}
+
+}  // namespace
+
+void sample_surface(const Mesh& mesh, const std::vector<int32_t>& labels, double spacing_mm, uint64_t seed,
+                    std::vector<Eigen::Vector3f>& samples, std::vector<int32_t>& sample_labels) {
+  samples.clear();
+  sample_labels.clear();
+  const double per_area = 1.0 / (spacing_mm * spacing_mm);
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    if (labels[t] <= 0) continue;
+    const auto& tri = mesh.triangles[t];
+    const Eigen::Vector3d a = mesh.vertices[tri[0]].cast<double>(), b = mesh.vertices[tri[1]].cast<double>(),
+                          c = mesh.vertices[tri[2]].cast<double>();
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    uint64_t state = splitmix64(seed ^ splitmix64(t + 1));
+    const auto count = static_cast<size_t>(std::floor(area * per_area + uniform01(state)));
+    for (size_t k = 0; k < count; ++k) {
+      double r1 = uniform01(state), r2 = uniform01(state);
+      if (r1 + r2 > 1.0) r1 = 1.0 - r1, r2 = 1.0 - r2;  // fold the square onto the triangle
+      samples.push_back((a + r1 * (b - a) + r2 * (c - a)).cast<float>());
+      sample_labels.push_back(labels[t]);
+    }
+  }
+}
+
+bool is_simulated_scene(const io::RobiScene& scene) {
+  return std::filesystem::exists(scene.scene_dir / "Sim" / "scene.json");
+}
+
+TruthSurface load_truth(const io::RobiScene& scene, const std::vector<size_t>& views, const TruthConfig& config) {
+  config.validate();
+  for (size_t v : views)
+    require(v < scene.views.size(), "view index " + std::to_string(v) + " is out of range", scene.scene_dir.string(),
+            "choose views of the scene");
+  TruthSurface truth;
+  if (is_simulated_scene(scene)) {
+    truth = truth_from_simulation(scene, views, config);
+  } else {
+    const bool any_gt = std::any_of(views.begin(), views.end(), [&](size_t v) { return scene.views[v].has_gt_depth; });
+    require(any_gt, "the scene has no ground truth: neither Sim/scene.json nor GT_Depth_Raw depth maps",
+            scene.scene_dir.string(),
+            "evaluate a simulated scene (binfuse simulate) or a ROBI scene with its GT_Depth_Raw folder");
+    truth = truth_from_gt_depth(scene, views, config);
+  }
+  for (size_t v : views) truth.views.push_back(scene.views[v].name);
+  return truth;
+}
+
+}  // namespace binfuse::eval

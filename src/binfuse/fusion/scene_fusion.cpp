@@ -1,0 +1,152 @@
+#include "binfuse/fusion/scene_fusion.h"
+
+#include <optional>
+
+#include "binfuse/core/error.h"
+#include "binfuse/fusion/marching_cubes.h"
+#include "binfuse/fusion/observation.h"
+#include "binfuse/fusion/observation_cache.h"
+#include "binfuse/fusion/volume_file.h"
+#include "binfuse/stereo/inlier_model.h"
+
+namespace binfuse::fusion {
+
+void MethodConfig::validate() const {
+  const auto& methods = fusion_methods();
+  require(std::find(methods.begin(), methods.end(), method) != methods.end(), "unknown fusion method '" + method + "'",
+          "--method", "use tsdf, tsdf-wthr, psdf, psdf-const-pi or psdf-const-tau");
+  require(std::isfinite(sigma_threshold_mm) && sigma_threshold_mm > 0.0, "sigma threshold must be positive, mm",
+          "--sigma-threshold-mm", "use e.g. 0.5");
+  require(inlier_threshold >= 0.0 && inlier_threshold < 1.0, "inlier threshold must be in [0, 1)",
+          "--inlier-threshold", "use e.g. 0.5");
+  grid.validate();
+  psdf.validate();
+  integration.validate();
+  require(std::isfinite(tsdf.max_weight) && tsdf.max_weight >= 0.0, "max weight must be >= 0 (0 = no cap)",
+          "--max-weight", "leave it at 0 for the plain running mean");
+  require(std::isfinite(tsdf.weight_threshold) && tsdf.weight_threshold >= 1.0,
+          "weight threshold W_thr must be >= 1", "--weight-threshold", "the paper uses 3");
+}
+
+const std::vector<std::string>& fusion_methods() {
+  static const std::vector<std::string> m = {"tsdf", "tsdf-wthr", "psdf", "psdf-const-pi", "psdf-const-tau"};
+  return m;
+}
+
+namespace {
+
+template <typename Voxel>
+SparseGrid<Voxel> start_grid(const std::filesystem::path& load, MethodConfig& config) {
+  if (load.empty()) return SparseGrid<Voxel>(config.grid);
+  VolumeHeader h;
+  SparseGrid<Voxel> grid = load_volume<Voxel>(load, h);
+  require(h.method == config.volume_method(), "the volume was fused with method '" + h.method + "', not '" +
+                                                  config.method + "'",
+          load.string(), "resume it with --method " + h.method);
+  config.grid.voxel_size_mm = h.voxel_size_mm;
+  config.grid.block_size = h.block_size;
+  config.integration.truncation_mm = h.truncation_mm;
+  return grid;
+}
+
+template <typename Voxel, typename Surface>
+class GridFusion : public SceneFusion {
+ public:
+  GridFusion(MethodConfig config, const std::filesystem::path& load) : SceneFusion(std::move(config)) {
+    grid_.emplace(start_grid<Voxel>(load, config_));
+  }
+  Mesh extract_mesh() const override { return fusion::extract_mesh(*grid_, surface_); }
+  size_t num_blocks() const override { return grid_->num_blocks(); }
+  size_t num_voxels() const override { return grid_->num_voxels(); }
+  void save_volume(const std::filesystem::path& path) const override {
+    fusion::save_volume(path, *grid_, config_.volume_method(), config_.integration.truncation_mm);
+  }
+  void visit_observed(const std::function<void(uint32_t, uint32_t, const Eigen::Vector3f&, float)>& fn) const override {
+    const int bs = grid_->block_size();
+    for (size_t slot = 0; slot < grid_->num_blocks(); ++slot) {
+      const Voxel* block = grid_->block(slot);
+      const BlockIndex b = grid_->block_indices()[slot];
+      for (int z = 0; z < bs; ++z)
+        for (int y = 0; y < bs; ++y)
+          for (int x = 0; x < bs; ++x) {
+            const size_t local = grid_->local_index(x, y, z);
+            if (!surface_.usable(block[local])) continue;
+            const VoxelIndex v = b * bs + VoxelIndex(x, y, z);
+            fn(static_cast<uint32_t>(slot), static_cast<uint32_t>(local), grid_->voxel_centre(v),
+               surface_.sdf(block[local]));
+          }
+    }
+  }
+
+ protected:
+  std::optional<SparseGrid<Voxel>> grid_;
+  Surface surface_{};
+};
+
+class TsdfFusion final : public GridFusion<TsdfVoxel, TsdfSurface> {
+ public:
+  TsdfFusion(const MethodConfig& config, const SceneFusionInputs& in)
+      : GridFusion(config, in.load_volume), sequence_(*in.sequence), policy_(config_.tsdf) {
+    surface_.min_weight = config_.method == "tsdf-wthr" ? static_cast<float>(config_.tsdf.weight_threshold) : 1.0f;
+  }
+  void set_surface_gate(double, double) override {
+    throw Error("a TSDF volume has no sigma / inlier-probability gate", config_.method,
+                "sweep the gate of a PSDF method (psdf, psdf-const-pi, psdf-const-tau)");
+  }
+  std::pair<std::string, size_t> integrate(size_t view) override {
+    const io::DepthFrame frame = sequence_.load(view);
+    const auto stats = fusion::integrate(*grid_, frame.depth_mm, sequence_.camera(), frame.T_world_camera,
+                                         config_.integration, policy_);
+    return {frame.name, stats.valid_pixels};
+  }
+
+ private:
+  const io::DepthSequence& sequence_;
+  TsdfPolicy policy_;
+};
+
+class PsdfFusion final : public GridFusion<PsdfVoxel, PsdfSurface> {
+ public:
+  PsdfFusion(const MethodConfig& config, const SceneFusionInputs& in)
+      : GridFusion(config, in.load_volume),
+        scene_(*in.robi),
+        model_(config_.inlier_model.empty() ? stereo::InlierModel::builtin_default()
+                                            : stereo::InlierModel::load(config_.inlier_model)) {
+    psdf_ = config_.psdf;
+    psdf_.variant = parse_psdf_variant(config_.method);
+    psdf_.truncation_mm = config_.integration.truncation_mm;
+    surface_ = PsdfSurface{static_cast<float>(config_.sigma_threshold_mm), static_cast<float>(config_.inlier_threshold)};
+    if (!in.observation_cache.empty()) cache_.emplace(in.observation_cache);
+  }
+  void set_surface_gate(double sigma_threshold_mm, double inlier_threshold) override {
+    config_.sigma_threshold_mm = sigma_threshold_mm;
+    config_.inlier_threshold = inlier_threshold;
+    config_.validate();
+    surface_ = PsdfSurface{static_cast<float>(sigma_threshold_mm), static_cast<float>(inlier_threshold)};
+  }
+  std::pair<std::string, size_t> integrate(size_t view) override {
+    const Observation obs = cache_ ? cache_->get(scene_, view, model_) : build_observation(scene_, view, model_);
+    const PsdfPolicy policy(psdf_, obs.sigma_mm, obs.inlier_probability);
+    const auto stats = fusion::integrate(*grid_, obs.depth_mm, obs.camera, obs.T_world_camera, config_.integration, policy);
+    return {obs.name, stats.valid_pixels};
+  }
+
+ private:
+  const io::RobiScene& scene_;
+  stereo::InlierModel model_;
+  PsdfConfig psdf_;
+  std::optional<ObservationCache> cache_;
+};
+
+}  // namespace
+
+std::unique_ptr<SceneFusion> make_scene_fusion(const MethodConfig& config, const SceneFusionInputs& inputs) {
+  config.validate();
+  require(inputs.sequence != nullptr, "no depth input given", "scene fusion", "open the input with open_depth_sequence");
+  if (!config.is_psdf()) return std::make_unique<TsdfFusion>(config, inputs);
+  require(inputs.robi != nullptr, "the PSDF needs a ROBI scene with stereo pattern pairs", inputs.sequence->description(),
+          "give a ROBI scene folder (.../<Object>/Scene_<n>) or use --method tsdf for depth-only input");
+  return std::make_unique<PsdfFusion>(config, inputs);
+}
+
+}  // namespace binfuse::fusion

@@ -1,0 +1,84 @@
+// One scene fused with one method, a view at a time (the library side of `binfuse fuse`, used by
+// `binfuse eval` and the reconstruction benchmark as well). Hides the voxel type: TSDF and TSDF w/
+// W_thr share the TSDF grid (SPEC §6), the three PSDF variants the PSDF grid (SPEC §7); the
+// surface gate of the method (SPEC §8) is applied when meshing.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+
+#include "binfuse/core/mesh.h"
+#include "binfuse/fusion/integrator.h"
+#include "binfuse/fusion/psdf.h"
+#include "binfuse/fusion/sparse_grid.h"
+#include "binfuse/fusion/tsdf.h"
+#include "binfuse/io/depth_sequence.h"
+#include "binfuse/io/robi.h"
+
+namespace binfuse::fusion {
+
+// Everything that defines a fusion result (the flags of `binfuse fuse` but --views and --threads).
+struct MethodConfig {
+  std::string method = "tsdf";   // tsdf | tsdf-wthr | psdf | psdf-const-pi | psdf-const-tau
+  GridConfig grid;               // voxel_size_mm, block_size
+  IntegrationConfig integration; // truncation_mm, depth_min_mm, depth_max_mm
+  TsdfConfig tsdf;               // max_weight, weight_threshold
+  PsdfConfig psdf;               // kappa, constant_tau_mm (variant and truncation are set from the above)
+  // Surface gate of the PSDF (SPEC §8); defaults chosen on the training split (docs/results.md).
+  double sigma_threshold_mm = 0.5;
+  double inlier_threshold = 0.5;
+  std::string inlier_model;      // JSON from train-inlier-model; empty = the built-in model
+
+  bool is_psdf() const { return method.rfind("psdf", 0) == 0; }
+  // The method a saved volume records: tsdf-wthr shares the TSDF volume.
+  std::string volume_method() const { return method == "tsdf-wthr" ? "tsdf" : method; }
+  // Throws binfuse::Error naming the flag for an unknown method or unusable values.
+  void validate() const;
+};
+
+// All methods, in the order of the paper's tables (TSDF, TSDF w/ W_thr, ours, then the ablations).
+const std::vector<std::string>& fusion_methods();
+
+class SceneFusion {
+ public:
+  virtual ~SceneFusion() = default;
+  // Integrates input view `view`; returns its name and number of valid depth pixels.
+  virtual std::pair<std::string, size_t> integrate(size_t view) = 0;
+  virtual Mesh extract_mesh() const = 0;
+  // PSDF methods: changes the surface gate of SPEC §8 for later extract_mesh() calls (a threshold
+  // sweep meshes one fused volume many times). TSDF methods: binfuse::Error.
+  virtual void set_surface_gate(double sigma_threshold_mm, double inlier_threshold) = 0;
+  virtual size_t num_blocks() const = 0;
+  virtual size_t num_voxels() const = 0;
+  virtual void save_volume(const std::filesystem::path& path) const = 0;
+  // Calls fn(slot, local index, voxel centre (world mm), signed distance (mm)) for every voxel the
+  // method's surface would use (observed; for tsdf-wthr, observed at least W_thr times), in block
+  // slot order. Slots are stable: blocks are only ever appended.
+  virtual void visit_observed(
+      const std::function<void(uint32_t slot, uint32_t local, const Eigen::Vector3f& centre, float sdf_mm)>& fn)
+      const = 0;
+  // The configuration in use (after a loaded volume's voxel size, block size and truncation).
+  const MethodConfig& config() const { return config_; }
+
+ protected:
+  explicit SceneFusion(MethodConfig config) : config_(std::move(config)) {}
+  MethodConfig config_;
+};
+
+struct SceneFusionInputs {
+  const io::DepthSequence* sequence = nullptr;  // depth frames (TSDF); required
+  // The ROBI scene behind `sequence`; PSDF methods need it (stereo pattern pairs).
+  const io::RobiScene* robi = nullptr;
+  std::filesystem::path observation_cache;      // PSDF: per-view cache folder (empty: none)
+  std::filesystem::path load_volume;            // start from this saved volume (empty: empty grid)
+};
+
+// Throws binfuse::Error when a PSDF method has no ROBI scene, or the loaded volume was fused with
+// another method (name the file).
+std::unique_ptr<SceneFusion> make_scene_fusion(const MethodConfig& config, const SceneFusionInputs& inputs);
+
+}  // namespace binfuse::fusion

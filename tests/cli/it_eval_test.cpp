@@ -1,0 +1,102 @@
+// Integration: binfuse eval on a small simulated scene (fuse + evaluate, a given mesh, bad input)
+// and the tiny reconstruction benchmark end to end (2 scenes, few views, 0.25 scale).
+#include <gtest/gtest.h>
+
+#include "binfuse/io/json_util.h"
+#include "binfuse/io/ply.h"
+#include "cli_runner.h"
+#include "test_support.h"
+
+namespace binfuse {
+namespace {
+
+using test::run_binfuse;
+
+TEST(CliEval, FusesEvaluatesAndRefusesBadInput) {
+  test::TempDir dir;
+  const std::string root = (dir.path() / "sim").string();
+  auto r = run_binfuse("simulate --out " + root + " --object Zigzag --bin low --views 5 --scale 0.25 --seed 11");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string scene = root + "/Zigzag/Scene_1";
+  const std::string json = (dir.path() / "eval.json").string();
+  r = run_binfuse("eval " + scene + " --methods tsdf,tsdf-wthr,psdf --voxel-mm 1 --truncation-mm 3 --mesh-dir " +
+                  dir.path().string() + " --convergence-every 2 --json " + json);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("tsdf-wthr"), std::string::npos) << r.output;
+  const nlohmann::json j = io::read_json_file(json);
+  EXPECT_EQ(j["bin"], "low");
+  EXPECT_EQ(j["category"], "large_size");
+  for (const std::string m : {"tsdf", "tsdf-wthr", "psdf"}) {
+    const auto& mj = j["methods"][m];
+    // A matte sheet-metal bracket seen from 5 views: most of it is within 2 mm.
+    EXPECT_LT(mj["mean_distance_mm"].get<double>(), 1.0) << m;
+    EXPECT_GT(mj["completeness_pct"].get<double>(), 30.0) << m;
+    EXPECT_EQ(mj["convergence"].size(), 3u) << m;  // after 2, 4 and 5 views
+  }
+  // W_thr and the PSDF gate drop surface: never more complete than plain TSDF.
+  EXPECT_LE(j["methods"]["tsdf-wthr"]["completeness_pct"].get<double>(),
+            j["methods"]["tsdf"]["completeness_pct"].get<double>() + 1e-9);
+
+  // The written TSDF mesh evaluated on its own gives the same numbers.
+  const std::string tsdf_mesh = (dir.path() / "tsdf.ply").string();
+  const std::string json2 = (dir.path() / "mesh.json").string();
+  r = run_binfuse("eval " + scene + " --mesh " + tsdf_mesh + " --json " + json2);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NEAR(io::read_json_file(json2)["methods"]["tsdf"]["mean_distance_mm"].get<double>(),
+              j["methods"]["tsdf"]["mean_distance_mm"].get<double>(), 1e-9);
+
+  // Bad input: a mesh in metres (warning), an empty mesh, no ground truth, both or neither option.
+  Mesh metres = io::read_ply_mesh(tsdf_mesh);
+  for (auto& v : metres.vertices) v *= 0.001f;
+  io::write_ply(dir.path() / "metres.ply", metres);
+  r = run_binfuse("eval " + scene + " --mesh " + (dir.path() / "metres.ply").string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("wrong units"), std::string::npos) << r.output;
+  io::write_ply(dir.path() / "empty.ply", Mesh{});
+  r = run_binfuse("eval " + scene + " --mesh " + (dir.path() / "empty.ply").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("no vertices"), std::string::npos) << r.output;
+  r = run_binfuse("eval " + scene);
+  EXPECT_EQ(r.status, 2) << r.output;
+  r = run_binfuse("eval " + scene + " --methods tsdf,bogus");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("bogus"), std::string::npos) << r.output;
+  // A real-layout scene without Sim/ and without GT_Depth_Raw has no ground truth.
+  std::filesystem::remove_all(std::filesystem::path(scene) / "Sim");
+  std::filesystem::remove_all(std::filesystem::path(scene) / "GT_Depth_Raw");
+  r = run_binfuse("eval " + scene + " --mesh " + tsdf_mesh);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("no ground truth"), std::string::npos) << r.output;
+}
+
+TEST(CliBenchRecon, TinyBenchmarkRunsEndToEnd) {
+  test::TempDir dir;
+  const std::string work = (dir.path() / "work").string(), out = (dir.path() / "docs").string();
+  const std::string common = " --work " + work + " --out " + out +
+                             " --parts Gear --full-bins 2 --low-bins 0 --scene-views 4 --scale 0.25 --no-sweep"
+                             " --voxel-mm 1.5 --truncation-mm 4.5 --convergence-every 2 --commit test";
+  auto r = run_binfuse("bench-recon" + common);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json j = io::read_json_file(dir.path() / "docs" / "results.json");
+  // Scene 1 trains, scene 2 is the test split.
+  ASSERT_TRUE(j["table1"]["full"]["high_gloss"].contains("psdf")) << j.dump(1);
+  for (const std::string m : {"tsdf", "tsdf-wthr", "psdf", "psdf-const-pi", "psdf-const-tau"}) {
+    const auto& cell = j["table1"]["total"]["all"][m];
+    EXPECT_EQ(cell["scenes"], 1) << m;
+    EXPECT_TRUE(cell["mean_distance_mm"].is_number()) << m;
+    EXPECT_TRUE(j["convergence"]["full"].contains(m)) << m;
+  }
+  EXPECT_EQ(j["train"]["train_scenes"][0], "Gear_Scene_1");
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "docs" / "results.md"));
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "docs" / "img" / "results_convergence_full.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "work" / "fused" / "Gear" / "Scene_2" / "psdf.ply"));
+  // A second run reuses the data set, and report alone re-merges.
+  r = run_binfuse("bench-recon" + common + " --phase report");
+  EXPECT_EQ(r.status, 0) << r.output;
+  r = run_binfuse("bench-recon" + common + " --phase test --shard 2/2");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--shard"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace binfuse

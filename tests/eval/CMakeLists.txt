@@ -1,0 +1,1 @@
+binfuse_test_dir(MODULE eval LABEL unit DEPS binfuse::eval)

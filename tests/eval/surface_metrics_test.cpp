@@ -1,0 +1,135 @@
+// Reconstruction metrics on constructed cases with known answers (issue 7): a square object
+// (label 1, 100 x 100 mm at z = 0) above a bin floor (label 0, z = -30).
+#include "binfuse/eval/surface_metrics.h"
+
+#include <gtest/gtest.h>
+
+#include "binfuse/core/error.h"
+
+namespace binfuse::eval {
+namespace {
+
+void add_square(Mesh& m, std::vector<int32_t>& labels, float half, float z, int32_t label) {
+  const auto b = static_cast<uint32_t>(m.vertices.size());
+  m.vertices.insert(m.vertices.end(), {{-half, -half, z}, {half, -half, z}, {half, half, z}, {-half, half, z}});
+  m.triangles.push_back({b, b + 1, b + 2});
+  m.triangles.push_back({b, b + 2, b + 3});
+  labels.insert(labels.end(), {label, label});
+}
+
+TruthSurface square_truth(double spacing = 0.5) {
+  Mesh m;
+  std::vector<int32_t> labels;
+  add_square(m, labels, 50.0f, 0.0f, 1);
+  add_square(m, labels, 150.0f, -30.0f, 0);
+  TruthSurface t;
+  t.source = "constructed";
+  sample_surface(m, labels, spacing, 1, t.samples, t.sample_labels);
+  t.samples_drawn = t.samples.size();
+  t.object_extent_mm = std::sqrt(2.0) * 100.0;
+  t.surface = std::make_unique<ClosestPointSurface>(std::move(m), std::move(labels));
+  return t;
+}
+
+// A reconstruction: a regular grid of vertices on the square (x, y in [x0, x1]) at height z.
+Mesh grid_mesh(float x0, float x1, float z, float step = 0.5f) {
+  Mesh m;
+  for (float x = x0; x <= x1 + 1e-4f; x += step)
+    for (float y = -50.0f; y <= 50.0f + 1e-4f; y += step) m.vertices.emplace_back(x, y, z);
+  return m;
+}
+
+TEST(SampleSurface, CountAndSpreadFollowTheArea) {
+  const TruthSurface t = square_truth(0.5);
+  // Only the object (label 1) is sampled: 100 x 100 mm / 0.25 mm^2 = 40000 samples (+-2 rounding).
+  EXPECT_NEAR(static_cast<double>(t.samples.size()), 40000.0, 2.0);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : t.samples) mean += p.cast<double>();
+  mean /= static_cast<double>(t.samples.size());
+  EXPECT_NEAR(mean.x(), 0.0, 0.5);
+  EXPECT_NEAR(mean.y(), 0.0, 0.5);
+  for (int32_t l : t.sample_labels) ASSERT_EQ(l, 1);
+}
+
+TEST(SurfaceMetrics, TruthItselfIsPerfect) {
+  const TruthSurface t = square_truth();
+  Mesh m;
+  m.vertices = t.samples;
+  const SurfaceMetrics r = evaluate_surface(m, t);
+  EXPECT_NEAR(r.mean_distance_mm, 0.0, 1e-5);
+  EXPECT_EQ(r.outliers, 0u);
+  EXPECT_DOUBLE_EQ(r.completeness_pct, 100.0);
+  EXPECT_EQ(r.evaluated_vertices, t.samples.size());
+  EXPECT_TRUE(r.warnings.empty());
+}
+
+TEST(SurfaceMetrics, ShiftedByOneMillimetreHasMeanOne) {
+  const TruthSurface t = square_truth();
+  const SurfaceMetrics r = evaluate_surface(grid_mesh(-50, 50, 1.0f), t);
+  EXPECT_NEAR(r.mean_distance_mm, 1.0, 1e-5);
+  EXPECT_EQ(r.outliers, 0u);
+  EXPECT_DOUBLE_EQ(r.completeness_pct, 100.0);
+}
+
+TEST(SurfaceMetrics, HalfTheSurfaceMissingHalvesCompleteness) {
+  const TruthSurface t = square_truth();
+  // Vertices cover x in [-50, 0] at z = 0; samples up to 2 mm beyond the cut are reached as well:
+  // expected fraction (50 + 2) / 100 of the area.
+  const SurfaceMetrics r = evaluate_surface(grid_mesh(-50, 0, 0.0f), t);
+  EXPECT_NEAR(r.completeness_pct, 52.0, 0.6);
+  EXPECT_NEAR(r.mean_distance_mm, 0.0, 1e-5);
+}
+
+TEST(SurfaceMetrics, FarTrianglesAreOutliersAndLeaveTheMeanAlone) {
+  const TruthSurface t = square_truth();
+  Mesh m = grid_mesh(-50, 50, 1.0f);
+  const size_t good = m.vertices.size();
+  // 500 vertices 10 mm above the object: closest truth is the object, distance 10 > 2 mm.
+  for (int k = 0; k < 500; ++k) m.vertices.emplace_back(-40.0f + 0.1f * static_cast<float>(k), 0.0f, 10.0f);
+  const SurfaceMetrics r = evaluate_surface(m, t);
+  EXPECT_EQ(r.outliers, 500u);
+  EXPECT_EQ(r.inliers, good);
+  EXPECT_NEAR(r.mean_distance_mm, 1.0, 1e-5);
+  EXPECT_NEAR(r.outlier_pct, 100.0 * 500.0 / static_cast<double>(t.samples.size()), 1e-9);
+  EXPECT_NEAR(r.outlier_pct_of_vertices, 100.0 * 500.0 / static_cast<double>(good + 500), 1e-9);
+}
+
+TEST(SurfaceMetrics, BinVerticesAreNotEvaluated) {
+  const TruthSurface t = square_truth();
+  Mesh m = grid_mesh(-50, 50, 0.0f);
+  const size_t object_vertices = m.vertices.size();
+  // Vertices on the bin floor outside the object's footprint, and 5 mm above the floor there.
+  for (int k = 0; k < 300; ++k) m.vertices.emplace_back(100.0f, -100.0f + static_cast<float>(k) * 0.5f, -30.0f);
+  for (int k = 0; k < 200; ++k) m.vertices.emplace_back(120.0f, static_cast<float>(k) * 0.5f, -25.0f);
+  const SurfaceMetrics r = evaluate_surface(m, t);
+  EXPECT_EQ(r.bin_vertices, 500u);
+  EXPECT_EQ(r.evaluated_vertices, object_vertices);
+  EXPECT_EQ(r.outliers, 0u);
+}
+
+TEST(SurfaceMetrics, BadInputIsRefusedWithTheMeshNamed) {
+  const TruthSurface t = square_truth();
+  try {
+    evaluate_surface(Mesh{}, t, {}, "empty.ply");
+    FAIL() << "an empty mesh was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("empty.ply"), std::string::npos) << e.what();
+  }
+  Mesh nan = grid_mesh(-50, 50, 0.0f);
+  nan.vertices[7].x() = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(evaluate_surface(nan, t, {}, "nan.ply"), Error);
+  TruthSurface none;
+  EXPECT_THROW(evaluate_surface(grid_mesh(-50, 50, 0.0f), none), Error);
+}
+
+TEST(SurfaceMetrics, WarnsForAMeshInMetres) {
+  const TruthSurface t = square_truth();
+  Mesh m = grid_mesh(-50, 50, 0.0f);
+  for (auto& v : m.vertices) v *= 0.001f;
+  const SurfaceMetrics r = evaluate_surface(m, t, {}, "metres.ply");
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("units"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace binfuse::eval
