@@ -1,0 +1,285 @@
+#include "binfuse/pose/ppf_detector.h"
+
+#include <spdlog/spdlog.h>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <cmath>
+#include <numbers>
+
+#include "binfuse/core/error.h"
+#include "binfuse/geometry/knn.h"
+#include "binfuse/geometry/normals.h"
+#include "binfuse/pose/pose_clustering.h"
+#include "binfuse/pose/sampling.h"
+
+namespace binfuse::pose {
+
+namespace {
+constexpr float kPi = std::numbers::pi_v<float>;
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+void PpfConfig::validate(const std::string& where) const {
+  model.validate(where + ".model");
+  require(normal_neighbours >= 3, "scene normal estimation needs k >= 3", where + ".normal_neighbours",
+          "use 10");
+  require(viewpoint.allFinite(), "the viewpoint must be finite", where + ".viewpoint",
+          "pass the camera centre in the scene frame");
+  require(std::isfinite(scene_normal_cluster_deg) && scene_normal_cluster_deg > 0.0 &&
+              scene_normal_cluster_deg <= 180.0,
+          "the scene normal cluster angle must be in (0, 180] degrees",
+          where + ".scene_normal_cluster_deg", "use 30");
+  require(reference_point_step >= 1, "the reference point step must be >= 1",
+          where + ".reference_point_step", "use 5 (every 5th scene point)");
+  require(std::isfinite(peak_ratio) && peak_ratio > 0.0 && peak_ratio <= 1.0,
+          "the peak ratio must be in (0, 1]", where + ".peak_ratio", "use 0.8");
+  require(max_peaks_per_reference >= 1, "at least one peak per reference point is needed",
+          where + ".max_peaks_per_reference", "use 16");
+  require(std::isfinite(cluster_translation_ratio) && cluster_translation_ratio > 0.0,
+          "the cluster translation ratio must be positive", where + ".cluster_translation_ratio",
+          "use 0.1 (x d)");
+  require(std::isfinite(cluster_rotation_deg) && cluster_rotation_deg > 0.0 && cluster_rotation_deg <= 180.0,
+          "the cluster rotation threshold must be in (0, 180] degrees", where + ".cluster_rotation_deg",
+          "use 12");
+  require(max_hypotheses >= 1, "the number of hypotheses must be at least 1",
+          where + ".max_hypotheses", "use 1 or more (the CLI's --top)");
+  require(std::isfinite(icp_max_correspondence_ratio) && std::isfinite(icp_min_correspondence_ratio) &&
+              icp_min_correspondence_ratio > 0.0 && icp_min_correspondence_ratio <= icp_max_correspondence_ratio,
+          "the ICP correspondence ratios must satisfy 0 < min <= max", where + ".icp_*_correspondence_ratio",
+          "use 0.02 and 0.1 (x d)");
+  require(std::isfinite(icp_voxel_ratio) && icp_voxel_ratio > 0.0, "the ICP voxel ratio must be positive",
+          where + ".icp_voxel_ratio", "use 0.01 (x d)");
+  require(icp_max_points >= 6, "ICP needs at least 6 scene points", where + ".icp_max_points", "use 1000");
+  require(feature_spread_fraction >= 0.0f && feature_spread_fraction <= 0.5f && alpha_spread_fraction >= 0.0f &&
+              alpha_spread_fraction <= 0.5f,
+          "the spread fractions must be in [0, 0.5]", where + ".*_spread_fraction",
+          "use 0.5 (always the nearer neighbour) or 0 (no spreading)");
+  if (crop_box)
+    require(!crop_box->isEmpty(), "the crop box is empty (min > max)", where + ".crop_box",
+            "give min <= max on every axis");
+}
+
+PointCloud preprocess_scene(const PointCloud& scene, const PpfModel& model, const PpfConfig& config,
+                            PpfStats& stats, const std::string& where,
+                            std::vector<Eigen::Vector3f>* icp_scene) {
+  scene.validate(where);
+  stats.input_points = scene.size();
+  require(!scene.empty(), "the scene has no points", where,
+          "pass a cloud or mesh with vertices (or a view with depth)");
+  const bool keep_normals = scene.has_normals() && !config.recompute_normals;
+  PointCloud cropped;
+  cropped.points.reserve(scene.size());
+  if (keep_normals) cropped.normals.reserve(scene.size());
+  for (size_t i = 0; i < scene.size(); ++i) {
+    const Eigen::Vector3f& p = scene.points[i];
+    if (!p.allFinite()) continue;
+    if (config.crop_box && !config.crop_box->contains(p)) continue;
+    if (keep_normals) {
+      const Eigen::Vector3f& n = scene.normals[i];
+      const float len = n.norm();
+      if (!std::isfinite(len) || len < 0.5f) continue;  // a missing normal: drop the point
+      cropped.normals.push_back(n / len);
+    }
+    cropped.points.push_back(p);
+  }
+  stats.cropped_points = cropped.size();
+  require(!cropped.empty(),
+          config.crop_box ? "no scene point lies inside the crop box" : "the scene has no finite points",
+          where, config.crop_box ? "check the crop box (mm, scene frame)" : "pass a cloud with valid points");
+  Eigen::AlignedBox3f box;
+  for (const auto& p : cropped.points) box.extend(p);
+  const double extent = box.diagonal().norm();
+  require(extent >= 0.1 * model.diameter_mm,
+          "the scene's extent (" + std::to_string(extent) + " mm) is far smaller than the model's diameter (" +
+              std::to_string(model.diameter_mm) + " mm)",
+          where, "check that model and scene use the same unit (mm)");
+  VoxelSubsampleConfig vc;
+  vc.voxel_mm = model.quantisation.distance_step_mm;
+  vc.normal_cluster_deg = config.scene_normal_cluster_deg;
+  PointCloud sub = voxel_subsample(cropped, vc);
+  if (icp_scene != nullptr) {
+    PointCloud bare;
+    bare.points = cropped.points;
+    VoxelSubsampleConfig fine;
+    fine.voxel_mm = config.icp_voxel_ratio * model.diameter_mm;
+    *icp_scene = voxel_subsample(bare, fine).points;
+  }
+  if (!sub.has_normals()) {
+    geometry::NormalEstimationConfig nc;
+    nc.neighbours = config.normal_neighbours;
+    geometry::estimate_normals(sub, config.viewpoint, nc);
+    stats.normals_estimated = sub.size();
+  }
+  stats.scene_points = sub.size();
+  return sub;
+}
+
+namespace {
+
+struct Peak {
+  uint32_t reference = 0;  // scene point
+  uint32_t model_point = 0;
+  int alpha_bin = 0;
+  uint32_t votes = 0;
+};
+
+// Votes of one reference point; appends its peaks (highest first) to out.
+void vote_reference(const PpfModel& model, const PointCloud& scene, const geometry::KdTree& tree,
+                    uint32_t r, const PpfConfig& config, std::vector<uint32_t>& acc,
+                    std::vector<geometry::Neighbour>& found, std::vector<Peak>& out, size_t& pairs) {
+  const int A = model.quantisation.angle_bins;
+  const auto Au = static_cast<size_t>(A);
+  std::fill(acc.begin(), acc.end(), 0u);
+  const Eigen::Vector3f& pr = scene.points[r];
+  const Eigen::Vector3f& nr = scene.normals[r];
+  const Eigen::Isometry3f Ts = canonical_transform(pr, nr);
+  tree.radius(pr, static_cast<float>(model.diameter_mm), found);
+  const float alpha_step = 2.0f * kPi / static_cast<float>(A);
+  uint32_t keys[16];
+  const float spread = config.alpha_spread_fraction;
+  for (const geometry::Neighbour& nb : found) {
+    if (nb.index == r) continue;
+    const Eigen::Vector3f& pj = scene.points[nb.index];
+    QuantisedFeature qf;
+    if (!quantise(compute_ppf(pr, nr, pj, scene.normals[nb.index]), model.quantisation, qf)) continue;
+    ++pairs;
+    const float alpha_s = planar_angle(Ts, pj);
+    const int nk = neighbour_keys(qf, model.quantisation, config.feature_spread_fraction, keys);
+    for (int k = 0; k < nk; ++k) {
+      for (const PpfEntry& e : model.bucket(keys[k])) {
+        float x = (e.alpha - alpha_s + kPi) / alpha_step;  // in (-A, 2A)
+        if (x < 0.0f) x += static_cast<float>(A);
+        if (x >= static_cast<float>(A)) x -= static_cast<float>(A);
+        int b = static_cast<int>(x);
+        if (b >= A) b = A - 1;
+        uint32_t* row = acc.data() + static_cast<size_t>(e.model_point) * Au;
+        ++row[b];
+        const float frac = x - static_cast<float>(b);
+        if (frac < spread && frac < 0.5f) ++row[b == 0 ? A - 1 : b - 1];
+        else if (frac >= 1.0f - spread && frac >= 0.5f) ++row[b == A - 1 ? 0 : b + 1];
+      }
+    }
+  }
+  const uint32_t best = *std::max_element(acc.begin(), acc.end());
+  if (best == 0) return;
+  const auto threshold = static_cast<uint32_t>(std::ceil(config.peak_ratio * best));
+  const size_t first = out.size();
+  for (size_t c = 0; c < acc.size(); ++c)
+    if (acc[c] >= threshold && acc[c] > 0)
+      out.push_back({r, static_cast<uint32_t>(c / Au), static_cast<int>(c % Au), acc[c]});
+  std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+                   [](const Peak& a, const Peak& b) { return a.votes > b.votes; });
+  const size_t cap = first + static_cast<size_t>(config.max_peaks_per_reference);
+  if (out.size() > cap) out.resize(cap);
+}
+
+}  // namespace
+
+PpfDetection detect(const PpfModel& model, const PointCloud& scene, const PpfConfig& config,
+                    const std::string& where) {
+  config.validate("PPF config");
+  require(!model.points.empty() && model.offsets.size() == model.quantisation.key_count() + 1ull,
+          "the PPF model is empty or inconsistent", "model", "train the model first");
+  PpfDetection det;
+  auto t0 = std::chrono::steady_clock::now();
+  det.scene = preprocess_scene(scene, model, config, det.stats, where,
+                               config.refine_icp ? &det.icp_scene : nullptr);
+  const PointCloud& s = det.scene;
+  const geometry::KdTree tree(s.points);
+  det.stats.preprocess_s = seconds_since(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  const auto step = static_cast<size_t>(config.reference_point_step);
+  const size_t num_refs = (s.size() + step - 1) / step;
+  det.stats.reference_points = num_refs;
+  std::vector<std::vector<Peak>> peaks(num_refs);
+  std::vector<size_t> pair_counts(num_refs, 0);
+  const size_t acc_size = model.points.size() * static_cast<size_t>(model.quantisation.angle_bins);
+  struct Scratch {
+    std::vector<uint32_t> acc;
+    std::vector<geometry::Neighbour> found;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, num_refs, 8), [&](const tbb::blocked_range<size_t>& range) {
+    Scratch& sc = scratch.local();
+    if (sc.acc.size() != acc_size) sc.acc.assign(acc_size, 0u);
+    for (size_t i = range.begin(); i < range.end(); ++i)
+      vote_reference(model, s, tree, static_cast<uint32_t>(i * step), config, sc.acc, sc.found, peaks[i],
+                     pair_counts[i]);
+  });
+  std::vector<VotedPose> poses;
+  for (size_t i = 0; i < num_refs; ++i) {
+    det.stats.pairs += pair_counts[i];
+    for (const Peak& p : peaks[i]) {
+      const Eigen::Isometry3f Ts = canonical_transform(s.points[p.reference], s.normals[p.reference]);
+      const Eigen::Isometry3f Tm = canonical_transform(model.points[p.model_point], model.normals[p.model_point]);
+      const float alpha = alpha_bin_centre(p.alpha_bin, model.quantisation.angle_bins);
+      const Eigen::Isometry3f T = Ts.inverse() * Eigen::AngleAxisf(alpha, Eigen::Vector3f::UnitX()) * Tm;
+      VotedPose vp;
+      vp.T_scene_model = T.cast<double>();
+      vp.votes = static_cast<float>(p.votes);
+      poses.push_back(vp);
+    }
+  }
+  det.stats.voted_poses = poses.size();
+  det.stats.voting_s = seconds_since(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  PoseClusteringConfig cc;
+  cc.max_translation_mm = config.cluster_translation_ratio * model.diameter_mm;
+  cc.max_rotation_deg = config.cluster_rotation_deg;
+  std::vector<PoseCluster> clusters = cluster_poses(poses, model.centroid.cast<double>(), cc);
+  det.stats.clusters = clusters.size();
+  if (clusters.size() > static_cast<size_t>(config.max_hypotheses))
+    clusters.resize(static_cast<size_t>(config.max_hypotheses));
+  det.stats.clustering_s = seconds_since(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  det.hypotheses.resize(clusters.size());
+  IcpConfig icp = config.icp;
+  icp.max_correspondence_mm = config.icp_max_correspondence_ratio * model.diameter_mm;
+  icp.min_correspondence_mm = config.icp_min_correspondence_ratio * model.diameter_mm;
+  std::unique_ptr<geometry::KdTree> icp_tree, model_tree;
+  if (config.refine_icp && !det.icp_scene.empty() && !model.icp_points.empty()) {
+    icp_tree = std::make_unique<geometry::KdTree>(det.icp_scene);
+    model_tree = std::make_unique<geometry::KdTree>(model.icp_points);
+  }
+  tbb::parallel_for(size_t{0}, clusters.size(), [&](size_t k) {
+    PoseHypothesis& h = det.hypotheses[k];
+    h.T_unrefined = clusters[k].T_scene_model;
+    h.T_scene_model = h.T_unrefined;
+    h.score = clusters[k].score;
+    h.votes = clusters[k].best_votes;
+    h.cluster_size = clusters[k].size;
+    if (!icp_tree) return;
+    // The scene points within reach of the model under this pose, evenly strided.
+    std::vector<geometry::Neighbour> near;
+    const Eigen::Vector3f c = (h.T_unrefined * model.centroid.cast<double>()).cast<float>();
+    icp_tree->radius(c, static_cast<float>(model.radius_mm + icp.max_correspondence_mm), near);
+    std::sort(near.begin(), near.end(), [](const auto& a, const auto& b) { return a.index < b.index; });
+    const size_t stride = std::max<size_t>(1, (near.size() + static_cast<size_t>(config.icp_max_points) - 1) /
+                                                  static_cast<size_t>(config.icp_max_points));
+    std::vector<Eigen::Vector3f> pts;
+    for (size_t i = 0; i < near.size(); i += stride) pts.push_back(det.icp_scene[near[i].index]);
+    h.icp = refine_point_to_plane(pts, *model_tree, model.icp_normals, h.T_unrefined, icp);
+    h.T_scene_model = h.icp.T_scene_model;
+    h.refined = true;
+  });
+  det.stats.icp_s = seconds_since(t0);
+  spdlog::debug("ppf: {} scene points, {} references, {} pairs, {} poses, {} clusters; "
+                "{:.3f} s preprocess, {:.3f} s voting, {:.3f} s clustering, {:.3f} s ICP",
+                det.stats.scene_points, det.stats.reference_points, det.stats.pairs, det.stats.voted_poses,
+                det.stats.clusters, det.stats.preprocess_s, det.stats.voting_s, det.stats.clustering_s,
+                det.stats.icp_s);
+  return det;
+}
+
+}  // namespace binfuse::pose

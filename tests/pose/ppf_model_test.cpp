@@ -1,0 +1,125 @@
+// PPF model: sampling and table contents against brute force, save / load, damaged files, a
+// model cloud without normals.
+#include "binfuse/pose/ppf_model.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "binfuse/core/error.h"
+#include "binfuse/pose/sampling.h"
+#include "binfuse/sim/parts.h"
+#include "test_support.h"
+
+namespace binfuse::pose {
+namespace {
+
+const PpfModel& gear_model() {
+  static const PpfModel m = train_ppf_model(sim::make_part("Gear").mesh);
+  return m;
+}
+
+TEST(PpfModel, DiameterStepAndSamples) {
+  const sim::PartModel gear = sim::make_part("Gear");
+  const PpfModel& m = gear_model();
+  EXPECT_NEAR(m.diameter_mm, gear.diameter_mm, 1e-6);  // the simulator's own vertex diameter
+  EXPECT_NEAR(m.quantisation.distance_step_mm, 0.05 * m.diameter_mm, 1e-9);
+  EXPECT_EQ(m.quantisation.distance_bins, 21);
+  EXPECT_EQ(m.quantisation.angle_bins, 30);
+  ASSERT_GT(m.points.size(), 100u);
+  ASSERT_EQ(m.points.size(), m.normals.size());
+  for (const auto& n : m.normals) EXPECT_NEAR(n.norm(), 1.0f, 1e-4f);
+}
+
+TEST(PpfModel, TableHoldsEveryPairCloserThanDOnceUnderItsKey) {
+  const PpfModel& m = gear_model();
+  size_t expected = 0;
+  const size_t n = m.points.size();
+  // Brute force over a few reference points: each pair's entry is in its key's bucket.
+  for (size_t i = 0; i < n; i += n / 7) {
+    for (size_t j = 0; j < n; ++j) {
+      if (j == i) continue;
+      QuantisedFeature qf;
+      if (!quantise(compute_ppf(m.points[i], m.normals[i], m.points[j], m.normals[j]), m.quantisation, qf))
+        continue;
+      const float alpha = planar_angle(canonical_transform(m.points[i], m.normals[i]), m.points[j]);
+      bool found = false;
+      for (const PpfEntry& e : m.bucket(feature_key(qf, m.quantisation.feature_angle_bins())))
+        found |= e.model_point == i && e.alpha == alpha;
+      EXPECT_TRUE(found) << i << " " << j;
+    }
+  }
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j < n; ++j)
+      if (j != i && (m.points[i] - m.points[j]).norm() < 21.0 * m.quantisation.distance_step_mm) ++expected;
+  EXPECT_NEAR(static_cast<double>(m.pair_count()), static_cast<double>(expected), 0.001 * static_cast<double>(expected));
+}
+
+TEST(PpfModel, SaveLoadRoundTrip) {
+  test::TempDir tmp;
+  save_ppf_model(tmp / "gear.ppf", gear_model());
+  const PpfModel back = load_ppf_model(tmp / "gear.ppf");
+  EXPECT_EQ(back.diameter_mm, gear_model().diameter_mm);
+  EXPECT_EQ(back.points, gear_model().points);
+  EXPECT_EQ(back.offsets, gear_model().offsets);
+  ASSERT_EQ(back.entries.size(), gear_model().entries.size());
+  EXPECT_EQ(back.entries.back().alpha, gear_model().entries.back().alpha);
+}
+
+TEST(PpfModel, RefusesTruncatedCorruptAndForeignFiles) {
+  test::TempDir tmp;
+  save_ppf_model(tmp / "m.ppf", gear_model());
+  std::string bytes;
+  {
+    std::ifstream in(tmp / "m.ppf", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  auto write = [&](const std::string& name, const std::string& b) {
+    std::ofstream(tmp / name, std::ios::binary) << b;
+    return tmp / name;
+  };
+  auto message = [](const std::filesystem::path& p) {
+    try {
+      load_ppf_model(p);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(write("trunc.ppf", bytes.substr(0, bytes.size() / 2))).find("checksum"), std::string::npos);
+  std::string corrupt = bytes;
+  corrupt[corrupt.size() / 3] ^= 0x55;
+  EXPECT_NE(message(write("corrupt.ppf", corrupt)).find("corrupt"), std::string::npos);
+  EXPECT_NE(message(write("foreign.ppf", "hello world, not a model file")).find("not a binfuse PPF"),
+            std::string::npos);
+  std::string other_version = bytes;
+  other_version[8] = 9;
+  EXPECT_NE(message(write("v9.ppf", other_version)).find("version 9"), std::string::npos);
+  EXPECT_NE(message(tmp / "missing.ppf").find("missing.ppf"), std::string::npos);
+}
+
+TEST(PpfModel, CloudWithoutNormalsGetsOutwardPcaNormals) {
+  // A sphere of radius 20 as a bare cloud: estimated normals point away from the centre.
+  PointCloud sphere;
+  for (int i = 0; i < 4000; ++i) {
+    const double z = -1.0 + 2.0 * (i + 0.5) / 4000.0, phi = i * 2.399963229728653;
+    const double r = std::sqrt(1.0 - z * z);
+    sphere.points.emplace_back(static_cast<float>(20 * r * std::cos(phi)), static_cast<float>(20 * r * std::sin(phi)),
+                               static_cast<float>(20 * z));
+  }
+  const PpfModel m = train_ppf_model(sphere);
+  EXPECT_NEAR(m.diameter_mm, 40.0, 0.1);
+  ASSERT_GT(m.points.size(), 50u);
+  for (size_t i = 0; i < m.points.size(); ++i) EXPECT_GT(m.normals[i].dot(m.points[i].normalized()), 0.95f);
+}
+
+TEST(PpfModel, BadInput) {
+  EXPECT_THROW(train_ppf_model(Mesh{}), Error);
+  EXPECT_THROW(train_ppf_model(PointCloud{}), Error);
+  PpfModelConfig c;
+  c.sampling_ratio = 0.0;
+  EXPECT_THROW(train_ppf_model(sim::make_part("Gear").mesh, c), Error);
+}
+
+}  // namespace
+}  // namespace binfuse::pose
