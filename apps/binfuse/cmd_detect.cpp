@@ -1,0 +1,158 @@
+// binfuse detect: 6D poses of a part in a scene with the PPF detector (SPEC §10.1). The scene is
+// a PLY cloud or mesh (its vertices; normals used when present, else estimated) or a ROBI scene
+// folder, whose top-centre view (or --view) raw depth is back-projected into the world frame.
+// Writes the top-K hypotheses as JSON: 4x4 poses in the world and camera frames, score, votes.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <iostream>
+#include <sstream>
+
+#include "binfuse/core/error.h"
+#include "binfuse/core/parallel.h"
+#include "binfuse/eval/detection.h"
+#include "binfuse/io/json_util.h"
+#include "binfuse/pose/ppf_detector.h"
+#include "command.h"
+#include "detect_inputs.h"
+
+namespace binfuse::cli {
+namespace {
+
+struct DetectArgs {
+  std::string model, scene, view, out, model_cache, crop, viewpoint;
+  int top = 10;
+  int threads = 0;
+  double model_scale = 1.0;
+  bool no_icp = false, gt_depth = false;
+  pose::PpfConfig config;
+};
+
+std::vector<double> parse_numbers(const std::string& s, size_t n, const std::string& flag, const std::string& fix) {
+  std::vector<double> v;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');) {
+    try {
+      size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      require(used == item.size(), "not a number: '" + item + "'", flag, fix);
+    } catch (const std::logic_error&) {
+      throw Error("not a number: '" + item + "'", flag, fix);
+    }
+  }
+  require(v.size() == n, "expected " + std::to_string(n) + " comma-separated numbers", flag, fix);
+  return v;
+}
+
+void run_detect(DetectArgs& a) {
+  require(a.top >= 1, "--top must be at least 1 (got " + std::to_string(a.top) + ")", "--top",
+          "ask for 1 or more hypotheses");
+  ThreadLimit threads(a.threads);
+  pose::PpfConfig config = a.config;
+  config.max_hypotheses = a.top;
+  config.refine_icp = !a.no_icp;
+  if (!a.crop.empty()) {
+    const auto c = parse_numbers(a.crop, 6, "--crop", "give xmin,ymin,zmin,xmax,ymax,zmax in mm (scene frame)");
+    config.crop_box = Eigen::AlignedBox3f(Eigen::Vector3f(static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2])),
+                                          Eigen::Vector3f(static_cast<float>(c[3]), static_cast<float>(c[4]), static_cast<float>(c[5])));
+  }
+  // Scene.
+  PointCloud scene;
+  Pose T_world_camera = Pose::Identity();
+  std::string input;
+  const std::filesystem::path scene_path(a.scene);
+  if (std::filesystem::is_directory(scene_path)) {
+    require(io::looks_like_robi_scene(scene_path), "not a ROBI scene folder (no Ensenso/list.txt)", a.scene,
+            "pass a PLY cloud / mesh or a ROBI scene folder");
+    const io::RobiScene robi = io::read_robi_scene(scene_path);
+    size_t view = 0;
+    if (a.view.empty()) {
+      view = eval::top_centre_view_index(robi);
+    } else {
+      bool found = false;
+      for (size_t i = 0; i < robi.views.size(); ++i)
+        if (robi.views[i].name == a.view || std::to_string(i) == a.view) view = i, found = true;
+      require(found, "no view '" + a.view + "' in the scene", "--view", "use a name from Ensenso/list.txt or an index");
+    }
+    scene = cloud_from_view(robi, view, a.gt_depth);
+    T_world_camera = robi.views[view].T_world_camera;
+    input = robi.views[view].name + (a.gt_depth ? " GT depth" : " raw depth");
+    config.viewpoint = T_world_camera.translation();
+  } else {
+    scene = cloud_from_ply(scene_path);
+    input = scene_path.filename().string();
+    if (!a.viewpoint.empty()) {
+      const auto v = parse_numbers(a.viewpoint, 3, "--viewpoint", "give x,y,z in mm (scene frame)");
+      config.viewpoint = Eigen::Vector3d(v[0], v[1], v[2]);
+    }
+  }
+  require(!scene.empty(), "the scene has no points", a.scene, "pass a cloud with vertices or a view with depth");
+  // Model.
+  const LoadedModel model = load_model(a.model, a.model_scale, config.model, a.model_cache);
+  warn_on_unit_mismatch(model.ppf.diameter_mm, scene, a.model);
+  const auto t0 = std::chrono::steady_clock::now();
+  const pose::PpfDetection det = pose::detect(model.ppf, scene, config, a.scene);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  nlohmann::json hyps = nlohmann::json::array();
+  const Pose T_camera_world = T_world_camera.inverse();
+  for (size_t k = 0; k < det.hypotheses.size(); ++k) {
+    const auto& h = det.hypotheses[k];
+    nlohmann::json j = {{"rank", k + 1}, {"score", h.score}, {"votes", h.votes}, {"cluster_size", h.cluster_size},
+                        {"T_world_object", io::pose_to_json(h.T_scene_model)},
+                        {"T_camera_object", io::pose_to_json(T_camera_world * h.T_scene_model)},
+                        {"T_world_object_unrefined", io::pose_to_json(h.T_unrefined)}};
+    if (h.refined)
+      j["icp"] = {{"iterations", h.icp.iterations}, {"converged", h.icp.converged}, {"rmse_mm", h.icp.rmse_mm},
+                  {"inlier_fraction", h.icp.inlier_fraction}};
+    hyps.push_back(j);
+  }
+  const auto& s = det.stats;
+  nlohmann::json out = {
+      {"model", a.model}, {"scene", a.scene}, {"input", input}, {"diameter_mm", model.ppf.diameter_mm},
+      {"model_samples", model.ppf.points.size()}, {"model_pairs", model.ppf.pair_count()},
+      {"model_from_cache", model.from_cache}, {"train_seconds", model.train_seconds}, {"detect_seconds", seconds},
+      {"T_world_camera", io::pose_to_json(T_world_camera)},
+      {"frames", "T_world_object: scene frame (the world for a ROBI view, the PLY's own frame otherwise); "
+                 "T_camera_object = T_world_camera^-1 T_world_object"},
+      {"stats", {{"input_points", s.input_points}, {"cropped_points", s.cropped_points}, {"scene_points", s.scene_points},
+                 {"reference_points", s.reference_points}, {"pairs", s.pairs}, {"voted_poses", s.voted_poses},
+                 {"clusters", s.clusters}, {"normals_estimated", s.normals_estimated},
+                 {"preprocess_s", s.preprocess_s}, {"voting_s", s.voting_s}, {"clustering_s", s.clustering_s},
+                 {"icp_s", s.icp_s}}},
+      {"hypotheses", hyps}};
+  io::write_json_file(a.out, out, 2);
+  std::cout << fmt::format("{}: {} hypotheses from {} ({} scene points, {:.2f} s) -> {}\n", a.model, hyps.size(), input,
+                           s.scene_points, seconds, a.out);
+  for (size_t k = 0; k < std::min<size_t>(3, det.hypotheses.size()); ++k) {
+    const auto t = det.hypotheses[k].T_scene_model.translation();
+    std::cout << fmt::format("  #{} score {:.0f} at ({:.1f}, {:.1f}, {:.1f}) mm\n", k + 1, det.hypotheses[k].score, t.x(),
+                             t.y(), t.z());
+  }
+}
+
+const RegisterCommand reg("detect", [](CLI::App& app) {
+  auto a = std::make_shared<DetectArgs>();
+  CLI::App* sub = app.add_subcommand("detect", "6D poses of a part in a cloud, mesh or ROBI view (PPF, SPEC §10.1)");
+  sub->add_option("--model", a->model, "part model: STL / OBJ / PLY (mm) or a trained .ppf file")->required();
+  sub->add_option("--scene", a->scene, "scene: PLY cloud or mesh, or a ROBI scene folder")->required();
+  sub->add_option("--out", a->out, "output JSON with the hypotheses")->required();
+  sub->add_option("--view", a->view, "ROBI scene: view name or index (default: the top-centre view)");
+  sub->add_flag("--gt-depth", a->gt_depth, "ROBI scene: use GT_Depth_Raw instead of the raw depth");
+  sub->add_option("--top", a->top, "number of hypotheses (K)")->capture_default_str();
+  sub->add_option("--model-cache", a->model_cache, "trained model file, reused when it matches the model and settings");
+  sub->add_option("--model-scale", a->model_scale, "multiply the model's coordinates (1000 for a model in metres)")
+      ->capture_default_str();
+  sub->add_option("--crop", a->crop, "crop box xmin,ymin,zmin,xmax,ymax,zmax (mm, scene frame)");
+  sub->add_option("--viewpoint", a->viewpoint, "PLY scene: x,y,z that estimated normals point to (default: origin)");
+  sub->add_flag("--no-icp", a->no_icp, "skip the ICP refinement");
+  sub->add_option("--sampling-ratio", a->config.model.sampling_ratio, "tau_d / d")->capture_default_str();
+  sub->add_option("--reference-step", a->config.reference_point_step, "every N-th scene point is a reference point")
+      ->capture_default_str();
+  sub->add_option("--threads", a->threads, "worker threads (0 = all)")->capture_default_str();
+  sub->callback([a] { run_detect(*a); });
+});
+
+}  // namespace
+}  // namespace binfuse::cli
