@@ -231,7 +231,7 @@ void write_results_markdown(const std::filesystem::path& out) {
   }
   if (j.contains("convergence") && !j["convergence"].empty()) {
     md += "## Convergence (Fig. 8)\n\nMean absolute difference between the fused signed distance of the observed "
-          "voxels within the truncation band and the exact signed distance, after each number of views, averaged "
+          "voxels within one voxel of the true surface and the exact signed distance, after each number of views, averaged "
           "over the test scenes.\n\n";
     for (const auto& [bin, methods] : j["convergence"].items())
       md += fmt::format("![convergence, {} bins](img/results_convergence_{}.png)\n\n", bin, bin);

@@ -96,9 +96,13 @@ TEST(ClosestPointSurface, MatchesBruteForceOverAllTriangles) {
     const ClosestPoint c = surface.closest(p);
     ASSERT_TRUE(c.found);
     EXPECT_NEAR(c.distance, best, 1e-4f);
-    if (std::abs(c.distance - best) < 1e-6f && c.triangle == best_t) EXPECT_EQ(c.label, labels[best_t]);
+    if (std::abs(c.distance - best) < 1e-6f && c.triangle == best_t) {
+      EXPECT_EQ(c.label, labels[best_t]);
+    }
     // Bounded query: nothing within a radius smaller than the true distance.
-    if (best > 1.0f) EXPECT_FALSE(surface.closest(p, best * 0.5f).found);
+    if (best > 1.0f) {
+      EXPECT_FALSE(surface.closest(p, best * 0.5f).found);
+    }
   }
 }
 

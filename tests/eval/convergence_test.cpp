@@ -47,17 +47,17 @@ TEST(Convergence, HandComputedMeanOverTheBandOnly) {
   EXPECT_THROW(ConvergenceTracker(sphere_sdf, 0.0), Error);
 }
 
-// Depth frames of an analytic sphere seen from a dome of cameras, with Gaussian depth noise.
-class SphereSequence final : public io::DepthSequence {
+// Depth frames of an analytic scene seen from a dome of cameras, with Gaussian depth noise.
+class AnalyticSequence final : public io::DepthSequence {
  public:
-  SphereSequence(int views, double noise_mm) : noise_(noise_mm) {
-    scene_.add_sphere({0, 0, 0}, 30.0);
+  AnalyticSequence(AnalyticScene scene, int views, double elevation_min_deg, double noise_mm)
+      : scene_(std::move(scene)), noise_(noise_mm) {
     camera_.fx = camera_.fy = 300.0;
     camera_.cx = 159.5;
     camera_.cy = 119.5;
     camera_.width = 320;
     camera_.height = 240;
-    poses_ = dome_poses(views, {0, 0, 0}, 250.0, 30.0);
+    poses_ = dome_poses(views, {0, 0, 0}, 250.0, elevation_min_deg);
   }
   size_t size() const override { return poses_.size(); }
   const Camera& camera() const override { return camera_; }
@@ -67,7 +67,7 @@ class SphereSequence final : public io::DepthSequence {
     c.seed = i + 1;
     return {"view_" + std::to_string(i), scene_.render_depth(camera_, poses_[i], c), poses_[i]};
   }
-  std::string description() const override { return "analytic sphere"; }
+  std::string description() const override { return "analytic scene"; }
 
  private:
   AnalyticScene scene_;
@@ -76,27 +76,48 @@ class SphereSequence final : public io::DepthSequence {
   double noise_;
 };
 
-TEST(Convergence, TsdfErrorShrinksWithViewsOnANoisySphere) {
-  const SphereSequence sequence(24, 0.8);
+// Fuses the sequence with TSDF (1 mm voxels, 4 mm truncation) and measures after 1 and all views.
+std::vector<ConvergencePoint> tsdf_curve(const AnalyticSequence& sequence, const SignedDistanceFn& exact) {
   fusion::MethodConfig config;
   config.grid.voxel_size_mm = 1.0;
   config.integration.truncation_mm = 4.0;
   fusion::SceneFusionInputs inputs;
   inputs.sequence = &sequence;
   const auto fusion = fusion::make_scene_fusion(config, inputs);
-  ConvergenceTracker tracker([](const Eigen::Vector3f& p) { return p.norm() - 30.0f; }, 2.0);
+  ConvergenceTracker tracker(exact, 1.0);
   for (size_t k = 0; k < sequence.size(); ++k) {
     fusion->integrate(k);
     if (k == 0 || k + 1 == sequence.size()) tracker.measure(*fusion, k + 1);
   }
-  const auto& curve = tracker.curve();
+  return tracker.curve();
+}
+
+TEST(Convergence, HeadOnPlaneErrorFallsLikeTheNoiseAverage) {
+  // Near-normal incidence (elevations 80-90 deg): the projective distance is the Euclidean one, so
+  // the error of the band voxels is the depth noise averaged over the views: mean |N(0, 0.8)| =
+  // 0.64 mm after one view, about 0.64 / sqrt(24) = 0.13 mm after 24.
+  AnalyticScene scene;
+  scene.add_plane({0, 0, 0}, {0, 0, 1});
+  const auto curve = tsdf_curve(AnalyticSequence(scene, 24, 80.0, 0.8),
+                                [](const Eigen::Vector3f& p) { return p.z(); });
   ASSERT_EQ(curve.size(), 2u);
-  EXPECT_GT(curve[1].band_voxels, curve[0].band_voxels);  // more of the sphere observed
-  // One view: the error is about the noise (0.8 mm std -> mean |error| ~0.64 mm, plus the
-  // projective-distance bias); 24 views average it down.
-  EXPECT_GT(curve[0].mean_abs_error_mm, 0.4);
-  EXPECT_LT(curve[1].mean_abs_error_mm, 0.7 * curve[0].mean_abs_error_mm);
-  EXPECT_LT(curve[1].mean_abs_error_mm, 0.5);
+  EXPECT_NEAR(curve[0].mean_abs_error_mm, 0.64, 0.12);
+  EXPECT_LT(curve[1].mean_abs_error_mm, 0.25);
+}
+
+TEST(Convergence, SphereCurveAgainstItsExactSdf) {
+  // A sphere seen from all around: more of it is observed, the noise averages out, but the
+  // projective distance of oblique rays stays (on average twice the Euclidean one over a visible
+  // hemisphere), so the error falls and levels off near half the band (0.5 mm for 1 mm).
+  AnalyticScene scene;
+  scene.add_sphere({0, 0, 0}, 30.0);
+  const auto curve = tsdf_curve(AnalyticSequence(scene, 24, 30.0, 0.8),
+                                [](const Eigen::Vector3f& p) { return p.norm() - 30.0f; });
+  ASSERT_EQ(curve.size(), 2u);
+  EXPECT_GT(curve[1].band_voxels, 2 * curve[0].band_voxels);
+  EXPECT_LT(curve[1].mean_abs_error_mm, curve[0].mean_abs_error_mm);
+  EXPECT_GT(curve[1].mean_abs_error_mm, 0.3);
+  EXPECT_LT(curve[1].mean_abs_error_mm, 1.0);
 }
 
 }  // namespace

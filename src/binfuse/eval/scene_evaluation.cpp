@@ -1,5 +1,6 @@
 #include "binfuse/eval/scene_evaluation.h"
 
+#include <cctype>
 #include <chrono>
 #include <limits>
 #include <numeric>
@@ -41,9 +42,16 @@ SceneEvaluation describe(const io::RobiScene& scene, const TruthSurface& truth, 
 
 }  // namespace
 
+std::string category_key(const std::string& name) {
+  std::string key;
+  for (char c : name) key += c == ' ' || c == '-' ? '_' : static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return key;
+}
+
 std::string category_of(const io::RobiScene& scene) {
   const nlohmann::json sim = sim_scene_json(scene);
-  if (sim.contains("part") && sim["part"].contains("category")) return sim["part"]["category"].get<std::string>();
+  if (sim.contains("part") && sim["part"].contains("category"))
+    return category_key(sim["part"]["category"].get<std::string>());
   const std::string& n = scene.object_name;
   if (n == "Zigzag") return "large_size";
   if (n == "DIN_connector" || n == "DSub_connector") return "complex_shape";
@@ -77,7 +85,8 @@ SceneEvaluation evaluate_scene(const io::RobiScene& scene, const SceneEvaluation
   const TruthSurface truth = load_truth(scene, views, config.truth);
   SceneEvaluation e = describe(scene, truth, views.size());
   const auto sequence = io::open_depth_sequence(scene.scene_dir);
-  const float band = static_cast<float>(config.fusion.integration.truncation_mm);
+  const float band = static_cast<float>(config.convergence_band_mm > 0.0 ? config.convergence_band_mm
+                                                                         : config.fusion.grid.voxel_size_mm);
   for (const std::string& method : config.methods) {
     fusion::MethodConfig mc = config.fusion;
     mc.method = method;

@@ -18,6 +18,8 @@ namespace binfuse::eval {
 // Gloss (the other parts). Simulated scenes record it in Sim/scene.json; otherwise it follows from
 // the object name (unknown objects: "other").
 std::string category_of(const io::RobiScene& scene);
+// "Large Size" / "large_size" / "large size" -> "large_size" (the keys of Table 1).
+std::string category_key(const std::string& name);
 // "full" or "low" from Sim/scene.json; "unknown" for real scenes.
 std::string bin_of(const io::RobiScene& scene);
 
@@ -29,6 +31,11 @@ struct SceneEvaluationConfig {
   SurfaceMetricsConfig metrics;
   // > 0: the convergence curve (Fig. 8) after every this many views and after the last one.
   size_t convergence_every = 0;
+  // Half-width of the band of voxels the curve averages over, mm; 0 = one voxel. Far from the
+  // surface the projective distance of oblique rays exceeds the Euclidean one (on average twice on
+  // a sphere), which no number of views removes, so a band of one voxel, the voxels that place the
+  // zero crossing, shows the convergence best.
+  double convergence_band_mm = 0.0;
   std::filesystem::path mesh_dir;           // when set: <mesh_dir>/<method>.ply is written
   std::filesystem::path observation_cache;  // PSDF per-view cache folder (empty: none)
 };

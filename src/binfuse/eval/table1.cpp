@@ -1,5 +1,7 @@
 #include "binfuse/eval/table1.h"
 
+#include "binfuse/eval/scene_evaluation.h"
+
 #include <cmath>
 #include <map>
 #include <string>
@@ -41,7 +43,7 @@ nlohmann::json make_table1(const std::vector<nlohmann::json>& scenes) {
   std::map<std::string, std::map<std::string, std::map<std::string, Pool>>> pools;  // bin, category, method
   for (const auto& s : scenes) {
     const std::string bin = s.value("bin", std::string("unknown"));
-    const std::string category = s.value("category", std::string("other"));
+    const std::string category = category_key(s.value("category", std::string("other")));
     for (const auto& [method, m] : s["methods"].items()) {
       for (const std::string& b : {bin, std::string("total")}) {
         if (b != "total" && b != "full" && b != "low") continue;
