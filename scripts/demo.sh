@@ -15,9 +15,11 @@ echo "== 2. what the scene holds"
 echo
 # 1 mm voxels suit the 0.5-scale images (a pixel covers about 0.8 mm at 450 mm).
 grid="--voxel-mm 1 --truncation-mm 3"
-echo "== 3. fusion: TSDF, TSDF w/ W_thr, PSDF (built-in inlier model, geometric sigma)"
-"$bin" fuse "$scene" --method tsdf $grid --out "$out/tsdf.ply"
-"$bin" fuse "$scene" --method tsdf-wthr $grid --out "$out/tsdf-wthr.ply"
-"$bin" fuse "$scene" --method psdf $grid --out "$out/psdf.ply"
+echo "== 3. fusion with the paper's PSDF (built-in inlier model, geometric sigma), mesh coloured by inlier probability"
+"$bin" fuse "$scene" --method psdf $grid --out "$out/psdf.ply" --colour-by inlier_probability
 echo
-echo "demo done: the scene is in $scene, the meshes in $out/ (PSDF's carries sigma and inlier_probability per vertex)"
+echo "== 4. TSDF, TSDF w/ W_thr and PSDF fused and evaluated against the exact truth (Table 1 of the paper)"
+"$bin" eval "$scene" --methods tsdf,tsdf-wthr,psdf $grid --mesh-dir "$out" --convergence-every 4 --json "$out/eval.json"
+echo
+echo "demo done: the scene is in $scene, the meshes in $out/ (tsdf.ply, tsdf-wthr.ply, psdf.ply with sigma and"
+echo "inlier_probability per vertex, psdf_inlier_probability.ply coloured for viewers), the table in $out/eval.json"

@@ -31,6 +31,8 @@ struct FuseArgs {
   std::string save_volume;
   std::string load_volume;
   std::string observation_cache;
+  std::string colour_by;
+  std::vector<float> colour_range;
   FuseConfig config;
 };
 
@@ -45,6 +47,29 @@ void check_resumed(const CLI::App& sub, const std::string& flag, T asked, T load
   require(sub.count(flag) == 0 || asked == loaded,
           flag + " differs from the loaded volume's value " + fmt::format("{}", loaded), volume,
           "leave " + flag + " out when resuming a volume");
+}
+
+// --colour-by ATTR: <out stem>_<ATTR>.ply with the attribute as turbo vertex colours (Fig. 10).
+void write_coloured(const std::filesystem::path& out, const Mesh& mesh, const std::string& attribute,
+                    const std::vector<float>& range, const FuseConfig& config) {
+  const auto it = mesh.vertex_attributes.find(attribute);
+  std::string available;
+  for (const auto& [name, values] : mesh.vertex_attributes) available += (available.empty() ? "" : ", ") + name;
+  require(it != mesh.vertex_attributes.end(), "the mesh has no vertex attribute '" + attribute + "'",
+          "--colour-by " + attribute, "use one of: " + available);
+  float lo = 0.0f, hi = 1.0f;
+  if (attribute == "sigma") hi = static_cast<float>(config.sigma_threshold_mm);
+  if (attribute == "weight") hi = *std::max_element(it->second.begin(), it->second.end());
+  if (!range.empty()) {
+    require(range.size() == 2, "give the colour range as lo,hi", "--colour-range", "e.g. --colour-range 0,0.5");
+    lo = range[0], hi = range[1];
+  }
+  const std::vector<io::Rgb> colours = io::turbo_colours(it->second, lo, hi > lo ? hi : lo + 1.0f);
+  io::PlyWriteOptions options;
+  options.vertex_colours = &colours;
+  const auto path = out.parent_path() / (out.stem().string() + "_" + attribute + ".ply");
+  io::write_ply(path, mesh, options);
+  std::cout << fmt::format("coloured by {} over [{}, {}] -> {}\n", attribute, lo, hi, path.string());
 }
 
 // "--snapshots 10,30,88": view counts after which a mesh is written.
@@ -74,6 +99,13 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
   require(!out.has_parent_path() || std::filesystem::is_directory(out.parent_path()),
           "the output folder does not exist", "--out " + args.out, "create the folder first");
 
+  if (!args.colour_by.empty()) {
+    const std::vector<std::string> attributes =
+        config.is_psdf() ? std::vector<std::string>{"sigma", "inlier_probability"} : std::vector<std::string>{"weight"};
+    require(std::find(attributes.begin(), attributes.end(), args.colour_by) != attributes.end(),
+            "method " + config.method + " gives no vertex attribute '" + args.colour_by + "'", "--colour-by",
+            "use " + fmt::format("{}", fmt::join(attributes, " or ")));
+  }
   io::RobiReadOptions robi;
   if (!args.camera_dir.empty()) robi.camera_dir = args.camera_dir;
   std::optional<std::filesystem::path> data_root;
@@ -120,6 +152,7 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
   const Mesh mesh = fusion->extract_mesh();
   if (!args.save_volume.empty()) fusion->save_volume(args.save_volume);
   io::write_ply(out, mesh);
+  if (!args.colour_by.empty()) write_coloured(out, mesh, args.colour_by, args.colour_range, config);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (empty_views > 0)
     std::cerr << "warning: " << empty_views << " of " << views.size() << " views had no valid depth\n";
@@ -142,6 +175,10 @@ const RegisterCommand reg("fuse", [](CLI::App& app) {
   sub->add_option("--load-volume", args->load_volume, "start from a saved volume and fuse the views into it");
   sub->add_option("--observation-cache", args->observation_cache,
                   "PSDF: keep each view's confidence / pi / sigma maps in this folder and reuse them");
+  sub->add_option("--colour-by", args->colour_by,
+                  "also write <out>_<attr>.ply with vertex colours from sigma, inlier_probability or weight");
+  sub->add_option("--colour-range", args->colour_range, "lo,hi of the colour map (default sigma 0..sigma_thr, pi 0..1)")
+      ->delimiter(',');
   add_fuse_flags(*sub, args->config);
   sub->callback([sub, args] { run_fuse(*sub, *args); });
 });

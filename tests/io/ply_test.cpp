@@ -162,6 +162,43 @@ TEST(Ply, MeshRoundTripIsBitExactInBinaryAndAscii) {
   }
 }
 
+TEST(Ply, VertexColoursFollowTheTurboMapAndRoundTrip) {
+  // Turbo's ends: dark blue-violet at lo (48, 18, 59) and dark red at hi (122, 4, 3); NaN is grey.
+  const std::vector<Rgb> c = turbo_colours({0.0f, 1.0f, 2.0f, -5.0f, std::nanf("")}, 0.0f, 1.0f);
+  ASSERT_EQ(c.size(), 5u);
+  EXPECT_LT(c[0][0], 80);
+  EXPECT_GT(c[0][2], c[0][0]);  // blue end
+  EXPECT_GT(c[1][0], 100);
+  EXPECT_LT(c[1][2], 20);       // red end
+  EXPECT_EQ(c[2], c[1]);        // saturates above hi
+  EXPECT_EQ(c[3], c[0]);        // and below lo
+  EXPECT_EQ(c[4], (Rgb{128, 128, 128}));
+  EXPECT_THROW(turbo_colours({0.5f}, 1.0f, 1.0f), Error);
+
+  test::TempDir tmp;
+  const Mesh m = sample_mesh();
+  const std::vector<Rgb> colours = turbo_colours(m.vertex_attributes.at("inlier_probability"), 0.0f, 1.0f);
+  for (bool binary : {true, false}) {
+    PlyWriteOptions options{binary};
+    options.vertex_colours = &colours;
+    write_ply(tmp / "c.ply", m, options);
+    const Mesh r = read_ply_mesh(tmp / "c.ply");
+    EXPECT_EQ(r.vertices, m.vertices);
+    EXPECT_EQ(r.vertex_attributes.at("sigma"), m.vertex_attributes.at("sigma"));
+    ASSERT_EQ(r.vertex_attributes.count("red"), 1u);
+    for (size_t i = 0; i < colours.size(); ++i) {
+      ASSERT_EQ(r.vertex_attributes.at("red")[i], colours[i][0]);
+      ASSERT_EQ(r.vertex_attributes.at("green")[i], colours[i][1]);
+      ASSERT_EQ(r.vertex_attributes.at("blue")[i], colours[i][2]);
+    }
+  }
+  const std::vector<Rgb> too_few(3);
+  PlyWriteOptions bad;
+  bad.vertex_colours = &too_few;
+  EXPECT_THROW(write_ply(tmp / "bad.ply", m, bad), Error);
+  EXPECT_FALSE(fs::exists(tmp / "bad.ply"));
+}
+
 TEST(Ply, WrittenFileReadsTheSameInAssimp) {
   // Peer check: assimp's PLY reader on binfuse's binary output.
   test::TempDir tmp;

@@ -1,5 +1,7 @@
 #include "binfuse/io/ply.h"
 
+#include <opencv2/imgproc.hpp>
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -428,6 +430,14 @@ void write_ply_data(const fs::path& path, const std::vector<Eigen::Vector3f>& ve
   out += "property float x\nproperty float y\nproperty float z\n";
   if (with_normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
   for (const auto& [name, values] : attributes) out += "property float " + name + "\n";
+  const std::vector<Rgb>* colours = options.vertex_colours;
+  if (colours) {
+    require(colours->size() == vertices.size(),
+            "expected one colour per vertex (" + std::to_string(vertices.size()) + "), got " +
+                std::to_string(colours->size()),
+            where, "build the colours from the mesh's own attributes");
+    out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  }
   if (triangles) {
     out += "element face " + std::to_string(triangles->size()) + "\n";
     out += "property list uchar int vertex_indices\n";
@@ -459,6 +469,15 @@ void write_ply_data(const fs::path& path, const std::vector<Eigen::Vector3f>& ve
         append_ascii(out, values[i]);
       }
     }
+    if (colours)
+      for (uint8_t c : (*colours)[v]) {
+        if (options.binary) {
+          out += static_cast<char>(c);
+        } else {
+          out += ' ';
+          out += std::to_string(c);
+        }
+      }
     if (!options.binary) out += '\n';
   }
   if (triangles) {
@@ -502,6 +521,27 @@ PointCloud read_ply_cloud(const fs::path& path) {
   cloud.attributes = std::move(data.attributes);
   cloud.validate(path.string());
   return cloud;
+}
+
+std::vector<Rgb> turbo_colours(const std::vector<float>& values, float lo, float hi) {
+  require(std::isfinite(lo) && std::isfinite(hi) && hi > lo, "the colour range must have lo < hi", "colour range",
+          "give e.g. 0,1 for inlier probability or 0,0.5 for sigma in mm");
+  cv::Mat_<uint8_t> scaled(1, static_cast<int>(values.size()));
+  for (size_t i = 0; i < values.size(); ++i)
+    scaled(0, static_cast<int>(i)) =
+        cv::saturate_cast<uint8_t>(std::isfinite(values[i]) ? (values[i] - lo) / (hi - lo) * 255.0f : 0.0f);
+  cv::Mat colour;
+  if (!values.empty()) cv::applyColorMap(scaled, colour, cv::COLORMAP_TURBO);
+  std::vector<Rgb> out(values.size());
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (!std::isfinite(values[i])) {
+      out[i] = {128, 128, 128};
+      continue;
+    }
+    const cv::Vec3b bgr = colour.at<cv::Vec3b>(0, static_cast<int>(i));
+    out[i] = {bgr[2], bgr[1], bgr[0]};
+  }
+  return out;
 }
 
 void write_ply(const fs::path& path, const Mesh& mesh, const PlyWriteOptions& options) {
