@@ -20,7 +20,7 @@ uint64_t fingerprint(const std::string& bytes, double scale, const pose::PpfMode
   uint64_t h = fnv1a(bytes.data(), bytes.size());
   const double values[] = {scale, c.sampling_ratio, static_cast<double>(c.angle_bins), c.normal_cluster_deg,
                            c.mesh_oversampling, static_cast<double>(c.model_normal_neighbours),
-                           c.icp_sampling_ratio, c.skip_coplanar_pairs ? 1.0 : 0.0,
+                           c.icp_sampling_ratio, c.skip_coplanar_pairs ? 1.0 : 0.0, c.max_pair_normal_angle_deg,
                            static_cast<double>(pose::kPpfModelFileVersion)};
   h = fnv1a(reinterpret_cast<const char*>(values), sizeof(values), h);
   return h == 0 ? 1 : h;

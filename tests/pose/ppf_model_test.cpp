@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "binfuse/core/error.h"
@@ -31,7 +32,16 @@ TEST(PpfModel, DiameterStepAndSamples) {
   for (const auto& n : m.normals) EXPECT_NEAR(n.norm(), 1.0f, 1e-4f);
 }
 
-TEST(PpfModel, TableHoldsEveryPairCloserThanDOnceUnderItsKey) {
+// The pairs the table keeps: closer than the last distance bin, not coplanar (skip_coplanar_pairs)
+// and with normals at most max_pair_normal_angle_deg apart.
+bool kept(const PpfModel& m, size_t i, size_t j, QuantisedFeature& qf) {
+  if (!quantise(compute_ppf(m.points[i], m.normals[i], m.points[j], m.normals[j]), m.quantisation, qf)) return false;
+  if (m.config.skip_coplanar_pairs && is_coplanar(qf, m.quantisation)) return false;
+  return m.config.max_pair_normal_angle_deg >= 180.0 ||
+         m.normals[i].dot(m.normals[j]) >= static_cast<float>(std::cos(m.config.max_pair_normal_angle_deg * M_PI / 180.0));
+}
+
+TEST(PpfModel, TableHoldsEveryKeptPairOnceUnderItsKey) {
   const PpfModel& m = gear_model();
   size_t expected = 0;
   const size_t n = m.points.size();
@@ -40,8 +50,7 @@ TEST(PpfModel, TableHoldsEveryPairCloserThanDOnceUnderItsKey) {
     for (size_t j = 0; j < n; ++j) {
       if (j == i) continue;
       QuantisedFeature qf;
-      if (!quantise(compute_ppf(m.points[i], m.normals[i], m.points[j], m.normals[j]), m.quantisation, qf))
-        continue;
+      if (!kept(m, i, j, qf)) continue;
       const float alpha = planar_angle(canonical_transform(m.points[i], m.normals[i]), m.points[j]);
       bool found = false;
       for (const PpfEntry& e : m.bucket(feature_key(qf, m.quantisation.feature_angle_bins())))
@@ -49,10 +58,24 @@ TEST(PpfModel, TableHoldsEveryPairCloserThanDOnceUnderItsKey) {
       EXPECT_TRUE(found) << i << " " << j;
     }
   }
+  QuantisedFeature qf;
   for (size_t i = 0; i < n; ++i)
     for (size_t j = 0; j < n; ++j)
-      if (j != i && (m.points[i] - m.points[j]).norm() < 21.0 * m.quantisation.distance_step_mm) ++expected;
-  EXPECT_NEAR(static_cast<double>(m.pair_count()), static_cast<double>(expected), 0.001 * static_cast<double>(expected));
+      if (j != i && kept(m, i, j, qf)) ++expected;
+  EXPECT_EQ(m.pair_count(), expected);
+  // Without the two prunings the table holds every pair closer than 21 distance steps (~ d).
+  PpfModelConfig all;
+  all.skip_coplanar_pairs = false;
+  all.max_pair_normal_angle_deg = 180.0;
+  const PpfModel full = train_ppf_model(sim::make_part("Gear").mesh, all);
+  size_t close = 0;
+  for (size_t i = 0; i < full.points.size(); ++i)
+    for (size_t j = 0; j < full.points.size(); ++j)
+      if (j != i && quantise(compute_ppf(full.points[i], full.normals[i], full.points[j], full.normals[j]),
+                             full.quantisation, qf))
+        ++close;
+  EXPECT_EQ(full.pair_count(), close);
+  EXPECT_LT(m.pair_count(), full.pair_count());
 }
 
 TEST(PpfModel, SaveLoadRoundTrip) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <numbers>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/hash.h"
@@ -31,6 +32,9 @@ void PpfModelConfig::validate(const std::string& where) const {
   require(std::isfinite(icp_sampling_ratio) && icp_sampling_ratio >= 0.001 && icp_sampling_ratio <= sampling_ratio,
           "the ICP sampling ratio must be in [0.001, sampling_ratio]", where + ".icp_sampling_ratio",
           "use 0.01");
+  require(std::isfinite(max_pair_normal_angle_deg) && max_pair_normal_angle_deg > 0.0 && max_pair_normal_angle_deg <= 180.0,
+          "the largest pair normal angle must be in (0, 180] degrees", where + ".max_pair_normal_angle_deg",
+          "use 150, or 180 to keep every pair");
   require(model_normal_neighbours >= 3, "model normal estimation needs k >= 3",
           where + ".model_normal_neighbours", "use 16");
 }
@@ -68,6 +72,8 @@ PpfModel build_model(PointCloud samples, PointCloud dense, double diameter_mm,
   std::vector<uint32_t> keys(n * per, kNoKey);
   std::vector<float> alphas(n * per, 0.0f);
   const PpfQuantisation& q = m.quantisation;
+  const auto cos_max_pair = static_cast<float>(std::cos(config.max_pair_normal_angle_deg * std::numbers::pi / 180.0));
+  const bool prune_normals = config.max_pair_normal_angle_deg < 180.0;  // unit dots may round below -1
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i < r.end(); ++i) {
       const Eigen::Isometry3f T = canonical_transform(m.points[i], m.normals[i]);
@@ -77,6 +83,7 @@ PpfModel build_model(PointCloud samples, PointCloud dense, double diameter_mm,
         QuantisedFeature qf;
         if (!quantise(compute_ppf(m.points[i], m.normals[i], m.points[j], m.normals[j]), q, qf)) continue;
         if (config.skip_coplanar_pairs && is_coplanar(qf, q)) continue;
+        if (prune_normals && m.normals[i].dot(m.normals[j]) < cos_max_pair) continue;
         keys[slot] = feature_key(qf, q.feature_angle_bins());
         alphas[slot] = planar_angle(T, m.points[j]);
       }
@@ -219,6 +226,7 @@ void save_ppf_model(const std::filesystem::path& path, const PpfModel& m) {
   w.put<int32_t>(m.config.model_normal_neighbours);
   w.put<double>(m.config.icp_sampling_ratio);
   w.put<uint8_t>(m.config.skip_coplanar_pairs ? 1 : 0);
+  w.put<double>(m.config.max_pair_normal_angle_deg);
   w.put<double>(m.radius_mm);
   w.put<uint64_t>(m.source_hash);
   w.put<float>(m.centroid.x());
@@ -265,6 +273,7 @@ PpfModel load_ppf_model(const std::filesystem::path& path) {
   m.config.model_normal_neighbours = r.get<int32_t>();
   m.config.icp_sampling_ratio = r.get<double>();
   m.config.skip_coplanar_pairs = r.get<uint8_t>() != 0;
+  m.config.max_pair_normal_angle_deg = r.get<double>();
   m.radius_mm = r.get<double>();
   m.source_hash = r.get<uint64_t>();
   m.centroid.x() = r.get<float>();

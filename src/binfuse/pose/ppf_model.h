@@ -35,6 +35,12 @@ struct PpfModelConfig {
   // time while fixing only 3 of the 6 degrees of freedom. Not in Drost et al.; docs/pose.md
   // measures the effect. false = every pair, as the paper.
   bool skip_coplanar_pairs = true;
+  // Leave out pairs whose normals differ by more than this (degrees): both points of such a pair
+  // face one camera only when each is seen at more than (this / 2) from its normal, beyond the
+  // incidence the sensor still returns depth at (SPEC §11: the pattern is lost below about 30
+  // degrees to the surface). On parts with two parallel faces (a gear's sides) these are the
+  // largest buckets. 180 = keep every pair, as the paper.
+  double max_pair_normal_angle_deg = 150.0;
   // Dense samples for ICP (the model side of the point-to-plane refinement), spacing x d.
   double icp_sampling_ratio = 0.01;
   void validate(const std::string& where) const;
