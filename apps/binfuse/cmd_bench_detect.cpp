@@ -199,7 +199,8 @@ void run_bench_detect(BenchDetectArgs& a) {
       const eval::SceneMatch m05 = eval::match_detections(hyps, instances, metric, kind, model.ppf.diameter_mm, p05);
       const eval::SceneMatch m01 = eval::match_detections(hyps, instances, metric, kind, model.ppf.diameter_mm, p01);
       row["k_0.5"] = m05.counted;
-      row[input] = {{"matched_0.5", m05.matched}, {"matched_0.1", m01.matched}, {"seconds", dt}, {"points", cloud.size()}};
+      row[input] = {{"matched_0.5", m05.matched}, {"matched_0.1", m01.matched}, {"seconds", dt}, {"points", cloud.size()},
+                    {"best_error_mm_0.1", m01.best_error_mm}};
       for (const auto& [thr, m] : {std::pair{"0.5", m05}, std::pair{"0.1", m01}})
         for (const std::string& b : {bin, std::string("total")})
           for (const std::string& part : {s.part, std::string("total")}) tally[thr][b][part][input].add(m);

@@ -49,6 +49,8 @@ void PpfConfig::validate(const std::string& where) const {
   require(std::isfinite(cluster_rotation_deg) && cluster_rotation_deg > 0.0 && cluster_rotation_deg <= 180.0,
           "the cluster rotation threshold must be in (0, 180] degrees", where + ".cluster_rotation_deg",
           "use 12");
+  require(std::isfinite(suppression_ratio) && suppression_ratio >= 0.0, "the suppression ratio must be >= 0",
+          where + ".suppression_ratio", "use 0.1 (x d), or 0 for no suppression");
   require(max_hypotheses >= 1, "the number of hypotheses must be at least 1",
           where + ".max_hypotheses", "use 1 or more (the CLI's --top)");
   require(std::isfinite(icp_max_correspondence_ratio) && std::isfinite(icp_min_correspondence_ratio) &&
@@ -238,8 +240,23 @@ PpfDetection detect(const PpfModel& model, const PointCloud& scene, const PpfCon
   cc.max_rotation_deg = config.cluster_rotation_deg;
   std::vector<PoseCluster> clusters = cluster_poses(poses, model.centroid.cast<double>(), cc);
   det.stats.clusters = clusters.size();
-  if (clusters.size() > static_cast<size_t>(config.max_hypotheses))
-    clusters.resize(static_cast<size_t>(config.max_hypotheses));
+  {
+    // Non-maximum suppression by model centre, in score order (clusters are sorted).
+    const double min_sq = std::pow(config.suppression_ratio * model.diameter_mm, 2);
+    const Eigen::Vector3d centre = model.centroid.cast<double>();
+    std::vector<PoseCluster> kept;
+    std::vector<Eigen::Vector3d> centres;
+    for (const PoseCluster& c : clusters) {
+      if (kept.size() >= static_cast<size_t>(config.max_hypotheses)) break;
+      const Eigen::Vector3d x = c.T_scene_model * centre;
+      bool suppressed = false;
+      for (const auto& y : centres) suppressed |= (x - y).squaredNorm() < min_sq;
+      if (suppressed) continue;
+      kept.push_back(c);
+      centres.push_back(x);
+    }
+    clusters = std::move(kept);
+  }
   det.stats.clustering_s = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();

@@ -12,7 +12,8 @@
 //     Accumulator cells with >= peak_ratio of the reference point's maximum give poses
 //     T = T_s^-1 R_x(alpha) T_m (at most max_peaks_per_reference, the highest first).
 //  3. Clustering (pose_clustering.h): greedy by votes within 0.1 d and 12 degrees; score = summed
-//     votes; rotations averaged with sign-aligned quaternions.
+//     votes; rotations averaged with sign-aligned quaternions. Then non-maximum suppression of
+//     clusters whose centres are within suppression_ratio d of a better one.
 //  4. Refinement: point-to-plane ICP (icp.h) of the scene points near each of the top
 //     max_hypotheses clusters (the cropped input at icp_voxel_ratio d) against the model's dense
 //     samples and exact normals.
@@ -53,6 +54,11 @@ struct PpfConfig {
   double cluster_translation_ratio = 0.1;  // x d
   double cluster_rotation_deg = 12.0;
   // Output and refinement.
+  // Non-maximum suppression after clustering: a cluster whose model centre lies within this x d
+  // of a higher-scored kept one is dropped (two rigid parts cannot share a centre; for a
+  // symmetric part the clusters of one instance differ only by a symmetry rotation, and without
+  // this they fill the top-k). 0 = off, as in Drost et al.
+  double suppression_ratio = 0.1;
   int max_hypotheses = 20;   // clusters kept (and refined), highest score first
   bool refine_icp = true;
   double icp_max_correspondence_ratio = 0.1;   // x d: IcpConfig::max_correspondence_mm
