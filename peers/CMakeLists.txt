@@ -2,7 +2,7 @@
 # the library itself). Each peer is optional: its target exists only when the package is found.
 find_package(Open3D QUIET GLOBAL)
 if(Open3D_FOUND)
-  add_library(binfuse_peer_open3d STATIC open3d_tsdf.cpp)
+  add_library(binfuse_peer_open3d STATIC open3d_tsdf.cpp open3d_distance.cpp)
   target_include_directories(binfuse_peer_open3d PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(binfuse_peer_open3d PUBLIC binfuse::core PRIVATE Open3D::Open3D)
   # Open3D's headers are not clean under binfuse's warning set; the peer is built with -w only
