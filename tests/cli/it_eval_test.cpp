@@ -69,6 +69,27 @@ TEST(CliEval, FusesEvaluatesAndRefusesBadInput) {
   EXPECT_NE(r.output.find("no ground truth"), std::string::npos) << r.output;
 }
 
+TEST(CliEval, RealLayoutSceneIsEvaluatedAgainstTheTsdfOfItsGtDepth) {
+  // The analytic bin in the ROBI layout has no Sim/ folder: its truth is the TSDF mesh of
+  // GT_Depth_Raw (here the exact depth), as the paper does for ROBI. Raw depth: 0.15 mm noise and
+  // 1 % outliers, so a 1.5 mm TSDF of it lies within a few tenths of a mm and covers the truth.
+  test::TempDir dir;
+  auto r = run_binfuse("analytic-scene --out " + dir.path().string() + " --views 6 --scale 0.25");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string scene = (dir.path() / "Analytic" / "Scene_1").string();
+  const std::string mesh = (dir.path() / "tsdf.ply").string(), json = (dir.path() / "e.json").string();
+  r = run_binfuse("fuse " + scene + " --method tsdf --voxel-mm 1.5 --truncation-mm 4.5 --out " + mesh);
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run_binfuse("eval " + scene + " --mesh " + mesh + " --sample-spacing-mm 0.75 --json " + json);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json j = io::read_json_file(json);
+  EXPECT_EQ(j["truth"], "TSDF of GT_Depth_Raw");
+  const auto& m = j["methods"]["tsdf"];
+  EXPECT_LT(m["mean_distance_mm"].get<double>(), 0.5);
+  EXPECT_GT(m["completeness_pct"].get<double>(), 95.0);
+  EXPECT_LT(m["outlier_pct_of_vertices"].get<double>(), 5.0);
+}
+
 TEST(CliBenchRecon, TinyBenchmarkRunsEndToEnd) {
   test::TempDir dir;
   const std::string work = (dir.path() / "work").string(), out = (dir.path() / "docs").string();
