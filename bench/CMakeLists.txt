@@ -59,3 +59,31 @@ if(TARGET binfuse_sim)
   target_link_libraries(bench_sim PRIVATE binfuse::sim benchmark::benchmark)
   binfuse_set_compiler_options(bench_sim)
 endif()
+
+# pose (issue 8): PPF training and matching vs OpenCV contrib's PPF3DDetector on the same model
+# and simulated bin clouds, with both detection rates (libopencv-contrib-dev, install-deps --bench).
+if(TARGET binfuse_pose AND TARGET binfuse_eval AND TARGET binfuse_sim)
+  add_executable(bench_pose EXCLUDE_FROM_ALL bench_pose.cpp)
+  add_dependencies(benchmarks bench_pose)
+  target_link_libraries(bench_pose PRIVATE binfuse::pose binfuse::eval binfuse::sim benchmark::benchmark)
+  binfuse_set_compiler_options(bench_pose)
+  find_package(OpenCV QUIET COMPONENTS surface_matching)
+  if(OpenCV_FOUND)
+    target_include_directories(bench_pose SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+    target_link_libraries(bench_pose PRIVATE opencv_surface_matching)
+    target_compile_definitions(bench_pose PRIVATE BINFUSE_HAVE_OPENCV_PPF=1)
+  endif()
+endif()
+
+# eval (issue 7): evaluation of a full-scale-sized case (2 M truth samples, 1 M vertices), and the
+# exact closest-point query against Open3D's RaycastingScene on the same points.
+if(TARGET binfuse_eval)
+  add_executable(bench_eval EXCLUDE_FROM_ALL surface_metrics_bench.cpp)
+  add_dependencies(benchmarks bench_eval)
+  target_link_libraries(bench_eval PRIVATE binfuse::eval binfuse::sim benchmark::benchmark)
+  if(TARGET binfuse_peer_open3d)
+    target_link_libraries(bench_eval PRIVATE binfuse_peer_open3d)
+    target_compile_definitions(bench_eval PRIVATE BINFUSE_HAVE_OPEN3D_PEER=1)
+  endif()
+  binfuse_set_compiler_options(bench_eval)
+endif()

@@ -115,7 +115,26 @@ PEER_PAIRS = [
      "geometric sigma of a 1280x1024 depth map (N = 24) vs PCL MovingLeastSquares order 2, 2 threads"),
     ("bench_geometry", "BM_GeometricSigma_DepthMap/24/1/", "BM_PclMovingLeastSquares/24/1/",
      "the same, 1 thread"),
+    ("bench_pose", "BM_Train_binfuse/", "BM_Train_opencv/",
+     "PPF training, procedural Gear (d = 45 mm) vs OpenCV PPF3DDetector(0.05, 0.05, 30), 2 threads"),
+    ("bench_pose", "BM_Match_binfuse/0/2/0/", "BM_Match_opencv/0/",
+     "PPF matching (no ICP), simulated low bin, top-centre view, same cloud, 2 threads"),
+    ("bench_pose", "BM_Match_binfuse/1/2/0/", "BM_Match_opencv/1/",
+     "PPF matching (no ICP), simulated full bin, top-centre view, same cloud, 2 threads"),
 ]
+
+
+def pose_rows(runs):
+    """Detection rates of binfuse and OpenCV on the bench_pose clouds (SPEC §10.2 protocol)."""
+    out = []
+    for b in runs:
+        if "detection_rate_percent" in b:
+            out.append(f"| {b['name'].split('/iterations')[0]} | {b.get('label', '')} | {ms(b):.0f} | "
+                       f"{b['detection_rate_percent']:.1f} | {int(b.get('k', 0))} |")
+    if out:
+        out = ["### detection rate on the same clouds (visib_fract >= 0.5, top-k, ADD-S < 0.1 d)\n",
+               "| benchmark | cloud | time (ms) | detection rate % | k |", "|---|---|---|---|---|"] + out + [""]
+    return out
 
 
 def peer_rows(name, runs):
@@ -169,6 +188,8 @@ def main(paths):
         if name == "bench_fusion":
             lines += fusion_tables(rs)
         lines += peer_rows(name, rs)
+        if name == "bench_pose":
+            lines += pose_rows(rs)
         lines += generic_table(rs, "all runs")
     print("\n".join(lines))
 

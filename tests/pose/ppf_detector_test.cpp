@@ -96,6 +96,34 @@ TEST(PpfDetector, WithClutterOfOtherInstances) {
   EXPECT_GE(found, 2);
 }
 
+TEST(PpfDetector, SuppressionKeepsCentresApart) {
+  // Every two hypotheses' model centres are at least suppression_ratio d apart; without the
+  // suppression the same instance comes back several times.
+  test::TestSceneConfig sc;
+  sc.floor_half_size_mm = 35.0;
+  const PointCloud scene =
+      test::make_test_scene(fixture().mesh, {make_test_pose(1.9, {0.4, 0.1, 1}, {0, 5, 20})}, sc);
+  PpfConfig c = config_for(sc);
+  c.refine_icp = false;
+  const double d = fixture().model.diameter_mm;
+  auto min_distance = [&](const PpfDetection& det) {
+    double best = 1e30;
+    for (size_t i = 0; i < det.hypotheses.size(); ++i)
+      for (size_t j = i + 1; j < det.hypotheses.size(); ++j) {
+        const Eigen::Vector3d ci = det.hypotheses[i].T_scene_model * fixture().model.centroid.cast<double>();
+        const Eigen::Vector3d cj = det.hypotheses[j].T_scene_model * fixture().model.centroid.cast<double>();
+        best = std::min(best, (ci - cj).norm());
+      }
+    return best;
+  };
+  const PpfDetection with = detect(fixture().model, scene, c);
+  ASSERT_GE(with.hypotheses.size(), 2u);
+  EXPECT_GE(min_distance(with), 0.1 * d);
+  c.suppression_ratio = 0.0;
+  const PpfDetection without = detect(fixture().model, scene, c);
+  EXPECT_LT(min_distance(without), 0.1 * d);
+}
+
 TEST(PpfDetector, IdenticalForAnyThreadCount) {
   test::TestSceneConfig sc;
   sc.floor_half_size_mm = 35.0;

@@ -1,0 +1,225 @@
+// Benchmark of the PPF detector (SPEC §10, issue 8 "Performance"): training and matching time of
+// binfuse and of OpenCV contrib's cv::ppf_match_3d::PPF3DDetector (Drost et al.'s method as well)
+// on the same model and the same simulated bin clouds, in the same process, with the detection
+// rate of both under the SPEC §10.2 protocol (top-k, one-to-one, ADD-S < 0.1 d for the Gear).
+//
+// Data: the procedural Gear (d = 45 mm); one simulated low bin (5 parts) and one full bin (18
+// parts), top-centre view only at image scale 0.5, made by the simulator at start-up. The clouds
+// both detectors get are identical: the top-centre view's raw depth, cropped to the bin interior
+// (floor and walls cut by 1.5 mm), voxel-subsampled at tau_d = 0.05 d with PCA normals (binfuse's
+// preprocess_scene). OpenCV samples the scene again on its own grid (relativeSceneDistance set
+// so that its cells are half tau_d, which keeps the cloud) and uses every 5th point as a
+// reference, as binfuse does.
+//
+// OpenCV's parameters (tuned to match SPEC §10.1 where it lets us): PPF3DDetector(0.05, 0.05, 30),
+// setSearchParams(0.1 d, 12 degrees, weighted clustering on), match(scene, 1/5, see below). Its known
+// defects as SPEC §10.2 lists them, stated here and not fixed: relativeDistanceStep is ignored,
+// alpha ends up in 24-degree bins instead of 12, its pose clustering thresholds do not behave as
+// the parameters say, and without OpenMP the voting accumulator leaks. Its training samples the
+// model its own way, so model sizes differ.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <numbers>
+#include <random>
+
+#include "binfuse/core/parallel.h"
+#include "binfuse/eval/detection.h"
+#include "binfuse/geometry/knn.h"
+#include "binfuse/io/json_util.h"
+#include "binfuse/io/robi.h"
+#include "binfuse/pose/ppf_detector.h"
+#include "binfuse/pose/sampling.h"
+#include "binfuse/sim/generator.h"
+#include "binfuse/sim/parts.h"
+
+#ifdef BINFUSE_HAVE_OPENCV_PPF
+#include <opencv2/surface_matching.hpp>
+#include <opencv2/surface_matching/ppf_helpers.hpp>
+#endif
+
+namespace {
+
+using namespace binfuse;
+
+struct BinScene {
+  std::string bin;
+  PointCloud cloud;  // cropped, subsampled, with normals
+  std::vector<eval::GroundTruthInstance> instances;
+  int k = 0;
+};
+
+struct Fixture {
+  sim::PartModel part = sim::make_part("Gear");
+  PointCloud model_cloud;  // OpenCV's training input
+  pose::PpfModel model;
+  std::unique_ptr<pose::PoseErrorMetric> metric;
+  std::vector<BinScene> scenes;
+  std::filesystem::path dir;
+
+  Fixture() {
+    dir = std::filesystem::temp_directory_path() / ("binfuse_bench_pose_" + std::to_string(std::random_device{}()));
+    model = pose::train_ppf_model(part.mesh);
+    // OpenCV trains on binfuse's own tau_d samples with their normals (it samples them again at
+    // 0.05 d, which keeps about the same set): the same model for both. Fed the dense
+    // tau_d / 4 samples instead, its training ran for more than 5 minutes without finishing.
+    model_cloud.points = model.points;
+    model_cloud.normals = model.normals;
+    metric = std::make_unique<pose::PoseErrorMetric>(part.mesh.vertices);
+    for (const std::string bin : {"low", "full"}) {
+      sim::SimulationConfig c;
+      c.out_dir = dir;
+      c.object = "Gear";
+      c.bin = bin;
+      c.first_scene = bin == "low" ? 1 : 2;
+      c.views = 1;  // the first dome view is the top-centre one
+      c.scale = 0.5;
+      c.seed = bin == "low" ? 901 : 902;
+      c.overwrite = true;
+      sim::simulate(c);
+      const io::RobiScene robi = io::read_robi_scene(dir / "Gear" / ("Scene_" + std::to_string(c.first_scene)));
+      const size_t view = eval::top_centre_view_index(robi);
+      BinScene s;
+      s.bin = bin;
+      s.instances = eval::read_ground_truth_instances(robi, robi.views[view].name);
+      for (const auto& g : s.instances) s.k += g.visib_fract >= 0.5;
+      PointCloud raw;
+      const DepthImage depth = robi.load_depth(view);
+      const geometry::OrganisedCloud oc = geometry::organised_cloud_from_depth(depth, robi.rig.left);
+      for (size_t i = 0; i < oc.points.size(); ++i)
+        if (oc.valid[i]) raw.points.push_back((robi.views[view].T_world_camera * oc.points[i].cast<double>()).cast<float>());
+      pose::PpfConfig pc = config(robi.views[view].T_world_camera.translation());
+      pose::PpfStats stats;
+      s.cloud = pose::preprocess_scene(raw, model, pc, stats);
+      scenes.push_back(std::move(s));
+    }
+  }
+  ~Fixture() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
+  static pose::PpfConfig config(const Eigen::Vector3d& viewpoint) {
+    pose::PpfConfig c;
+    c.viewpoint = viewpoint;
+    c.recompute_normals = true;
+    c.crop_box = Eigen::AlignedBox3f(Eigen::Vector3f(-138.5f, -93.5f, 1.5f), Eigen::Vector3f(138.5f, 93.5f, 150.0f));
+    return c;
+  }
+  double rate(const BinScene& s, const std::vector<eval::ScoredPose>& hyps) const {
+    const auto m = eval::match_detections(hyps, s.instances, *metric, pose::PoseErrorKind::add_s, model.diameter_mm);
+    return m.counted > 0 ? 100.0 * m.matched / m.counted : 0.0;
+  }
+};
+
+const Fixture& fixture() {
+  static const Fixture f;
+  return f;
+}
+
+void BM_Train_binfuse(benchmark::State& state) {
+  const Fixture& f = fixture();
+  ThreadLimit limit(static_cast<int>(state.range(0)));
+  pose::PpfModel m;
+  for (auto _ : state) {
+    m = pose::train_ppf_model(f.part.mesh);
+    benchmark::DoNotOptimize(m.entries.data());
+  }
+  state.counters["model_points"] = static_cast<double>(m.points.size());
+  state.counters["pairs"] = static_cast<double>(m.pair_count());
+  state.SetLabel("Gear");
+}
+BENCHMARK(BM_Train_binfuse)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Match_binfuse(benchmark::State& state) {
+  const Fixture& f = fixture();
+  const BinScene& s = f.scenes[static_cast<size_t>(state.range(0))];
+  ThreadLimit limit(static_cast<int>(state.range(1)));
+  pose::PpfConfig c;
+  c.max_hypotheses = std::max(1, s.k);
+  c.refine_icp = state.range(2) != 0;
+  pose::PpfDetection det;
+  for (auto _ : state) {
+    det = pose::detect(f.model, s.cloud, c);
+    benchmark::DoNotOptimize(det.hypotheses.data());
+  }
+  std::vector<eval::ScoredPose> hyps;
+  for (const auto& h : det.hypotheses) hyps.push_back({h.T_scene_model, h.score});
+  state.counters["scene_points"] = static_cast<double>(s.cloud.size());
+  state.counters["k"] = s.k;
+  state.counters["detection_rate_percent"] = f.rate(s, hyps);
+  state.SetLabel(s.bin + (c.refine_icp ? " bin, with ICP" : " bin, no ICP"));
+}
+BENCHMARK(BM_Match_binfuse)
+    ->Args({0, 2, 0})->Args({0, 2, 1})->Args({1, 2, 0})->Args({1, 2, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+#ifdef BINFUSE_HAVE_OPENCV_PPF
+cv::Mat to_cv(const PointCloud& c) {
+  cv::Mat m(static_cast<int>(c.size()), 6, CV_32F);
+  for (size_t i = 0; i < c.size(); ++i) {
+    float* r = m.ptr<float>(static_cast<int>(i));
+    r[0] = c.points[i].x(), r[1] = c.points[i].y(), r[2] = c.points[i].z();
+    r[3] = c.normals[i].x(), r[4] = c.normals[i].y(), r[5] = c.normals[i].z();
+  }
+  return m;
+}
+
+std::unique_ptr<cv::ppf_match_3d::PPF3DDetector> opencv_detector(const Fixture& f) {
+  auto d = std::make_unique<cv::ppf_match_3d::PPF3DDetector>(0.05, 0.05, 30);
+  d->setSearchParams(0.1 * f.model.diameter_mm, 12.0 * std::numbers::pi / 180.0, true);
+  return d;
+}
+
+void BM_Train_opencv(benchmark::State& state) {
+  const Fixture& f = fixture();
+  const cv::Mat pc = to_cv(f.model_cloud);
+  for (auto _ : state) {
+    auto d = opencv_detector(f);
+    d->trainModel(pc);
+    benchmark::DoNotOptimize(d.get());
+  }
+  state.SetLabel("Gear");
+}
+BENCHMARK(BM_Train_opencv)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+void BM_Match_opencv(benchmark::State& state) {
+  const Fixture& f = fixture();
+  const BinScene& s = f.scenes[static_cast<size_t>(state.range(0))];
+  auto d = opencv_detector(f);
+  d->trainModel(to_cv(f.model_cloud));
+  const cv::Mat scene = to_cv(s.cloud);
+  // OpenCV resamples the scene on a grid of 1 / relativeSceneDistance cells per axis of the
+  // scene's bounding box (not of the model's diameter: 0.05 would mean 14 mm cells across this
+  // bin, a sixth of the points). A cell of half tau_d on the longest axis keeps the given cloud.
+  Eigen::AlignedBox3f box;
+  for (const auto& p : s.cloud.points) box.extend(p);
+  const double relative_scene_distance =
+      0.5 * f.model.quantisation.distance_step_mm / static_cast<double>(box.sizes().maxCoeff());
+  std::vector<cv::ppf_match_3d::Pose3DPtr> results;
+  for (auto _ : state) {
+    results.clear();
+    d->match(scene, results, 1.0 / 5.0, relative_scene_distance);
+    benchmark::DoNotOptimize(results.data());
+  }
+  std::vector<eval::ScoredPose> hyps;
+  for (size_t i = 0; i < results.size() && i < static_cast<size_t>(std::max(1, s.k)); ++i) {
+    Eigen::Matrix4d m;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) m(r, c) = results[i]->pose(r, c);
+    Pose T = Pose::Identity();
+    T.linear() = Eigen::Quaterniond(m.topLeftCorner<3, 3>()).normalized().toRotationMatrix();
+    T.translation() = m.topRightCorner<3, 1>();
+    hyps.push_back({T, static_cast<double>(results[i]->numVotes)});
+  }
+  state.counters["scene_points"] = static_cast<double>(s.cloud.size());
+  state.counters["k"] = s.k;
+  state.counters["detection_rate_percent"] = f.rate(s, hyps);
+  state.counters["relative_scene_distance"] = relative_scene_distance;
+  state.SetLabel(s.bin + " bin, no ICP");
+}
+BENCHMARK(BM_Match_opencv)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+#endif
+
+}  // namespace
+
+BENCHMARK_MAIN();
