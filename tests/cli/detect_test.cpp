@@ -152,3 +152,43 @@ TEST_F(CliDetect, BadFilesAreNamed) {
 
 }  // namespace
 }  // namespace binfuse
+
+namespace binfuse {
+namespace {
+
+// bench-detect end to end on one small simulated low bin (top-centre view only, scale 0.25):
+// the JSON has table2[low][Gear][single-view] and the totals, a missing fused mesh skips its
+// input with a note, and a scene without Sim/ is skipped with a message.
+TEST(CliBenchDetect, TableFromASimulatedScene) {
+  test::TempDir dir;
+  const auto data = dir / "data";
+  auto r = test::run_binfuse("simulate --out " + data.string() + " --object Gear --bin low --views 1 --scale 0.25 --seed 5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = test::run_binfuse("analytic-scene --out " + data.string() + " --views 1 --scale 0.25");
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = test::run_binfuse("bench-detect --data " + data.string() + " --fused " + (dir / "fused").string() +
+                        " --scenes Gear/Scene_1,Analytic/Scene_1 --inputs single-view,psdf --out-json " +
+                        (dir / "t2.json").string() + " --cache-dir " + (dir / "models").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("no Sim/"), std::string::npos) << r.output;
+  const nlohmann::json j = io::read_json_file(dir / "t2.json");
+  ASSERT_TRUE(j["table2"]["low"]["Gear"].contains("single-view")) << j.dump(1);
+  ASSERT_TRUE(j["table2"]["total"]["total"].contains("single-view"));
+  EXPECT_FALSE(j["table2"]["low"]["Gear"].contains("psdf"));
+  const double rate = j["table2"]["low"]["Gear"]["single-view"].get<double>();
+  EXPECT_GE(rate, 0.0);
+  EXPECT_LE(rate, 100.0);
+  const auto& counts = j["counts"]["low"]["Gear"]["single-view"];
+  EXPECT_NEAR(rate, 100.0 * counts["matched"].get<double>() / counts["instances"].get<double>(), 1e-9);
+  bool psdf_note = false, sim_note = false;
+  for (const auto& n : j["notes"]) {
+    psdf_note |= n.get<std::string>().find("psdf skipped") != std::string::npos;
+    sim_note |= n.get<std::string>().find("Analytic/Scene_1: skipped") != std::string::npos;
+  }
+  EXPECT_TRUE(psdf_note) << j["notes"].dump();
+  EXPECT_TRUE(sim_note) << j["notes"].dump();
+  EXPECT_DOUBLE_EQ(j["paper_total_percent"]["psdf"].get<double>(), 64.2);
+}
+
+}  // namespace
+}  // namespace binfuse
