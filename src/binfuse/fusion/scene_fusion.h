@@ -27,10 +27,18 @@ struct MethodConfig {
   GridConfig grid;               // voxel_size_mm, block_size
   IntegrationConfig integration; // truncation_mm, depth_min_mm, depth_max_mm
   TsdfConfig tsdf;               // max_weight, weight_threshold
-  PsdfConfig psdf;               // kappa, constant_tau_mm (variant and truncation are set from the above)
-  // Surface gate of the PSDF (SPEC §8); defaults chosen on the training split (docs/results.md).
+  // kappa, constant_tau_mm (variant and truncation are set from the above). kappa = 5: chosen on
+  // the benchmark's train split from {5, 10, 20} (docs/results.md, "PSDF parameters").
+  PsdfConfig psdf = [] {
+    PsdfConfig c;
+    c.kappa = 5.0;
+    return c;
+  }();
+  // Surface gate of the PSDF (SPEC §8), chosen on the train split: pi_thr 0.3 from {0.3, 0.5, 0.7}
+  // (the parameter that matters: completeness 47 / 23 / 8 %); sigma_thr moved completeness by
+  // under 2 points over 0.75-2 mm at 1.5 mm voxels, so it stays at one default voxel (0.5 mm).
   double sigma_threshold_mm = 0.5;
-  double inlier_threshold = 0.5;
+  double inlier_threshold = 0.3;
   std::string inlier_model;      // JSON from train-inlier-model; empty = the built-in model
 
   bool is_psdf() const { return method.rfind("psdf", 0) == 0; }
