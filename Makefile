@@ -33,9 +33,13 @@ bench: configure
 	cmake --build --preset release -j $(JOBS) --target binfuse benchmarks
 	bash scripts/bench.sh $(RELEASE)
 
-# The reconstruction benchmark (Table 1, Fig. 8) on the simulated data set: docs/results.md.
+# The paper's comparisons on the simulated data set: Table 1 and Fig. 8 (bench-recon), then
+# Table 2 (bench-detect on the same scenes and fused meshes), merged into docs/results.md.
 bench-recon: build
 	$(RELEASE)/bin/binfuse bench-recon --work out/bench-recon --out docs --jobs 1
+	$(RELEASE)/bin/binfuse bench-detect --data out/bench-recon/data --fused out/bench-recon/fused \
+	    --out-json out/bench-recon/detect/table2.json
+	$(RELEASE)/bin/binfuse bench-recon --work out/bench-recon --out docs --phase report
 
 # Only the sanitizer job (ASan + UBSan over the unit tests).
 check: deps

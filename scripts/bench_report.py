@@ -15,6 +15,9 @@ def sh(cmd):
         return "unknown"
 
 
+contexts = {}
+
+
 def load(paths):
     runs = []
     context = None
@@ -22,6 +25,7 @@ def load(paths):
         with open(p) as f:
             data = json.load(f)
         context = context or data.get("context", {})
+        contexts[p] = data.get("context", {})
         for b in data.get("benchmarks", []):
             if b.get("run_type", "iteration") != "iteration":
                 continue
@@ -115,6 +119,8 @@ PEER_PAIRS = [
      "geometric sigma of a 1280x1024 depth map (N = 24) vs PCL MovingLeastSquares order 2, 2 threads"),
     ("bench_geometry", "BM_GeometricSigma_DepthMap/24/1/", "BM_PclMovingLeastSquares/24/1/",
      "the same, 1 thread"),
+    ("bench_eval", "BM_ClosestPointDistance_Binfuse/2/", "BM_ClosestPointDistance_Open3d/2/",
+     "exact closest-point distance of 1 M points to a 48 k-triangle truth vs Open3D RaycastingScene, 2 threads"),
     ("bench_pose", "BM_Train_binfuse/", "BM_Train_opencv/",
      "PPF training, procedural Gear (d = 45 mm) vs OpenCV PPF3DDetector(0.05, 0.05, 30), 2 threads"),
     ("bench_pose", "BM_Match_binfuse/0/2/0/", "BM_Match_opencv/0/",
@@ -175,7 +181,7 @@ def main(paths):
              "time (> 1: binfuse is faster). Numbers from a shared 2-core machine vary by +-15% between runs.", "",
              f"- commit: `{commit}`{' (with uncommitted changes)' if dirty else ''}",
              f"- date: {ctx.get('date', 'unknown')}",
-             f"- machine: {cpu}, {ctx.get('num_cpus', '?')} cores, {platform.system()} {platform.release()}",
+             f"- machine writing this report: {cpu}, {platform.system()} {platform.release()} (each section names the date, cores, clock and load of its own run)",
              f"- load average during the run: {ctx.get('load_avg', 'n/a')}",
              f"- library build: {ctx.get('library_build_type', 'n/a')} (Google Benchmark's own build type, not binfuse's; binfuse is -O3)",
              ""]
@@ -185,6 +191,10 @@ def main(paths):
     for f, rs in sorted(groups.items()):
         name = f.split("/")[-1].replace(".json", "")
         lines.append(f"## {name}\n")
+        c = contexts.get(f, {})
+        if c:
+            lines.append(f"Run {c.get('date', '?')} on {c.get('host_name', '?')} ({c.get('num_cpus', '?')} cores at "
+                         f"{c.get('mhz_per_cpu', '?')} MHz), load average {c.get('load_avg', 'n/a')}.\n")
         if name == "bench_fusion":
             lines += fusion_tables(rs)
         lines += peer_rows(name, rs)

@@ -8,7 +8,8 @@
 //   test      every test scene of this shard (--shard i/n) fused with every method and evaluated:
 //             <work>/results/<Object>_Scene_<n>.json and <work>/fused/<Object>/Scene_<n>/<method>.ply
 //   report    merges the per-scene JSON into <out>/results.json (table1, convergence, sweep) and
-//             writes <out>/results.md with the plots in <out>/img/
+//             writes <out>/results.md with the plots in <out>/img/; Table 2 from
+//             <work>/detect/table2.json (binfuse bench-detect --out-json) when it is there
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -390,6 +391,9 @@ void phase_report(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
                      {"truth_sample_spacing_mm", truth_config(a).sample_spacing_mm},
                      {"fusion", to_json(a.config)}};
   report.commit = a.commit.empty() ? current_commit() : a.commit;
+  // Table 2 (bench-detect on the same data and fused meshes), when it has been run.
+  const auto table2 = work / "detect" / "table2.json";
+  if (std::filesystem::exists(table2)) report.detection = io::read_json_file(table2);
   write_recon_report(a.out_dir, report);
   if (!missing.empty())
     std::cerr << "warning: " << missing.size() << " test scenes have no results yet: " << fmt::format("{}", fmt::join(missing, ", "))

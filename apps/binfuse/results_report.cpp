@@ -200,6 +200,10 @@ void write_recon_report(const std::filesystem::path& out, const ReconReport& r) 
   j["recon_commit"] = r.commit;
   j["recon_scenes"] = r.scenes;
   j["recon_missing"] = r.missing;
+  if (r.detection.is_object() && r.detection.contains("table2")) {
+    j["table2"] = r.detection["table2"];
+    j["detection"] = r.detection;
+  }
   io::write_json_file(json_path, j, 1);
   write_plots(out, r.convergence);
   write_results_markdown(out);

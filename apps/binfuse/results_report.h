@@ -11,6 +11,7 @@ namespace binfuse::cli {
 
 struct ReconReport {
   nlohmann::json table1, convergence, train, settings;
+  nlohmann::json detection;  // bench-detect's JSON (its "table2" and the rest), or null
   std::vector<nlohmann::json> scenes;
   std::vector<std::string> missing;  // test scenes without results
   std::string commit;
