@@ -455,6 +455,9 @@ const RegisterCommand reg("bench-recon", [](CLI::App& app) {
   sub->add_flag("!--no-sweep", a->sweep, "train: use the given kappa / gate instead of sweeping");
   sub->add_flag("--keep-cache", a->keep_cache, "keep the per-view observation caches");
   add_fuse_flags(*sub, a->config);
+  // Every method runs and every view is fused: these two fuse flags do not apply.
+  sub->remove_option(sub->get_option("--method"));
+  sub->remove_option(sub->get_option("--views"));
   sub->callback([a] { run(*a); });
 });
 

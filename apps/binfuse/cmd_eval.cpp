@@ -99,6 +99,7 @@ const RegisterCommand reg("eval", [](CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--sample-spacing-mm", a->truth.sample_spacing_mm, "ground-truth sample spacing")->capture_default_str();
   add_fuse_flags(*sub, a->config);
+  sub->remove_option(sub->get_option("--method"));  // --methods names them
   sub->callback([a] { run_eval(*a); });
 });
 

@@ -53,7 +53,7 @@ void FuseConfig::validate() const {
 }
 
 void add_fuse_flags(CLI::App& sub, FuseConfig& c) {
-  sub.add_option("--method", c.method, "fusion method: tsdf | tsdf-wthr")->capture_default_str();
+  sub.add_option("--method", c.method, "fusion method: tsdf | tsdf-wthr | psdf | psdf-const-pi | psdf-const-tau")->capture_default_str();
   sub.add_option("--voxel-mm", c.grid.voxel_size_mm, "voxel size, mm")->capture_default_str();
   sub.add_option("--block-size", c.grid.block_size, "voxels per block edge")->capture_default_str();
   sub.add_option("--truncation-mm", c.integration.truncation_mm, "truncation distance t, mm")->capture_default_str();
