@@ -13,7 +13,6 @@
 #include <chrono>
 #include <iostream>
 #include <map>
-#include <regex>
 #include <sstream>
 
 #include "binfuse/core/error.h"
@@ -46,22 +45,33 @@ struct SceneId {
   std::string id() const { return part + "/Scene_" + std::to_string(number); }
 };
 
+// n of a folder name "Scene_<n>" (digits only), or -1. (std::regex trips GCC 12's
+// -Wmaybe-uninitialized in the sanitizer build.)
+int scene_number(const std::string& name) {
+  const std::string prefix = "Scene_";
+  if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0 || name.size() > prefix.size() + 9)
+    return -1;
+  int n = 0;
+  for (size_t i = prefix.size(); i < name.size(); ++i) {
+    if (name[i] < '0' || name[i] > '9') return -1;
+    n = n * 10 + (name[i] - '0');
+  }
+  return n;
+}
+
 std::vector<SceneId> list_scenes(const BenchDetectArgs& a) {
   std::vector<SceneId> out;
   const std::filesystem::path data(a.data);
   require(std::filesystem::is_directory(data), "the dataset folder does not exist", "--data " + a.data,
           "pass the dataset root (<root>/<Object>/Scene_<n>)");
-  const std::regex scene_re("Scene_([0-9]+)");
   auto scan = [&](const std::filesystem::path& root) {
     std::vector<SceneId> found;
     if (!std::filesystem::is_directory(root)) return found;
     for (const auto& obj : std::filesystem::directory_iterator(root)) {
       if (!obj.is_directory()) continue;
       for (const auto& sc : std::filesystem::directory_iterator(obj.path())) {
-        std::smatch m;
-        const std::string name = sc.path().filename().string();
-        if (sc.is_directory() && std::regex_match(name, m, scene_re))
-          found.push_back({obj.path().filename().string(), std::stoi(m[1].str())});
+        const int number = scene_number(sc.path().filename().string());
+        if (sc.is_directory() && number >= 0) found.push_back({obj.path().filename().string(), number});
       }
     }
     return found;
@@ -76,11 +86,10 @@ std::vector<SceneId> list_scenes(const BenchDetectArgs& a) {
     std::stringstream ss(a.scenes);
     for (std::string item; std::getline(ss, item, ',');) {
       const auto slash = item.find('/');
-      std::smatch m;
-      const std::string tail = slash == std::string::npos ? "" : item.substr(slash + 1);
-      require(slash != std::string::npos && std::regex_match(tail, m, scene_re), "'" + item + "' is not <Object>/Scene_<n>",
-              "--scenes", "use test, all or a comma-separated list like Gear/Scene_2,Zigzag/Scene_3");
-      out.push_back({item.substr(0, slash), std::stoi(m[1].str())});
+      const int number = slash == std::string::npos ? -1 : scene_number(item.substr(slash + 1));
+      require(number >= 0, "'" + item + "' is not <Object>/Scene_<n>", "--scenes",
+              "use test, all or a comma-separated list like Gear/Scene_2,Zigzag/Scene_3");
+      out.push_back({item.substr(0, slash), number});
     }
   }
   std::sort(out.begin(), out.end(), [](const SceneId& x, const SceneId& y) {
