@@ -23,6 +23,7 @@ include(BinfuseModule)
 
 add_subdirectory(src/binfuse)
 add_subdirectory(apps/binfuse)
+include(WebBundle)
 if(BINFUSE_BUILD_TESTS OR BINFUSE_BUILD_BENCH)
   add_subdirectory(peers)
 endif()

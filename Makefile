@@ -7,6 +7,7 @@ RELEASE := build/release
 
 deps:
 	bash scripts/install-deps.sh
+	bash scripts/install-web-deps.sh
 
 configure: deps
 	cmake --preset release

@@ -17,6 +17,10 @@ PACKAGES=(
 BENCH_PACKAGES=(libopencv-contrib-dev libpcl-dev python3)
 
 want=("${PACKAGES[@]}")
+# The HTML report: Node.js + npm bundle its 3D viewer (three.js from npm, scripts/install-web-deps.sh)
+# and the browser test drives Debian's Chromium. A Node.js already on PATH (e.g. a newer one) is kept.
+if ! command -v node > /dev/null || ! command -v npm > /dev/null; then want+=(nodejs npm); fi
+if [[ ! -x /usr/bin/chromium ]]; then want+=(chromium); fi
 if [[ "${1:-}" == "--bench" ]]; then want+=("${BENCH_PACKAGES[@]}"); fi
 
 missing=()

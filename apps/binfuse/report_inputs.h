@@ -1,0 +1,37 @@
+// What `binfuse report` finds in a results folder. Two layouts are read, and any mix of their parts:
+//   the demo's (scripts/demo.sh):   data/<Object>/Scene_<n>/ (one ROBI scene), <method>.ply,
+//                                   eval.json, detect/poses/<Object>_<Scene>_<input>.json
+//   bench-recon's work folder:      data/<Object>/Scene_<n>/, fused/<Object>/<Scene>/<method>.ply,
+//                                   results/<Object>_<Scene>.json, detect/table2.json,
+//                                   detect/poses/<Object>_<Scene>_<input>.json
+// Nothing is required: what is absent goes to `missing`, in words a user can act on.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace binfuse::cli {
+
+struct ReportScene {
+  std::string object, scene;                              // "Gear", "Scene_1"
+  std::filesystem::path scene_dir;                        // the ROBI scene (empty when absent)
+  std::map<std::string, std::filesystem::path> meshes;    // method ("tsdf", "psdf", ...) -> PLY
+  nlohmann::json evaluation;                              // eval JSON of the scene, or null
+  std::map<std::string, std::filesystem::path> poses;     // input ("psdf", "gt-mesh", ...) -> poses JSON
+  std::string key() const { return object + "/" + scene; }
+};
+
+struct ReportInputs {
+  std::filesystem::path root;
+  std::vector<ReportScene> scenes;  // sorted by object, then scene number
+  nlohmann::json detection;         // bench-detect's JSON (table2, ...), or null
+  std::vector<std::string> missing;
+};
+
+// Throws binfuse::Error when root is not a folder.
+ReportInputs discover_report_inputs(const std::filesystem::path& root);
+
+}  // namespace binfuse::cli

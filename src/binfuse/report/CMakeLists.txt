@@ -1,0 +1,1 @@
+binfuse_module(NAME report DEPS binfuse::core fmt::fmt)

@@ -1,0 +1,1 @@
+binfuse_test_dir(MODULE report LABEL unit DEPS binfuse::report)
