@@ -1,0 +1,223 @@
+// End to end: binfuse report on a small simulated scene fused and evaluated here. The HTML holds
+// the numbers of the evaluation JSON, the pictures, and a viewer payload whose meshes respect the
+// triangle budget (decoded here); headless Chromium opens it offline and sees the viewer draw.
+// Folders with missing parts still give a report listing them; nonsense options are refused.
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "binfuse/io/json_util.h"
+#include "cli_runner.h"
+#include "test_support.h"
+
+namespace binfuse {
+namespace {
+
+using test::run_binfuse;
+namespace fs = std::filesystem;
+
+std::string read_text(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+size_t count_of(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size())) ++n;
+  return n;
+}
+
+std::vector<uint8_t> base64_decode(const std::string& s) {
+  const std::string table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::vector<uint8_t> out;
+  uint32_t bits = 0;
+  int n = 0;
+  for (const char c : s) {
+    if (c == '=') break;
+    bits = (bits << 6) | static_cast<uint32_t>(table.find(c));
+    n += 6;
+    if (n >= 8) {
+      n -= 8;
+      out.push_back(static_cast<uint8_t>((bits >> n) & 0xff));
+    }
+  }
+  return out;
+}
+
+template <typename T>
+std::vector<T> decode_array(const std::string& b64) {
+  const auto bytes = base64_decode(b64);
+  std::vector<T> v(bytes.size() / sizeof(T));
+  std::memcpy(v.data(), bytes.data(), v.size() * sizeof(T));
+  return v;
+}
+
+// The viewer payloads of a report (the JSON inside <script class="binfuse-viewer-data">).
+std::vector<nlohmann::json> viewer_payloads(const std::string& html) {
+  std::vector<nlohmann::json> out;
+  const std::string open = "class=\"binfuse-viewer-data\">";
+  for (size_t at = html.find(open); at != std::string::npos; at = html.find(open, at + 1)) {
+    const size_t from = at + open.size(), to = html.find("</script>", from);
+    std::string json = html.substr(from, to - from);
+    for (size_t k = json.find("<\\/"); k != std::string::npos; k = json.find("<\\/", k)) json.erase(k + 1, 1);
+    out.push_back(nlohmann::json::parse(json));
+  }
+  return out;
+}
+
+class CliReport : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new test::TempDir;
+    const fs::path root = dir_->path();
+    auto r = run_binfuse(fmt::format("simulate --out {}/data --object Zigzag --bin low --views 4 --scale 0.25 --seed 5",
+                                     root.string()));
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = run_binfuse(fmt::format("eval {0}/data/Zigzag/Scene_1 --methods tsdf,psdf --voxel-mm 2 --truncation-mm 6 "
+                                "--mesh-dir {0} --convergence-every 2 --json {0}/eval.json",
+                                root.string()));
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static test::TempDir* dir_;
+};
+test::TempDir* CliReport::dir_ = nullptr;
+
+TEST_F(CliReport, HoldsTheNumbersPicturesAndADecimatedViewer) {
+  const fs::path root = dir_->path();
+  const fs::path html_path = root / "report.html";
+  const auto r = run_binfuse(fmt::format("report {} --out {} --max-triangles 3000", root.string(), html_path.string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string html = read_text(html_path);
+  const nlohmann::json e = io::read_json_file(root / "eval.json");
+  // Table 1 and the scene table carry the evaluation's figures (3 decimals).
+  for (const std::string m : {"tsdf", "psdf"}) {
+    const std::string mean = fmt::format("{:.3f}", e["methods"][m]["mean_distance_mm"].get<double>());
+    EXPECT_GE(count_of(html, "<td>" + mean + "</td>"), 2u) << m << " " << mean;
+  }
+  EXPECT_NE(html.find("Reconstruction (Table 1)"), std::string::npos);
+  EXPECT_NE(html.find("<td class=\"paper\">0.34</td>"), std::string::npos);  // the paper's PSDF beside ours
+  EXPECT_NE(html.find("Convergence, low bins"), std::string::npos);
+  EXPECT_NE(html.find("Sparsification (view_0)"), std::string::npos);
+  // Pattern, raw depth, confidence | error, depth error, sigma.
+  EXPECT_EQ(count_of(html, "src=\"data:image/png;base64,"), 5u);
+  // Missing parts are listed, not fatal.
+  EXPECT_NE(html.find("detect/table2.json: no detection results"), std::string::npos);
+  EXPECT_EQ(html.find("src=\"http"), std::string::npos);  // nothing from outside
+
+  const auto payloads = viewer_payloads(html);
+  ASSERT_EQ(payloads.size(), 1u);
+  const auto& panels = payloads[0]["panels"];
+  ASSERT_EQ(panels.size(), 3u);  // TSDF, PSDF, truth
+  EXPECT_EQ(panels[0]["method"], "tsdf");
+  EXPECT_EQ(panels[1]["method"], "psdf");
+  EXPECT_EQ(panels[2]["method"], "truth");
+  for (const auto& p : panels) {
+    const auto positions = decode_array<float>(p["mesh"]["positions"].get<std::string>());
+    const auto indices = decode_array<uint32_t>(p["mesh"]["indices"].get<std::string>());
+    const size_t vertices = positions.size() / 3;
+    EXPECT_EQ(vertices, p["mesh"]["vertices"].get<size_t>());
+    EXPECT_EQ(indices.size() / 3, p["mesh"]["triangles"].get<size_t>());
+    EXPECT_LE(indices.size() / 3, 3000u) << p["method"];
+    // Decimated meshes keep a good share of the budget; small ones come unchanged.
+    if (p["full_triangles"].get<size_t>() > 3000u) EXPECT_GT(indices.size() / 3, 600u) << p["method"];
+    else EXPECT_EQ(indices.size() / 3, p["full_triangles"].get<size_t>()) << p["method"];
+    for (const uint32_t i : indices) ASSERT_LT(i, vertices);
+    if (p["method"] == "truth") continue;
+    // Distances to the truth: finite, non-negative, and most of the fused surface within 2 mm.
+    const auto d = decode_array<float>(p["mesh"]["scalars"]["distance_to_truth_mm"].get<std::string>());
+    ASSERT_EQ(d.size(), vertices);
+    size_t near = 0, finite = 0;
+    for (const float v : d) {
+      if (!std::isfinite(v)) continue;
+      ++finite;
+      EXPECT_GE(v, 0.0f);
+      if (v < 2.0f) ++near;
+    }
+    EXPECT_GT(near, finite / 2) << p["method"];
+  }
+  // The PSDF panel has sigma and inlier probability in range.
+  const auto pi = decode_array<float>(panels[1]["mesh"]["scalars"]["inlier_probability"].get<std::string>());
+  ASSERT_FALSE(pi.empty());
+  for (const float v : pi) {
+    if (std::isfinite(v)) {
+      ASSERT_TRUE(v >= 0.0f && v <= 1.0f) << v;
+    }
+  }
+  EXPECT_NE(html.find("vertex clustering"), std::string::npos);  // decimation noted
+  EXPECT_NE(html.find("<a href=\"psdf.ply\">"), std::string::npos);  // full resolution linked, relative
+}
+
+TEST_F(CliReport, OpensInHeadlessChromium) {
+  const fs::path root = dir_->path();
+  const fs::path html_path = root / "browser.html";
+  auto r = run_binfuse(fmt::format("report {} --out {}", root.string(), html_path.string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  if (r.output.find("3D viewer's script") != std::string::npos)
+    GTEST_SKIP() << "the viewer bundle was not built (no web/node_modules: scripts/install-web-deps.sh)";
+  const fs::path shot = root / "browser.png";
+  const std::string cmd = fmt::format("node {}/web/test/check_report.mjs {} {} 0.02 2>&1", BINFUSE_SOURCE_DIR,
+                                      html_path.string(), shot.string());
+  FILE* pipe = popen(cmd.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string out;
+  char buf[4096];
+  size_t n = 0;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) out.append(buf, n);
+  const int status = pclose(pipe);
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (code == 77 || code == 127) GTEST_SKIP() << "no headless browser here: " << out;
+  ASSERT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("PASSED"), std::string::npos) << out;
+  EXPECT_GT(fs::file_size(shot), 10000u);
+  EXPECT_TRUE(fs::exists(root / "browser_viewer0.png"));
+}
+
+TEST(CliReportBadInput, MissingPartsAndNonsense) {
+  test::TempDir dir;
+  const fs::path root = dir.path();
+  // An empty folder: a report that says there is nothing.
+  auto r = run_binfuse(fmt::format("report {} --out {}/empty.html", root.string(), root.string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(read_text(root / "empty.html").find("no scene found"), std::string::npos);
+  // A corrupt per-scene result: named, the rest still comes.
+  fs::create_directories(root / "results");
+  std::ofstream(root / "results" / "Gear_Scene_1.json") << "{ not json";
+  r = run_binfuse(fmt::format("report {} --out {}/corrupt.html", root.string(), root.string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("Gear_Scene_1.json could not be read"), std::string::npos) << r.output;
+  // Nonsense: no such folder, not .html, too few triangles, a missing viewer script. None of them
+  // touches an existing report.
+  const std::string good = read_text(root / "empty.html");
+  r = run_binfuse(fmt::format("report {}/nope --out {}/empty.html", root.string(), root.string()));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("not a folder"), std::string::npos) << r.output;
+  r = run_binfuse(fmt::format("report {} --out {}/report.txt", root.string(), root.string()));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--out"), std::string::npos) << r.output;
+  r = run_binfuse(fmt::format("report {} --out {}/empty.html --max-triangles 10", root.string(), root.string()));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--max-triangles"), std::string::npos) << r.output;
+  r = run_binfuse(fmt::format("report {} --out {}/empty.html --viewer-js {}/none.js", root.string(), root.string(),
+                              root.string()));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--viewer-js"), std::string::npos) << r.output;
+  EXPECT_EQ(read_text(root / "empty.html"), good);
+}
+
+}  // namespace
+}  // namespace binfuse
