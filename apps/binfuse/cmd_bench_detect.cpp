@@ -6,7 +6,8 @@
 //                tau_d / 4, the samples facing the top-centre camera
 // Every input is cropped to the bin interior (walls and floor cut by --floor-margin-mm, as a cell
 // that knows its bin's pose does) and its normals are estimated the same way (PCA on the tau_d
-// cloud, oriented to the top-centre camera). Writes table2[bin][part][input] in percent.
+// cloud, oriented to the top-centre camera). Writes table2[bin][part][input] in percent, and with
+// --poses-dir every run's hypotheses in detect's schema, labelled against the scene's ground truth.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -33,6 +34,7 @@ const std::vector<std::string> kInputs = {"single-view", "tsdf", "tsdf-wthr", "p
 
 struct BenchDetectArgs {
   std::string data, fused, scenes = "test", out_json, cache_dir = "out/bench-detect/models", inputs = "all";
+  std::string poses_dir;  // empty: no per-run pose files
   int threads = 0;
   double floor_margin_mm = 1.5;
   bool no_icp = false;
@@ -154,6 +156,8 @@ void run_bench_detect(BenchDetectArgs& a) {
     const pose::PoseErrorKind kind = eval::error_kind_of(scene);
     const size_t view = eval::top_centre_view_index(scene);
     const auto instances = eval::read_ground_truth_instances(scene, scene.views[view].name);
+    std::optional<DetectionTruth> truth;
+    if (!a.poses_dir.empty()) truth = read_detection_truth(scene, view);
     eval::DetectionProtocolConfig p05, p01;
     p01.visibility_threshold = 0.1;
     int k_max = 0;
@@ -194,15 +198,30 @@ void run_bench_detect(BenchDetectArgs& a) {
       }
       const auto t0 = std::chrono::steady_clock::now();
       std::vector<eval::ScoredPose> hyps;
+      pose::PpfDetection det;
+      std::string failure;
       try {
-        const pose::PpfDetection det = pose::detect(model.ppf, cloud, config, s.id() + " " + input);
+        det = pose::detect(model.ppf, cloud, config, s.id() + " " + input);
         for (const auto& h : det.hypotheses) hyps.push_back({h.T_scene_model, h.score});
       } catch (const Error& e) {
-        const std::string msg = s.id() + ": input " + input + ": " + e.what() + " (counted as no detection)";
+        failure = e.what();
+        const std::string msg = s.id() + ": input " + input + ": " + failure + " (counted as no detection)";
         std::cerr << "note: " << msg << "\n";
         notes.push_back(msg);
       }
       const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (truth) {
+        // detect's schema (hypotheses_json, add_truth_labels), one file per scene and input.
+        nlohmann::json doc = {{"model", scene.object_model_path().string()}, {"scene", dir.string()}, {"input", input},
+                              {"diameter_mm", model.ppf.diameter_mm}, {"detect_seconds", dt},
+                              {"T_world_camera", io::pose_to_json(scene.views[view].T_world_camera)},
+                              {"hypotheses", hypotheses_json(det.hypotheses, scene.views[view].T_world_camera)}};
+        if (!failure.empty()) doc["error"] = failure;
+        add_truth_labels(doc, *truth, metric, model.ppf.diameter_mm);
+        io::write_json_file(std::filesystem::path(a.poses_dir) /
+                                fmt::format("{}_Scene_{}_{}.json", s.part, s.number, input),
+                            doc, 2);
+      }
       seconds[input] += dt;
       runs[input] += 1;
       const eval::SceneMatch m05 = eval::match_detections(hyps, instances, metric, kind, model.ppf.diameter_mm, p05);
@@ -264,6 +283,9 @@ const RegisterCommand reg("bench-detect", [](CLI::App& app) {
   sub->add_option("--inputs", a->inputs, "all or a list of single-view,tsdf,tsdf-wthr,psdf,gt-mesh")->capture_default_str();
   sub->add_option("--out-json", a->out_json, "output JSON (table2[bin][part][input])")->required();
   sub->add_option("--cache-dir", a->cache_dir, "trained models, <part>.ppf")->capture_default_str();
+  sub->add_option("--poses-dir", a->poses_dir,
+                  "write every run's top-k hypotheses as <dir>/<Object>_Scene_<n>_<input>.json (detect's schema, "
+                  "with correct / error_mm / gt_instance and truth_poses; default: none)");
   sub->add_option("--floor-margin-mm", a->floor_margin_mm, "crop: cut this much off the bin floor and walls")
       ->capture_default_str();
   sub->add_option("--reference-step", a->config.reference_point_step, "every N-th scene point is a reference point")

@@ -1,7 +1,9 @@
 // binfuse detect: 6D poses of a part in a scene with the PPF detector (SPEC §10.1). The scene is
 // a PLY cloud or mesh (its vertices; normals used when present, else estimated) or a ROBI scene
 // folder, whose top-centre view (or --view) raw depth is back-projected into the world frame.
-// Writes the top-K hypotheses as JSON: 4x4 poses in the world and camera frames, score, votes.
+// Writes the top-K hypotheses as JSON: 4x4 poses in the world and camera frames, score, votes;
+// with ground truth (--truth, or the scene folder's own GT_world2obj.json) each hypothesis is
+// labelled correct or not under SPEC §10.2 and the true poses are written beside them.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -21,7 +23,7 @@ namespace binfuse::cli {
 namespace {
 
 struct DetectArgs {
-  std::string model, scene, view, out, model_cache, crop, viewpoint;
+  std::string model, scene, view, out, model_cache, crop, viewpoint, truth;
   int top = 10;
   int threads = 0;
   double model_scale = 1.0;
@@ -61,6 +63,8 @@ void run_detect(DetectArgs& a) {
   PointCloud scene;
   Pose T_world_camera = Pose::Identity();
   std::string input;
+  std::optional<size_t> scene_view;  // the ROBI view the scene came from
+  std::optional<io::RobiScene> scene_robi;
   const std::filesystem::path scene_path(a.scene);
   if (std::filesystem::is_directory(scene_path)) {
     require(io::looks_like_robi_scene(scene_path), "not a ROBI scene folder (no Ensenso/list.txt)", a.scene,
@@ -79,6 +83,8 @@ void run_detect(DetectArgs& a) {
     T_world_camera = robi.views[view].T_world_camera;
     input = robi.views[view].name + (a.gt_depth ? " GT depth" : " raw depth");
     config.viewpoint = T_world_camera.translation();
+    scene_view = view;
+    scene_robi = robi;
   } else {
     scene = cloud_from_ply(scene_path);
     input = scene_path.filename().string();
@@ -88,6 +94,16 @@ void run_detect(DetectArgs& a) {
     }
   }
   require(!scene.empty(), "the scene has no points", a.scene, "pass a cloud with vertices or a view with depth");
+  // Ground truth: --truth, else the scene folder's own when it has GT_world2obj.json.
+  std::optional<DetectionTruth> truth;
+  if (!a.truth.empty()) {
+    require(io::looks_like_robi_scene(a.truth), "not a ROBI scene folder (no Ensenso/list.txt)", "--truth " + a.truth,
+            "pass the ROBI scene folder whose GT_world2obj.json holds the true poses");
+    const bool same = scene_robi && std::filesystem::equivalent(a.truth, scene_path);
+    truth = read_detection_truth(io::read_robi_scene(a.truth), same ? scene_view : std::nullopt);
+  } else if (scene_robi && std::filesystem::exists(scene_path / "GT_world2obj.json")) {
+    truth = read_detection_truth(*scene_robi, scene_view);
+  }
   // Model.
   const LoadedModel model = load_model(a.model, a.model_scale, config.model, a.model_cache);
   warn_on_unit_mismatch(model.ppf.diameter_mm, scene, a.model);
@@ -95,19 +111,7 @@ void run_detect(DetectArgs& a) {
   const pose::PpfDetection det = pose::detect(model.ppf, scene, config, a.scene);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  nlohmann::json hyps = nlohmann::json::array();
-  const Pose T_camera_world = T_world_camera.inverse();
-  for (size_t k = 0; k < det.hypotheses.size(); ++k) {
-    const auto& h = det.hypotheses[k];
-    nlohmann::json j = {{"rank", k + 1}, {"score", h.score}, {"votes", h.votes}, {"cluster_size", h.cluster_size},
-                        {"T_world_object", io::pose_to_json(h.T_scene_model)},
-                        {"T_camera_object", io::pose_to_json(T_camera_world * h.T_scene_model)},
-                        {"T_world_object_unrefined", io::pose_to_json(h.T_unrefined)}};
-    if (h.refined)
-      j["icp"] = {{"iterations", h.icp.iterations}, {"converged", h.icp.converged}, {"rmse_mm", h.icp.rmse_mm},
-                  {"inlier_fraction", h.icp.inlier_fraction}};
-    hyps.push_back(j);
-  }
+  const nlohmann::json hyps = hypotheses_json(det.hypotheses, T_world_camera);
   const auto& s = det.stats;
   nlohmann::json out = {
       {"model", a.model}, {"scene", a.scene}, {"input", input}, {"diameter_mm", model.ppf.diameter_mm},
@@ -122,13 +126,26 @@ void run_detect(DetectArgs& a) {
                  {"preprocess_s", s.preprocess_s}, {"voting_s", s.voting_s}, {"clustering_s", s.clustering_s},
                  {"icp_s", s.icp_s}}},
       {"hypotheses", hyps}};
+  if (truth) add_truth_labels(out, *truth, pose::PoseErrorMetric(model.vertices), model.ppf.diameter_mm);
   io::write_json_file(a.out, out, 2);
   std::cout << fmt::format("{}: {} hypotheses from {} ({} scene points, {:.2f} s) -> {}\n", a.model, hyps.size(), input,
                            s.scene_points, seconds, a.out);
   for (size_t k = 0; k < std::min<size_t>(3, det.hypotheses.size()); ++k) {
     const auto t = det.hypotheses[k].T_scene_model.translation();
-    std::cout << fmt::format("  #{} score {:.0f} at ({:.1f}, {:.1f}, {:.1f}) mm\n", k + 1, det.hypotheses[k].score, t.x(),
+    std::cout << fmt::format("  #{} score {:.0f} at ({:.1f}, {:.1f}, {:.1f}) mm", k + 1, det.hypotheses[k].score, t.x(),
                              t.y(), t.z());
+    if (truth) {
+      const auto& h = out["hypotheses"][k];
+      std::cout << fmt::format(", {} ({} {:.2f} mm)", h["correct"].get<bool>() ? "correct" : "wrong",
+                               out["error_metric"].get<std::string>(), h["error_mm"].get<double>());
+    }
+    std::cout << "\n";
+  }
+  if (truth) {
+    int correct = 0;
+    for (const auto& h : out["hypotheses"]) correct += h["correct"].get<bool>();
+    std::cout << fmt::format("  {} of {} hypotheses correct against {} ground-truth instances in {}\n", correct,
+                             hyps.size(), truth->instances.size(), truth->source.string());
   }
 }
 
@@ -140,6 +157,10 @@ const RegisterCommand reg("detect", [](CLI::App& app) {
   sub->add_option("--out", a->out, "output JSON with the hypotheses")->required();
   sub->add_option("--view", a->view, "ROBI scene: view name or index (default: the top-centre view)");
   sub->add_flag("--gt-depth", a->gt_depth, "ROBI scene: use GT_Depth_Raw instead of the raw depth");
+  sub->add_option("--truth", a->truth,
+                  "ROBI scene folder with GT_world2obj.json (default: --scene when it is one): label each "
+                  "hypothesis correct / error_mm / gt_instance (ADD or ADD-S < 0.1 d, greedy one-to-one in score "
+                  "order, SPEC §10.2) and write truth_poses; a PLY scene must be in that scene's world frame");
   sub->add_option("--top", a->top, "number of hypotheses (K)")->capture_default_str();
   sub->add_option("--model-cache", a->model_cache, "trained model file, reused when it matches the model and settings");
   sub->add_option("--model-scale", a->model_scale, "multiply the model's coordinates (1000 for a model in metres)")

@@ -3,13 +3,16 @@
 #include <spdlog/spdlog.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
+#include <limits>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/hash.h"
 #include "binfuse/geometry/knn.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/cad_import.h"
+#include "binfuse/io/json_util.h"
 #include "binfuse/io/ply.h"
 
 namespace binfuse::cli {
@@ -115,6 +118,89 @@ bool warn_on_unit_mismatch(double model_diameter_mm, const PointCloud& scene, co
     return true;
   }
   return false;
+}
+
+DetectionTruth read_detection_truth(const io::RobiScene& scene, std::optional<size_t> view) {
+  const auto gt_file = scene.scene_dir / "GT_world2obj.json";
+  require(std::filesystem::exists(gt_file) && !scene.objects.empty(), "no ground-truth poses (GT_world2obj.json)",
+          scene.scene_dir.string(), "pass --truth a ROBI scene folder with GT_world2obj.json");
+  DetectionTruth t;
+  t.source = scene.scene_dir;
+  t.kind = eval::error_kind_of(scene);
+  const size_t v = view ? *view : eval::top_centre_view_index(scene);
+  t.view = scene.views[v].name;
+  const auto visibility = scene.scene_dir / "Sim" / "visibility.json";
+  if (std::filesystem::exists(visibility) && io::read_json_file(visibility).contains(t.view)) {
+    t.instances = eval::read_ground_truth_instances(scene, t.view);
+    t.visibility_known = true;
+  } else {
+    for (const auto& [name, T] : scene.objects) t.instances.push_back({name, T, 1.0});
+  }
+  return t;
+}
+
+nlohmann::json hypotheses_json(const std::vector<pose::PoseHypothesis>& hypotheses, const Pose& T_world_camera) {
+  nlohmann::json hyps = nlohmann::json::array();
+  const Pose T_camera_world = T_world_camera.inverse();
+  for (size_t k = 0; k < hypotheses.size(); ++k) {
+    const auto& h = hypotheses[k];
+    nlohmann::json j = {{"rank", k + 1}, {"score", h.score}, {"votes", h.votes}, {"cluster_size", h.cluster_size},
+                        {"T_world_object", io::pose_to_json(h.T_scene_model)},
+                        {"T_camera_object", io::pose_to_json(T_camera_world * h.T_scene_model)},
+                        {"T_world_object_unrefined", io::pose_to_json(h.T_unrefined)}};
+    if (h.refined)
+      j["icp"] = {{"iterations", h.icp.iterations}, {"converged", h.icp.converged}, {"rmse_mm", h.icp.rmse_mm},
+                  {"inlier_fraction", h.icp.inlier_fraction}};
+    hyps.push_back(j);
+  }
+  return hyps;
+}
+
+void add_truth_labels(nlohmann::json& out, const DetectionTruth& truth, const pose::PoseErrorMetric& metric,
+                      double diameter_mm, const eval::DetectionProtocolConfig& protocol) {
+  nlohmann::json& hyps = out["hypotheses"];
+  std::vector<eval::ScoredPose> scored;
+  for (const auto& h : hyps) scored.push_back({io::pose_from_json(h["T_world_object"], "hypothesis"), h["score"].get<double>()});
+  // Every instance is a candidate (visibility only decides what the detection rate counts), so
+  // the protocol's matching runs with visibility threshold 0. It ranks by score as the
+  // hypotheses already are and labels the first min(#hypotheses, #instances); the others
+  // find every instance taken.
+  eval::DetectionProtocolConfig all = protocol;
+  all.visibility_threshold = 0.0;
+  const eval::SceneMatch m = eval::match_detections(scored, truth.instances, metric, truth.kind, diameter_mm, all);
+  std::vector<size_t> order(scored.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return scored[a].score > scored[b].score; });
+  for (size_t r = 0; r < order.size(); ++r) {
+    nlohmann::json& h = hyps[order[r]];
+    const Pose& T = scored[order[r]].T_world_object;
+    const int taken = r < m.matched_instance.size() ? m.matched_instance[r] : -1;
+    double error = std::numeric_limits<double>::infinity();
+    if (taken >= 0) {
+      error = metric.error(truth.kind, T, truth.instances[static_cast<size_t>(taken)].T_world_object);
+    } else {
+      for (const auto& g : truth.instances) error = std::min(error, metric.error(truth.kind, T, g.T_world_object));
+    }
+    h["correct"] = taken >= 0;
+    h["error_mm"] = error;
+    h["gt_instance"] = taken >= 0 ? nlohmann::json(taken) : nlohmann::json(nullptr);
+  }
+  nlohmann::json poses = nlohmann::json::array();
+  int visible = 0;
+  for (const auto& g : truth.instances) {
+    const bool v = g.visib_fract >= protocol.visibility_threshold;
+    visible += v;
+    poses.push_back({{"name", g.name}, {"T_world_object", io::pose_to_json(g.T_world_object)}, {"visible", v},
+                     {"visib_fract", truth.visibility_known ? nlohmann::json(g.visib_fract) : nlohmann::json(nullptr)}});
+  }
+  out["truth"] = truth.source.string();
+  out["instances"] = {{"total", truth.instances.size()},
+                      {"visible", truth.visibility_known ? nlohmann::json(visible) : nlohmann::json(nullptr)},
+                      {"visibility_threshold", protocol.visibility_threshold},
+                      {"view", truth.view}};
+  out["truth_poses"] = poses;
+  out["error_metric"] = truth.kind == pose::PoseErrorKind::add ? "ADD" : "ADD-S";
+  out["correct_below_mm"] = protocol.correct_ratio * diameter_mm;
 }
 
 }  // namespace binfuse::cli

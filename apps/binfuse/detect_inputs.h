@@ -1,14 +1,19 @@
-// Inputs of `binfuse detect` and `binfuse bench-detect` (SPEC §10): the PPF model from a CAD file
-// (trained, or loaded from a cached .ppf file keyed by the CAD file's bytes and the training
-// settings) and scene clouds from PLY files or ROBI views.
+// Inputs and outputs of `binfuse detect` and `binfuse bench-detect` (SPEC §10): the PPF model from
+// a CAD file (trained, or loaded from a cached .ppf file keyed by the CAD file's bytes and the
+// training settings), scene clouds from PLY files or ROBI views, and the hypotheses JSON both
+// commands write, labelled against a scene's ground truth (SPEC §10.2) when there is one.
 #pragma once
 
 #include <filesystem>
 #include <optional>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "binfuse/core/point_cloud.h"
+#include "binfuse/eval/detection.h"
 #include "binfuse/io/robi.h"
+#include "binfuse/pose/ppf_detector.h"
 #include "binfuse/pose/ppf_model.h"
 
 namespace binfuse::cli {
@@ -36,5 +41,32 @@ PointCloud cloud_from_view(const io::RobiScene& scene, size_t view, bool gt_dept
 // Logs a warning when the model looks like metres against a millimetre scene (diameter < 1 mm
 // while the scene spans more than 100 model diameters). Returns true when it warned.
 bool warn_on_unit_mismatch(double model_diameter_mm, const PointCloud& scene, const std::string& model_name);
+
+// The ground truth a detection is labelled against: every GT_world2obj.json instance of a ROBI
+// scene folder, with its visib_fract in `view` when Sim/visibility.json has it.
+struct DetectionTruth {
+  std::filesystem::path source;                   // the scene folder
+  std::string view;                               // the view the visibility is from
+  std::vector<eval::GroundTruthInstance> instances;
+  bool visibility_known = false;                  // false: visib_fract is 1 for all
+  pose::PoseErrorKind kind = pose::PoseErrorKind::add;  // ADD-S for symmetric parts (Sim/scene.json)
+};
+
+// view: the index of the view whose visibility counts (none: the top-centre view). Throws
+// binfuse::Error naming the folder when it has no GT_world2obj.json.
+DetectionTruth read_detection_truth(const io::RobiScene& scene, std::optional<size_t> view = std::nullopt);
+
+// The "hypotheses" array of detect's JSON: rank, score, votes, cluster size, T_world_object,
+// T_camera_object (= T_world_camera^-1 T_world_object), T_world_object_unrefined, icp.
+nlohmann::json hypotheses_json(const std::vector<pose::PoseHypothesis>& hypotheses, const Pose& T_world_camera);
+
+// Labels out["hypotheses"] (SPEC §10.2, eval::match_detections): greedy one-to-one in score order
+// over all ground-truth instances (visible or not); a hypothesis is "correct" when its error to the
+// instance it takes is < correct_ratio x d. Each gets "correct", "error_mm" (to the instance it
+// took, else to the nearest instance; ADD or ADD-S per truth.kind) and "gt_instance" (index into
+// "truth_poses", or null). Adds "truth" (the folder), "instances" ({total, visible, ...}),
+// "truth_poses" ([{name, T_world_object, visible, visib_fract}]) and "error_metric".
+void add_truth_labels(nlohmann::json& out, const DetectionTruth& truth, const pose::PoseErrorMetric& metric,
+                      double diameter_mm, const eval::DetectionProtocolConfig& protocol = {});
 
 }  // namespace binfuse::cli

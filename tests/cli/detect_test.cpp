@@ -1,14 +1,18 @@
 // End to end: binfuse detect on PLY clouds written here (an asymmetric part of three boxes at a
-// known pose on a floor), and its answers to bad input (empty scene, K = 0, a model in metres, a
-// scene far smaller than the model): "error: ..." with exit status 2, or a warning.
+// known pose on a floor), its labels against ground truth written here as a ROBI scene folder
+// (--truth: the true pose is correct, a truth moved by 0.2 d is not), and its answers to bad input
+// (empty scene, K = 0, a model in metres, a scene far smaller than the model): "error: ..." with
+// exit status 2, or a warning.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/ply.h"
+#include "binfuse/io/robi.h"
 #include "cli_runner.h"
 #include "test_support.h"
 
@@ -65,6 +69,39 @@ PointCloud test_scene() {
   return c;
 }
 
+// The part's diameter d as the detector defines it: the largest distance between two vertices.
+double test_part_diameter() {
+  const Mesh m = test_part();
+  double d = 0.0;
+  for (const auto& a : m.vertices)
+    for (const auto& b : m.vertices) d = std::max(d, static_cast<double>((a - b).norm()));
+  return d;
+}
+
+// A ROBI scene folder <root>/Part/Scene_1 with one empty view (a camera at z = 500 looking down)
+// and the given instances in GT_world2obj.json: ground truth for --truth, no Sim/ extras.
+std::filesystem::path write_truth_scene(const std::filesystem::path& root, const std::map<std::string, Pose>& objects) {
+  io::RobiWriter w(root, "Part", 1, true);
+  const StereoRig rig = StereoRig::ensenso_default().scaled(0.05);
+  w.write_cameras(rig);
+  Pose T_world_camera = Pose::Identity();
+  T_world_camera.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  T_world_camera.translation() = Eigen::Vector3d(0, 0, 500);
+  Pose T_world_right = T_world_camera;
+  T_world_right.translation().x() += rig.baseline_mm;
+  w.write_view("view_0", T_world_camera, T_world_right, DepthImage(rig.left.height, rig.left.width, 0.0f), {}, {}, {}, {});
+  w.write_objects(objects);
+  w.finish();
+  return w.scene_dir();
+}
+
+// Runs `binfuse detect <args>` and expects exit status 2 with `expected` in its output.
+void expect_detect_error(const std::string& args, const std::string& expected) {
+  const auto r = run_binfuse("detect " + args);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
+}
+
 class CliDetect : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -110,17 +147,67 @@ TEST_F(CliDetect, FindsThePartAtItsPose) {
   EXPECT_TRUE(io::read_json_file(p("poses2.json"))["model_from_cache"].get<bool>());
 }
 
+TEST_F(CliDetect, TruthLabelsTheHypotheses) {
+  const double d = test_part_diameter();
+  // Instance 0 at the pose the scene was made with, instance 1 far outside the scene.
+  Pose away = truth();
+  away.translation().x() += 300.0;
+  const auto right = write_truth_scene(dir_->path() / "truth_right", {{"Object_1", truth()}, {"Object_2", away}});
+  const auto r = run_binfuse("detect --model " + p("part.ply") + " --scene " + p("scene.ply") + " --truth " +
+                             right.string() + " --viewpoint 0,0,500 --top 3 --out " + p("t.json") + " --model-cache " +
+                             p("part_t.ppf"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json j = io::read_json_file(p("t.json"));
+  EXPECT_TRUE(std::filesystem::equivalent(j["truth"].get<std::string>(), right)) << j["truth"];
+  EXPECT_EQ(j["instances"]["total"].get<int>(), 2);
+  EXPECT_TRUE(j["instances"]["visible"].is_null());  // no Sim/visibility.json
+  EXPECT_EQ(j["error_metric"].get<std::string>(), "ADD");  // no Sim/scene.json symmetry
+  ASSERT_EQ(j["truth_poses"].size(), 2u);
+  const Pose T0 = io::pose_from_json(j["truth_poses"][0]["T_world_object"], "truth");
+  EXPECT_LT((T0.matrix() - truth().matrix()).norm(), 1e-9);
+  EXPECT_TRUE(j["truth_poses"][0]["visible"].get<bool>());
+  const auto& top = j["hypotheses"][0];
+  EXPECT_TRUE(top["correct"].get<bool>()) << top.dump();
+  EXPECT_EQ(top["gt_instance"].get<int>(), 0);
+  EXPECT_LT(top["error_mm"].get<double>(), 0.02 * d);
+  // One-to-one: instance 0 is taken, instance 1 is 300 mm away, so no other hypothesis is correct.
+  for (size_t k = 1; k < j["hypotheses"].size(); ++k) {
+    EXPECT_FALSE(j["hypotheses"][k]["correct"].get<bool>());
+    EXPECT_TRUE(j["hypotheses"][k]["gt_instance"].is_null());
+  }
+  EXPECT_NE(r.output.find("correct against 2 ground-truth instances"), std::string::npos) << r.output;
+
+  // The truth moved by 0.2 d: ADD of a pure translation is its length, so the same hypothesis is
+  // 0.2 d +- its own error (< 0.02 d) away and not correct (limit 0.1 d).
+  Pose moved = truth();
+  moved.translation() += 0.2 * d * Eigen::Vector3d(0.6, 0.0, 0.8);
+  const auto wrong = write_truth_scene(dir_->path() / "truth_wrong", {{"Object_1", moved}});
+  const auto w = run_binfuse("detect --model " + p("part.ply") + " --scene " + p("scene.ply") + " --truth " +
+                             wrong.string() + " --viewpoint 0,0,500 --top 3 --out " + p("w.json") + " --model-cache " +
+                             p("part_t.ppf"));
+  ASSERT_EQ(w.status, 0) << w.output;
+  const nlohmann::json jw = io::read_json_file(p("w.json"));
+  const auto& top_w = jw["hypotheses"][0];
+  EXPECT_FALSE(top_w["correct"].get<bool>()) << top_w.dump();
+  EXPECT_TRUE(top_w["gt_instance"].is_null());
+  EXPECT_NEAR(top_w["error_mm"].get<double>(), 0.2 * d, 0.02 * d);
+  EXPECT_NEAR(jw["correct_below_mm"].get<double>(), 0.1 * d, 1e-6 * d);
+}
+
+TEST_F(CliDetect, TruthWithoutGroundTruthIsAnError) {
+  const std::string args = "--model " + p("part.ply") + " --scene " + p("scene.ply") + " --out " + p("nt.json");
+  expect_detect_error(args + " --truth " + p(""), "not a ROBI scene folder");
+  const auto none = write_truth_scene(dir_->path() / "truth_none", {});
+  expect_detect_error(args + " --truth " + none.string(), "GT_world2obj.json");
+}
+
 TEST_F(CliDetect, EmptySceneIsAnError) {
-  const auto r = run_binfuse("detect --model " + p("part.ply") + " --scene " + p("empty.ply") + " --out " + p("e.json"));
-  EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("no points"), std::string::npos) << r.output;
+  expect_detect_error("--model " + p("part.ply") + " --scene " + p("empty.ply") + " --out " + p("e.json"), "no points");
   EXPECT_FALSE(std::filesystem::exists(p("e.json")));
 }
 
 TEST_F(CliDetect, ZeroHypothesesIsAnError) {
-  const auto r = run_binfuse("detect --model " + p("part.ply") + " --scene " + p("scene.ply") + " --top 0 --out " + p("k.json"));
-  EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("--top"), std::string::npos) << r.output;
+  expect_detect_error("--model " + p("part.ply") + " --scene " + p("scene.ply") + " --top 0 --out " + p("k.json"), "--top");
 }
 
 TEST_F(CliDetect, ModelInMetresWarns) {
@@ -135,19 +222,14 @@ TEST_F(CliDetect, ModelInMetresWarns) {
 }
 
 TEST_F(CliDetect, SceneFarSmallerThanTheModelIsAnError) {
-  const auto r = run_binfuse("detect --model " + p("part.ply") + " --scene " + p("tiny.ply") + " --out " + p("t.json"));
-  EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("far smaller"), std::string::npos) << r.output;
+  expect_detect_error("--model " + p("part.ply") + " --scene " + p("tiny.ply") + " --out " + p("t.json"), "far smaller");
 }
 
 TEST_F(CliDetect, BadFilesAreNamed) {
-  const auto r = run_binfuse("detect --model " + p("missing.stl") + " --scene " + p("scene.ply") + " --out " + p("x.json"));
-  EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("missing.stl"), std::string::npos) << r.output;
+  expect_detect_error("--model " + p("missing.stl") + " --scene " + p("scene.ply") + " --out " + p("x.json"), "missing.stl");
   std::ofstream(p("bad.ppf")) << "garbage";
-  const auto b = run_binfuse("detect --model " + p("bad.ppf") + " --scene " + p("scene.ply") + " --out " + p("x.json"));
-  EXPECT_EQ(b.status, 2) << b.output;
-  EXPECT_NE(b.output.find("not a binfuse PPF model file"), std::string::npos) << b.output;
+  expect_detect_error("--model " + p("bad.ppf") + " --scene " + p("scene.ply") + " --out " + p("x.json"),
+                      "not a binfuse PPF model file");
 }
 
 }  // namespace
@@ -168,7 +250,8 @@ TEST(CliBenchDetect, TableFromASimulatedScene) {
   ASSERT_EQ(r.status, 0) << r.output;
   r = test::run_binfuse("bench-detect --data " + data.string() + " --fused " + (dir / "fused").string() +
                         " --scenes Gear/Scene_1,Analytic/Scene_1 --inputs single-view,psdf --out-json " +
-                        (dir / "t2.json").string() + " --cache-dir " + (dir / "models").string());
+                        (dir / "t2.json").string() + " --cache-dir " + (dir / "models").string() + " --poses-dir " +
+                        (dir / "poses").string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("no Sim/"), std::string::npos) << r.output;
   const nlohmann::json j = io::read_json_file(dir / "t2.json");
@@ -188,6 +271,30 @@ TEST(CliBenchDetect, TableFromASimulatedScene) {
   EXPECT_TRUE(psdf_note) << j["notes"].dump();
   EXPECT_TRUE(sim_note) << j["notes"].dump();
   EXPECT_DOUBLE_EQ(j["paper_total_percent"]["psdf"].get<double>(), 64.2);
+  // --poses-dir: the run's hypotheses in detect's schema, labelled against the scene's truth.
+  const nlohmann::json poses = io::read_json_file(dir / "poses" / "Gear_Scene_1_single-view.json");
+  EXPECT_EQ(poses["hypotheses"].size(), j["scenes"][0]["k_0.1"].get<size_t>()) << poses.dump(1);
+  EXPECT_EQ(poses["error_metric"].get<std::string>(), "ADD-S");  // the Gear is symmetric
+  EXPECT_EQ(poses["truth_poses"].size(), j["scenes"][0]["instances"].get<size_t>());
+  EXPECT_EQ(poses["instances"]["visible"].get<int>(), j["scenes"][0]["k_0.5"].get<int>());
+  for (const auto& h : poses["hypotheses"]) {
+    EXPECT_TRUE(h["correct"].is_boolean());
+    EXPECT_GE(h["error_mm"].get<double>(), 0.0);
+    EXPECT_EQ(h["correct"].get<bool>(), !h["gt_instance"].is_null());
+    EXPECT_EQ(h["correct"].get<bool>(), h["error_mm"].get<double>() < poses["correct_below_mm"].get<double>());
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "poses" / "Gear_Scene_1_psdf.json"));  // skipped input
+  // detect on the ROBI folder itself labels against its own GT_world2obj.json.
+  const auto scene_dir = data / "Gear" / "Scene_1";
+  r = test::run_binfuse("detect --model " + (dir / "models" / "Gear.ppf").string() + " --scene " + scene_dir.string() +
+                        " --top 2 --no-icp --out " + (dir / "d.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json d = io::read_json_file(dir / "d.json");
+  EXPECT_TRUE(std::filesystem::equivalent(d["truth"].get<std::string>(), scene_dir)) << d["truth"];
+  EXPECT_EQ(d["instances"]["visible"].get<int>(), j["scenes"][0]["k_0.5"].get<int>());
+  EXPECT_EQ(d["instances"]["total"].get<size_t>(), j["scenes"][0]["instances"].get<size_t>());
+  ASSERT_FALSE(d["hypotheses"].empty());
+  EXPECT_TRUE(d["hypotheses"][0].contains("correct"));
 }
 
 }  // namespace
