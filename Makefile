@@ -39,8 +39,9 @@ bench: configure
 bench-recon: build
 	$(RELEASE)/bin/binfuse bench-recon --work out/bench-recon --out docs --jobs 1
 	$(RELEASE)/bin/binfuse bench-detect --data out/bench-recon/data --fused out/bench-recon/fused \
-	    --out-json out/bench-recon/detect/table2.json
+	    --out-json out/bench-recon/detect/table2.json --poses-dir out/bench-recon/detect/poses
 	$(RELEASE)/bin/binfuse bench-recon --work out/bench-recon --out docs --phase report
+	$(RELEASE)/bin/binfuse report out/bench-recon --out out/bench-recon/report.html
 
 # Only the sanitizer job (ASan + UBSan over the unit tests).
 check: deps

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The demo: a small simulated full bin of shiny parts (the digital twin of the ROBI capture), fused
-# with TSDF, TSDF w/ W_thr and the paper's PSDF.
+# with TSDF, TSDF w/ W_thr and the paper's PSDF, evaluated, the parts' poses detected, and an HTML
+# report of it all.
 # Usage: scripts/demo.sh <binfuse binary> <output folder>
 set -euo pipefail
 bin=${1:-build/release/bin/binfuse}
@@ -21,5 +22,17 @@ echo
 echo "== 4. TSDF, TSDF w/ W_thr and PSDF fused and evaluated against the exact truth (Table 1 of the paper)"
 "$bin" eval "$scene" --methods tsdf,tsdf-wthr,psdf $grid --mesh-dir "$out" --convergence-every 4 --json "$out/eval.json"
 echo
+echo "== 5. 6D poses of the gears (PPF + ICP, SPEC §10) in the PSDF and TSDF meshes, checked against the truth"
+model="$out/data/Object_models/Gear.stl"
+mkdir -p "$out/detect/poses"
+for method in psdf tsdf; do
+  "$bin" detect --model "$model" --model-cache "$out/detect/Gear.ppf" --scene "$out/$method.ply" --truth "$scene" \
+      --top 12 --out "$out/detect/poses/Gear_Scene_1_$method.json"
+done
+echo
+echo "== 6. the HTML report: tables beside the paper, pictures of the top view, 3D viewer of the meshes and poses"
+"$bin" report "$out" --out "$out/report.html"
+echo
 echo "demo done: the scene is in $scene, the meshes in $out/ (tsdf.ply, tsdf-wthr.ply, psdf.ply with sigma and"
-echo "inlier_probability per vertex, psdf_inlier_probability.ply coloured for viewers), the table in $out/eval.json"
+echo "inlier_probability per vertex, psdf_inlier_probability.ply coloured for viewers), the table in $out/eval.json,"
+echo "the poses in $out/detect/poses/, and everything together in $out/report.html (open it in a browser)"

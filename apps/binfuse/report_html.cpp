@@ -5,6 +5,7 @@
 
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "binfuse/eval/table1.h"
@@ -159,6 +160,8 @@ std::string convergence_html(const nlohmann::json& conv) {
     p.x_label = "views fused";
     p.y_label = "mean |signed distance error| (mm)";
     p.y_from_zero = true;
+    p.width_px = 640;
+    p.legend_width_px = 250;
     for (const auto& m : kMethods) {
       if (!conv[bin].contains(m)) continue;
       SvgSeries s{method_label(m), {}, {}, colour_of(m), m.find("const") != std::string::npos};
@@ -265,7 +268,7 @@ std::string script_safe_code(std::string js) {
 constexpr const char* kStyle = R"CSS(
 body { font-family: system-ui, sans-serif; margin: 0 auto; max-width: 1500px; padding: 0 18px 40px; color: #222; }
 h1 { margin-bottom: 4px; } h2 { border-bottom: 1px solid #ccc; padding-bottom: 3px; margin-top: 34px; }
-.meta { color: #555; font-size: 13px; } nav a { margin-right: 12px; }
+.meta { color: #555; font-size: 13px; } nav { display: flex; flex-wrap: wrap; gap: 4px 14px; font-size: 14px; }
 table.numbers { border-collapse: collapse; font-size: 13px; margin: 8px 0; }
 table.numbers th, table.numbers td { border: 1px solid #ccc; padding: 3px 8px; text-align: right; }
 table.numbers th { background: #f0f0f0; } table.numbers td:first-child, table.numbers td:nth-child(2) { text-align: left; }
@@ -328,9 +331,23 @@ ReportSummary write_html_report(const ReportInputs& inputs, const fs::path& out,
   // Per scene.
   std::string nav_scenes;
   size_t viewers = 0, figures = 0;
+  std::set<std::string> figured, viewed;
+  size_t figure_candidates = 0, viewer_candidates = 0;
   for (const auto& s : inputs.scenes) {
-    const bool want_figures = figures < config.figure_scenes && !s.scene_dir.empty();
-    const bool want_viewer = viewers < config.viewer_scenes && !s.meshes.empty();
+    if (s.data_only) continue;
+    if (!s.scene_dir.empty()) ++figure_candidates;
+    if (!s.meshes.empty()) ++viewer_candidates;
+  }
+  for (const auto& s : inputs.scenes) {
+    if (s.data_only) continue;
+    // Pictures and viewers go to one scene per part first, so that a budget smaller than the
+    // scene count still shows different parts (and bins).
+    const bool want_figures = figures < config.figure_scenes && !s.scene_dir.empty() &&
+                              (!figured.count(s.object) || figure_candidates <= config.figure_scenes);
+    const bool want_viewer = viewers < config.viewer_scenes && !s.meshes.empty() &&
+                             (!viewed.count(s.object) || viewer_candidates <= config.viewer_scenes);
+    if (want_figures) figured.insert(s.object);
+    if (want_viewer) viewed.insert(s.object);
     if (!want_figures && !want_viewer && s.evaluation.is_null()) continue;
     std::string h = fmt::format("<h2 id=\"{}\">{}</h2>\n", anchor_of(s.key()), html_escape(s.key()));
     nav_scenes += fmt::format("<a href=\"#{}\">{}</a>", anchor_of(s.key()), html_escape(s.key()));

@@ -1,6 +1,7 @@
 #include "report_inputs.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -146,7 +147,22 @@ ReportInputs discover_report_inputs(const fs::path& root) {
     in.missing.push_back(fmt::format("{}: no scene found (no data/<Object>/<Scene> ROBI folder, no fused/ meshes, no "
                                      "results/ JSON)",
                                      root.string()));
+  // Scenes with data only (bench-recon's train split) beside scenes with results: one line, and
+  // they get no section of their own (data_only).
+  const bool any_results = std::any_of(in.scenes.begin(), in.scenes.end(), [](const ReportScene& s) {
+    return !s.meshes.empty() || !s.evaluation.is_null() || !s.poses.empty();
+  });
+  std::vector<std::string> data_only;
+  for (auto& s : in.scenes) {
+    s.data_only = any_results && s.meshes.empty() && s.evaluation.is_null() && s.poses.empty();
+    if (s.data_only) data_only.push_back(s.key());
+  }
+  if (!data_only.empty())
+    in.missing.push_back(fmt::format("{} scenes have data but no results (not fused or evaluated, e.g. a training "
+                                     "split): left out: {}",
+                                     data_only.size(), fmt::join(data_only, ", ")));
   for (const auto& s : in.scenes) {
+    if (s.data_only) continue;
     if (s.scene_dir.empty())
       in.missing.push_back(s.key() + ": no ROBI scene folder under data/: no images, no truth mesh");
     if (s.meshes.empty()) in.missing.push_back(s.key() + ": no fused meshes (<method>.ply): no 3D viewer");

@@ -21,6 +21,7 @@ struct ReportScene {
   std::map<std::string, std::filesystem::path> meshes;    // method ("tsdf", "psdf", ...) -> PLY
   nlohmann::json evaluation;                              // eval JSON of the scene, or null
   std::map<std::string, std::filesystem::path> poses;     // input ("psdf", "gt-mesh", ...) -> poses JSON
+  bool data_only = false;  // a ROBI scene without any result while other scenes have some: left out
   std::string key() const { return object + "/" + scene; }
 };
 
