@@ -133,53 +133,111 @@ struct Peak {
   uint32_t votes = 0;
 };
 
+// The accumulator of one reference point: a row of A + 2 cells per model point, the A alpha bins
+// at 1..A and one guard cell on each side, so that the spread vote to the neighbouring alpha bin
+// (b - 1 or b + 1, wrapping around) is a branch-free store next to the vote itself; the guards are
+// folded onto bins A - 1 and 0 before the peaks are read.
+using Cell = uint32_t;  // uint16_t measured no faster, and could overflow
+struct Accumulator {
+  size_t row = 0;  // alpha bins + 2
+  std::vector<Cell> cells;
+  void reset(size_t model_points, int bins) {
+    row = static_cast<size_t>(bins) + 2;
+    if (cells.size() != model_points * row) cells.assign(model_points * row, Cell{0});
+    else std::fill(cells.begin(), cells.end(), Cell{0});
+  }
+};
+
+// The model table as the voting reads it, one structure of arrays per detection (8 bytes per
+// entry, built in a few milliseconds): alpha_m / step + A, so that a vote's bin position
+// (alpha_m - alpha_s + pi) / step plus one full turn, always positive, is one addition of
+// (pi - alpha_s) / step; and the entry's accumulator row start (model point x row + 1, past the
+// guard cell).
+struct VotingTable {
+  std::vector<float> alpha_units;
+  std::vector<uint32_t> row_start;
+  VotingTable(const PpfModel& model, size_t row) : alpha_units(model.entries.size()), row_start(model.entries.size()) {
+    const float inv_step = static_cast<float>(model.quantisation.angle_bins) / (2.0f * kPi);
+    for (size_t i = 0; i < model.entries.size(); ++i) {
+      alpha_units[i] = model.entries[i].alpha * inv_step + static_cast<float>(model.quantisation.angle_bins);
+      row_start[i] = static_cast<uint32_t>(model.entries[i].model_point * row + 1);
+    }
+  }
+};
+
 // Votes of one reference point; appends its peaks (highest first) to out.
-void vote_reference(const PpfModel& model, const PointCloud& scene, const geometry::KdTree& tree,
-                    uint32_t r, const PpfConfig& config, std::vector<uint32_t>& acc,
-                    std::vector<geometry::Neighbour>& found, std::vector<Peak>& out, size_t& pairs) {
+void vote_reference(const PpfModel& model, const VotingTable& table, const PointCloud& scene,
+                    const geometry::KdTree& tree, uint32_t r, const PpfConfig& config, Accumulator& acc,
+                    std::vector<geometry::Neighbour>& found, std::vector<Peak>& out, size_t& pairs, size_t& votes) {
   const int A = model.quantisation.angle_bins;
-  const auto Au = static_cast<size_t>(A);
-  std::fill(acc.begin(), acc.end(), 0u);
+  const auto Af = static_cast<float>(A);
+  acc.reset(model.points.size(), A);
+  Cell* const cells = acc.cells.data();
+  const size_t row = acc.row;
   const Eigen::Vector3f& pr = scene.points[r];
   const Eigen::Vector3f& nr = scene.normals[r];
   const Eigen::Isometry3f Ts = canonical_transform(pr, nr);
   tree.radius(pr, static_cast<float>(model.diameter_mm), found);
-  const float alpha_step = 2.0f * kPi / static_cast<float>(A);
+  const float inv_step = Af / (2.0f * kPi);
   uint32_t keys[16];
   const float spread = config.alpha_spread_fraction;
+  // frac < low: also the bin below; frac >= high: also the bin above (at most one of the two,
+  // as spread <= 0.5).
+  const float low = std::min(spread, 0.5f), high = std::max(1.0f - spread, 0.5f);
+  const uint32_t* const offsets = model.offsets.data();
   for (const geometry::Neighbour& nb : found) {
     if (nb.index == r) continue;
     const Eigen::Vector3f& pj = scene.points[nb.index];
     QuantisedFeature qf;
     if (!quantise(compute_ppf(pr, nr, pj, scene.normals[nb.index]), model.quantisation, qf)) continue;
     ++pairs;
-    const float alpha_s = planar_angle(Ts, pj);
+    const float shift = (kPi - planar_angle(Ts, pj)) * inv_step;  // in [0, A)
     const int nk = neighbour_keys(qf, model.quantisation, config.feature_spread_fraction, keys);
     for (int k = 0; k < nk; ++k) {
-      for (const PpfEntry& e : model.bucket(keys[k])) {
-        float x = (e.alpha - alpha_s + kPi) / alpha_step;  // in (-A, 2A)
-        if (x < 0.0f) x += static_cast<float>(A);
-        if (x >= static_cast<float>(A)) x -= static_cast<float>(A);
-        int b = static_cast<int>(x);
-        if (b >= A) b = A - 1;
-        uint32_t* row = acc.data() + static_cast<size_t>(e.model_point) * Au;
-        ++row[b];
-        const float frac = x - static_cast<float>(b);
-        if (frac < spread && frac < 0.5f) ++row[b == 0 ? A - 1 : b - 1];
-        else if (frac >= 1.0f - spread && frac >= 0.5f) ++row[b == A - 1 ? 0 : b + 1];
+      const uint32_t first = offsets[keys[k]], last = offsets[keys[k] + 1];
+      votes += last - first;
+      const float* __restrict u = table.alpha_units.data();
+      const uint32_t* __restrict start = table.row_start.data();
+      for (uint32_t i = first; i < last; ++i) {
+        // Integer and bitwise selects only: the bin wrap and the spread side are 50 / 50
+        // decisions, and as branches (the first version) they were mispredicted on every other
+        // vote, which made voting 3.5x slower (docs/pose.md, Performance).
+        const float x = u[i] + shift;  // in [A / 2, 5 A / 2): the bin position + A
+        const int unwrapped = std::min(static_cast<int>(x), 3 * A - 1);
+        const float frac = x - static_cast<float>(unwrapped);
+        const int b = unwrapped - A * (static_cast<int>(unwrapped >= A) + static_cast<int>(unwrapped >= 2 * A));
+        Cell* const cell = cells + start[i] + static_cast<uint32_t>(b);
+        ++cell[0];
+        // The neighbour cell (the guard at the row's ends) gets 1 when the vote lies within the
+        // spread of a border, 0 otherwise.
+        const int up = static_cast<int>(frac >= 0.5f);
+        const int spread_vote = (up & static_cast<int>(frac >= high)) | ((up ^ 1) & static_cast<int>(frac < low));
+        Cell& neighbour = cell[2 * up - 1];
+        neighbour = static_cast<Cell>(neighbour + static_cast<Cell>(spread_vote));
       }
     }
   }
-  const uint32_t best = *std::max_element(acc.begin(), acc.end());
+  // Fold the guards: cell 0 is bin A - 1's, cell A + 1 is bin 0's.
+  const size_t Au = static_cast<size_t>(A);
+  uint32_t best = 0;
+  for (size_t m = 0; m < model.points.size(); ++m) {
+    Cell* c = cells + m * row;
+    c[Au] = static_cast<Cell>(c[Au] + c[0]);
+    c[1] = static_cast<Cell>(c[1] + c[Au + 1]);
+    for (size_t b = 1; b <= Au; ++b) best = std::max<uint32_t>(best, c[b]);
+  }
   if (best == 0) return;
   const auto threshold = static_cast<uint32_t>(std::ceil(config.peak_ratio * best));
-  const size_t first = out.size();
-  for (size_t c = 0; c < acc.size(); ++c)
-    if (acc[c] >= threshold && acc[c] > 0)
-      out.push_back({r, static_cast<uint32_t>(c / Au), static_cast<int>(c % Au), acc[c]});
-  std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+  const size_t start = out.size();
+  for (size_t m = 0; m < model.points.size(); ++m) {
+    const Cell* c = cells + m * row;
+    for (size_t b = 1; b <= Au; ++b)
+      if (c[b] >= threshold && c[b] > 0)
+        out.push_back({r, static_cast<uint32_t>(m), static_cast<int>(b - 1), c[b]});
+  }
+  std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end(),
                    [](const Peak& a, const Peak& b) { return a.votes > b.votes; });
-  const size_t cap = first + static_cast<size_t>(config.max_peaks_per_reference);
+  const size_t cap = start + static_cast<size_t>(config.max_peaks_per_reference);
   if (out.size() > cap) out.resize(cap);
 }
 
@@ -203,23 +261,23 @@ PpfDetection detect(const PpfModel& model, const PointCloud& scene, const PpfCon
   const size_t num_refs = (s.size() + step - 1) / step;
   det.stats.reference_points = num_refs;
   std::vector<std::vector<Peak>> peaks(num_refs);
-  std::vector<size_t> pair_counts(num_refs, 0);
-  const size_t acc_size = model.points.size() * static_cast<size_t>(model.quantisation.angle_bins);
+  std::vector<size_t> pair_counts(num_refs, 0), vote_counts(num_refs, 0);
+  const VotingTable table(model, static_cast<size_t>(model.quantisation.angle_bins) + 2);
   struct Scratch {
-    std::vector<uint32_t> acc;
+    Accumulator acc;
     std::vector<geometry::Neighbour> found;
   };
   tbb::enumerable_thread_specific<Scratch> scratch;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, num_refs, 8), [&](const tbb::blocked_range<size_t>& range) {
     Scratch& sc = scratch.local();
-    if (sc.acc.size() != acc_size) sc.acc.assign(acc_size, 0u);
     for (size_t i = range.begin(); i < range.end(); ++i)
-      vote_reference(model, s, tree, static_cast<uint32_t>(i * step), config, sc.acc, sc.found, peaks[i],
-                     pair_counts[i]);
+      vote_reference(model, table, s, tree, static_cast<uint32_t>(i * step), config, sc.acc, sc.found, peaks[i],
+                     pair_counts[i], vote_counts[i]);
   });
   std::vector<VotedPose> poses;
   for (size_t i = 0; i < num_refs; ++i) {
     det.stats.pairs += pair_counts[i];
+    det.stats.votes += vote_counts[i];
     for (const Peak& p : peaks[i]) {
       const Eigen::Isometry3f Ts = canonical_transform(s.points[p.reference], s.normals[p.reference]);
       const Eigen::Isometry3f Tm = canonical_transform(model.points[p.model_point], model.normals[p.model_point]);

@@ -82,6 +82,7 @@ struct PoseHypothesis {
 struct PpfStats {
   size_t input_points = 0, cropped_points = 0, scene_points = 0, reference_points = 0;
   size_t pairs = 0, voted_poses = 0, clusters = 0;
+  size_t votes = 0;  // model table entries visited (the voting's unit of work)
   size_t normals_estimated = 0;  // 0 when the input's normals were used
   double preprocess_s = 0.0, voting_s = 0.0, clustering_s = 0.0, icp_s = 0.0;
 };
