@@ -3,13 +3,15 @@
 // on the same model and the same simulated bin clouds, in the same process, with the detection
 // rate of both under the SPEC §10.2 protocol (top-k, one-to-one, ADD-S < 0.1 d for the Gear).
 //
-// Data: the procedural Gear (d = 45 mm); one simulated low bin (5 parts) and one full bin (18
-// parts), top-centre view only at image scale 0.5, made by the simulator at start-up. The clouds
-// both detectors get are identical: the top-centre view's raw depth, cropped to the bin interior
-// (floor and walls cut by 1.5 mm), voxel-subsampled at tau_d = 0.05 d with PCA normals (binfuse's
-// preprocess_scene). OpenCV samples the scene again on its own grid (relativeSceneDistance set
-// so that its cells are half tau_d, which keeps the cloud) and uses every 5th point as a
-// reference, as binfuse does.
+// Data: the procedural Gear (d = 45 mm); one simulated low bin (5 parts, top-centre view only)
+// and one full bin (18 parts, the first kFusedViews dome views), image scale 0.5, made by the
+// simulator at start-up. Three clouds: the low bin's and the full bin's top-centre raw depth, and
+// the full bin fused (SPEC §7 PSDF over all its views, 1 mm voxels, the mesh's vertices: what
+// bench-detect's psdf input is). The clouds both detectors get are identical: the input cropped
+// to the bin interior (floor and walls cut by 1.5 mm), voxel-subsampled at tau_d = 0.05 d with PCA
+// normals towards the top-centre camera (binfuse's preprocess_scene). OpenCV samples the scene
+// again on its own grid (relativeSceneDistance set so that its cells are half tau_d, which keeps
+// the cloud) and uses every 5th point as a reference, as binfuse does.
 //
 // OpenCV's parameters (tuned to match SPEC §10.1 where it lets us): PPF3DDetector(0.05, 0.05, 30),
 // setSearchParams(0.1 d, 12 degrees, weighted clustering on), match(scene, 1/5, see below). Its known
@@ -25,7 +27,9 @@
 
 #include "binfuse/core/parallel.h"
 #include "binfuse/eval/detection.h"
+#include "binfuse/fusion/scene_fusion.h"
 #include "binfuse/geometry/knn.h"
+#include "binfuse/io/depth_sequence.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/robi.h"
 #include "binfuse/pose/ppf_detector.h"
@@ -42,9 +46,13 @@ namespace {
 
 using namespace binfuse;
 
+// Views of the full bin: fused for the fused cloud (the top-centre one is also the single view).
+constexpr int kFusedViews = 12;
+
 struct BinScene {
-  std::string bin;
+  std::string label;  // "low bin", "full bin", "full bin fused"
   PointCloud cloud;  // cropped, subsampled, with normals
+  size_t input_points = 0, cropped_points = 0;  // before subsampling
   std::vector<eval::GroundTruthInstance> instances;
   int k = 0;
 };
@@ -72,27 +80,52 @@ struct Fixture {
       c.object = "Gear";
       c.bin = bin;
       c.first_scene = bin == "low" ? 1 : 2;
-      c.views = 1;  // the first dome view is the top-centre one
+      c.views = bin == "low" ? 1 : kFusedViews;  // the first dome view is the top-centre one
       c.scale = 0.5;
       c.seed = bin == "low" ? 901 : 902;
       c.overwrite = true;
       sim::simulate(c);
       const io::RobiScene robi = io::read_robi_scene(dir / "Gear" / ("Scene_" + std::to_string(c.first_scene)));
       const size_t view = eval::top_centre_view_index(robi);
-      BinScene s;
-      s.bin = bin;
-      s.instances = eval::read_ground_truth_instances(robi, robi.views[view].name);
-      for (const auto& g : s.instances) s.k += g.visib_fract >= 0.5;
+      const auto instances = eval::read_ground_truth_instances(robi, robi.views[view].name);
+      const pose::PpfConfig pc = config(robi.views[view].T_world_camera.translation());
       PointCloud raw;
       const DepthImage depth = robi.load_depth(view);
       const geometry::OrganisedCloud oc = geometry::organised_cloud_from_depth(depth, robi.rig.left);
       for (size_t i = 0; i < oc.points.size(); ++i)
         if (oc.valid[i]) raw.points.push_back((robi.views[view].T_world_camera * oc.points[i].cast<double>()).cast<float>());
-      pose::PpfConfig pc = config(robi.views[view].T_world_camera.translation());
-      pose::PpfStats stats;
-      s.cloud = pose::preprocess_scene(raw, model, pc, stats);
-      scenes.push_back(std::move(s));
+      add_scene(bin + " bin", raw, instances, pc);
+      if (bin == "full") add_scene("full bin fused", fused_vertices(robi), instances, pc);
     }
+  }
+  void add_scene(const std::string& label, const PointCloud& input, const std::vector<eval::GroundTruthInstance>& instances,
+                 const pose::PpfConfig& pc) {
+    BinScene s;
+    s.label = label;
+    s.instances = instances;
+    for (const auto& g : s.instances) s.k += g.visib_fract >= 0.5;
+    pose::PpfStats stats;
+    s.cloud = pose::preprocess_scene(input, model, pc, stats);
+    s.input_points = stats.input_points;
+    s.cropped_points = stats.cropped_points;
+    scenes.push_back(std::move(s));
+  }
+  // PSDF over every view of the scene (1 mm voxels, 3 mm truncation for the 0.5-scale images:
+  // a pixel covers about 0.85 mm at 450 mm), the mesh's vertices without their normals.
+  static PointCloud fused_vertices(const io::RobiScene& robi) {
+    const auto sequence = io::open_depth_sequence(robi.scene_dir);
+    fusion::SceneFusionInputs inputs;
+    inputs.sequence = sequence.get();
+    inputs.robi = &robi;
+    fusion::MethodConfig mc;
+    mc.method = "psdf";
+    mc.grid.voxel_size_mm = 1.0;
+    mc.integration.truncation_mm = 3.0;
+    const auto f = fusion::make_scene_fusion(mc, inputs);
+    for (size_t v = 0; v < robi.views.size(); ++v) f->integrate(v);
+    PointCloud out;
+    out.points = f->extract_mesh().vertices;
+    return out;
   }
   ~Fixture() {
     std::error_code ec;
@@ -145,12 +178,20 @@ void BM_Match_binfuse(benchmark::State& state) {
   std::vector<eval::ScoredPose> hyps;
   for (const auto& h : det.hypotheses) hyps.push_back({h.T_scene_model, h.score});
   state.counters["scene_points"] = static_cast<double>(s.cloud.size());
+  state.counters["input_points"] = static_cast<double>(s.input_points);
+  state.counters["cropped_points"] = static_cast<double>(s.cropped_points);
   state.counters["k"] = s.k;
   state.counters["detection_rate_percent"] = f.rate(s, hyps);
-  state.SetLabel(s.bin + (c.refine_icp ? " bin, with ICP" : " bin, no ICP"));
+  // Where the time goes (one run), and the top score to compare runs with.
+  state.counters["votes"] = static_cast<double>(det.stats.votes);
+  state.counters["voting_s"] = det.stats.voting_s;
+  state.counters["clustering_s"] = det.stats.clustering_s;
+  state.counters["icp_s"] = det.stats.icp_s;
+  state.counters["top_score"] = det.hypotheses.empty() ? 0.0 : det.hypotheses[0].score;
+  state.SetLabel(s.label + (c.refine_icp ? ", with ICP" : ", no ICP"));
 }
 BENCHMARK(BM_Match_binfuse)
-    ->Args({0, 2, 0})->Args({0, 2, 1})->Args({1, 2, 0})->Args({1, 2, 1})
+    ->Args({0, 2, 0})->Args({0, 2, 1})->Args({1, 2, 0})->Args({1, 2, 1})->Args({2, 2, 0})->Args({2, 2, 1})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 #ifdef BINFUSE_HAVE_OPENCV_PPF
@@ -215,9 +256,9 @@ void BM_Match_opencv(benchmark::State& state) {
   state.counters["k"] = s.k;
   state.counters["detection_rate_percent"] = f.rate(s, hyps);
   state.counters["relative_scene_distance"] = relative_scene_distance;
-  state.SetLabel(s.bin + " bin, no ICP");
+  state.SetLabel(s.label + ", no ICP");
 }
-BENCHMARK(BM_Match_opencv)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_Match_opencv)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 #endif
 
 }  // namespace

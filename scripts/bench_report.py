@@ -127,6 +127,8 @@ PEER_PAIRS = [
      "PPF matching (no ICP), simulated low bin, top-centre view, same cloud, 2 threads"),
     ("bench_pose", "BM_Match_binfuse/1/2/0/", "BM_Match_opencv/1/",
      "PPF matching (no ICP), simulated full bin, top-centre view, same cloud, 2 threads"),
+    ("bench_pose", "BM_Match_binfuse/2/2/0/", "BM_Match_opencv/2/",
+     "PPF matching (no ICP), the same full bin fused (PSDF, 12 views), same cloud, 2 threads"),
 ]
 
 
