@@ -25,9 +25,12 @@ echo
 echo "== 5. 6D poses of the gears (PPF + ICP, SPEC §10) in the PSDF and TSDF meshes, checked against the truth"
 model="$out/data/Object_models/Gear.stl"
 mkdir -p "$out/detect/poses"
+# The search is cut to the full bin's interior (Sim/scene.json: bin_inner_mm 280 x 190 x 90) less
+# 1.5 mm off the floor and walls, up to one part diameter above the rim, as bench-detect does.
+crop="-138.5,-93.5,1.5,138.5,93.5,135"
 for method in psdf tsdf; do
   "$bin" detect --model "$model" --model-cache "$out/detect/Gear.ppf" --scene "$out/$method.ply" --truth "$scene" \
-      --top 12 --out "$out/detect/poses/Gear_Scene_1_$method.json"
+      --crop="$crop" --top 16 --out "$out/detect/poses/Gear_Scene_1_$method.json"
 done
 echo
 echo "== 6. the HTML report: tables beside the paper, pictures of the top view, 3D viewer of the meshes and poses"

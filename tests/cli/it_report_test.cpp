@@ -162,6 +162,48 @@ TEST_F(CliReport, HoldsTheNumbersPicturesAndADecimatedViewer) {
   EXPECT_NE(html.find("<a href=\"psdf.ply\">"), std::string::npos);  // full resolution linked, relative
 }
 
+// Poses files (detect --truth's schema) are drawn on their input's panel with their labels, and
+// counted in the per-scene detection table.
+TEST_F(CliReport, DrawsDetectedPosesWithTheirLabels) {
+  const fs::path root = dir_->path() / "with_poses";
+  fs::create_directories(root / "detect" / "poses");
+  fs::create_directory_symlink(dir_->path() / "data", root / "data");
+  fs::copy_file(dir_->path() / "psdf.ply", root / "psdf.ply");
+  fs::copy_file(dir_->path() / "eval.json", root / "eval.json");
+  const nlohmann::json gt = io::read_json_file(root / "data" / "Zigzag" / "Scene_1" / "GT_world2obj.json");
+  const auto first = gt.begin().value();
+  nlohmann::json wrong = first;
+  wrong[3] = first[3].get<double>() + 40.0;  // 40 mm off in x
+  const nlohmann::json poses = {
+      {"detect_seconds", 1.25},
+      {"instances", {{"total", gt.size()}, {"visible", 3}}},
+      {"hypotheses",
+       {{{"rank", 1}, {"score", 10.0}, {"T_world_object", first}, {"correct", true}, {"error_mm", 0.1}},
+        {{"rank", 2}, {"score", 5.0}, {"T_world_object", wrong}, {"correct", false}, {"error_mm", 40.0}}}}};
+  io::write_json_file(root / "detect" / "poses" / "Zigzag_Scene_1_psdf.json", poses, 1);
+  const fs::path html_path = root / "report.html";
+  const auto r = run_binfuse(fmt::format("report {} --out {}", root.string(), html_path.string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string html = read_text(html_path);
+  EXPECT_NE(html.find("<td>Zigzag/Scene_1</td><td>PSDF (ours)</td><td>2</td><td>1</td><td>3</td><td>1.25</td>"),
+            std::string::npos);
+  const auto payloads = viewer_payloads(html);
+  ASSERT_EQ(payloads.size(), 1u);
+  const auto& panels = payloads[0]["panels"];
+  ASSERT_EQ(panels.size(), 2u);  // PSDF and the truth
+  const auto& p = panels[0]["poses"];
+  ASSERT_EQ(p["hypotheses"].size(), 2u);
+  EXPECT_EQ(p["hypotheses"][0]["correct"], true);
+  EXPECT_EQ(p["hypotheses"][1]["correct"], false);
+  EXPECT_EQ(p["hypotheses"][1]["T"][3].get<double>(), first[3].get<double>() + 40.0);
+  EXPECT_EQ(panels[0]["poses_summary"], "2 poses, 1 correct (green), 1 wrong (red)");
+  // The part's surface samples: about 1500 points on the model (its bounding box holds them).
+  const auto pts = decode_array<float>(p["model_points"].get<std::string>());
+  EXPECT_GT(pts.size() / 3, 700u);
+  EXPECT_LE(pts.size() / 3, 3000u);
+  EXPECT_FALSE(panels[1].contains("poses"));
+}
+
 TEST_F(CliReport, OpensInHeadlessChromium) {
   const fs::path root = dir_->path();
   const fs::path html_path = root / "browser.html";

@@ -90,7 +90,7 @@ class SceneViewer {
         const g = new THREE.BufferGeometry();
         g.setAttribute('position', new THREE.BufferAttribute(model, 3));
         const colour = h.correct === true ? 0x1a9e3a : h.correct === false ? 0xd62728 : 0x1f77b4;
-        const pts = new THREE.Points(g, new THREE.PointsMaterial({ color: colour, size: 2.5, sizeAttenuation: false }));
+        const pts = new THREE.Points(g, new THREE.PointsMaterial({ color: colour, size: 1.6, sizeAttenuation: false }));
         const m = new THREE.Matrix4();
         m.set(...h.T);
         pts.applyMatrix4(m);
