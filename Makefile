@@ -33,6 +33,7 @@ bench: configure
 	bash scripts/install-deps.sh --bench
 	cmake --build --preset release -j $(JOBS) --target binfuse benchmarks
 	bash scripts/bench.sh $(RELEASE)
+	$(RELEASE)/bin/binfuse report docs --out out/bench/report.html
 
 # The paper's comparisons on the simulated data set: Table 1 and Fig. 8 (bench-recon), then
 # Table 2 (bench-detect on the same scenes and fused meshes), merged into docs/results.md.

@@ -222,6 +222,24 @@ std::string relative_link(const fs::path& target, const fs::path& report) {
   return ec || rel.empty() ? target.string() : rel.generic_string();
 }
 
+// One Google Benchmark JSON as a table: name, real and CPU time, iterations, and the run's machine.
+std::string benchmark_html(const std::string& name, const nlohmann::json& j) {
+  const nlohmann::json ctx = j.value("context", nlohmann::json::object());
+  std::string h = fmt::format("<h3>{}</h3>\n<p class=\"meta\">{} &middot; {} CPUs at {} MHz &middot; load {}</p>\n",
+                              html_escape(name), html_escape(ctx.value("date", std::string("?"))),
+                              ctx.value("num_cpus", 0), ctx.value("mhz_per_cpu", 0),
+                              ctx.contains("load_avg") ? html_escape(ctx["load_avg"].dump()) : std::string("?"));
+  h += "<table class=\"numbers\"><thead><tr><th>benchmark</th><th>real time</th><th>CPU time</th><th>unit</th>"
+       "<th>iterations</th></tr></thead><tbody>\n";
+  for (const auto& b : j["benchmarks"]) {
+    if (!b.is_object() || b.value("run_type", std::string("iteration")) != "iteration") continue;
+    h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                     html_escape(b.value("name", std::string("?"))), num(b, "real_time", 3), num(b, "cpu_time", 3),
+                     html_escape(b.value("time_unit", std::string(""))), num(b, "iterations", 0));
+  }
+  return h + "</tbody></table>\n";
+}
+
 // JSON inside <script type="application/json">: "</" must not end the element early.
 std::string script_safe(const std::string& json) {
   std::string out;
@@ -313,16 +331,29 @@ ReportSummary write_html_report(const ReportInputs& inputs, const fs::path& out,
     if (s.evaluation.is_object()) evaluations.push_back(s.evaluation);
 
   std::string body;
-  // Tables and plots over all scenes.
-  if (!evaluations.empty()) {
-    body += "<h2 id=\"table1\">Reconstruction (Table 1)</h2>\n" + table1_html(eval::make_table1(evaluations));
-    const std::string conv = convergence_html(eval::make_convergence_table(evaluations));
+  // Tables and plots over all scenes: pooled from the per-scene evaluations, else bench-recon's
+  // merged results.json (the docs folder).
+  const bool from_results = evaluations.empty() && inputs.results.is_object() && inputs.results.contains("table1");
+  if (!evaluations.empty() || from_results) {
+    const nlohmann::json table1 = from_results ? inputs.results["table1"] : eval::make_table1(evaluations);
+    const nlohmann::json convergence = from_results ? inputs.results.value("convergence", nlohmann::json::object())
+                                                    : eval::make_convergence_table(evaluations);
+    body += "<h2 id=\"table1\">Reconstruction (Table 1)</h2>\n";
+    if (from_results)
+      body += fmt::format("<p class=\"meta\">From results.json (bench-recon at commit {}).</p>\n",
+                          html_escape(inputs.results.value("recon_commit", std::string("?"))));
+    body += table1_html(table1);
+    const std::string conv = convergence_html(convergence);
     if (!conv.empty())
       body += "<h2 id=\"convergence\">Convergence (Fig. 8)</h2>\n<div class=\"plots\">" + conv +
               "</div><p class=\"caption\">Mean absolute signed-distance error of the voxels in a one-voxel band "
               "around the truth after each number of views (docs/evaluation.md).</p>\n";
   }
-  const std::string t2 = table2_html(inputs.detection);
+  const nlohmann::json& detection =
+      inputs.detection.is_object() || !inputs.results.is_object() || !inputs.results.contains("detection")
+          ? inputs.detection
+          : inputs.results["detection"];
+  const std::string t2 = table2_html(detection);
   const std::string pose_rows = pose_table_html(inputs.scenes);
   if (!t2.empty() || !pose_rows.empty()) {
     body += "<h2 id=\"table2\">Pose detection (Table 2)</h2>\n" + t2;
@@ -403,6 +434,11 @@ ReportSummary write_html_report(const ReportInputs& inputs, const fs::path& out,
     }
     body += h;
   }
+  if (!inputs.benchmarks.empty()) {
+    body += "<h2 id=\"speed\">Speed (make bench)</h2>\n<p class=\"caption\">Google Benchmark output of "
+            "scripts/bench.sh, peers in the same process; docs/benchmarks.md has the ratios.</p>\n";
+    for (const auto& [name, j] : inputs.benchmarks) body += benchmark_html(name, j);
+  }
   summary.figure_scenes = figures;
   summary.viewers = viewers;
 
@@ -412,7 +448,7 @@ ReportSummary write_html_report(const ReportInputs& inputs, const fs::path& out,
                       html_escape(config.title), html_escape(inputs.root.string()), inputs.scenes.size(),
                       html_escape(current_commit()));
   html += "<nav><a href=\"#table1\">Table 1</a><a href=\"#convergence\">Fig. 8</a><a href=\"#table2\">Table 2</a>" +
-          nav_scenes + "</nav>\n";
+          std::string(inputs.benchmarks.empty() ? "" : "<a href=\"#speed\">Speed</a>") + nav_scenes + "</nav>\n";
   if (!missing.empty()) {
     html += "<div class=\"missing\" id=\"missing\"><b>Missing from this report</b><ul>";
     for (const auto& m : missing) html += "<li>" + html_escape(m) + "</li>";

@@ -137,13 +137,27 @@ ReportInputs discover_report_inputs(const fs::path& root) {
       }
     }
   }
+  // The docs folder: bench-recon's merged tables and the speed benchmarks.
+  if (fs::is_regular_file(root / "results.json", ec)) in.results = try_read_json(root / "results.json", in.missing);
+  const fs::path bench = root / "bench";
+  if (fs::is_directory(bench, ec)) {
+    std::vector<fs::path> files;
+    for (const auto& f : fs::directory_iterator(bench, ec))
+      if (f.path().extension() == ".json") files.push_back(f.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      nlohmann::json j = try_read_json(f, in.missing);
+      if (j.is_object() && j.contains("benchmarks") && j["benchmarks"].is_array())
+        in.benchmarks.emplace_back(f.stem().string(), std::move(j));
+    }
+  }
   for (auto& [key, s] : scenes) in.scenes.push_back(std::move(s));
   std::sort(in.scenes.begin(), in.scenes.end(), [](const ReportScene& a, const ReportScene& b) {
     if (a.object != b.object) return a.object < b.object;
     return scene_number(a.scene) < scene_number(b.scene);
   });
   // What is missing, in words.
-  if (in.scenes.empty())
+  if (in.scenes.empty() && !in.results.is_object() && in.benchmarks.empty())
     in.missing.push_back(fmt::format("{}: no scene found (no data/<Object>/<Scene> ROBI folder, no fused/ meshes, no "
                                      "results/ JSON)",
                                      root.string()));
@@ -168,7 +182,8 @@ ReportInputs discover_report_inputs(const fs::path& root) {
     if (s.meshes.empty()) in.missing.push_back(s.key() + ": no fused meshes (<method>.ply): no 3D viewer");
     if (s.evaluation.is_null()) in.missing.push_back(s.key() + ": no evaluation JSON: not in Table 1");
   }
-  if (in.detection.is_null())
+  const bool tables_in_results = in.results.is_object() && in.results.contains("table2");
+  if (in.detection.is_null() && !tables_in_results)
     in.missing.push_back("detect/table2.json: no detection results (binfuse bench-detect): no Table 2");
   const bool any_poses = std::any_of(in.scenes.begin(), in.scenes.end(), [](const auto& s) { return !s.poses.empty(); });
   if (!any_poses && !in.scenes.empty())

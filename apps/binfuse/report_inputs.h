@@ -4,6 +4,8 @@
 //   bench-recon's work folder:      data/<Object>/Scene_<n>/, fused/<Object>/<Scene>/<method>.ply,
 //                                   results/<Object>_<Scene>.json, detect/table2.json,
 //                                   detect/poses/<Object>_<Scene>_<input>.json
+//   the docs folder (make bench):  results.json (bench-recon's tables), bench/<bench>.json (Google
+//                                   Benchmark output of scripts/bench.sh)
 // Nothing is required: what is absent goes to `missing`, in words a user can act on.
 #pragma once
 
@@ -29,6 +31,8 @@ struct ReportInputs {
   std::filesystem::path root;
   std::vector<ReportScene> scenes;  // sorted by object, then scene number
   nlohmann::json detection;         // bench-detect's JSON (table2, ...), or null
+  nlohmann::json results;           // bench-recon's merged results.json (table1, convergence, detection), or null
+  std::vector<std::pair<std::string, nlohmann::json>> benchmarks;  // bench/<name>.json (Google Benchmark), by name
   std::vector<std::string> missing;
 };
 

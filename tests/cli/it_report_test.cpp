@@ -242,6 +242,20 @@ TEST(CliReportBadInput, MissingPartsAndNonsense) {
   r = run_binfuse(fmt::format("report {} --out {}/corrupt.html", root.string(), root.string()));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("Gear_Scene_1.json could not be read"), std::string::npos) << r.output;
+  // The docs folder: bench-recon's merged results.json and Google Benchmark JSON files.
+  const fs::path docs = root / "docs";
+  fs::create_directories(docs / "bench");
+  io::write_json_file(docs / "results.json", nlohmann::json::parse(R"({"recon_commit": "abc1234",
+      "table1": {"total": {"all": {"psdf": {"mean_distance_mm": 0.4321, "scenes": 3}}}}})"), 1);
+  io::write_json_file(docs / "bench" / "bench_x.json", nlohmann::json::parse(R"({"context": {"date": "2026-12-15",
+      "num_cpus": 2}, "benchmarks": [{"name": "BM_Thing/7", "run_type": "iteration", "real_time": 12.5,
+      "cpu_time": 11.0, "time_unit": "ms", "iterations": 4}]})"), 1);
+  r = run_binfuse(fmt::format("report {} --out {}/docs.html", docs.string(), root.string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string dh = read_text(root / "docs.html");
+  EXPECT_NE(dh.find("bench-recon at commit abc1234"), std::string::npos);
+  EXPECT_NE(dh.find("<td>0.432</td>"), std::string::npos);
+  EXPECT_NE(dh.find("<td>BM_Thing/7</td><td>12.500</td><td>11.000</td><td>ms</td><td>4</td>"), std::string::npos);
   // Nonsense: no such folder, not .html, too few triangles, a missing viewer script. None of them
   // touches an existing report.
   const std::string good = read_text(root / "empty.html");
