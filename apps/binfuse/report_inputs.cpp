@@ -183,9 +183,10 @@ ReportInputs discover_report_inputs(const fs::path& root) {
     if (s.evaluation.is_null()) in.missing.push_back(s.key() + ": no evaluation JSON: not in Table 1");
   }
   const bool tables_in_results = in.results.is_object() && in.results.contains("table2");
-  if (in.detection.is_null() && !tables_in_results)
-    in.missing.push_back("detect/table2.json: no detection results (binfuse bench-detect): no Table 2");
   const bool any_poses = std::any_of(in.scenes.begin(), in.scenes.end(), [](const auto& s) { return !s.poses.empty(); });
+  // With poses files the report has a per-scene detection table: Table 2 is not missed then.
+  if (in.detection.is_null() && !tables_in_results && !any_poses)
+    in.missing.push_back("detect/table2.json: no detection results (binfuse bench-detect): no Table 2");
   if (!any_poses && !in.scenes.empty())
     in.missing.push_back("detect/poses/: no detected poses (binfuse detect --truth, bench-detect --poses-dir): no pose overlays");
   return in;
