@@ -227,6 +227,12 @@ TEST_F(CliReport, OpensInHeadlessChromium) {
   EXPECT_NE(out.find("PASSED"), std::string::npos) << out;
   EXPECT_GT(fs::file_size(shot), 10000u);
   EXPECT_TRUE(fs::exists(root / "browser_viewer0.png"));
+  // Kept for a look after the run: <build>/Testing/report/.
+  const fs::path keep = fs::path(BINFUSE_BINARY_PATH).parent_path().parent_path() / "Testing" / "report";
+  std::error_code ec;
+  fs::create_directories(keep, ec);
+  fs::copy_file(shot, keep / "browser.png", fs::copy_options::overwrite_existing, ec);
+  fs::copy_file(root / "browser_viewer0.png", keep / "browser_viewer0.png", fs::copy_options::overwrite_existing, ec);
 }
 
 TEST(CliReportBadInput, MissingPartsAndNonsense) {
