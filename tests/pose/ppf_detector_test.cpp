@@ -146,6 +146,28 @@ TEST(PpfDetector, IdenticalForAnyThreadCount) {
   }
 }
 
+// The voting's alpha spreading (a guard cell at each end of an accumulator row, branch-free
+// selects): off, within a quarter bin of a border, and always the nearer bin all find the part;
+// spreading only adds votes to accumulator cells, and here the best single pose gains with it.
+TEST(PpfDetector, AlphaSpreadingOffPartialAndFull) {
+  test::TestSceneConfig sc;
+  sc.floor_half_size_mm = 35.0;
+  const Pose truth = make_test_pose(2.6, {-0.4, 0.2, 0.9}, {-8, 6, 22});  // alpha differences wrap
+  const PointCloud scene = test::make_test_scene(fixture().mesh, {truth}, sc);
+  float previous_votes = 0.0f;
+  for (const float spread : {0.0f, 0.25f, 0.5f}) {
+    PpfConfig c = config_for(sc);
+    c.alpha_spread_fraction = spread;
+    const PpfDetection det = detect(fixture().model, scene, c);
+    SCOPED_TRACE(spread);
+    expect_found(det, truth, 0.02);
+    float best = 0.0f;
+    for (const auto& h : det.hypotheses) best = std::max(best, h.votes);
+    EXPECT_GE(best, previous_votes);
+    previous_votes = best;
+  }
+}
+
 TEST(PpfDetector, ProvidedNormalsAreUsedAndCropBoxApplies) {
   test::TestSceneConfig sc;
   sc.floor_half_size_mm = 35.0;
