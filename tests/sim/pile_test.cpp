@@ -6,6 +6,7 @@
 
 #include "binfuse/core/error.h"
 #include "binfuse/sim/mesh_builder.h"
+#include "binfuse/sim/parts.h"
 
 namespace binfuse::sim {
 namespace {
@@ -106,6 +107,33 @@ TEST(Pile, LowBinOfGearsIsSeparatedAndAtRest) {
     for (size_t j = i + 1; j < r.objects.size(); ++j)
       EXPECT_GT((r.objects[i].T_world_object.translation() - r.objects[j].T_world_object.translation()).norm(),
                 scene.parts[0].diameter_mm * 0.9);
+}
+
+// Issue 3: full bins of lying cylinders (screws), flat gears and long sheets (Zigzag) used to creep
+// at about 1 mm/s (contact jitter turning the friction directions) and some missed the rest test
+// within 15 s. With static friction anchors they settle in a few seconds, well before the strong
+// damping at 60 % of the limit, and stay put over a 4x longer hold window.
+TEST(Pile, FullBinsOfScrewsGearsAndZigzagsComeToRest) {
+  for (const std::string name : {"Chrome_screw", "Gear", "Zigzag"}) {
+    SimScene scene;
+    scene.parts.push_back(make_part(name));
+    for (uint64_t seed = 1; seed <= 3; ++seed) {
+      PileConfig config;
+      config.seed = seed;
+      const PileResult r = drop_pile(scene, 0, config);
+      EXPECT_TRUE(r.at_rest) << name << " seed " << seed << ": last window " << r.last_motion_mm << " mm, "
+                             << r.last_turn_deg << " deg";
+      EXPECT_LT(r.simulated_s, 0.6 * config.max_time_s) << name << " seed " << seed;
+      EXPECT_LT(r.last_motion_mm, config.rest_motion_mm);
+      EXPECT_EQ(static_cast<int>(r.objects.size()), scene.parts[0].full_bin_count) << name;
+    }
+    PileConfig strict;
+    strict.seed = 1;
+    strict.rest_hold_s = 2.0;
+    const PileResult r = drop_pile(scene, 0, strict);
+    EXPECT_TRUE(r.at_rest) << name << " under a 2 s hold: " << r.last_motion_mm << " mm, " << r.last_turn_deg
+                           << " deg";
+  }
 }
 
 TEST(Pile, BadConfigIsAClearError) {

@@ -90,8 +90,13 @@ struct World {
     motion_states.push_back(std::make_unique<btDefaultMotionState>(pose));
     btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(mass), motion_states.back().get(),
                                                   shape, inertia);
-    info.m_friction = static_cast<btScalar>(c.friction);
+    // Bullet combines the two bodies' coefficients of a contact as a product (friction) and as
+    // rolling_a * friction_b + rolling_b * friction_a (rolling, spinning), so each body carries
+    // sqrt(friction): a contact then has the configured Coulomb coefficient, not its square.
+    const double per_body = std::sqrt(c.friction);
+    info.m_friction = static_cast<btScalar>(per_body);
     // Rolling and spinning resistance: without them cylinders (screws, tubes) roll for ever.
+    // Per body 0.1 units: a lever arm of 2 x 0.1 x sqrt(0.6) units = 0.4 mm per contact.
     info.m_rollingFriction = static_cast<btScalar>(0.1);
     info.m_spinningFriction = static_cast<btScalar>(0.1);
     info.m_restitution = static_cast<btScalar>(c.restitution);
@@ -127,7 +132,14 @@ PileResult drop_pile(const SimScene& scene, int part_index, const PileConfig& c)
 
   World w;
   w.world.setGravity(btVector3(0, 0, static_cast<btScalar>(-kGravityUnits)));
-  w.world.getSolverInfo().m_numIterations = 20;
+  // Static friction: with direction caching each contact keeps its two friction directions
+  // from step to step (an anchor), instead of taking them from the relative velocity of the
+  // step, which contact jitter turns at random: without it stacked hulls creep at about 1 mm/s
+  // and piles slip late (issue 3: 6 of 56 full bins not at rest after 15 s). 40 iterations
+  // settle long levers (the 130 mm Zigzag) that 20 leave creeping.
+  btContactSolverInfo& solver_info = w.world.getSolverInfo();
+  solver_info.m_numIterations = 40;
+  solver_info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS | SOLVER_ENABLE_FRICTION_DIRECTION_CACHING;
   // Static bin: floor and walls as boxes (tall walls keep parts from bouncing out).
   const double L = bin.inner_length_mm, W = bin.inner_width_mm, H = bin.inner_height_mm, t = bin.wall_mm;
   const auto add_box = [&](double sx, double sy, double sz, double x, double y, double z) {
@@ -224,17 +236,24 @@ PileResult drop_pile(const SimScene& scene, int part_index, const PileConfig& c)
     }
     w.world.stepSimulation(static_cast<btScalar>(c.time_step_s), 0);
     if ((step + 1) % steps_hold != 0) continue;
-    double moved = 0.0, turned = 0.0;
+    double moved = 0.0, turned = 0.0, worst = 0.0;
     for (size_t i = 0; i < parts.size(); ++i) {
       const btTransform& now = parts[i]->getWorldTransform();
-      moved = std::max(moved, static_cast<double>((now.getOrigin() - snapshot[i].getOrigin()).length()) * kUnitMm);
+      const double m = static_cast<double>((now.getOrigin() - snapshot[i].getOrigin()).length()) * kUnitMm;
       // Angle of the relative rotation by atan2 (Bullet's angleShortestPath takes acos of a value
       // that rounding can push above 1, giving NaN for a body that did not move).
       const btQuaternion q = snapshot[i].getRotation().inverse() * now.getRotation();
       const double vec = std::sqrt(static_cast<double>(q.x() * q.x() + q.y() * q.y() + q.z() * q.z()));
-      turned = std::max(turned, 2.0 * std::atan2(vec, std::abs(static_cast<double>(q.w()))));
+      const double a = 2.0 * std::atan2(vec, std::abs(static_cast<double>(q.w())));
+      moved = std::max(moved, m);
+      turned = std::max(turned, a);
+      // The part furthest from passing the test (relative to its thresholds).
+      const double badness = std::max(m / c.rest_motion_mm, a / (c.rest_turn_deg * std::numbers::pi / 180.0));
+      if (badness > worst) worst = badness, result.slowest_part = static_cast<int>(i);
       snapshot[i] = now;
     }
+    result.last_motion_mm = moved;
+    result.last_turn_deg = turned * 180.0 / std::numbers::pi;
     if (moved < c.rest_motion_mm && turned < c.rest_turn_deg * std::numbers::pi / 180.0 &&
         (step + 1) * c.time_step_s > 0.5) {
       result.at_rest = true;

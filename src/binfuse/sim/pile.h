@@ -33,6 +33,11 @@ struct PileResult {
   int dropped = 0;                   // parts dropped
   bool at_rest = false;              // false when max_time_s ran out first
   double simulated_s = 0.0;
+  // Largest motion of any part over the last rest_hold_s window (what the rest test compares),
+  // and which part it was (index into the dropped parts).
+  double last_motion_mm = 0.0;
+  double last_turn_deg = 0.0;
+  int slowest_part = -1;
 };
 
 // Drops parts of `part_index` (into scene.parts) into scene.bin; scene.objects is not changed.
