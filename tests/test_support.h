@@ -3,9 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace binfuse::test {
 
@@ -40,5 +42,23 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+// Base64 (RFC 4648) decoded bit by bit: the tests' own decoder, independent of binfuse::report.
+inline std::vector<uint8_t> base64_decode(const std::string& s) {
+  const std::string table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::vector<uint8_t> out;
+  uint32_t bits = 0;
+  int n = 0;
+  for (const char c : s) {
+    if (c == '=') break;
+    bits = (bits << 6) | static_cast<uint32_t>(table.find(c));
+    n += 6;
+    if (n >= 8) {
+      n -= 8;
+      out.push_back(static_cast<uint8_t>((bits >> n) & 0xff));
+    }
+  }
+  return out;
+}
 
 }  // namespace binfuse::test

@@ -38,26 +38,10 @@ size_t count_of(const std::string& text, const std::string& what) {
   return n;
 }
 
-std::vector<uint8_t> base64_decode(const std::string& s) {
-  const std::string table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::vector<uint8_t> out;
-  uint32_t bits = 0;
-  int n = 0;
-  for (const char c : s) {
-    if (c == '=') break;
-    bits = (bits << 6) | static_cast<uint32_t>(table.find(c));
-    n += 6;
-    if (n >= 8) {
-      n -= 8;
-      out.push_back(static_cast<uint8_t>((bits >> n) & 0xff));
-    }
-  }
-  return out;
-}
 
 template <typename T>
 std::vector<T> decode_array(const std::string& b64) {
-  const auto bytes = base64_decode(b64);
+  const auto bytes = test::base64_decode(b64);
   std::vector<T> v(bytes.size() / sizeof(T));
   std::memcpy(v.data(), bytes.data(), v.size() * sizeof(T));
   return v;

@@ -1,4 +1,4 @@
-// Base64 against RFC 4648's test vectors (section 10) and a binary round trip decoded here.
+// Base64 against RFC 4648's test vectors (section 10) and a binary round trip through the tests' own decoder.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "binfuse/report/base64.h"
+#include "test_support.h"
 
 namespace binfuse::report {
 namespace {
@@ -20,30 +21,13 @@ TEST(Base64, Rfc4648Vectors) {
   EXPECT_EQ(base64_encode(std::string("foobar")), "Zm9vYmFy");
 }
 
-// An independent decoder (bit by bit) recovers every byte value.
-std::vector<uint8_t> decode(const std::string& s) {
-  const std::string table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::vector<uint8_t> out;
-  uint32_t bits = 0;
-  int n = 0;
-  for (const char c : s) {
-    if (c == '=') break;
-    bits = (bits << 6) | static_cast<uint32_t>(table.find(c));
-    n += 6;
-    if (n >= 8) {
-      n -= 8;
-      out.push_back(static_cast<uint8_t>((bits >> n) & 0xff));
-    }
-  }
-  return out;
-}
 
 TEST(Base64, BinaryRoundTrip) {
   std::vector<uint8_t> bytes;
   for (int i = 0; i < 256 * 3 + 2; ++i) bytes.push_back(static_cast<uint8_t>((i * 37 + 11) & 0xff));
   const std::string e = base64_encode(bytes.data(), bytes.size());
   EXPECT_EQ(e.size() % 4, 0u);
-  EXPECT_EQ(decode(e), bytes);
+  EXPECT_EQ(test::base64_decode(e), bytes);  // the tests' own decoder
   const float f[2] = {1.0f, -2.5f};  // little-endian IEEE 754: 00 00 80 3f, 00 00 20 c0
   EXPECT_EQ(base64_encode(f, sizeof f), "AACAPwAAIMA=");
 }
