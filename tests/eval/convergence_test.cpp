@@ -18,8 +18,10 @@ class FakeFusion final : public fusion::SceneFusion {
   };
   explicit FakeFusion(std::vector<Voxel> voxels) : SceneFusion(fusion::MethodConfig{}), voxels_(std::move(voxels)) {}
   std::pair<std::string, size_t> integrate(size_t) override { return {"", 0}; }
+  std::pair<std::string, size_t> integrate(const fusion::Observation&) override { return {"", 0}; }
   Mesh extract_mesh() const override { return {}; }
   void set_surface_gate(double, double) override {}
+  void set_weight_gate(double) override {}
   size_t num_blocks() const override { return 1; }
   size_t num_voxels() const override { return voxels_.size(); }
   void save_volume(const std::filesystem::path&) const override {}

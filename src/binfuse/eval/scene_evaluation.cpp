@@ -1,6 +1,8 @@
 #include "binfuse/eval/scene_evaluation.h"
 
+#include <algorithm>
 #include <cctype>
+#include <map>
 #include <chrono>
 #include <limits>
 #include <numeric>
@@ -9,7 +11,10 @@
 #include "binfuse/core/error.h"
 #include "binfuse/io/depth_sequence.h"
 #include "binfuse/io/json_util.h"
+#include "binfuse/fusion/observation.h"
+#include "binfuse/fusion/observation_cache.h"
 #include "binfuse/io/ply.h"
+#include "binfuse/stereo/inlier_model.h"
 
 namespace binfuse::eval {
 
@@ -69,6 +74,8 @@ nlohmann::json SceneEvaluation::to_json() const {
   for (const auto& r : methods) {
     nlohmann::json j = r.metrics.to_json();
     j["fuse_seconds"] = r.fuse_seconds;
+    j["integrate_seconds"] = r.integrate_seconds;
+    j["extract_seconds"] = r.extract_seconds;
     j["vertices"] = r.vertices;
     j["triangles"] = r.triangles;
     if (!r.convergence.empty()) j["convergence"] = eval::to_json(r.convergence);
@@ -76,53 +83,125 @@ nlohmann::json SceneEvaluation::to_json() const {
   }
   return {{"scene", scene},          {"object", object}, {"category", category}, {"bin", bin},
           {"truth", truth_source},   {"views", views},   {"truth_samples", truth_samples},
-          {"truth_samples_drawn", truth_samples_drawn}, {"methods", m}};
+          {"truth_samples_drawn", truth_samples_drawn}, {"observation_seconds", observation_seconds},
+          {"methods", m}};
 }
 
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// One fused volume; TSDF and TSDF w/ W_thr mesh the same volume with two weight gates.
+struct Volume {
+  std::unique_ptr<fusion::SceneFusion> fusion;
+  bool psdf = false;
+  double integrate_seconds = 0.0;
+};
+
+struct MethodRun {
+  std::string method;
+  size_t volume = 0;
+  std::optional<ConvergenceTracker> tracker;
+};
+
+// Points the (possibly shared) volume's surface gate at this method's.
+void select_gate(fusion::SceneFusion& f, const fusion::MethodConfig& c, const std::string& method) {
+  if (method == "tsdf") f.set_weight_gate(1.0);
+  if (method == "tsdf-wthr") f.set_weight_gate(c.tsdf.weight_threshold);
+}
+
+}  // namespace
+
 SceneEvaluation evaluate_scene(const io::RobiScene& scene, const SceneEvaluationConfig& config) {
-  require(!config.methods.empty(), "no fusion method given", "--methods", "use e.g. tsdf,tsdf-wthr,psdf");
+  require(!config.methods.empty(), "no fusion method given", "methods", "use e.g. tsdf,tsdf-wthr,psdf");
   const std::vector<size_t> views = all_views(scene, config.views);
   const TruthSurface truth = load_truth(scene, views, config.truth);
   SceneEvaluation e = describe(scene, truth, views.size());
-  const auto sequence = io::open_depth_sequence(scene.scene_dir);
+  const auto sequence = io::make_depth_sequence(scene);
   const float band = static_cast<float>(config.convergence_band_mm > 0.0 ? config.convergence_band_mm
                                                                          : config.fusion.grid.voxel_size_mm);
+  // One pass over the views: each view's observation (for PSDF: confidence, inlier probability
+  // and sigma) is computed once and integrated into every volume.
+  std::vector<Volume> volumes;
+  std::vector<MethodRun> runs;
+  std::map<std::string, size_t> volume_of;
   for (const std::string& method : config.methods) {
     fusion::MethodConfig mc = config.fusion;
     mc.method = method;
-    fusion::SceneFusionInputs inputs;
-    inputs.sequence = sequence.get();
-    inputs.robi = &scene;
-    inputs.observation_cache = config.observation_cache;
-    const auto start = std::chrono::steady_clock::now();
-    const auto fusion = fusion::make_scene_fusion(mc, inputs);
-    MethodEvaluation r;
-    r.method = method;
-    std::optional<ConvergenceTracker> tracker;
+    const std::string key = mc.volume_method();
+    if (!volume_of.count(key)) {
+      fusion::SceneFusionInputs inputs;
+      inputs.sequence = sequence.get();
+      inputs.robi = &scene;
+      volume_of[key] = volumes.size();
+      volumes.push_back({fusion::make_scene_fusion(mc, inputs), mc.is_psdf(), 0.0});
+    }
+    MethodRun run;
+    run.method = method;
+    run.volume = volume_of[key];
     if (config.convergence_every > 0)
-      tracker.emplace([&truth, band](const Eigen::Vector3f& p) { return truth.surface->signed_distance(p, 2 * band); },
-                      band);
-    double tracking_seconds = 0.0;
-    for (size_t k = 0; k < views.size(); ++k) {
-      fusion->integrate(views[k]);
-      if (tracker && ((k + 1) % config.convergence_every == 0 || k + 1 == views.size())) {
-        const auto t0 = std::chrono::steady_clock::now();
-        tracker->measure(*fusion, k + 1);
-        tracking_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      run.tracker.emplace(
+          [&truth, band](const Eigen::Vector3f& p) { return truth.surface->signed_distance(p, 2 * band); }, band);
+    runs.push_back(std::move(run));
+  }
+  const bool any_psdf = std::any_of(volumes.begin(), volumes.end(), [](const Volume& v) { return v.psdf; });
+  const stereo::InlierModel model = !any_psdf                           ? stereo::InlierModel{}
+                                    : config.fusion.inlier_model.empty() ? stereo::InlierModel::builtin_default()
+                                                                         : stereo::InlierModel::load(config.fusion.inlier_model);
+  std::optional<fusion::ObservationCache> cache;
+  if (any_psdf && !config.observation_cache.empty()) cache.emplace(config.observation_cache);
+
+  for (size_t k = 0; k < views.size(); ++k) {
+    auto t0 = std::chrono::steady_clock::now();
+    fusion::Observation obs;
+    if (any_psdf) {
+      obs = cache ? cache->get(scene, views[k], model) : fusion::build_observation(scene, views[k], model);
+    } else {
+      io::DepthFrame frame = sequence->load(views[k]);
+      obs.name = frame.name;
+      obs.depth_mm = std::move(frame.depth_mm);
+      obs.camera = sequence->camera();
+      obs.T_world_camera = frame.T_world_camera;
+    }
+    e.observation_seconds += seconds_since(t0);
+    for (auto& v : volumes) {
+      t0 = std::chrono::steady_clock::now();
+      v.fusion->integrate(obs);
+      v.integrate_seconds += seconds_since(t0);
+    }
+    if ((config.convergence_every > 0 && (k + 1) % config.convergence_every == 0) || k + 1 == views.size()) {
+      for (auto& r : runs) {
+        if (!r.tracker) continue;
+        fusion::SceneFusion& f = *volumes[r.volume].fusion;
+        select_gate(f, config.fusion, r.method);
+        r.tracker->measure(f, k + 1);
       }
     }
-    const Mesh mesh = fusion->extract_mesh();
-    r.fuse_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() - tracking_seconds;
+  }
+  for (auto& run : runs) {
+    const Volume& v = volumes[run.volume];
+    MethodEvaluation r;
+    r.method = run.method;
+    const auto t0 = std::chrono::steady_clock::now();
+    select_gate(*v.fusion, config.fusion, run.method);
+    const Mesh mesh = v.fusion->extract_mesh();
+    r.extract_seconds = seconds_since(t0);
+    r.integrate_seconds = v.integrate_seconds;
+    // What fusing this method alone costs: its observations (PSDF) or the depth maps, the
+    // integration into its volume and the meshing.
+    r.fuse_seconds = (v.psdf || !any_psdf ? e.observation_seconds : 0.0) + r.integrate_seconds + r.extract_seconds;
     r.vertices = mesh.num_vertices();
     r.triangles = mesh.num_triangles();
-    if (tracker) r.convergence = tracker->curve();
-    if (!config.mesh_dir.empty()) io::write_ply(config.mesh_dir / (method + ".ply"), mesh);
+    if (run.tracker) r.convergence = run.tracker->curve();
+    if (!config.mesh_dir.empty()) io::write_ply(config.mesh_dir / (run.method + ".ply"), mesh);
     if (mesh.empty()) {
       r.metrics.truth_samples = truth.samples.size();
       r.metrics.mean_distance_mm = std::numeric_limits<double>::quiet_NaN();
-      r.metrics.warnings.push_back(method + " gave an empty mesh");
+      r.metrics.warnings.push_back(run.method + " gave an empty mesh");
     } else {
-      r.metrics = evaluate_surface(mesh, truth, config.metrics, method);
+      r.metrics = evaluate_surface(mesh, truth, config.metrics, run.method);
     }
     e.methods.push_back(std::move(r));
   }

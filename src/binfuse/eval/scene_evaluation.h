@@ -44,7 +44,9 @@ struct MethodEvaluation {
   std::string method;
   SurfaceMetrics metrics;
   std::vector<ConvergencePoint> convergence;
-  double fuse_seconds = 0.0;
+  // fuse_seconds: what fusing this method alone costs (observations or depth reading +
+  // integration + meshing); when PSDF methods run too, TSDF's excludes the shared reading.
+  double fuse_seconds = 0.0, integrate_seconds = 0.0, extract_seconds = 0.0;
   size_t vertices = 0, triangles = 0;
 };
 
@@ -52,11 +54,13 @@ struct SceneEvaluation {
   std::string scene;     // <Object>/Scene_<n>
   std::string object, category, bin, truth_source;
   size_t views = 0, truth_samples = 0, truth_samples_drawn = 0;
+  double observation_seconds = 0.0;  // building the views' observations, once for all methods
   std::vector<MethodEvaluation> methods;
   nlohmann::json to_json() const;
 };
 
-// Fused methods run one after another (each parallel inside). Throws binfuse::Error for a scene
+// One pass over the views: each observation is built once and integrated into every method's
+// volume (TSDF and TSDF w/ W_thr share one); each step is parallel inside. Throws binfuse::Error for a scene
 // without ground truth or a bad setting.
 SceneEvaluation evaluate_scene(const io::RobiScene& scene, const SceneEvaluationConfig& config);
 

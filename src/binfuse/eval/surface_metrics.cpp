@@ -64,8 +64,9 @@ SurfaceMetrics evaluate_surface(const Mesh& reconstruction, const TruthSurface& 
   require(!reconstruction.vertices.empty(), "the mesh has no vertices", where,
           "check that fusion produced a surface (thresholds, views)");
   for (size_t i = 0; i < reconstruction.vertices.size(); ++i)
-    require(reconstruction.vertices[i].allFinite(), "vertex " + std::to_string(i) + " is not finite (NaN or inf)",
-            where, "remove non-finite vertices before evaluating");
+    if (!reconstruction.vertices[i].allFinite())  // the message is built only for a bad vertex
+      throw Error("vertex " + std::to_string(i) + " is not finite (NaN or inf)", where,
+                  "remove non-finite vertices before evaluating");
   require(truth.surface != nullptr && !truth.samples.empty(), "the ground truth has no object surface samples",
           truth.source, "check that the evaluated views see objects");
 

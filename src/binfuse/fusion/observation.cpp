@@ -1,6 +1,7 @@
 #include "binfuse/fusion/observation.h"
 
 #include <cmath>
+#include <utility>
 
 #include "binfuse/core/error.h"
 
@@ -19,18 +20,29 @@ void Observation::validate(const std::string& where) const {
   same_size(sigma_mm, "sigma");
   same_size(inlier_probability, "inlier probability");
   same_size(confidence, "confidence");
-  for (int v = 0; v < inlier_probability.rows; ++v)
-    for (int u = 0; u < inlier_probability.cols; ++u) {
-      const float p = inlier_probability(v, u);
-      require(std::isnan(p) || (p >= 0.0f && p <= 1.0f),
-              "inlier probability " + std::to_string(p) + " at pixel (" + std::to_string(u) + ", " +
-                  std::to_string(v) + ") is outside [0, 1]",
-              where, "pi must be a probability (NaN marks pixels without one)");
+  // The per-pixel checks cost nothing when they pass: the scan only looks for the first bad pixel,
+  // and the message is built for that one pixel (formatting one per pixel cost 0.3 s per view).
+  auto first_bad = [](const FloatImage& m, auto bad) -> std::pair<int, int> {
+    for (int v = 0; v < m.rows; ++v) {
+      const float* row = m.ptr<float>(v);
+      bool any = false;
+      for (int u = 0; u < m.cols; ++u) any |= bad(row[u]);
+      if (any)
+        for (int u = 0; u < m.cols; ++u)
+          if (bad(row[u])) return {u, v};
     }
-  for (int v = 0; v < sigma_mm.rows; ++v)
-    for (int u = 0; u < sigma_mm.cols; ++u)
-      require(!(sigma_mm(v, u) < 0.0f), "negative sigma at pixel (" + std::to_string(u) + ", " + std::to_string(v) + ")",
-              where, "sigma is a standard deviation in mm (0 or NaN marks pixels without one)");
+    return {-1, -1};
+  };
+  // NaN passes (no probability there); any other value outside [0, 1] is refused.
+  const auto [pu, pv] = first_bad(inlier_probability, [](float p) { return p < 0.0f || p > 1.0f; });
+  if (pu >= 0)
+    throw Error("inlier probability " + std::to_string(inlier_probability(pv, pu)) + " at pixel (" +
+                    std::to_string(pu) + ", " + std::to_string(pv) + ") is outside [0, 1]",
+                where, "pi must be a probability (NaN marks pixels without one)");
+  const auto [su, sv] = first_bad(sigma_mm, [](float s) { return s < 0.0f; });
+  if (su >= 0)
+    throw Error("negative sigma at pixel (" + std::to_string(su) + ", " + std::to_string(sv) + ")", where,
+                "sigma is a standard deviation in mm (0 or NaN marks pixels without one)");
 }
 
 Observation build_observation(const io::RobiScene& scene, size_t view, const stereo::InlierModel& model,

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <algorithm>
+#include <limits>
 #include <string>
 
 #include "binfuse/core/image.h"
@@ -41,7 +43,76 @@ struct PsdfConfig {
   void validate() const;
 };
 
-// One PSDF observation step on a voxel (exposed for tests): F with std tau and prior pi.
+// The constants of the update, in the float form the hot loop uses (derived once per policy).
+struct PsdfUpdateConstants {
+  float kappa = 10.0f;
+  float var_floor = 1e-6f;    // min_sigma_mm^2
+  float pi_lo = 1e-4f, pi_hi = 1.0f - 1e-4f;
+  float uniform = 1.0f / 3.0f;  // outlier density 1 / (2 t)
+  explicit PsdfUpdateConstants(const PsdfConfig& c)
+      : kappa(static_cast<float>(c.kappa)),
+        var_floor(static_cast<float>(c.min_sigma_mm * c.min_sigma_mm)),
+        pi_lo(static_cast<float>(c.pi_clamp)),
+        pi_hi(static_cast<float>(1.0 - c.pi_clamp)),
+        uniform(static_cast<float>(0.5 / c.truncation_mm)) {}
+};
+
+// One PSDF observation step (SPEC §7): F with std tau and prior pi. Inline and in float: it runs
+// once per voxel and view, the inner loop of PSDF fusion.
+//
+// The Beta moment match (SPEC §7 eqs. for f, e and a', b') is evaluated in closed form. With
+// C1 + C2 = 1 and s = a + b:
+//   f = (a + C1) / (s + 1),   e = (a + 1)(a + 2 C1) / ((s + 1)(s + 2)),
+//   a' = f (e - f) / (f^2 - e) = (a + C1) K / D,   b' = a' (1 - f) / f = (b + C2) K / D,
+//   K = a b + a C2 + b C1,   D = a b + a C2 (1 + C1) + b C1 (1 + C2) + 2 C1 C2.
+// K and D are sums of positive terms, so float keeps full relative precision where the textbook
+// form f - e / f subtracts two close numbers (and needed double).
+inline void psdf_update(PsdfVoxel& voxel, float F, float tau, float pi, const PsdfUpdateConstants& k) {
+  // Guard 1: pi in [eps, 1 - eps], so the outlier term C2 never vanishes and C1 + C2 > 0 even when
+  // the Gaussian term underflows far from mu.
+  pi = std::min(std::max(pi, k.pi_lo), k.pi_hi);
+  const float tau2 = std::max(tau * tau, k.var_floor);
+  if (voxel.count == 0) {
+    voxel.mu = F;
+    voxel.sigma2 = tau2;
+    voxel.a = k.kappa * pi;
+    voxel.b = k.kappa * (1.0f - pi);
+    voxel.count = 1;
+    return;
+  }
+  const float mu = voxel.mu, sigma2 = std::max(voxel.sigma2, k.var_floor);
+  const float inv_sigma2 = 1.0f / sigma2, inv_tau2 = 1.0f / tau2;
+  const float s2 = 1.0f / (inv_sigma2 + inv_tau2);
+  const float m = s2 * (mu * inv_sigma2 + F * inv_tau2);
+  const float inv_var = 1.0f / (sigma2 + tau2);
+  const float d = F - mu;
+  constexpr float kInvSqrt2Pi = 0.3989422804014327f;
+  const float normal = std::exp(-0.5f * d * d * inv_var) * std::sqrt(inv_var) * kInvSqrt2Pi;
+  float c1 = pi * normal;
+  float c2 = (1.0f - pi) * k.uniform;
+  const float inv_sum = 1.0f / (c1 + c2);  // c2 > 0 by guard 1
+  c1 *= inv_sum;
+  c2 *= inv_sum;
+  const float mu_new = c1 * m + c2 * mu;
+  // Guard 4: the variance of a mixture is >= 0 in exact arithmetic; rounding can make it slightly
+  // negative, and it must never collapse below the sensor floor.
+  const float s2_new = std::max(c1 * (s2 + m * m) + c2 * (sigma2 + mu * mu) - mu_new * mu_new, k.var_floor);
+  // Guards 2 and 3: K, D > 0 whenever a, b > 0; a degenerate result keeps a and b.
+  const float a = voxel.a, b = voxel.b;
+  const float K = a * b + a * c2 + b * c1;
+  const float D = a * b + a * c2 * (1.0f + c1) + b * c1 * (1.0f + c2) + 2.0f * c1 * c2;
+  const float ratio = K / D;
+  const float a_new = (a + c1) * ratio, b_new = (b + c2) * ratio;
+  if (a_new > 0.0f && b_new > 0.0f && std::isfinite(a_new) && std::isfinite(b_new)) {
+    voxel.a = a_new;
+    voxel.b = b_new;
+  }
+  voxel.mu = mu_new;
+  voxel.sigma2 = s2_new;
+  ++voxel.count;
+}
+
+// The same step with the configuration (for tests and one-off updates).
 void psdf_update(PsdfVoxel& voxel, double F, double tau, double pi, const PsdfConfig& config);
 
 // The update policy. sigma_mm and inlier_probability are per-pixel maps aligned with the depth
@@ -53,25 +124,27 @@ class PsdfPolicy {
   PsdfPolicy(const PsdfConfig& config, const FloatImage& sigma_mm, const FloatImage& inlier_probability);
 
   void update(Voxel& voxel, float sdf_mm, size_t pixel_index) const {
-    double tau = config_.constant_tau_mm;
-    if (config_.variant != PsdfVariant::ConstantTau) {
+    float tau = constant_tau_;
+    if (sigma_ != nullptr) {
       tau = sigma_[pixel_index];
-      if (!(tau > 0.0 && std::isfinite(tau))) return;
+      if (!(tau > 0.0f && tau < std::numeric_limits<float>::infinity())) return;  // also rejects NaN
     }
-    double pi = config_.constant_pi;
-    if (config_.variant == PsdfVariant::ConstantPi) {
-      if (voxel.count > 0) pi = static_cast<double>(voxel.a) / (static_cast<double>(voxel.a) + voxel.b);
-    } else {
+    float pi;
+    if (pi_ != nullptr) {
       pi = pi_[pixel_index];
-      if (!std::isfinite(pi)) return;
+      if (std::isnan(pi)) return;
+    } else {  // ConstantPi: the voxel's own inlier ratio (the plain Vogiatzis filter)
+      pi = voxel.count > 0 ? voxel.a / (voxel.a + voxel.b) : constant_pi_;
     }
-    psdf_update(voxel, sdf_mm, tau, pi, config_);
+    psdf_update(voxel, sdf_mm, tau, pi, constants_);
   }
 
  private:
   PsdfConfig config_;
-  const float* sigma_ = nullptr;
-  const float* pi_ = nullptr;
+  PsdfUpdateConstants constants_;
+  float constant_tau_ = 0.5f, constant_pi_ = 0.5f;
+  const float* sigma_ = nullptr;  // null for ConstantTau
+  const float* pi_ = nullptr;     // null for ConstantPi
 };
 
 // Marching-cubes adapter (SPEC §8): an edge yields a vertex only when both voxels have converged,

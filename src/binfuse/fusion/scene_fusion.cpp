@@ -93,11 +93,21 @@ class TsdfFusion final : public GridFusion<TsdfVoxel, TsdfSurface> {
     throw Error("a TSDF volume has no sigma / inlier-probability gate", config_.method,
                 "sweep the gate of a PSDF method (psdf, psdf-const-pi, psdf-const-tau)");
   }
+  void set_weight_gate(double min_weight) override {
+    require(std::isfinite(min_weight) && min_weight >= 1.0, "the weight gate must be >= 1", "weight_threshold",
+            "use 1 (TSDF) or W_thr (TSDF w/ W_thr, the paper's 3)");
+    surface_.min_weight = static_cast<float>(min_weight);
+  }
   std::pair<std::string, size_t> integrate(size_t view) override {
     const io::DepthFrame frame = sequence_.load(view);
     const auto stats = fusion::integrate(*grid_, frame.depth_mm, sequence_.camera(), frame.T_world_camera,
                                          config_.integration, policy_);
     return {frame.name, stats.valid_pixels};
+  }
+  std::pair<std::string, size_t> integrate(const Observation& obs) override {
+    const auto stats =
+        fusion::integrate(*grid_, obs.depth_mm, obs.camera, obs.T_world_camera, config_.integration, policy_);
+    return {obs.name, stats.valid_pixels};
   }
 
  private:
@@ -124,8 +134,15 @@ class PsdfFusion final : public GridFusion<PsdfVoxel, PsdfSurface> {
     config_.validate();
     surface_ = PsdfSurface{static_cast<float>(sigma_threshold_mm), static_cast<float>(inlier_threshold)};
   }
+  void set_weight_gate(double) override {
+    throw Error("a PSDF volume has no weight gate", config_.method,
+                "set the sigma / inlier-probability gate of a PSDF method instead");
+  }
   std::pair<std::string, size_t> integrate(size_t view) override {
-    const Observation obs = cache_ ? cache_->get(scene_, view, model_) : build_observation(scene_, view, model_);
+    return integrate(cache_ ? cache_->get(scene_, view, model_) : build_observation(scene_, view, model_));
+  }
+  std::pair<std::string, size_t> integrate(const Observation& obs) override {
+    obs.validate(obs.name.empty() ? config_.method : obs.name);
     const PsdfPolicy policy(psdf_, obs.sigma_mm, obs.inlier_probability);
     const auto stats = fusion::integrate(*grid_, obs.depth_mm, obs.camera, obs.T_world_camera, config_.integration, policy);
     return {obs.name, stats.valid_pixels};

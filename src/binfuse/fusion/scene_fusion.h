@@ -13,6 +13,7 @@
 
 #include "binfuse/core/mesh.h"
 #include "binfuse/fusion/integrator.h"
+#include "binfuse/fusion/observation.h"
 #include "binfuse/fusion/psdf.h"
 #include "binfuse/fusion/sparse_grid.h"
 #include "binfuse/fusion/tsdf.h"
@@ -56,10 +57,16 @@ class SceneFusion {
   virtual ~SceneFusion() = default;
   // Integrates input view `view`; returns its name and number of valid depth pixels.
   virtual std::pair<std::string, size_t> integrate(size_t view) = 0;
+  // Integrates a ready observation (TSDF: depth, camera and pose; PSDF also sigma and inlier
+  // probability, which the caller computed once for every volume that fuses the view).
+  virtual std::pair<std::string, size_t> integrate(const Observation& observation) = 0;
   virtual Mesh extract_mesh() const = 0;
   // PSDF methods: changes the surface gate of SPEC §8 for later extract_mesh() calls (a threshold
   // sweep meshes one fused volume many times). TSDF methods: binfuse::Error.
   virtual void set_surface_gate(double sigma_threshold_mm, double inlier_threshold) = 0;
+  // TSDF methods: meshes (and visit_observed) use voxels observed at least min_weight times (1:
+  // TSDF, W_thr: TSDF w/ W_thr), so one fused volume gives both surfaces. PSDF: binfuse::Error.
+  virtual void set_weight_gate(double min_weight) = 0;
   virtual size_t num_blocks() const = 0;
   virtual size_t num_voxels() const = 0;
   virtual void save_volume(const std::filesystem::path& path) const = 0;

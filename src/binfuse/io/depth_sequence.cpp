@@ -55,6 +55,10 @@ class ManifestSequence final : public DepthSequence {
 
 }  // namespace
 
+std::unique_ptr<DepthSequence> make_depth_sequence(const RobiScene& scene) {
+  return std::make_unique<RobiSequence>(scene);
+}
+
 std::unique_ptr<DepthSequence> open_depth_sequence(const fs::path& input,
                                                    const RobiReadOptions& robi_options,
                                                    const std::optional<fs::path>& data_root) {

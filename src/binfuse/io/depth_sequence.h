@@ -34,4 +34,7 @@ std::unique_ptr<DepthSequence> open_depth_sequence(
     const std::filesystem::path& robi_scene_dir_or_manifest_json, const RobiReadOptions& = {},
     const std::optional<std::filesystem::path>& data_root = std::nullopt);
 
+// The depth frames of an already read ROBI scene (a copy of its view list; no file is read again).
+std::unique_ptr<DepthSequence> make_depth_sequence(const RobiScene& scene);
+
 }  // namespace binfuse::io
