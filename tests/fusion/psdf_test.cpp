@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "binfuse/core/error.h"
@@ -36,6 +38,35 @@ TEST(Psdf, SecondObservationMatchesHandComputedValues) {
   EXPECT_NEAR(v.a, 5.616238165737615, 1e-5);
   EXPECT_NEAR(v.b, 4.90801528307793, 1e-5);
   EXPECT_EQ(v.count, 2u);
+}
+
+// The textbook Beta moment match of SPEC §7 in double (f, e, then a' = (e - f) / (f - e / f)),
+// the independent reference for the closed form psdf_update evaluates in float.
+std::pair<double, double> textbook_beta(double a, double b, double C1, double C2) {
+  const double f = (C1 * (a + 1.0) + C2 * a) / (a + b + 1.0);
+  const double e = (C1 * (a + 1.0) * (a + 2.0) + C2 * a * (a + 1.0)) / ((a + b + 1.0) * (a + b + 2.0));
+  const double a_new = (e - f) / (f - e / f);
+  return {a_new, a_new * (1.0 - f) / f};
+}
+
+TEST(Psdf, ClosedFormBetaMatchEqualsTheTextbookFormulaOverRandomStates) {
+  // Random voxels and observations; C1 recomputed here in double from the same inputs.
+  const PsdfConfig c = config_with_truncation(1.5);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ab(0.05, 200.0), mu(-1.4, 1.4), var(1e-4, 0.5), pi(0.0, 1.0);
+  double worst = 0.0;
+  for (int i = 0; i < 20000; ++i) {
+    PsdfVoxel v{static_cast<float>(mu(rng)), static_cast<float>(var(rng)), static_cast<float>(ab(rng)),
+                static_cast<float>(ab(rng)), 3};
+    const double F = mu(rng), tau = std::sqrt(var(rng)), p = std::clamp(pi(rng), 1e-4, 1.0 - 1e-4);
+    const double s2 = v.sigma2, tau2 = tau * tau, d = F - v.mu;
+    const double normal = std::exp(-0.5 * d * d / (s2 + tau2)) / std::sqrt(2.0 * M_PI * (s2 + tau2));
+    const double c1 = p * normal, c2 = (1.0 - p) * 0.5 / 1.5;
+    const auto [a_ref, b_ref] = textbook_beta(v.a, v.b, c1 / (c1 + c2), c2 / (c1 + c2));
+    psdf_update(v, F, tau, p, c);
+    worst = std::max({worst, std::abs(v.a - a_ref) / a_ref, std::abs(v.b - b_ref) / b_ref});
+  }
+  EXPECT_LT(worst, 2e-5);  // float rounding of the inputs and of C1, not the formula
 }
 
 TEST(Psdf, GuardsKeepTheStateFinite) {

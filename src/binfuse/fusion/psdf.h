@@ -81,28 +81,34 @@ inline void psdf_update(PsdfVoxel& voxel, float F, float tau, float pi, const Ps
     return;
   }
   const float mu = voxel.mu, sigma2 = std::max(voxel.sigma2, k.var_floor);
-  const float inv_sigma2 = 1.0f / sigma2, inv_tau2 = 1.0f / tau2;
-  const float s2 = 1.0f / (inv_sigma2 + inv_tau2);
-  const float m = s2 * (mu * inv_sigma2 + F * inv_tau2);
+  // The Gaussian product with one division: s2 = sigma2 tau2 / (sigma2 + tau2),
+  // m = (mu tau2 + F sigma2) / (sigma2 + tau2).
   const float inv_var = 1.0f / (sigma2 + tau2);
+  const float s2 = sigma2 * tau2 * inv_var;
+  const float m = (mu * tau2 + F * sigma2) * inv_var;
   const float d = F - mu;
   constexpr float kInvSqrt2Pi = 0.3989422804014327f;
   const float normal = std::exp(-0.5f * d * d * inv_var) * std::sqrt(inv_var) * kInvSqrt2Pi;
-  float c1 = pi * normal;
-  float c2 = (1.0f - pi) * k.uniform;
-  const float inv_sum = 1.0f / (c1 + c2);  // c2 > 0 by guard 1
-  c1 *= inv_sum;
-  c2 *= inv_sum;
-  const float mu_new = c1 * m + c2 * mu;
+  // Unnormalised mixture weights c1 = pi N(F; mu, sigma2 + tau2), c2 = (1 - pi) U; S = c1 + c2 > 0
+  // by guard 1. With C_i = c_i / S the Beta match's K / D = K' / D' for K' = K S^2, D' = D S^2
+  // (below), so one reciprocal R = 1 / (S D') gives both 1 / S = D' R and K / D = K' S R.
+  const float c1 = pi * normal;
+  const float c2 = (1.0f - pi) * k.uniform;
+  const float S = c1 + c2;
+  const float a = voxel.a, b = voxel.b;
+  const float abS2 = a * b * S * S;
+  const float K2 = abS2 + (a * c2 + b * c1) * S;
+  const float D2 = abS2 + a * c2 * (S + c1) + b * c1 * (S + c2) + 2.0f * c1 * c2;
+  const float R = 1.0f / (S * D2);
+  const float inv_S = D2 * R;
+  const float C1 = c1 * inv_S, C2 = c2 * inv_S;
+  const float mu_new = C1 * m + C2 * mu;
   // Guard 4: the variance of a mixture is >= 0 in exact arithmetic; rounding can make it slightly
   // negative, and it must never collapse below the sensor floor.
-  const float s2_new = std::max(c1 * (s2 + m * m) + c2 * (sigma2 + mu * mu) - mu_new * mu_new, k.var_floor);
+  const float s2_new = std::max(C1 * (s2 + m * m) + C2 * (sigma2 + mu * mu) - mu_new * mu_new, k.var_floor);
   // Guards 2 and 3: K, D > 0 whenever a, b > 0; a degenerate result keeps a and b.
-  const float a = voxel.a, b = voxel.b;
-  const float K = a * b + a * c2 + b * c1;
-  const float D = a * b + a * c2 * (1.0f + c1) + b * c1 * (1.0f + c2) + 2.0f * c1 * c2;
-  const float ratio = K / D;
-  const float a_new = (a + c1) * ratio, b_new = (b + c2) * ratio;
+  const float ratio = K2 * S * R;
+  const float a_new = (a + C1) * ratio, b_new = (b + C2) * ratio;
   if (a_new > 0.0f && b_new > 0.0f && std::isfinite(a_new) && std::isfinite(b_new)) {
     voxel.a = a_new;
     voxel.b = b_new;
