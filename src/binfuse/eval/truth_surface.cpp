@@ -1,21 +1,33 @@
 #include "binfuse/eval/truth_surface.h"
 
+#include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <atomic>
+#include <chrono>
 #include <cmath>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/hash.h"
+#include "binfuse/eval/sensor_visibility.h"
 #include "binfuse/fusion/integrator.h"
 #include "binfuse/fusion/marching_cubes.h"
 #include "binfuse/fusion/tsdf.h"
 #include "binfuse/io/cad_import.h"
 #include "binfuse/io/json_util.h"
+#include "binfuse/sim/renderer.h"
 #include "binfuse/sim/sim_writer.h"
 
 namespace binfuse::eval {
+
+const char* to_string(TruthVisibility v) { return v == TruthVisibility::left ? "left" : "sensor"; }
+
+TruthVisibility truth_visibility_from_string(const std::string& name, const std::string& where) {
+  if (name == "left") return TruthVisibility::left;
+  require(name == "sensor", "unknown truth visibility rule '" + name + "'", where,
+          "use sensor (left camera, right camera and projector; SPEC §9) or left (left camera only)");
+  return TruthVisibility::sensor;
+}
 
 void TruthConfig::validate() const {
   auto positive = [](double v, const std::string& name, const std::string& hint) {
@@ -27,6 +39,11 @@ void TruthConfig::validate() const {
   positive(gt_voxel_size_mm, "gt_voxel_size_mm", "use 0.5");
   positive(gt_truncation_mm, "gt_truncation_mm", "use 2");
   positive(object_band_mm, "object_band_mm", "use 3");
+  require(visibility == TruthVisibility::left || visibility == TruthVisibility::sensor,
+          "visibility must be left or sensor", "visibility", "use TruthVisibility::sensor (SPEC §9)");
+  require(std::isfinite(ray_offset_mm) && ray_offset_mm >= 0.0 && ray_offset_mm < 1.0,
+          "ray_offset_mm must be in [0, 1) mm, got " + std::to_string(ray_offset_mm), "ray_offset_mm",
+          "use 0.01 (far below any part's thickness, far above float rounding at bin coordinates)");
 }
 
 namespace {
@@ -62,55 +79,127 @@ Mesh load_object_model(const io::RobiScene& scene) {
   return io::import_cad(path);
 }
 
-// Keeps the samples that a view sees (see TruthConfig::seen_tolerance_mm).
-void keep_seen_samples(const io::RobiScene& scene, const std::vector<size_t>& views, const nlohmann::json& sim_views,
-                       const TruthConfig& config, TruthSurface& truth) {
-  const size_t n = truth.samples.size();
-  std::vector<std::atomic<uint8_t>> seen(n);
-  for (auto& s : seen) s.store(0);
+// Where the right camera and the projector sit relative to the left camera (see
+// TruthConfig::visibility). T_left_right is per view (from the view's right-image pose when it
+// has one).
+struct SensorPoses {
+  std::vector<Pose> T_left_right;  // per scene view
+  Pose T_left_projector = Pose::Identity();
+  std::string source;
+};
+
+SensorPoses sensor_poses(const io::RobiScene& scene, const nlohmann::json& sim) {
+  SensorPoses s;
+  size_t from_files = 0;
+  const Pose rig_right = sim::right_camera_pose(scene.rig, Pose::Identity());
+  for (const auto& v : scene.views) {
+    if (v.T_world_right) ++from_files;
+    s.T_left_right.push_back(v.T_world_right ? Pose(v.T_world_camera.inverse() * *v.T_world_right) : rig_right);
+  }
+  s.source = from_files == scene.views.size() ? "right camera: the right images' cam_pose relative to the left"
+             : from_files == 0                ? "right camera: the rig's baseline along x"
+                                              : "right camera: the right images' cam_pose where present, else the baseline";
+  if (sim.contains("T_left_projector")) {
+    s.T_left_projector = io::pose_from_json(sim["T_left_projector"], (scene.scene_dir / "Sim" / "scene.json").string() +
+                                                                         " T_left_projector");
+    s.source += "; projector: Sim/scene.json T_left_projector";
+  } else {
+    s.T_left_projector = sim::projector_pose(scene.rig, Pose::Identity());
+    s.source += "; projector: the simulator's convention (half the baseline along x)";
+  }
+  return s;
+}
+
+// Marks the samples that the left camera sees in one view (see TruthConfig::seen_tolerance_mm):
+// seen[i] = 1 for the samples with todo[i] that pass.
+void left_camera_test(const io::RobiScene& scene, const std::string& name, const Pose& T_world_camera,
+                      const TruthConfig& config, const TruthSurface& truth, const std::vector<uint8_t>& todo,
+                      std::vector<uint8_t>& seen) {
   const Camera& cam = scene.rig.left;
+  const DepthImage depth = sim::read_sim_exact_depth(scene.scene_dir, name, scene.rig.depth_unit_mm);
+  const LabelImage mask = sim::read_sim_mask(scene.scene_dir, name);
+  require(depth.cols == cam.width && depth.rows == cam.height && mask.size == depth.size,
+          "Sim/Exact_Depth or Sim/Mask of view " + name + " does not match the camera size",
+          scene.scene_dir.string(), "regenerate the scene with binfuse simulate");
+  const Eigen::Matrix4f T_camera_world = T_world_camera.inverse().matrix().cast<float>();
+  const size_t n = truth.samples.size();
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      seen[i] = 0;
+      if (!todo[i]) continue;
+      const Eigen::Vector3f p = (T_camera_world * truth.samples[i].homogeneous()).head<3>();
+      if (!(p.z() > 0.0f)) continue;
+      const double u = cam.fx * p.x() / p.z() + cam.cx, w = cam.fy * p.y() / p.z() + cam.cy;
+      const int x0 = static_cast<int>(std::lround(u)), y0 = static_cast<int>(std::lround(w));
+      const float tol = static_cast<float>(config.seen_tolerance_mm + p.z() / cam.fx);
+      bool ok = false;
+      for (int dy = -1; dy <= 1 && !ok; ++dy)
+        for (int dx = -1; dx <= 1 && !ok; ++dx) {
+          const int x = x0 + dx, y = y0 + dy;
+          if (x < 0 || y < 0 || x >= depth.cols || y >= depth.rows) continue;
+          const float z = depth(y, x);
+          ok = mask(y, x) == truth.sample_labels[i] && z > 0.0f && std::abs(z - p.z()) <= tol;
+        }
+      if (ok) seen[i] = 1;
+    }
+  });
+}
+
+// Keeps the samples observed in at least one view under config.visibility. Per view: the left
+// camera's test on the samples not yet observed, then (sensor rule) the right camera's and the
+// projector's rays for those the left camera sees, so a sample costs rays only while unobserved.
+void keep_seen_samples(const io::RobiScene& scene, const std::vector<size_t>& views, const nlohmann::json& sim,
+                       const Mesh& scene_mesh, const std::vector<Eigen::Vector3f>& normals,
+                       const TruthConfig& config, TruthSurface& truth) {
+  const auto start = std::chrono::steady_clock::now();
+  const size_t n = truth.samples.size();
+  const bool sensor = config.visibility == TruthVisibility::sensor;
+  std::vector<uint8_t> left_seen(n, 0), observed(n, 0), todo(n, 1), seen(n, 0);
+  std::unique_ptr<OcclusionScene> occluders;
+  SensorPoses poses;
+  if (sensor) {
+    occluders = std::make_unique<OcclusionScene>(scene_mesh);
+    poses = sensor_poses(scene, sim);
+    truth.sensor_poses_source = poses.source;
+  }
+  const nlohmann::json sim_views = sim.value("views", nlohmann::json::array());
+  const LineOfSightConfig line_of_sight{config.ray_offset_mm};
   for (size_t v : views) {
     const std::string& name = scene.views[v].name;
     // The exact depth is rendered from the true pose (recorded poses may carry calibration noise).
-    Pose T_world_camera = scene.views[v].T_world_camera;
+    Pose T_world_left = scene.views[v].T_world_camera;
     for (const auto& sv : sim_views)
       if (sv.value("name", std::string()) == name && sv.contains("T_world_left_true"))
-        T_world_camera = io::pose_from_json(sv["T_world_left_true"], "Sim/scene.json " + name);
-    const DepthImage depth = sim::read_sim_exact_depth(scene.scene_dir, name, scene.rig.depth_unit_mm);
-    const LabelImage mask = sim::read_sim_mask(scene.scene_dir, name);
-    require(depth.cols == cam.width && depth.rows == cam.height && mask.size == depth.size,
-            "Sim/Exact_Depth or Sim/Mask of view " + name + " does not match the camera size",
-            scene.scene_dir.string(), "regenerate the scene with binfuse simulate");
-    const Eigen::Matrix4f T_camera_world = T_world_camera.inverse().matrix().cast<float>();
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t i = r.begin(); i != r.end(); ++i) {
-        if (seen[i].load(std::memory_order_relaxed)) continue;
-        const Eigen::Vector3f p = (T_camera_world * truth.samples[i].homogeneous()).head<3>();
-        if (!(p.z() > 0.0f)) continue;
-        const double u = cam.fx * p.x() / p.z() + cam.cx, w = cam.fy * p.y() / p.z() + cam.cy;
-        const int x0 = static_cast<int>(std::lround(u)), y0 = static_cast<int>(std::lround(w));
-        const float tol = static_cast<float>(config.seen_tolerance_mm + p.z() / cam.fx);
-        bool ok = false;
-        for (int dy = -1; dy <= 1 && !ok; ++dy)
-          for (int dx = -1; dx <= 1 && !ok; ++dx) {
-            const int x = x0 + dx, y = y0 + dy;
-            if (x < 0 || y < 0 || x >= depth.cols || y >= depth.rows) continue;
-            const float z = depth(y, x);
-            ok = mask(y, x) == truth.sample_labels[i] && z > 0.0f && std::abs(z - p.z()) <= tol;
-          }
-        if (ok) seen[i].store(1, std::memory_order_relaxed);
-      }
-    });
+        T_world_left = io::pose_from_json(sv["T_world_left_true"], "Sim/scene.json " + name);
+    left_camera_test(scene, name, T_world_left, config, truth, todo, seen);
+    for (size_t i = 0; i < n; ++i)
+      if (seen[i]) left_seen[i] = 1;
+    if (sensor) {
+      const Eigen::Vector3d left_centre = T_world_left.translation();
+      keep_seen_by_eye(*occluders, truth.samples, normals, left_centre,
+                       Eye{T_world_left * poses.T_left_projector, nullptr}, line_of_sight, seen);
+      keep_seen_by_eye(*occluders, truth.samples, normals, left_centre,
+                       Eye{T_world_left * poses.T_left_right[v], &scene.rig.right}, line_of_sight, seen);
+    }
+    for (size_t i = 0; i < n; ++i)
+      if (seen[i]) observed[i] = 1, todo[i] = 0;
   }
   size_t out = 0;
-  for (size_t i = 0; i < n; ++i)
-    if (seen[i].load()) {
+  truth.samples_seen_left = 0;
+  for (size_t i = 0; i < n; ++i) {
+    truth.samples_seen_left += left_seen[i];
+    if (observed[i]) {
       truth.samples[out] = truth.samples[i];
       truth.sample_labels[out] = truth.sample_labels[i];
       ++out;
     }
+  }
   truth.samples.resize(out);
   truth.sample_labels.resize(out);
+  truth.visibility = config.visibility;
+  spdlog::debug("truth visibility ({}): {} drawn, {} seen by the left camera, {} observed; {:.2f} s for {} views",
+                to_string(config.visibility), n, truth.samples_seen_left, out,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), views.size());
 }
 
 double object_extent(const Mesh& mesh, const std::vector<int32_t>& labels) {
@@ -139,10 +228,13 @@ TruthSurface truth_from_simulation(const io::RobiScene& scene, const std::vector
   if (std::filesystem::exists(bin_path)) append_mesh(all, labels, io::import_cad(bin_path), Pose::Identity(), 0);
 
   TruthSurface truth;
-  truth.source = "simulation (exact meshes)";
-  sample_surface(all, labels, config.sample_spacing_mm, config.seed, truth.samples, truth.sample_labels);
+  truth.source = config.visibility == TruthVisibility::sensor
+                     ? "simulation (exact meshes; seen by left camera, right camera and projector)"
+                     : "simulation (exact meshes; seen by the left camera)";
+  std::vector<Eigen::Vector3f> normals;
+  sample_surface(all, labels, config.sample_spacing_mm, config.seed, truth.samples, truth.sample_labels, &normals);
   truth.samples_drawn = truth.samples.size();
-  keep_seen_samples(scene, views, sim.value("views", nlohmann::json::array()), config, truth);
+  keep_seen_samples(scene, views, sim, all, normals, config, truth);
   truth.object_extent_mm = object_extent(all, labels);
   truth.surface = std::make_unique<ClosestPointSurface>(std::move(all), std::move(labels));
   return truth;
@@ -186,6 +278,8 @@ TruthSurface truth_from_gt_depth(const io::RobiScene& scene, const std::vector<s
   truth.source = "TSDF of GT_Depth_Raw";
   sample_surface(mesh, labels, config.sample_spacing_mm, config.seed, truth.samples, truth.sample_labels);
   truth.samples_drawn = truth.samples.size();  // the GT mesh is made of seen surface only
+  truth.samples_seen_left = truth.samples.size();
+  truth.sensor_poses_source = "none: GT_Depth_Raw was measured through the sensor";
   truth.object_extent_mm = object_extent(mesh, labels);
   truth.surface = std::make_unique<ClosestPointSurface>(std::move(mesh), std::move(labels));
   return truth;
@@ -194,16 +288,20 @@ TruthSurface truth_from_gt_depth(const io::RobiScene& scene, const std::vector<s
 }  // namespace
 
 void sample_surface(const Mesh& mesh, const std::vector<int32_t>& labels, double spacing_mm, uint64_t seed,
-                    std::vector<Eigen::Vector3f>& samples, std::vector<int32_t>& sample_labels) {
+                    std::vector<Eigen::Vector3f>& samples, std::vector<int32_t>& sample_labels,
+                    std::vector<Eigen::Vector3f>* sample_normals) {
   samples.clear();
   sample_labels.clear();
+  if (sample_normals) sample_normals->clear();
   const double per_area = 1.0 / (spacing_mm * spacing_mm);
   for (size_t t = 0; t < mesh.triangles.size(); ++t) {
     if (labels[t] <= 0) continue;
     const auto& tri = mesh.triangles[t];
     const Eigen::Vector3d a = mesh.vertices[tri[0]].cast<double>(), b = mesh.vertices[tri[1]].cast<double>(),
                           c = mesh.vertices[tri[2]].cast<double>();
-    const double area = 0.5 * (b - a).cross(c - a).norm();
+    const Eigen::Vector3d cross = (b - a).cross(c - a);
+    const double area = 0.5 * cross.norm();
+    const Eigen::Vector3f normal = area > 0.0 ? Eigen::Vector3f((cross / (2.0 * area)).cast<float>()) : Eigen::Vector3f::Zero();
     uint64_t state = splitmix64(seed ^ splitmix64(t + 1));
     const auto count = static_cast<size_t>(std::floor(area * per_area + uniform01(state)));
     for (size_t k = 0; k < count; ++k) {
@@ -211,6 +309,7 @@ void sample_surface(const Mesh& mesh, const std::vector<int32_t>& labels, double
       if (r1 + r2 > 1.0) r1 = 1.0 - r1, r2 = 1.0 - r2;  // fold the square onto the triangle
       samples.push_back((a + r1 * (b - a) + r2 * (c - a)).cast<float>());
       sample_labels.push_back(labels[t]);
+      if (sample_normals) sample_normals->push_back(normal);
     }
   }
 }

@@ -4,8 +4,9 @@
 //  - real ROBI scenes: the mesh that TSDF fusion of GT_Depth_Raw gives, as the paper does; its
 //    triangles are labelled with the nearest object (model at its GT pose) when the object model is
 //    there and within `object_band_mm`, else 0 (bin / background).
-// The ground-truth side of the metrics is the object surface seen in at least one of the evaluated
-// views, sampled uniformly (default 0.25 mm spacing).
+// The ground-truth side of the metrics is the object surface that the sensor can measure in at least
+// one of the evaluated views (left camera, right camera and projector; TruthConfig::visibility),
+// sampled uniformly (default 0.25 mm spacing).
 #pragma once
 
 #include <Eigen/Core>
@@ -20,12 +21,33 @@
 
 namespace binfuse::eval {
 
+// Which eyes of the sensor must see a truth sample in one view for it to count as observed.
+enum class TruthVisibility {
+  left,    // the left camera only (the rule before issue 13; kept so that it can be compared)
+  sensor,  // left camera, right camera and projector in the same view: what active stereo measures
+};
+const char* to_string(TruthVisibility);
+// "left" or "sensor"; throws binfuse::Error naming `where` otherwise.
+TruthVisibility truth_visibility_from_string(const std::string& name, const std::string& where);
+
 struct TruthConfig {
   double sample_spacing_mm = 0.25;  // one sample per spacing^2 of object surface (SPEC §9)
   // A sample is seen in a view when a pixel of the 3x3 neighbourhood of its projection shows the
   // same object (Sim/Mask) at a depth (Sim/Exact_Depth) within this tolerance plus one pixel
   // footprint (depth / fx) of the sample's depth.
   double seen_tolerance_mm = 0.5;
+  // SPEC §9: sensor (default) also asks, in the same view, for the right camera and the projector:
+  // exact occlusion rays from the sample (offset by ray_offset_mm along its normal, turned to the
+  // left camera) to the eye's centre against the true meshes (objects and bin; the table lies below
+  // the bin floor and cannot cut a ray from a part to an eye above it), the sample in front of the
+  // eye, inside the right image, and on the side of the surface facing the left camera. Poses: the
+  // right camera from the view's right-image cam_pose relative to the left one, else the rig's
+  // baseline along x; the projector from Sim/scene.json "T_left_projector" (4x4 row-major, mm), else
+  // the simulator's convention (half the baseline along the left camera's x axis, as the Ensenso's
+  // projector sits between its cameras). Both are applied to the left camera's true pose.
+  // Simulated scenes only: the real truth (TSDF of GT_Depth_Raw) was scanned through the sensor.
+  TruthVisibility visibility = TruthVisibility::sensor;
+  double ray_offset_mm = 0.01;      // the simulator's shadow rays start 0.01 mm off the surface too
   uint64_t seed = 1;                // sample positions are deterministic for a seed
   // Real ROBI truth: TSDF of GT_Depth_Raw.
   double gt_voxel_size_mm = 0.5;
@@ -40,6 +62,11 @@ struct TruthSurface {
   std::vector<Eigen::Vector3f> samples;          // object surface seen in >= 1 view, world mm
   std::vector<int32_t> sample_labels;            // object of each sample
   size_t samples_drawn = 0;                      // before the seen-in-a-view filter
+  // Simulated scenes: drawn samples the left camera sees in >= 1 view (the count of the old rule,
+  // whatever `visibility` is; equal to samples.size() under TruthVisibility::left).
+  size_t samples_seen_left = 0;
+  TruthVisibility visibility = TruthVisibility::sensor;  // the rule `samples` were kept by
+  std::string sensor_poses_source;               // where the right camera and projector poses came from
   std::vector<std::string> views;                // views whose visibility counted
   // Bounding-box diagonal of the object surfaces, mm (for the units check).
   double object_extent_mm = 0.0;
@@ -47,8 +74,10 @@ struct TruthSurface {
 
 // Uniform samples of the triangles whose label is > 0: each triangle gets floor(area / s^2 + u)
 // samples (u uniform in [0,1) from the seed), at uniform barycentric positions. Deterministic.
+// `sample_normals`, when given, receives each sample's unit face normal (as the triangle winds).
 void sample_surface(const Mesh& mesh, const std::vector<int32_t>& labels, double spacing_mm, uint64_t seed,
-                    std::vector<Eigen::Vector3f>& samples, std::vector<int32_t>& sample_labels);
+                    std::vector<Eigen::Vector3f>& samples, std::vector<int32_t>& sample_labels,
+                    std::vector<Eigen::Vector3f>* sample_normals = nullptr);
 
 // True when the scene folder has the simulator's extras (Sim/scene.json).
 bool is_simulated_scene(const io::RobiScene& scene);
