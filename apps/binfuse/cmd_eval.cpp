@@ -20,7 +20,7 @@ namespace binfuse::cli {
 namespace {
 
 struct EvalArgs {
-  std::string scene, mesh, methods, json, mesh_dir, observation_cache, camera_dir;
+  std::string scene, mesh, methods, json, mesh_dir, observation_cache, camera_dir, truth_visibility = "sensor";
   size_t convergence_every = 0;
   FuseConfig config;
   eval::TruthConfig truth;
@@ -44,6 +44,7 @@ void run_eval(EvalArgs& a) {
   require(a.mesh.empty() != a.methods.empty(), "give exactly one of --mesh and --methods", "binfuse eval",
           "--mesh m.ply evaluates a mesh; --methods tsdf,psdf fuses and evaluates");
   a.config.validate();
+  a.truth.visibility = eval::truth_visibility_from_string(a.truth_visibility, "--truth-visibility");
   io::RobiReadOptions robi;
   if (!a.camera_dir.empty()) robi.camera_dir = a.camera_dir;
   const io::RobiScene scene = io::read_robi_scene(a.scene, robi);
@@ -98,6 +99,10 @@ const RegisterCommand reg("eval", [](CLI::App& app) {
   sub->add_option("--inlier-distance-mm", a->metrics.inlier_distance_mm, "inlier / outlier distance")
       ->capture_default_str();
   sub->add_option("--sample-spacing-mm", a->truth.sample_spacing_mm, "ground-truth sample spacing")->capture_default_str();
+  sub->add_option("--truth-visibility", a->truth_visibility,
+                  "simulated truth: a sample counts when, in one view, 'sensor' = left camera, right camera and projector "
+                  "see it (SPEC §9), 'left' = the left camera does (the rule before issue 13)")
+      ->capture_default_str();
   add_fuse_flags(*sub, a->config);
   sub->remove_option(sub->get_option("--method"));  // --methods names them
   sub->callback([a] { run_eval(*a); });
