@@ -48,6 +48,19 @@ using namespace binfuse;
 
 // Views of the full bin: fused for the fused cloud (the top-centre one is also the single view).
 constexpr int kFusedViews = 12;
+// Views of the full-resolution bin (image scale 1, TSDF at 0.5 mm voxels as the paper fuses):
+// enough for a mesh of about 2 M vertices, few enough to simulate in about a minute.
+constexpr int kFullResViews = 8;
+
+// An unprocessed input as `binfuse detect` gets it (a fused mesh's vertices with its vertex
+// normals), for the full-detection rows: preprocessing (crop, subsampling, normals) is timed too.
+struct RawScene {
+  std::string label;
+  PointCloud cloud;  // all vertices, with the mesh's normals
+  pose::PpfConfig config;  // crop box and viewpoint of the bin
+  std::vector<eval::GroundTruthInstance> instances;
+  int k = 0;
+};
 
 struct BinScene {
   std::string label;  // "low bin", "full bin", "full bin fused"
@@ -63,6 +76,7 @@ struct Fixture {
   pose::PpfModel model;
   std::unique_ptr<pose::PoseErrorMetric> metric;
   std::vector<BinScene> scenes;
+  RawScene full_res;
   std::filesystem::path dir;
 
   Fixture() {
@@ -97,6 +111,41 @@ struct Fixture {
       add_scene(bin + " bin", raw, instances, pc);
       if (bin == "full") add_scene("full bin fused", fused_vertices(robi), instances, pc);
     }
+    make_full_res();
+  }
+  // A third, full bin at image scale 1 (1280 x 1024), its first kFullResViews dome views fused by
+  // TSDF at 0.5 mm voxels and 1.5 mm truncation (the paper's grid): the input size of the paper-scale
+  // benchmark's detections (issue 13: 1-4 M vertices).
+  void make_full_res() {
+    sim::SimulationConfig c;
+    c.out_dir = dir;
+    c.object = "Gear";
+    c.bin = "full";
+    c.first_scene = 3;
+    c.views = kFullResViews;
+    c.scale = 1.0;
+    c.seed = 903;
+    c.overwrite = true;
+    sim::simulate(c);
+    const io::RobiScene robi = io::read_robi_scene(dir / "Gear" / "Scene_3");
+    const size_t view = eval::top_centre_view_index(robi);
+    full_res.label = "full bin fused, full resolution (TSDF, " + std::to_string(kFullResViews) + " views)";
+    full_res.instances = eval::read_ground_truth_instances(robi, robi.views[view].name);
+    for (const auto& g : full_res.instances) full_res.k += g.visib_fract >= 0.5;
+    full_res.config = config(robi.views[view].T_world_camera.translation());
+    const auto sequence = io::open_depth_sequence(robi.scene_dir);
+    fusion::SceneFusionInputs inputs;
+    inputs.sequence = sequence.get();
+    inputs.robi = &robi;
+    fusion::MethodConfig mc;
+    mc.method = "tsdf";
+    mc.grid.voxel_size_mm = 0.5;
+    mc.integration.truncation_mm = 1.5;
+    const auto f = fusion::make_scene_fusion(mc, inputs);
+    for (size_t v = 0; v < robi.views.size(); ++v) f->integrate(v);
+    Mesh mesh = f->extract_mesh();
+    full_res.cloud.points = std::move(mesh.vertices);
+    full_res.cloud.normals = std::move(mesh.normals);
   }
   void add_scene(const std::string& label, const PointCloud& input, const std::vector<eval::GroundTruthInstance>& instances,
                  const pose::PpfConfig& pc) {
@@ -193,6 +242,50 @@ void BM_Match_binfuse(benchmark::State& state) {
 BENCHMARK(BM_Match_binfuse)
     ->Args({0, 2, 0})->Args({0, 2, 1})->Args({1, 2, 0})->Args({1, 2, 1})->Args({2, 2, 0})->Args({2, 2, 1})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+// The whole detection of `binfuse detect` on the full-resolution fused mesh: preprocessing of all
+// its vertices (crop, tau_d subsampling, normals), voting, clustering and ICP, 2 threads. Arg:
+// 0 = the mesh's vertex normals (what `binfuse detect` uses for a PLY with normals), 1 = PCA
+// normals on the subsampled cloud (bench-detect's recompute_normals, SPEC §10.1). Issue 13's
+// budget: <= 5 s.
+void BM_Detect_full_res_binfuse(benchmark::State& state) {
+  const Fixture& f = fixture();
+  const RawScene& s = f.full_res;
+  ThreadLimit limit(2);
+  pose::PpfConfig c = s.config;
+  c.recompute_normals = state.range(0) != 0;
+  c.max_hypotheses = std::max(20, s.k);
+  pose::PpfDetection det;
+  for (auto _ : state) {
+    det = pose::detect(f.model, s.cloud, c);
+    benchmark::DoNotOptimize(det.hypotheses.data());
+  }
+  std::vector<eval::ScoredPose> hyps;
+  for (const auto& h : det.hypotheses) hyps.push_back({h.T_scene_model, h.score});
+  // As `binfuse detect --top 20 --truth`: how many of the top 20 took an instance (every
+  // instance a candidate, visible or not).
+  eval::DetectionProtocolConfig all;
+  all.visibility_threshold = 0.0;
+  const auto m20 = eval::match_detections(hyps, s.instances, *f.metric, pose::PoseErrorKind::add_s,
+                                          f.model.diameter_mm, all);
+  const auto mk = eval::match_detections(hyps, s.instances, *f.metric, pose::PoseErrorKind::add_s,
+                                         f.model.diameter_mm);
+  state.counters["input_points"] = static_cast<double>(det.stats.input_points);
+  state.counters["cropped_points"] = static_cast<double>(det.stats.cropped_points);
+  state.counters["scene_points"] = static_cast<double>(det.stats.scene_points);
+  state.counters["reference_points"] = static_cast<double>(det.stats.reference_points);
+  state.counters["k"] = s.k;
+  state.counters["detection_rate_percent"] = mk.counted > 0 ? 100.0 * mk.matched / mk.counted : 0.0;
+  state.counters["correct_of_top20"] = m20.matched;
+  state.counters["votes"] = static_cast<double>(det.stats.votes);
+  state.counters["preprocess_s"] = det.stats.preprocess_s;
+  state.counters["voting_s"] = det.stats.voting_s;
+  state.counters["clustering_s"] = det.stats.clustering_s;
+  state.counters["icp_s"] = det.stats.icp_s;
+  state.counters["top_score"] = det.hypotheses.empty() ? 0.0 : det.hypotheses[0].score;
+  state.SetLabel(s.label + (c.recompute_normals ? ", PCA normals" : ", mesh normals") + ", with ICP");
+}
+BENCHMARK(BM_Detect_full_res_binfuse)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 #ifdef BINFUSE_HAVE_OPENCV_PPF
 cv::Mat to_cv(const PointCloud& c) {
