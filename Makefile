@@ -37,12 +37,17 @@ bench: configure
 
 # The paper's comparisons on the simulated data set: Table 1 and Fig. 8 (bench-recon), then
 # Table 2 (bench-detect on the same scenes and fused meshes), merged into docs/results.md.
+# BENCH_PRESET=paper (default: the paper's scale, writes docs/) or quick (0.25 scale, a smoke run:
+# writes out/bench-recon-quick/docs, never docs/). A killed run resumes where it stopped.
+BENCH_PRESET ?= paper
+BENCH_WORK := $(if $(filter quick,$(BENCH_PRESET)),out/bench-recon-quick,out/bench-recon)
+BENCH_DOCS := $(if $(filter quick,$(BENCH_PRESET)),$(BENCH_WORK)/docs,docs)
 bench-recon: build
-	$(RELEASE)/bin/binfuse bench-recon --work out/bench-recon --out docs --jobs 1
-	$(RELEASE)/bin/binfuse bench-detect --data out/bench-recon/data --fused out/bench-recon/fused \
-	    --out-json out/bench-recon/detect/table2.json --poses-dir out/bench-recon/detect/poses
-	$(RELEASE)/bin/binfuse bench-recon --work out/bench-recon --out docs --phase report
-	$(RELEASE)/bin/binfuse report out/bench-recon --out out/bench-recon/report.html
+	$(RELEASE)/bin/binfuse bench-recon --preset $(BENCH_PRESET) --work $(BENCH_WORK) --out $(BENCH_DOCS) --jobs 1
+	$(RELEASE)/bin/binfuse bench-detect --data $(BENCH_WORK)/data --fused $(BENCH_WORK)/fused \
+	    --out-json $(BENCH_WORK)/detect/table2.json --poses-dir $(BENCH_WORK)/detect/poses
+	$(RELEASE)/bin/binfuse bench-recon --preset $(BENCH_PRESET) --work $(BENCH_WORK) --out $(BENCH_DOCS) --phase report
+	$(RELEASE)/bin/binfuse report $(BENCH_WORK) --out $(BENCH_WORK)/report.html
 
 # Only the sanitizer job (ASan + UBSan over the unit tests).
 check: deps

@@ -1,5 +1,9 @@
 // binfuse bench-recon: the paper's reconstruction comparison (SPEC §9, §12; Table 1, Fig. 8) on a
 // simulated ROBI-like benchmark. Phases (each can run on its own; `all` runs them in order):
+// Presets: `paper` (default: 1280x1024 images, 0.5 mm voxels, 1.5 mm truncation, the paper's
+// scale) and `quick` (0.25-scale images, 1.5 mm voxels, 4.5 mm truncation: smoke runs and tests).
+// <work>/bench.json records the configuration; a run with another one is refused. Every phase
+// resumes: finished scenes (atomically written per-scene files) are kept.
 //   simulate  7 parts x (F full + L low) bins into <work>/data (reused when already there with
 //             the same settings)
 //   train     the train split (the first `--train-per-bin` scenes of each bin type): an inlier
@@ -26,6 +30,9 @@
 #include "binfuse/core/parallel.h"
 #include "binfuse/eval/scene_evaluation.h"
 #include "binfuse/eval/table1.h"
+#include "binfuse/fusion/observation.h"
+#include "binfuse/io/depth_sequence.h"
+#include "binfuse/stereo/inlier_model.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/sim/generator.h"
 #include "binfuse/sim/parts.h"
@@ -44,8 +51,9 @@ struct BenchArgs {
   std::string phase = "all";
   std::string shard = "0/1";
   std::string commit;
+  std::string preset = "paper";
   int full_bins = 3, low_bins = 2, train_per_bin = 1, views = 0, jobs = 1;
-  double scale = 0.25;
+  double scale = 1.0;
   uint64_t seed = 7000;
   size_t convergence_every = 8;
   bool sweep = true, keep_cache = false;
@@ -125,6 +133,41 @@ void fail_on(const std::vector<std::string>& errors, const std::string& phase) {
   if (errors.empty()) return;
   throw Error(fmt::format("{} of the scenes failed in phase {}: {}", errors.size(), phase, fmt::join(errors, "; ")),
               "bench-recon", "fix the cause and rerun the phase (finished scenes are kept)");
+}
+
+// ---- the work folder's configuration ----
+// Everything that makes results of two runs incomparable. A work folder keeps one configuration:
+// resuming it with another would silently mix scales, voxel sizes or parts in one table.
+nlohmann::json work_configuration(const BenchArgs& a) {
+  return {{"preset", a.preset},
+          {"scale", a.scale},
+          {"voxel_size_mm", a.config.grid.voxel_size_mm},
+          {"truncation_mm", a.config.integration.truncation_mm},
+          {"parts", chosen_parts(a.parts)},
+          {"full_bins", a.full_bins},
+          {"low_bins", a.low_bins},
+          {"train_per_bin", a.train_per_bin},
+          {"views", a.views},
+          {"seed", a.seed}};
+}
+
+void check_work_configuration(const BenchArgs& a) {
+  const std::filesystem::path path = std::filesystem::path(a.work) / "bench.json";
+  const nlohmann::json mine = work_configuration(a);
+  if (!std::filesystem::exists(path)) {
+    std::filesystem::create_directories(a.work);
+    io::write_json_file(path, mine, 2);
+    return;
+  }
+  const nlohmann::json theirs = io::read_json_file(path);
+  std::vector<std::string> differ;
+  for (const auto& [key, value] : mine.items())
+    if (key != "preset" && (!theirs.contains(key) || theirs[key] != value))
+      differ.push_back(fmt::format("{} {} (this run: {})", key, theirs.contains(key) ? theirs[key].dump() : "unset",
+                                   value.dump()));
+  require(differ.empty(),
+          "the work folder was made with another configuration: " + fmt::format("{}", fmt::join(differ, ", ")),
+          path.string(), "use another --work folder for this configuration, or delete " + a.work + " to start over");
 }
 
 // ---- simulate ----
@@ -216,15 +259,21 @@ void phase_train(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
     require(io::looks_like_robi_scene(s.dir(data)), "train scene " + s.id() + " is missing", s.dir(data).string(),
             "run the simulate phase first");
 
-  // 1. The inlier model of the train split (the train-inlier-model command of this binary).
+  // 1. The inlier model of the train split (the train-inlier-model command of this binary); kept
+  //    when a killed run already wrote it (written atomically, so it is whole).
   const std::filesystem::path model = train_dir / "inlier_model.json";
-  std::string cmd = shell_quote(self_executable().string()) + " train-inlier-model";
-  for (const auto& s : train) cmd += " " + shell_quote(s.dir(data).string());
-  cmd += " --out " + shell_quote(model.string());
-  std::cout << "training the inlier model on " << train.size() << " scenes\n" << std::flush;
-  require(std::system(cmd.c_str()) == 0, "training the inlier model failed", cmd, "see the messages above");
+  if (!std::filesystem::exists(model)) {
+    std::string cmd = shell_quote(self_executable().string()) + " train-inlier-model";
+    for (const auto& s : train) cmd += " " + shell_quote(s.dir(data).string());
+    cmd += " --out " + shell_quote(model.string());
+    std::cout << "training the inlier model on " << train.size() << " scenes\n" << std::flush;
+    require(std::system(cmd.c_str()) == 0, "training the inlier model failed", cmd, "see the messages above");
+  }
 
-  // 2. The sweep: one PSDF fusion per kappa and scene, meshed with every gate.
+  // 2. The sweep: per scene one pass over the views; each view's observation is built once and
+  //    integrated into the TSDF volume (the W_thr reference) and one PSDF volume per kappa (the
+  //    only parameter that changes the volume); every gate meshes the fused volumes. Per-scene
+  //    metrics go to train/sweep/<scene>.json, so a killed run resumes at the next scene.
   const std::vector<double> kappas = a.sweep ? std::vector<double>{5, 10, 20} : std::vector<double>{a.config.psdf.kappa};
   const std::vector<double> sigmas = a.sweep ? std::vector<double>{0.75, 1.0, 1.5, 2.0}
                                              : std::vector<double>{a.config.sigma_threshold_mm};
@@ -233,50 +282,68 @@ void phase_train(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
   for (double k : kappas)
     for (double s : sigmas)
       for (double p : pis) points.push_back({k, s, p, {}, 0.0});
-  eval::SurfaceMetrics reference;  // TSDF w/ W_thr on the same scenes
-  double reference_sum = 0.0;
-  std::mutex mutex;
+  const std::filesystem::path sweep_dir = train_dir / "sweep";
+  std::filesystem::create_directories(sweep_dir);
+  const stereo::InlierModel inlier_model = stereo::InlierModel::load(model.string());
   const auto errors = run_jobs(train, a.jobs, [&](const SceneRef& s) {
+    const std::filesystem::path done = sweep_dir / (s.id() + ".json");
+    if (std::filesystem::exists(done)) return;
+    const auto t0 = std::chrono::steady_clock::now();
     const io::RobiScene scene = io::read_robi_scene(s.dir(data));
     std::vector<size_t> views(scene.views.size());
     std::iota(views.begin(), views.end(), size_t{0});
     const eval::TruthSurface truth = eval::load_truth(scene, views, truth_config(a));
-    const auto sequence = io::open_depth_sequence(scene.scene_dir);
+    const auto sequence = io::make_depth_sequence(scene);
     fusion::SceneFusionInputs inputs;
     inputs.sequence = sequence.get();
     inputs.robi = &scene;
-    inputs.observation_cache = work / "cache" / s.id();
     fusion::MethodConfig wthr = a.config;
     wthr.method = "tsdf-wthr";
-    {
-      const auto f = fusion::make_scene_fusion(wthr, inputs);
-      for (size_t v : views) f->integrate(v);
-      const auto m = eval::evaluate_surface(f->extract_mesh(), truth, {}, s.id() + " tsdf-wthr");
-      std::lock_guard<std::mutex> lock(mutex);
-      pool(reference, reference_sum, m);
-    }
+    std::vector<std::unique_ptr<fusion::SceneFusion>> volumes;
+    volumes.push_back(fusion::make_scene_fusion(wthr, inputs));
     for (double k : kappas) {
       fusion::MethodConfig c = a.config;
       c.method = "psdf";
       c.psdf.kappa = k;
       c.inlier_model = model.string();
-      const auto f = fusion::make_scene_fusion(c, inputs);
-      for (size_t v : views) f->integrate(v);
-      for (auto& p : points) {
-        if (p.kappa != k) continue;
-        f->set_surface_gate(p.sigma, p.pi);
-        const Mesh mesh = f->extract_mesh();
-        eval::SurfaceMetrics m;
-        if (!mesh.empty()) m = eval::evaluate_surface(mesh, truth, {}, s.id() + " psdf");
-        else m.truth_samples = truth.samples.size();
-        std::lock_guard<std::mutex> lock(mutex);
-        pool(p.pooled, p.distance_sum, m);
-      }
+      volumes.push_back(fusion::make_scene_fusion(c, inputs));
     }
-    if (!a.keep_cache) std::filesystem::remove_all(work / "cache" / s.id());
-    std::cout << "swept " << s.id() << "\n" << std::flush;
+    for (size_t v : views) {
+      const fusion::Observation obs = fusion::build_observation(scene, v, inlier_model);
+      for (auto& f : volumes) f->integrate(obs);
+    }
+    auto metrics_of = [&](const fusion::SceneFusion& f, const std::string& what) {
+      const Mesh mesh = f.extract_mesh();
+      eval::SurfaceMetrics m;
+      if (!mesh.empty()) m = eval::evaluate_surface(mesh, truth, {}, s.id() + " " + what);
+      else m.truth_samples = truth.samples.size();
+      return m;
+    };
+    nlohmann::json out = {{"scene", s.id()}, {"reference_tsdf_wthr", metrics_of(*volumes[0], "tsdf-wthr").to_json()},
+                          {"points", nlohmann::json::array()}};
+    for (size_t ki = 0; ki < kappas.size(); ++ki)
+      for (const auto& p : points) {
+        if (p.kappa != kappas[ki]) continue;
+        volumes[ki + 1]->set_surface_gate(p.sigma, p.pi);
+        out["points"].push_back({{"kappa", p.kappa}, {"sigma_threshold_mm", p.sigma}, {"inlier_threshold", p.pi},
+                                 {"metrics", metrics_of(*volumes[ki + 1], "psdf").to_json()}});
+      }
+    out["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    io::write_json_file(done, out, 2);
+    std::cout << fmt::format("swept {} in {:.1f} s\n", s.id(), out["seconds"].get<double>()) << std::flush;
   });
   fail_on(errors, "train");
+  eval::SurfaceMetrics reference;  // TSDF w/ W_thr on the same scenes
+  double reference_sum = 0.0;
+  for (const auto& s : train) {
+    const nlohmann::json j = io::read_json_file(sweep_dir / (s.id() + ".json"));
+    pool(reference, reference_sum, eval::SurfaceMetrics::from_json(j["reference_tsdf_wthr"]));
+    for (const auto& q : j["points"])
+      for (auto& p : points)
+        if (p.kappa == q["kappa"].get<double>() && p.sigma == q["sigma_threshold_mm"].get<double>() &&
+            p.pi == q["inlier_threshold"].get<double>())
+          pool(p.pooled, p.distance_sum, eval::SurfaceMetrics::from_json(q["metrics"]));
+  }
 
   // 3. The rule: the smallest mean distance among the gates whose completeness is within 2 points
   //    of TSDF w/ W_thr's and whose outlier % is no higher; if none qualifies, the largest
@@ -337,7 +404,13 @@ void phase_test(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
   for (const auto& s : scenes)
     if (!s.train && index++ % static_cast<size_t>(shards) == static_cast<size_t>(shard)) mine.push_back(s);
   std::filesystem::create_directories(work / "results");
+  size_t kept = 0;
+  for (const auto& s : mine) kept += std::filesystem::exists(work / "results" / (s.id() + ".json")) ? 1u : 0u;
+  if (kept > 0) std::cout << kept << " test scenes already evaluated (kept; delete their results/*.json to redo)\n";
   const auto errors = run_jobs(mine, a.jobs, [&](const SceneRef& s) {
+    // The per-scene JSON is written last and atomically, after the meshes: when it exists the
+    // scene is complete, and a killed run never leaves a half-written one.
+    if (std::filesystem::exists(work / "results" / (s.id() + ".json"))) return;
     const io::RobiScene scene = io::read_robi_scene(s.dir(data));
     eval::SceneEvaluationConfig c;
     c.methods = fusion::fusion_methods();
@@ -380,7 +453,8 @@ void phase_report(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
   report.train = std::filesystem::exists(params_path) ? io::read_json_file(params_path) : nlohmann::json::object();
   report.scenes = results;
   report.missing = missing;
-  report.settings = {{"scale", a.scale},
+  report.settings = {{"preset", a.preset},
+                     {"scale", a.scale},
                      {"full_bins", a.full_bins},
                      {"low_bins", a.low_bins},
                      {"train_per_bin", a.train_per_bin},
@@ -411,6 +485,7 @@ void run(BenchArgs& a) {
   require(a.phase == "all" || std::find(phases.begin(), phases.end(), a.phase) != phases.end(),
           "unknown phase '" + a.phase + "'", "--phase", "use all, simulate, train, test or report");
   parse_shard(a.shard);
+  check_work_configuration(a);
   ThreadLimit threads(a.config.threads);
   const std::vector<SceneRef> scenes = benchmark_scenes(a);
   const auto t0 = std::chrono::steady_clock::now();
@@ -432,9 +507,6 @@ void run(BenchArgs& a) {
 
 const RegisterCommand reg("bench-recon", [](CLI::App& app) {
   auto a = std::make_shared<BenchArgs>();
-  // Defaults for the 0.25-scale images: a pixel covers about 1.7 mm at 450 mm.
-  a->config.grid.voxel_size_mm = 1.5;
-  a->config.integration.truncation_mm = 4.5;
   CLI::App* sub = app.add_subcommand("bench-recon", "the reconstruction benchmark (Table 1, Fig. 8) on simulated bins");
   sub->add_option("--work", a->work, "working folder (data/, train/, results/, fused/)")->capture_default_str();
   sub->add_option("--out", a->out_dir, "where results.md, results.json and img/ go")->capture_default_str();
@@ -443,7 +515,13 @@ const RegisterCommand reg("bench-recon", [](CLI::App& app) {
   sub->add_option("--full-bins", a->full_bins, "full bins per part")->capture_default_str();
   sub->add_option("--low-bins", a->low_bins, "low bins per part")->capture_default_str();
   sub->add_option("--train-per-bin", a->train_per_bin, "train scenes per part and bin type")->capture_default_str();
-  sub->add_option("--scale", a->scale, "image scale (1 = full 1280x1024)")->capture_default_str();
+  sub->add_option("--preset", a->preset,
+                  "paper: the paper's scale (1280x1024 images, 0.5 mm voxels, 1.5 mm truncation); quick: 0.25-scale "
+                  "images, 1.5 mm voxels, 4.5 mm truncation (smoke runs, not the paper's scale); --scale, --voxel-mm "
+                  "and --truncation-mm override either")
+      ->check(CLI::IsMember({"paper", "quick"}))
+      ->capture_default_str();
+  sub->add_option("--scale", a->scale, "image scale (1 = full 1280x1024; default from --preset)");
   sub->add_option("--scene-views", a->views, "views per scene (0 = the whole dome: 88 full / 42 low)")
       ->capture_default_str();
   sub->add_option("--seed", a->seed, "scene n uses seed + n")->capture_default_str();
@@ -458,7 +536,16 @@ const RegisterCommand reg("bench-recon", [](CLI::App& app) {
   // Every method runs and every view is fused: these two fuse flags do not apply.
   sub->remove_option(sub->get_option("--method"));
   sub->remove_option(sub->get_option("--views"));
-  sub->callback([a] { run(*a); });
+  sub->callback([a, sub] {
+    // The preset fills what the command line leaves open.
+    const bool quick = a->preset == "quick";
+    if (sub->count("--scale") == 0) a->scale = quick ? 0.25 : 1.0;
+    // At 0.25 scale a pixel covers about 1.7 mm at 450 mm; at full scale 0.43 mm (the paper's
+    // 0.5 mm voxels, truncation 3 voxels).
+    if (sub->count("--voxel-mm") == 0) a->config.grid.voxel_size_mm = quick ? 1.5 : 0.5;
+    if (sub->count("--truncation-mm") == 0) a->config.integration.truncation_mm = quick ? 4.5 : 1.5;
+    run(*a);
+  });
 });
 
 }  // namespace

@@ -219,13 +219,17 @@ void write_results_markdown(const std::filesystem::path& out) {
     md += "## Table 1: reconstruction on the simulated benchmark (test split)\n\n";
     md += fmt::format(
         "Commit `{}`. Simulated ROBI-like data set: parts {}, {} full + {} low bins each, the first {} of each "
-        "bin type for training; views per scene: {}; image scale {}; scene n simulated with seed {} + n. Fusion: {} "
+        "bin type for training; views per scene: {}; image scale {} ({}); scene n simulated with seed {} + n. Fusion: {} "
         "mm voxels, truncation {} mm, W_thr {}; PSDF gate and kappa from the train split (below). Ground truth: the "
         "exact object meshes, object surface seen in at least one view, samples every {} mm (half a voxel, as SPEC §9's 0.25 mm for 0.5 mm voxels); inlier distance 2 mm. "
         "Metrics pooled over the scenes of a cell.\n\n",
         j.value("recon_commit", std::string("unknown")), fmt::join(st.value("parts", std::vector<std::string>{}), ", "),
         st.value("full_bins", 0), st.value("low_bins", 0), st.value("train_per_bin", 0),
-        st.contains("views") ? st["views"].dump() : "?", st.value("scale", 0.0), st.value("seed", 0),
+        st.contains("views") ? st["views"].dump() : "?", st.value("scale", 0.0),
+        st.value("scale", 0.0) == 1.0 ? "1280x1024, the paper's resolution"
+                                      : "**" + st.value("preset", std::string("custom")) +
+                                            " preset, below the paper's resolution: not comparable with the paper**",
+        st.value("seed", 0),
         at(st, {"fusion", "voxel_size_mm"}).dump(), at(st, {"fusion", "truncation_mm"}).dump(),
         at(st, {"fusion", "weight_threshold"}).dump(), at(st, {"truth_sample_spacing_mm"}).dump());
     md += table1_markdown(j["table1"]) + "\n" + comparison_markdown(j["table1"]) + "\n";

@@ -94,7 +94,7 @@ TEST(CliBenchRecon, TinyBenchmarkRunsEndToEnd) {
   test::TempDir dir;
   const std::string work = (dir.path() / "work").string(), out = (dir.path() / "docs").string();
   const std::string common = " --work " + work + " --out " + out +
-                             " --parts Gear --full-bins 2 --low-bins 0 --scene-views 4 --scale 0.25 --no-sweep"
+                             " --preset quick --parts Gear --full-bins 2 --low-bins 0 --scene-views 4 --no-sweep"
                              " --voxel-mm 1.5 --truncation-mm 4.5 --convergence-every 2 --commit test";
   auto r = run_binfuse("bench-recon" + common);
   ASSERT_EQ(r.status, 0) << r.output;
@@ -117,6 +117,21 @@ TEST(CliBenchRecon, TinyBenchmarkRunsEndToEnd) {
   r = run_binfuse("bench-recon" + common + " --phase test --shard 2/2");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("--shard"), std::string::npos) << r.output;
+  // Resuming: the finished scenes are kept (the results file is not rewritten).
+  const auto results = dir.path() / "work" / "results" / "Gear_Scene_2.json";
+  const auto stamp = std::filesystem::last_write_time(results);
+  r = run_binfuse("bench-recon" + common + " --phase test");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("1 test scenes already evaluated"), std::string::npos) << r.output;
+  EXPECT_EQ(std::filesystem::last_write_time(results), stamp);
+  // The same work folder with another voxel size is refused, naming what differs.
+  std::string other = common;
+  other.replace(other.find("--voxel-mm 1.5"), 14, "--voxel-mm 1.0");
+  r = run_binfuse("bench-recon" + other + " --phase test");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("another configuration"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("voxel_size_mm 1.5"), std::string::npos) << r.output;
+  EXPECT_EQ(std::filesystem::last_write_time(results), stamp);
 }
 
 }  // namespace

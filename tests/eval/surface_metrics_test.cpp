@@ -133,3 +133,33 @@ TEST(SurfaceMetrics, WarnsForAMeshInMetres) {
 
 }  // namespace
 }  // namespace binfuse::eval
+
+namespace binfuse::eval {
+namespace {
+
+TEST(SurfaceMetrics, JsonRoundTripKeepsEveryCountAndNaN) {
+  SurfaceMetrics m;
+  m.reconstructed_vertices = 11, m.evaluated_vertices = 9, m.bin_vertices = 2, m.inliers = 7, m.outliers = 2;
+  m.truth_samples = 40, m.truth_samples_reached = 30;
+  m.mean_distance_mm = std::nan(""), m.outlier_pct = 5.0, m.outlier_pct_of_vertices = 2.0 / 9.0 * 100.0;
+  m.completeness_pct = 75.0, m.seconds = 0.25, m.warnings = {"w"};
+  const SurfaceMetrics r = SurfaceMetrics::from_json(m.to_json());
+  EXPECT_TRUE(std::isnan(r.mean_distance_mm));
+  EXPECT_EQ(r.reconstructed_vertices, 11u);
+  EXPECT_EQ(r.evaluated_vertices, 9u);
+  EXPECT_EQ(r.bin_vertices, 2u);
+  EXPECT_EQ(r.inliers, 7u);
+  EXPECT_EQ(r.outliers, 2u);
+  EXPECT_EQ(r.truth_samples, 40u);
+  EXPECT_EQ(r.truth_samples_reached, 30u);
+  EXPECT_DOUBLE_EQ(r.outlier_pct, 5.0);
+  EXPECT_DOUBLE_EQ(r.outlier_pct_of_vertices, 2.0 / 9.0 * 100.0);
+  EXPECT_DOUBLE_EQ(r.completeness_pct, 75.0);
+  EXPECT_EQ(r.warnings, std::vector<std::string>{"w"});
+  nlohmann::json broken = m.to_json();
+  broken.erase("inliers");
+  EXPECT_THROW(SurfaceMetrics::from_json(broken), Error);
+}
+
+}  // namespace
+}  // namespace binfuse::eval

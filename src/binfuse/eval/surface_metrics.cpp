@@ -38,6 +38,34 @@ nlohmann::json SurfaceMetrics::to_json() const {
           {"warnings", warnings}};
 }
 
+SurfaceMetrics SurfaceMetrics::from_json(const nlohmann::json& j) {
+  auto get = [&j](const char* key) -> const nlohmann::json& {
+    if (!j.is_object() || !j.contains(key))
+      throw Error(std::string("surface metrics have no '") + key + "'", "surface metrics JSON",
+                  "write them with SurfaceMetrics::to_json");
+    return j[key];
+  };
+  auto number = [&](const char* key) {
+    const auto& v = get(key);
+    return v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>();
+  };
+  SurfaceMetrics m;
+  m.mean_distance_mm = number("mean_distance_mm");
+  m.outlier_pct = number("outlier_pct");
+  m.outlier_pct_of_vertices = number("outlier_pct_of_vertices");
+  m.completeness_pct = number("completeness_pct");
+  m.reconstructed_vertices = get("reconstructed_vertices").get<size_t>();
+  m.evaluated_vertices = get("evaluated_vertices").get<size_t>();
+  m.bin_vertices = get("bin_vertices").get<size_t>();
+  m.inliers = get("inliers").get<size_t>();
+  m.outliers = get("outliers").get<size_t>();
+  m.truth_samples = get("truth_samples").get<size_t>();
+  m.truth_samples_reached = get("truth_samples_reached").get<size_t>();
+  m.seconds = number("seconds");
+  m.warnings = get("warnings").get<std::vector<std::string>>();
+  return m;
+}
+
 namespace {
 
 struct VertexSums {

@@ -41,6 +41,9 @@ struct SurfaceMetrics {
   std::vector<std::string> warnings;  // also logged
 
   nlohmann::json to_json() const;
+  // The inverse of to_json (null numbers read back as NaN); throws binfuse::Error naming the
+  // missing key.
+  static SurfaceMetrics from_json(const nlohmann::json& j);
 };
 
 // Throws binfuse::Error naming `where` (the mesh file, say) when the mesh has no vertices or a
