@@ -2,13 +2,37 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <vector>
 
 #include "binfuse/core/error.h"
 #include "test_support.h"
 
 namespace binfuse::stereo {
 namespace {
+
+// probability_map uses a per-bin table: it must equal probability() pixel by pixel, also at bin
+// edges, outside [0, 1] and for NaN.
+TEST(InlierModel, ProbabilityMapEqualsPerPixelProbability) {
+  const InlierModel m = InlierModel::builtin_default();
+  std::vector<float> values = {0.0f, 1.0f, -0.5f, 2.0f, 1e-9f, 0.999999f, NAN, INFINITY, -INFINITY};
+  for (int b = 0; b <= m.bins(); ++b) {
+    const float edge = static_cast<float>(b) / static_cast<float>(m.bins());
+    values.insert(values.end(), {edge, std::nextafter(edge, -1.0f), std::nextafter(edge, 2.0f)});
+  }
+  for (int i = 0; i < 1000; ++i) values.push_back(static_cast<float>(i) / 999.0f);
+  FloatImage c(1, static_cast<int>(values.size()));
+  for (size_t i = 0; i < values.size(); ++i) c(0, static_cast<int>(i)) = values[i];
+  const FloatImage pi = m.probability_map(c);
+  for (size_t i = 0; i < values.size(); ++i) {
+    const double expected = m.probability(values[i]);
+    if (std::isnan(expected))
+      EXPECT_TRUE(std::isnan(pi(0, static_cast<int>(i)))) << values[i];
+    else
+      EXPECT_EQ(pi(0, static_cast<int>(i)), static_cast<float>(expected)) << values[i];
+  }
+}
 
 TEST(InlierModel, ReproducesBayesRuleOnHandBuiltHistograms) {
   InlierModelConfig config;

@@ -42,6 +42,40 @@ void GeometricUncertaintyConfig::validate(const std::string& where) const {
   WindowKnnConfig{neighbours, initial_window_radius_px, max_window_radius_px}.validate(where);
 }
 
+namespace {
+
+// sigma from a fit's sums (shared by the AoS and SoA paths): form, clamp, direction, floor.
+// mean (eps_i - eps_p)^2 = (S2 - 2 eps_p S1 + n eps_p^2) / n and mean eps_i^2 - eps_p^2 with
+// S1 = sum eps_i (zero up to rounding: least squares with a constant term), S2 = sum eps_i^2.
+void finish_uncertainty(double count, double s1, double s2, const Eigen::Vector3d& normal,
+                        const Eigen::Vector3d& ray, SigmaForm form, double sigma_min_mm,
+                        SigmaDirection direction, double min_cosine, PointUncertainty& r) {
+  const double e = r.offset_mm;
+  double variance = form == SigmaForm::centered ? (s2 - 2.0 * e * s1) / count + e * e
+                                                : s2 / count - e * e;
+  r.variance_mm2 = variance;
+  if (variance < 0.0) {
+    r.clamped = true;
+    variance = 0.0;
+  }
+  double sigma = std::sqrt(variance);
+  const double ray_norm = ray.norm();
+  if (ray_norm > 0.0) r.incidence_cosine = std::abs(normal.dot(ray)) / ray_norm;
+  if (direction == SigmaDirection::depth && ray_norm > 0.0)
+    sigma *= std::abs(ray.z()) / ray_norm / std::max(r.incidence_cosine, min_cosine);
+  if (!(sigma >= sigma_min_mm)) {
+    r.floored = true;
+    sigma = sigma_min_mm;
+  }
+  r.sigma_mm = static_cast<float>(sigma);
+}
+
+double min_incidence_cosine(double max_incidence_deg) {
+  return std::cos(max_incidence_deg * 3.14159265358979323846 / 180.0);
+}
+
+}  // namespace
+
 PointUncertainty point_uncertainty(const Eigen::Vector3d& p,
                                    std::span<const Eigen::Vector3d> neighbours,
                                    const Eigen::Vector3d& viewpoint, SigmaForm form,
@@ -56,30 +90,24 @@ PointUncertainty point_uncertainty(const Eigen::Vector3d& p,
   r.status = fit_local_surface(neighbours, viewpoint, surface, eps);
   if (r.status != SurfaceFitStatus::ok) return r;
   r.offset_mm = surface.offset(p);
-  // mean (eps_i - eps_p)^2 = (S2 - 2 eps_p S1 + n eps_p^2) / n and mean eps_i^2 - eps_p^2 with
-  // S1 = sum eps_i (zero up to rounding: least squares with a constant term), S2 = sum eps_i^2.
-  const double n = static_cast<double>(neighbours.size());
-  const double s1 = surface.residual_sum, s2 = surface.residual_sum_squares, e = r.offset_mm;
-  double variance = form == SigmaForm::centered ? (s2 - 2.0 * e * s1) / n + e * e
-                                                : s2 / n - e * e;
-  r.variance_mm2 = variance;
-  if (variance < 0.0) {
-    r.clamped = true;
-    variance = 0.0;
-  }
-  double sigma = std::sqrt(variance);
-  const Eigen::Vector3d ray = p - viewpoint;
-  const double ray_norm = ray.norm();
-  if (ray_norm > 0.0) r.incidence_cosine = std::abs(surface.frame.n.dot(ray)) / ray_norm;
-  if (direction == SigmaDirection::depth && ray_norm > 0.0) {
-    const double min_cos = std::cos(max_incidence_deg * 3.14159265358979323846 / 180.0);
-    sigma *= std::abs(ray.z()) / ray_norm / std::max(r.incidence_cosine, min_cos);
-  }
-  if (!(sigma >= sigma_min_mm)) {
-    r.floored = true;
-    sigma = sigma_min_mm;
-  }
-  r.sigma_mm = static_cast<float>(sigma);
+  finish_uncertainty(static_cast<double>(neighbours.size()), surface.residual_sum,
+                     surface.residual_sum_squares, surface.frame.n, p - viewpoint, form,
+                     sigma_min_mm, direction, min_incidence_cosine(max_incidence_deg), r);
+  return r;
+}
+
+PointUncertainty point_uncertainty(const Eigen::Vector3d& p, const NeighbourhoodSoA& neighbours,
+                                   const Eigen::Vector3d& viewpoint, SigmaForm form,
+                                   double sigma_min_mm, SigmaDirection direction,
+                                   double max_incidence_deg) {
+  PointUncertainty r;
+  const NeighbourhoodFit fit = fit_neighbourhood(neighbours, viewpoint - p);
+  r.status = fit.status;
+  if (r.status != SurfaceFitStatus::ok) return r;
+  r.offset_mm = fit.offset_mm;
+  finish_uncertainty(static_cast<double>(neighbours.count), fit.residual_sum,
+                     fit.residual_sum_squares, fit.normal, p - viewpoint, form, sigma_min_mm,
+                     direction, min_incidence_cosine(max_incidence_deg), r);
   return r;
 }
 
@@ -142,7 +170,8 @@ GeometricUncertaintyResult geometric_uncertainty(const OrganisedCloud& cloud,
     const size_t side = 2 * static_cast<size_t>(config.max_window_radius_px) + 1;
     scratch.keys.resize(side * side + n);
     scratch.neighbours.reserve(n);
-    std::vector<Eigen::Vector3d> neighbours(n);
+    NeighbourhoodSoA neighbours;
+    neighbours.resize(n);
     GeometricUncertaintyStats local;
     for (int y = rows.begin(); y < rows.end(); ++y) {
       KnnWarmStart warm;  // speed only (see window_knn)
@@ -160,10 +189,18 @@ GeometricUncertaintyResult geometric_uncertainty(const OrganisedCloud& cloud,
           ++local.too_few_neighbours;
           continue;
         }
-        for (size_t j = 0; j < n; ++j) neighbours[j] = cloud.points[found.neighbours[j].index].cast<double>();
-        const PointUncertainty r = point_uncertainty(cloud.points[i].cast<double>(), neighbours,
-                                                     viewpoint, config.form, config.sigma_min_mm, {},
-                                                     config.direction, config.max_incidence_deg);
+        // Neighbours relative to the query point, in double (float differences of nearby
+        // points are exact in double).
+        const Eigen::Vector3d p = cloud.points[i].cast<double>();
+        for (size_t j = 0; j < n; ++j) {
+          const Eigen::Vector3f& q = cloud.points[found.neighbours[j].index];
+          neighbours.x[j] = static_cast<double>(q.x()) - p.x();
+          neighbours.y[j] = static_cast<double>(q.y()) - p.y();
+          neighbours.z[j] = static_cast<double>(q.z()) - p.z();
+        }
+        const PointUncertainty r = point_uncertainty(p, neighbours, viewpoint, config.form,
+                                                     config.sigma_min_mm, config.direction,
+                                                     config.max_incidence_deg);
         count(r, local);
         if (r.status != SurfaceFitStatus::ok) continue;
         if (found.status == KnnStatus::window_limited) ++local.window_limited;

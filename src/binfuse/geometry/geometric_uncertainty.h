@@ -28,6 +28,7 @@
 #include "binfuse/core/image.h"
 #include "binfuse/geometry/knn.h"
 #include "binfuse/geometry/local_surface.h"
+#include "binfuse/geometry/neighbourhood_fit.h"
 
 namespace binfuse::geometry {
 
@@ -92,6 +93,14 @@ PointUncertainty point_uncertainty(const Eigen::Vector3d& p,
                                    std::span<const Eigen::Vector3d> neighbours,
                                    const Eigen::Vector3d& viewpoint, SigmaForm form,
                                    double sigma_min_mm, std::span<double> offsets_scratch,
+                                   SigmaDirection direction = SigmaDirection::normal,
+                                   double max_incidence_deg = 80.0);
+
+// The same for neighbours given relative to p in structure-of-arrays form (the depth-map path;
+// neighbourhood_fit.h): identical up to the order of the floating-point sums.
+PointUncertainty point_uncertainty(const Eigen::Vector3d& p, const NeighbourhoodSoA& neighbours,
+                                   const Eigen::Vector3d& viewpoint, SigmaForm form,
+                                   double sigma_min_mm,
                                    SigmaDirection direction = SigmaDirection::normal,
                                    double max_incidence_deg = 80.0);
 

@@ -42,6 +42,12 @@ SurfaceFitStatus fit_local_frame(std::span<const Eigen::Vector3d> points,
   cov(1, 0) = cov(0, 1);
   cov(2, 0) = cov(0, 2);
   cov(2, 1) = cov(1, 2);
+  return frame_from_covariance(cov, centroid, viewpoint, config, frame);
+}
+
+SurfaceFitStatus frame_from_covariance(const Eigen::Matrix3d& cov, const Eigen::Vector3d& centroid,
+                                       const Eigen::Vector3d& viewpoint,
+                                       const SurfaceFitConfig& config, LocalFrame& frame) {
   // Closed-form 3x3 solver (Eigen's computeDirect, on the centred covariance in double): accurate
   // for the normal whenever lambda_n is separated from lambda_v, which the planarity guard below
   // and the tests (planes in random orientations to 1e-9) check.
@@ -62,33 +68,10 @@ SurfaceFitStatus fit_local_frame(std::span<const Eigen::Vector3d> points,
   return SurfaceFitStatus::ok;
 }
 
-SurfaceFitStatus fit_local_surface(std::span<const Eigen::Vector3d> points,
-                                   const Eigen::Vector3d& viewpoint, LocalSurface& out,
-                                   std::span<double> offsets, const SurfaceFitConfig& config) {
-  if (points.size() < 6) return SurfaceFitStatus::too_few_points;
-  const SurfaceFitStatus frame_status = fit_local_frame(points, viewpoint, out.frame, config);
-  if (frame_status != SurfaceFitStatus::ok) return frame_status;
-  const LocalFrame& frame = out.frame;
-  // Scale u, v by the in-plane RMS radius so that the monomials are O(1): the normal matrix of raw
-  // millimetres would mix entries of size r^4 and 1.
-  const double scale = std::sqrt(frame.variances(1) + frame.variances(2));
-  const double inv_scale = 1.0 / scale;
-  // The normal matrix M^T M of the monomials m = (u^2, v^2, uv, u, v, 1) holds only the 15 moments
-  // S_ij = sum u^i v^j (i + j <= 4), and M^T h the 6 moments sum h m: accumulate those.
-  double s40 = 0, s31 = 0, s22 = 0, s13 = 0, s04 = 0, s30 = 0, s21 = 0, s12 = 0, s03 = 0;
-  double s20 = 0, s11 = 0, s02 = 0, s10 = 0, s01 = 0;
-  double h20 = 0, h02 = 0, h11 = 0, h10 = 0, h01 = 0, h00 = 0, hh = 0;
-  for (const auto& p : points) {
-    const Eigen::Vector3d l = frame.to_local(p);
-    const double su = l.x() * inv_scale, sv = l.y() * inv_scale, h = l.z();
-    const double uu = su * su, vv = sv * sv, uv = su * sv;
-    s40 += uu * uu; s31 += uu * uv; s22 += uu * vv; s13 += uv * vv; s04 += vv * vv;
-    s30 += uu * su; s21 += uu * sv; s12 += su * vv; s03 += vv * sv;
-    s20 += uu; s11 += uv; s02 += vv; s10 += su; s01 += sv;
-    h20 += h * uu; h02 += h * vv; h11 += h * uv; h10 += h * su; h01 += h * sv; h00 += h;
-    hh += h * h;
-  }
-  const double s00 = static_cast<double>(points.size());
+SurfaceFitStatus solve_quadric(const QuadricMoments& moments, double inv_scale,
+                               const SurfaceFitConfig& config, LocalSurface& out) {
+  const auto& [s40, s31, s22, s13, s04, s30, s21, s12, s03, s20, s11, s02, s10, s01, s00, h20, h02,
+               h11, h10, h01, h00, hh] = moments;
   Eigen::Matrix<double, 6, 6> normal;
   normal << s40, s22, s31, s30, s21, s20,
             s22, s04, s13, s12, s03, s02,
@@ -139,6 +122,39 @@ SurfaceFitStatus fit_local_surface(std::span<const Eigen::Vector3d> points,
   // Residual sums from the moments (in the scaled coordinates, where k solves normal k = rhs).
   out.residual_sum = h00 - k.dot(normal.row(5).transpose());
   out.residual_sum_squares = std::max(0.0, hh - 2.0 * k.dot(rhs) + k.dot(normal * k));
+  return SurfaceFitStatus::ok;
+}
+
+SurfaceFitStatus fit_local_surface(std::span<const Eigen::Vector3d> points,
+                                   const Eigen::Vector3d& viewpoint, LocalSurface& out,
+                                   std::span<double> offsets, const SurfaceFitConfig& config) {
+  if (points.size() < 6) return SurfaceFitStatus::too_few_points;
+  const SurfaceFitStatus frame_status = fit_local_frame(points, viewpoint, out.frame, config);
+  if (frame_status != SurfaceFitStatus::ok) return frame_status;
+  const LocalFrame& frame = out.frame;
+  // Scale u, v by the in-plane RMS radius so that the monomials are O(1): the normal matrix of raw
+  // millimetres would mix entries of size r^4 and 1.
+  const double scale = std::sqrt(frame.variances(1) + frame.variances(2));
+  const double inv_scale = 1.0 / scale;
+  // The normal matrix M^T M of the monomials m = (u^2, v^2, uv, u, v, 1) holds only the 15 moments
+  // S_ij = sum u^i v^j (i + j <= 4), and M^T h the 6 moments sum h m: accumulate those.
+  double s40 = 0, s31 = 0, s22 = 0, s13 = 0, s04 = 0, s30 = 0, s21 = 0, s12 = 0, s03 = 0;
+  double s20 = 0, s11 = 0, s02 = 0, s10 = 0, s01 = 0;
+  double h20 = 0, h02 = 0, h11 = 0, h10 = 0, h01 = 0, h00 = 0, hh = 0;
+  for (const auto& p : points) {
+    const Eigen::Vector3d l = frame.to_local(p);
+    const double su = l.x() * inv_scale, sv = l.y() * inv_scale, h = l.z();
+    const double uu = su * su, vv = sv * sv, uv = su * sv;
+    s40 += uu * uu; s31 += uu * uv; s22 += uu * vv; s13 += uv * vv; s04 += vv * vv;
+    s30 += uu * su; s21 += uu * sv; s12 += su * vv; s03 += vv * sv;
+    s20 += uu; s11 += uv; s02 += vv; s10 += su; s01 += sv;
+    h20 += h * uu; h02 += h * vv; h11 += h * uv; h10 += h * su; h01 += h * sv; h00 += h;
+    hh += h * h;
+  }
+  const QuadricMoments moments{s40, s31, s22, s13, s04, s30, s21, s12, s03, s20, s11, s02, s10, s01,
+                               static_cast<double>(points.size()), h20, h02, h11, h10, h01, h00, hh};
+  const SurfaceFitStatus quadric_status = solve_quadric(moments, inv_scale, config, out);
+  if (quadric_status != SurfaceFitStatus::ok) return quadric_status;
   if (!offsets.empty()) {
     for (size_t i = 0; i < points.size() && i < offsets.size(); ++i) offsets[i] = out.offset(points[i]);
   }

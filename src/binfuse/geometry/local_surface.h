@@ -76,6 +76,26 @@ struct SurfaceFitConfig {
   double min_relative_pivot = 1e-10;
 };
 
+// The moments of the quadric's normal equations over a neighbourhood, in local coordinates scaled
+// by 1 / scale (su = u / scale, sv = v / scale, h the height in mm): S_ij = sum su^i sv^j,
+// H_ij = sum h su^i sv^j, hh = sum h^2. Both fit paths (fit_local_surface over AoS points and
+// the structure-of-arrays kernel of neighbourhood_fit.h) accumulate these and share the solve.
+struct QuadricMoments {
+  double s40 = 0, s31 = 0, s22 = 0, s13 = 0, s04 = 0, s30 = 0, s21 = 0, s12 = 0, s03 = 0;
+  double s20 = 0, s11 = 0, s02 = 0, s10 = 0, s01 = 0, s00 = 0;
+  double h20 = 0, h02 = 0, h11 = 0, h10 = 0, h01 = 0, h00 = 0, hh = 0;
+};
+// Solves the 6x6 normal equations (Cholesky with the conditioning guard) and fills out.quadric
+// (millimetres) and the residual sums. out.frame is not touched.
+SurfaceFitStatus solve_quadric(const QuadricMoments& m, double inv_scale,
+                               const SurfaceFitConfig& config, LocalSurface& out);
+// PCA frame from the neighbours' covariance (mm^2) and centroid, n oriented towards viewpoint;
+// the guard and orientation of fit_local_frame.
+SurfaceFitStatus frame_from_covariance(const Eigen::Matrix3d& covariance,
+                                       const Eigen::Vector3d& centroid,
+                                       const Eigen::Vector3d& viewpoint,
+                                       const SurfaceFitConfig& config, LocalFrame& frame);
+
 // PCA frame of points; n oriented so that n . (viewpoint - origin) >= 0. Returns
 // degenerate_frame for fewer than 3 points or (nearly) collinear / coincident points.
 SurfaceFitStatus fit_local_frame(std::span<const Eigen::Vector3d> points,
