@@ -6,7 +6,9 @@
 // (set BINFUSE_THREADS to change the thread count; default 2).
 #include <benchmark/benchmark.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -16,7 +18,9 @@
 #include "binfuse/sim/generator.h"
 #include "binfuse/sim/matcher.h"
 #include "binfuse/sim/pile.h"
+#include "binfuse/sim/realism.h"
 #include "binfuse/sim/renderer.h"
+#include "binfuse/sim/simulated_view.h"
 
 namespace binfuse::sim {
 namespace {
@@ -120,23 +124,83 @@ void BM_EmbreeSingleRayCeiling(benchmark::State& state) {
 }
 BENCHMARK(BM_EmbreeSingleRayCeiling)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
-// What the generator does per view: all image pairs, two matchers (raw and sprayed), visibility.
+// What the generator does per view (simulate_view, which the generator calls: all image pairs from
+// one trace per camera, the raw and sprayed matchers, visibility, the right-visible mask) plus its
+// realism bookkeeping; only the disk writes are left out. Issue 13's budget: 1.2 s at full scale.
 void BM_GeneratorViewComplete(benchmark::State& state) {
   const ThreadLimit limit(bench_threads());
   const double scale = static_cast<double>(state.range(0)) / 100.0;
   BenchScene& s = bench_scene();
   const StereoRig rig = StereoRig::ensenso_default().scaled(scale);
-  const Pose pose = s.views[40].T_world_camera;
+  const Pose pose = s.views[static_cast<size_t>(state.range(1))].T_world_camera;
+  uint64_t rays = 0;
   for (auto _ : state) {
-    const ViewImages v = render_view(*s.rays, rig, pose, RenderConfig{}, 1);
-    const ShiftRange range = shift_range_for_bin(rig, pose, s.scene.bin);
-    const DepthImage a = match_depth(v.pattern_left, v.pattern_right, rig, range, MatcherConfig{});
-    const DepthImage b = match_depth(v.sprayed_left, v.sprayed_right, rig, range, MatcherConfig{});
-    const Visibility vis = compute_visibility(*s.rays, rig.left, pose, v.labels);
-    benchmark::DoNotOptimize(vis.projected_px.data());
+    const SimulatedView v = simulate_view(*s.rays, rig, pose, s.scene.bin, RenderConfig{}, MatcherConfig{}, 1);
+    RealismReport realism;
+    realism.add_view(v.raw_depth, v.sprayed_depth, v.images.exact_depth, v.images.labels,
+                     v.images.material_ids, s.rays->materials(), v.right_visible);
+    benchmark::DoNotOptimize(realism.by_class().size());
+    rays += v.images.rays_cast;
   }
+  state.counters["rays_per_s"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_GeneratorViewComplete)->Arg(100)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_GeneratorViewComplete)->Args({100, 40})->Args({100, 0})->Args({50, 40})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
+// Where the generator's full-scale view spends its time: each stage on its own, one after the
+// other (counters in seconds of wall time per stage; the stages of simulate_view overlap).
+void BM_GeneratorViewStages(benchmark::State& state) {
+  const ThreadLimit limit(bench_threads());
+  BenchScene& s = bench_scene();
+  const StereoRig rig = StereoRig::ensenso_default();
+  const Pose pose = s.views[40].T_world_camera;
+  double t_render = 0, t_match = 0, t_two = 0, t_match_1thread = 0, t_vis = 0, t_mask = 0, t_realism = 0;
+  using clock = std::chrono::steady_clock;
+  const auto since = [](clock::time_point t0) { return std::chrono::duration<double>(clock::now() - t0).count(); };
+  for (auto _ : state) {
+    auto t0 = clock::now();
+    const ViewImages v = render_view(*s.rays, rig, pose, RenderConfig{}, 1);
+    t_render += since(t0);
+    const ShiftRange range = shift_range_for_bin(rig, pose, s.scene.bin);
+    t0 = clock::now();
+    const DepthImage raw = match_depth(v.pattern_left, v.pattern_right, rig, range, MatcherConfig{});
+    t_match += since(t0);
+    {
+      const ThreadLimit one(1);
+      t0 = clock::now();
+      const DepthImage again = match_depth(v.sprayed_left, v.sprayed_right, rig, range, MatcherConfig{});
+      t_match_1thread += since(t0);
+    }
+    t0 = clock::now();
+    {
+      DepthImage a, b;
+      tbb::task_group both;
+      both.run([&] { a = match_depth(v.pattern_left, v.pattern_right, rig, range, MatcherConfig{}); });
+      both.run([&] { b = match_depth(v.sprayed_left, v.sprayed_right, rig, range, MatcherConfig{}); });
+      both.wait();
+    }
+    t_two += since(t0);
+    t0 = clock::now();
+    const Visibility vis = compute_visibility(*s.rays, rig.left, pose, v.labels);
+    t_vis += since(t0);
+    t0 = clock::now();
+    const cv::Mat_<uint8_t> mask = right_visible_mask(rig, v.exact_depth, v.exact_depth_right);
+    t_mask += since(t0);
+    t0 = clock::now();
+    RealismReport realism;
+    realism.add_view(raw, raw, v.exact_depth, v.labels, v.material_ids, s.rays->materials(), mask);
+    t_realism += since(t0);
+  }
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["render_s"] = t_render / n;
+  state.counters["matcher_s"] = t_match / n;
+  state.counters["matcher_1thread_s"] = t_match_1thread / n;
+  state.counters["two_matchers_concurrent_s"] = t_two / n;
+  state.counters["visibility_s"] = t_vis / n;
+  state.counters["mask_s"] = t_mask / n;
+  state.counters["realism_s"] = t_realism / n;
+}
+BENCHMARK(BM_GeneratorViewStages)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 
 // A whole full bin (pile + 88 views, written to disk) at 0.5 scale.
 void BM_WholeBin88ViewsHalfScale(benchmark::State& state) {

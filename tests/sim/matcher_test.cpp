@@ -7,6 +7,7 @@
 #include <random>
 
 #include "binfuse/core/error.h"
+#include "binfuse/sim/mesh_builder.h"
 #include "binfuse/sim/renderer.h"
 
 namespace binfuse::sim {
@@ -79,6 +80,89 @@ TEST(Matcher, MatteTexturedPlaneAt450mmFullScaleIsBelow0p2mm) {
   EXPECT_GT(static_cast<double>(err.size()), 0.9 * floor_px);  // nearly complete
   EXPECT_LT(median(err), 0.2);
   EXPECT_NEAR(v.exact_depth(h / 2, w / 2), 450.0, 30.0);
+}
+
+// Independent truth for refine_shifts: the Gauss-Newton step summed sample by sample over the
+// linearly interpolated right window (the matcher's implementation before the integer window sums).
+void refine_sample_by_sample(const GrayImage& left, const GrayImage& right, const MatcherConfig& config,
+                             FloatImage& shift) {
+  const int r = config.refine_window_px / 2;
+  const int w = left.cols, h = left.rows;
+  const FloatImage shift_in = shift.clone();
+  for (int y = r; y < h - r; ++y)
+    for (int x = r; x < w - r; ++x) {
+      const float s0 = shift_in(y, x);
+      if (!std::isfinite(s0)) continue;
+      double s = s0;
+      bool ok = true;
+      for (int it = 0; it < config.refine_iterations && ok; ++it) {
+        std::vector<double> ll, rr, gg;
+        for (int j = -r; j <= r && ok; ++j)
+          for (int i = -r; i <= r; ++i) {
+            const double xr = x + i - s;
+            const int x0 = static_cast<int>(std::floor(xr));
+            if (x0 < 0 || x0 + 1 >= w) { ok = false; break; }
+            const double f = xr - x0;
+            ll.push_back(left(y + j, x + i));
+            rr.push_back((1 - f) * right(y + j, x0) + f * right(y + j, x0 + 1));
+            gg.push_back(static_cast<double>(right(y + j, x0 + 1)) - right(y + j, x0));
+          }
+        if (!ok) break;
+        const double k = static_cast<double>(ll.size());
+        double ml = 0, mr = 0, mg = 0;
+        for (size_t q = 0; q < ll.size(); ++q) ml += ll[q] / k, mr += rr[q] / k, mg += gg[q] / k;
+        double num = 0, den = 0;
+        for (size_t q = 0; q < ll.size(); ++q) {
+          const double e = (ll[q] - ml) - (rr[q] - mr), g = gg[q] - mg;
+          num += e * g, den += g * g;
+        }
+        if (den < 1e-6) { ok = false; break; }
+        s -= num / den;
+        if (std::abs(s - s0) > config.refine_max_step_px) ok = false;
+      }
+      if (ok) shift(y, x) = static_cast<float>(s);
+    }
+}
+
+TEST(Matcher, RefinementEqualsTheSampleBySampleGaussNewtonStep) {
+  // A rendered pair (matte floor, a chrome and a matte box: textured, dark and saturated windows)
+  // and SGBM's own shifts as the start.
+  SimScene scene;
+  scene.parts.push_back(part_from_mesh("chrome_box", make_box({60, 40, 25}), material_preset("chrome")));
+  scene.parts.push_back(part_from_mesh("matte_box", make_box({40, 40, 15}), material_preset("matte")));
+  for (int k = 0; k < 2; ++k) {
+    SceneObject o;
+    o.part = k;
+    o.T_world_object = Pose::Identity();
+    o.T_world_object.translation() = Eigen::Vector3d(k == 0 ? -40 : 45, 10, k == 0 ? 12.5 : 7.5);
+    scene.objects.push_back(o);
+  }
+  const RayScene rays(scene);
+  const StereoRig rig = StereoRig::ensenso_default().scaled(0.25);
+  const Pose pose = look_at({-30, -120, 420}, {0, 0, 10}, Eigen::Vector3d::UnitZ());
+  const ViewImages v = render_view(rays, rig, pose, RenderConfig{}, 5);
+  MatcherConfig unrefined;
+  unrefined.refine_iterations = 0;
+  unrefined.min_texture_dn = 0.0;
+  FloatImage start;
+  match_depth(v.pattern_left, v.pattern_right, rig, shift_range_for_bin(rig, pose, scene.bin), unrefined, &start);
+  const MatcherConfig config;
+  FloatImage fast = start.clone(), truth = start.clone();
+  refine_shifts(v.pattern_left, v.pattern_right, config, fast);
+  refine_sample_by_sample(v.pattern_left, v.pattern_right, config, truth);
+  int refined = 0, compared = 0;
+  double max_diff = 0;
+  for (int y = 0; y < start.rows; ++y)
+    for (int x = 0; x < start.cols; ++x) {
+      if (!std::isfinite(start(y, x))) continue;
+      ++compared;
+      refined += truth(y, x) != start(y, x) ? 1 : 0;
+      max_diff = std::max(max_diff, std::abs(static_cast<double>(fast(y, x)) - truth(y, x)));
+    }
+  ASSERT_GT(compared, 20000);
+  EXPECT_GT(refined, compared / 2);  // most pixels get a step (the test compares steps, not starts)
+  // Same step up to rounding: a float's last bit at shifts of about 100 px is 8e-6 px.
+  EXPECT_LT(max_diff, 1e-4);
 }
 
 TEST(Matcher, BadInputIsAClearError) {

@@ -9,6 +9,7 @@
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/robi.h"
 #include "binfuse/sim/sim_writer.h"
+#include "binfuse/sim/simulated_view.h"
 
 namespace binfuse::sim {
 
@@ -54,12 +55,12 @@ SceneSummary simulate_scene(const SimulationConfig& c, const PartModel& part, in
   for (size_t i = 0; i < views.size(); ++i) {
     const DomeView& v = views[i];
     if (progress) progress(done, total, fmt::format("Scene_{} {}", scene_number, v.name));
-    const ViewImages img = render_view(rays, rig, v.T_world_camera, c.render, splitmix64(scene_seed ^ splitmix64(i + 1)));
-    const ShiftRange range = shift_range_for_bin(rig, v.T_world_camera, scene.bin);
-    const DepthImage raw = match_depth(img.pattern_left, img.pattern_right, rig, range, c.matcher);
-    DepthImage sprayed;
-    if (c.render.sprayed_images)
-      sprayed = match_depth(img.sprayed_left, img.sprayed_right, rig, range, c.matcher);
+    const SimulatedView sv = simulate_view(rays, rig, v.T_world_camera, scene.bin, c.render, c.matcher,
+                                           splitmix64(scene_seed ^ splitmix64(i + 1)));
+    const ViewImages& img = sv.images;
+    const ShiftRange& range = sv.range;
+    const DepthImage& raw = sv.raw_depth;
+    const DepthImage& sprayed = sv.sprayed_depth;
     const Pose right_recorded = right_camera_pose(rig, v.T_world_camera_recorded);
     writer.write_view(v.name, v.T_world_camera_recorded, right_recorded, raw, img.pattern_left,
                       img.pattern_right, img.stereo_left, img.stereo_right);
@@ -68,7 +69,7 @@ SceneSummary simulate_scene(const SimulationConfig& c, const PartModel& part, in
     if (c.previews)
       write_preview(writer.scene_dir() / "Sim" / "Preview" / ("PREVIEW_" + v.name + ".png"), img.pattern_left,
                     raw, img.exact_depth, img.labels);
-    const Visibility vis = compute_visibility(rays, rig.left, v.T_world_camera, img.labels);
+    const Visibility& vis = sv.visibility;
     nlohmann::json vj = nlohmann::json::object();
     for (int k = 1; k <= rays.num_objects(); ++k)
       vj["Object_" + std::to_string(k)] = {{"projected_px", vis.projected_px[static_cast<size_t>(k)]},
@@ -76,7 +77,7 @@ SceneSummary simulate_scene(const SimulationConfig& c, const PartModel& part, in
                                            {"visib_fract", vis.fraction(k)}};
     visibility[v.name] = vj;
     realism.add_view(raw, sprayed, img.exact_depth, img.labels, img.material_ids, rays.materials(),
-                     right_visible_mask(rig, img.exact_depth, img.exact_depth_right));
+                     sv.right_visible);
     view_list.push_back({{"name", v.name}, {"top_centre", v.top_centre}, {"elevation_deg", v.elevation_deg},
                          {"azimuth_deg", v.azimuth_deg}, {"distance_mm", v.distance_mm},
                          {"T_world_left_true", io::pose_to_json(v.T_world_camera)},

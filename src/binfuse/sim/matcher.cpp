@@ -56,45 +56,59 @@ ShiftRange shift_range_for_bin(const StereoRig& rig, const Pose& T_world_left, c
 void refine_shifts(const GrayImage& left, const GrayImage& right, const MatcherConfig& config,
                    FloatImage& shift) {
   if (config.refine_iterations == 0) return;
-  const int r = config.refine_window_px / 2;
+  const int n = config.refine_window_px, r = n / 2;
+  const int64_t k = static_cast<int64_t>(n) * n;
   const int w = left.cols, h = left.rows;
   const FloatImage shift_in = shift.clone();
+  // For a shift s every window sample x + i - s has the same fraction f (i is an integer), so the
+  // linearly interpolated right sample is (1 - f) A_q + f B_q with A_q, B_q two neighbouring right
+  // grey values at a common integer offset, and the gradient is B_q - A_q. The zero-mean SSD's
+  // Gauss-Newton step then needs only integer window sums (sum A, sum B, sum L A, sum L B, sum A^2,
+  // sum B^2, sum A B), exact in any order, and a few floating-point operations per step:
+  //   k num = N0 + f N1,  k den = k sum (B - A)^2 - (sum (B - A))^2   (k = window pixels).
+  // The same step as summing the interpolated window sample by sample, but one integer pass per
+  // step instead of two floating-point ones (the matcher's largest cost before).
   tbb::parallel_for(r, h - r, [&](int y) {
     for (int x = r; x < w - r; ++x) {
       const float s0 = shift_in(y, x);
       if (!std::isfinite(s0)) continue;
+      int64_t sum_l = 0;
+      for (int j = -r; j <= r; ++j) {
+        const uint8_t* lrow = left[y + j] + (x - r);
+        for (int i = 0; i < n; ++i) sum_l += lrow[i];
+      }
       double s = s0;
       bool ok = true;
+      // The sums depend only on the integer offset x0, which a step rarely changes: kept.
+      int x0_sums = -1;
+      int64_t n0 = 0, n1 = 0, den_k = 0;
       for (int it = 0; it < config.refine_iterations && ok; ++it) {
-        // Right samples at x + i - s (linear interpolation) and their x-derivative.
-        double sum_l = 0, sum_r = 0, sum_g = 0;
-        double ll[15 * 15], rr[15 * 15], gg[15 * 15];
-        int k = 0;
-        for (int j = -r; j <= r; ++j) {
-          const uint8_t* lrow = left[y + j];
-          const uint8_t* rrow = right[y + j];
-          for (int i = -r; i <= r; ++i, ++k) {
-            const double xr = x + i - s;
-            const int x0 = static_cast<int>(std::floor(xr));
-            if (x0 < 0 || x0 + 1 >= w) { ok = false; break; }
-            const double f = xr - x0;
-            ll[k] = lrow[x + i];
-            rr[k] = (1 - f) * rrow[x0] + f * rrow[x0 + 1];
-            gg[k] = static_cast<double>(rrow[x0 + 1]) - rrow[x0];
-            sum_l += ll[k], sum_r += rr[k], sum_g += gg[k];
+        const double first = (x - r) - s;  // right position of the window's first sample
+        const double x0f = std::floor(first);
+        // Every sample needs both neighbours inside the image: x0 >= 0 and x0 + n < w.
+        if (x0f < 0.0 || x0f + n >= w) { ok = false; break; }
+        const int x0 = static_cast<int>(x0f);
+        const double f = first - x0f;
+        if (x0 != x0_sums) {
+          x0_sums = x0;
+          int64_t sa = 0, sb = 0, sla = 0, slb = 0, saa = 0, sbb = 0, sab = 0;
+          for (int j = -r; j <= r; ++j) {
+            const uint8_t* lrow = left[y + j] + (x - r);
+            const uint8_t* rrow = right[y + j] + x0;
+            int32_t ra = 0, rb = 0, rla = 0, rlb = 0, raa = 0, rbb = 0, rab = 0;
+            for (int i = 0; i < n; ++i) {
+              const int32_t l = lrow[i], av = rrow[i], bv = rrow[i + 1];
+              ra += av, rb += bv, rla += l * av, rlb += l * bv, raa += av * av, rbb += bv * bv, rab += av * bv;
+            }
+            sa += ra, sb += rb, sla += rla, slb += rlb, saa += raa, sbb += rbb, sab += rab;
           }
-          if (!ok) break;
+          const int64_t sg = sb - sa;                   // sum of gradients
+          den_k = k * (sbb - 2 * sab + saa) - sg * sg;  // >= 0 (Cauchy-Schwarz)
+          n0 = k * ((slb - sla) - (sab - saa)) - sg * (sum_l - sa);
+          n1 = sg * sg - k * ((sbb - sab) - (sab - saa));
         }
-        if (!ok) break;
-        const double inv = 1.0 / k, ml = sum_l * inv, mr = sum_r * inv, mg = sum_g * inv;
-        // e(s) = (L - mL) - (R(x - s) - mR); de/ds = (g - mg). Gauss-Newton: ds = -sum e g / sum g^2.
-        double num = 0, den = 0;
-        for (int q = 0; q < k; ++q) {
-          const double e = (ll[q] - ml) - (rr[q] - mr), g = gg[q] - mg;
-          num += e * g, den += g * g;
-        }
-        if (den < 1e-6) { ok = false; break; }
-        s -= num / den;
+        if (den_k == 0) { ok = false; break; }  // flat gradient: no step
+        s -= (static_cast<double>(n0) + f * static_cast<double>(n1)) / static_cast<double>(den_k);
         if (std::abs(s - s0) > config.refine_max_step_px) ok = false;
       }
       if (ok) shift(y, x) = static_cast<float>(s);

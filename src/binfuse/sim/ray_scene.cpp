@@ -28,7 +28,8 @@ void collect_filter(const RTCFilterFunctionNArguments* args) {
   }
 }
 
-void add_mesh(RTCDevice device, RTCScene scene, const Mesh& mesh, const Pose& pose) {
+// Returns the geometry's Embree id in `scene`.
+unsigned add_mesh(RTCDevice device, RTCScene scene, const Mesh& mesh, const Pose& pose) {
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                        3 * sizeof(float), mesh.vertices.size()));
@@ -42,8 +43,9 @@ void add_mesh(RTCDevice device, RTCScene scene, const Mesh& mesh, const Pose& po
   for (size_t i = 0; i < mesh.triangles.size(); ++i)
     for (size_t k = 0; k < 3; ++k) idx[3 * i + k] = mesh.triangles[i][k];
   rtcCommitGeometry(g);
-  rtcAttachGeometry(scene, g);
+  const unsigned id = rtcAttachGeometry(scene, g);
   rtcReleaseGeometry(g);
+  return id;
 }
 
 std::vector<Eigen::Vector3f> face_normals(const Mesh& mesh, const Pose& pose) {
@@ -84,12 +86,18 @@ RayScene::RayScene(const SimScene& scene) {
     add_mesh(device_, scene_, table, Pose::Identity());
     geometries_.push_back({0, face_normals(table, Pose::Identity()), std::vector<int>(table.triangles.size(), 1)});
   }
+  objects_scene_ = rtcNewScene(device_);
+  rtcSetSceneFlags(objects_scene_, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+  rtcSetSceneBuildQuality(objects_scene_, RTC_BUILD_QUALITY_HIGH);
   int label = 0;
   for (const SceneObject& object : scene.objects) {
     require(object.part >= 0 && static_cast<size_t>(object.part) < scene.parts.size(),
             "scene object refers to an unknown part", "scene", "index into SimScene::parts");
     const PartModel& part = scene.parts[static_cast<size_t>(object.part)];
     add_mesh(device_, scene_, part.mesh, object.T_world_object);
+    const unsigned id = add_mesh(device_, objects_scene_, part.mesh, object.T_world_object);
+    if (object_scene_labels_.size() <= id) object_scene_labels_.resize(id + 1, 0);
+    object_scene_labels_[id] = label + 1;
     Geometry g{++label, face_normals(part.mesh, object.T_world_object), {}};
     g.materials.reserve(part.triangle_materials.size());
     for (uint16_t m : part.triangle_materials)
@@ -98,9 +106,11 @@ RayScene::RayScene(const SimScene& scene) {
   }
   num_objects_ = label;
   rtcCommitScene(scene_);
+  rtcCommitScene(objects_scene_);
 }
 
 RayScene::~RayScene() {
+  if (objects_scene_) rtcReleaseScene(objects_scene_);
   if (scene_) rtcReleaseScene(scene_);
   if (device_) rtcReleaseDevice(device_);
 }
@@ -147,13 +157,13 @@ bool RayScene::occluded(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doub
   return ray.tfar < 0.0f;  // Embree sets tfar = -inf on a hit
 }
 
-void RayScene::all_labels(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                          std::vector<int>& labels) const {
-  std::vector<unsigned> geoms;
+void RayScene::object_labels(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                             std::vector<int>& labels, std::vector<unsigned>& scratch) const {
+  scratch.clear();
   CollectContext ctx;
   rtcInitIntersectContext(&ctx.context);
   ctx.context.filter = collect_filter;
-  ctx.geometries = &geoms;
+  ctx.geometries = &scratch;
   RTCRayHit rh{};
   rh.ray.org_x = static_cast<float>(o.x()), rh.ray.org_y = static_cast<float>(o.y()),
   rh.ray.org_z = static_cast<float>(o.z());
@@ -163,8 +173,8 @@ void RayScene::all_labels(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
   rh.ray.tfar = std::numeric_limits<float>::infinity();
   rh.ray.mask = 0xFFFFFFFFu;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(scene_, &ctx.context, &rh);
-  for (unsigned g : geoms) labels.push_back(geometries_[g].label);
+  rtcIntersect1(objects_scene_, &ctx.context, &rh);
+  for (unsigned g : scratch) labels.push_back(object_scene_labels_[g]);
 }
 
 }  // namespace binfuse::sim

@@ -35,10 +35,11 @@ class RayScene {
   // True when something lies on the segment origin + t dir, t in (t_near, t_far).
   bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_near,
                 double t_far) const;
-  // Labels (0 bin, k Object_k) of every surface the ray crosses (each label once), appended to
-  // `labels`. Used for visibility fractions (what a pixel would show without occluders).
-  void all_labels(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
-                  std::vector<int>& labels) const;
+  // Labels k (Object_k, k >= 1) of every object the ray crosses (each label once), appended to
+  // `labels`; the bin and the table are not reported. Used for visibility fractions (what a pixel
+  // would show without occluders). `scratch` is reused between calls (no allocation per ray).
+  void object_labels(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                     std::vector<int>& labels, std::vector<unsigned>& scratch) const;
 
   // Global material table: index 0 is the bin, 1 the table; then every part's materials in order.
   const std::vector<Material>& materials() const { return materials_; }
@@ -55,6 +56,10 @@ class RayScene {
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
   std::vector<Geometry> geometries_;  // indexed by Embree geomID
+  // The objects alone, for object_labels: its rays then never walk the bin, the table or the
+  // empty space behind the parts (the bin's and table's hits were half of them and all ignored).
+  RTCScene objects_scene_ = nullptr;
+  std::vector<int> object_scene_labels_;  // label per geomID of objects_scene_
   std::vector<Material> materials_;
   int num_objects_ = 0;
 };

@@ -52,21 +52,39 @@ void RealismReport::add_view(const DepthImage& raw, const DepthImage& sprayed, c
                              const std::vector<Material>& materials,
                              const cv::Mat_<uint8_t>& right_visible) {
   ++views_;
+  // The statistics a pixel feeds depend only on (background or object, material id): look the map
+  // entries up once per view and pair, not per pixel (a string key per pixel cost more than the
+  // statistics). Entries are created on first use, as before, so unused materials get no key.
+  using Stats = std::array<DepthErrorStats, 2>;
+  struct Target {
+    bool resolved = false;
+    Stats* by_class = nullptr;  // nullptr: the pixel is left out (the table)
+    Stats* by_material = nullptr;
+  };
+  std::vector<std::array<Target, 2>> targets(materials.size());  // [material][object?]
+  const auto target = [&](size_t material, bool object) -> const Target& {
+    Target& t = targets[material][object ? 1 : 0];
+    if (t.resolved) return t;
+    t.resolved = true;
+    const Material& m = materials[material];
+    // The bin is the matte reference (its own key, so it does not mix with matte parts); the
+    // table around it lies partly outside the working volume and is left out.
+    if (!object && m.name != "bin") return t;
+    t.by_class = &by_class_[object ? to_string(m.material_class) : std::string("bin")];
+    t.by_material = &by_material_[m.name];
+    return t;
+  };
   for (int y = 0; y < exact.rows; ++y)
     for (int x = 0; x < exact.cols; ++x) {
       if (labels(y, x) < 0 || !is_valid_depth(exact(y, x)) || material_ids(y, x) == 0) continue;
-      const Material& m = materials[static_cast<size_t>(material_ids(y, x) - 1)];
-      // The bin is the matte reference (its own key, so it does not mix with matte parts); the
-      // table around it lies partly outside the working volume and is left out.
-      if (labels(y, x) == 0 && m.name != "bin") continue;
-      auto& c = by_class_[labels(y, x) == 0 ? std::string("bin") : to_string(m.material_class)];
-      auto& n = by_material_[m.name];
+      const Target& t = target(static_cast<size_t>(material_ids(y, x) - 1), labels(y, x) > 0);
+      if (t.by_class == nullptr) continue;
       const bool matchable = right_visible.empty() || right_visible(y, x) != 0;
-      c[0].add(raw(y, x), exact(y, x), matchable);
-      n[0].add(raw(y, x), exact(y, x), matchable);
+      (*t.by_class)[0].add(raw(y, x), exact(y, x), matchable);
+      (*t.by_material)[0].add(raw(y, x), exact(y, x), matchable);
       if (!sprayed.empty()) {
-        c[1].add(sprayed(y, x), exact(y, x), matchable);
-        n[1].add(sprayed(y, x), exact(y, x), matchable);
+        (*t.by_class)[1].add(sprayed(y, x), exact(y, x), matchable);
+        (*t.by_material)[1].add(sprayed(y, x), exact(y, x), matchable);
       }
     }
 }

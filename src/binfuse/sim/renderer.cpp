@@ -264,11 +264,11 @@ Visibility compute_visibility(const RayScene& scene, const Camera& cam, const Po
   tbb::parallel_for(0, cam.height, [&](int v) {
     auto& counts = projected.local();
     std::vector<int> hit_labels;
+    std::vector<unsigned> scratch;
     for (int u = 0; u < cam.width; ++u) {
       hit_labels.clear();
-      scene.all_labels(origin, pixel_ray(cam, T_world_camera, u, v), hit_labels);
-      for (int l : hit_labels)
-        if (l > 0) ++counts[static_cast<size_t>(l)];
+      scene.object_labels(origin, pixel_ray(cam, T_world_camera, u, v), hit_labels, scratch);
+      for (int l : hit_labels) ++counts[static_cast<size_t>(l)];
     }
   });
   Visibility vis;

@@ -43,6 +43,7 @@ GrayImage expose(const FloatImage& radiance, const SensorConfig& config, double 
     signal = radiance;
   GrayImage out(radiance.rows, radiance.cols);
   const double electrons_per_dn = config.full_well_electrons / 255.0;
+  const double read_variance = config.read_noise_dn * config.read_noise_dn;
   const uint64_t base = splitmix64(seed ^ splitmix64(stream + 1));
   tbb::parallel_for(0, radiance.rows, [&](int y) {
     const float* in = signal[y];
@@ -50,8 +51,10 @@ GrayImage expose(const FloatImage& radiance, const SensorConfig& config, double 
     for (int x = 0; x < radiance.cols; ++x) {
       const double dn = std::max(0.0, static_cast<double>(in[x]) * config.exposure_dn * gain);
       const auto pixel = (static_cast<uint64_t>(y) << 20) | static_cast<uint64_t>(x);
-      const double shot_sigma = std::sqrt(dn / electrons_per_dn);
-      const double noisy = dn + std::hypot(shot_sigma, config.read_noise_dn) * gaussian(base ^ splitmix64(pixel));
+      // Shot and read noise add in variance: sqrt(dn / e + read^2) (std::hypot of the two sigmas
+      // gives the same up to the last bit and took a quarter of the sensor's time).
+      const double sigma = std::sqrt(dn / electrons_per_dn + read_variance);
+      const double noisy = dn + sigma * gaussian(base ^ splitmix64(pixel));
       o[x] = static_cast<uint8_t>(std::clamp(std::lround(noisy), 0l, 255l));
     }
   });
