@@ -92,9 +92,11 @@ class Shader {
     Radiance real, sprayed;
   };
 
-  // Shades the camera ray origin + t dir (dir not necessarily unit) that hit `hit`.
+  // Shades the camera ray origin + t dir (dir not necessarily unit) that hit `hit`: the real
+  // materials and, when `sprayed`, the matte coating at the same hit (one ray serves both pairs and
+  // the projector-off image, whose radiance is the real ambient part).
   Pixel shade(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, const RayHit& hit,
-              uint64_t& rays) const {
+              bool sprayed, uint64_t& rays) const {
     Pixel px;
     const Eigen::Vector3d unit_dir = dir.normalized();
     const double path = hit.t * dir.norm();
@@ -104,7 +106,8 @@ class Shader {
     double pattern = 0.0;
     const bool is_lit = lit(p, n, path, pattern, rays);
     px.real = direct(p, n, m, -unit_dir, path, is_lit, pattern);
-    px.sprayed = hit.label > 0 ? direct(p, n, sprayed_, -unit_dir, path, is_lit, pattern) : px.real;
+    if (sprayed)
+      px.sprayed = hit.label > 0 ? direct(p, n, sprayed_, -unit_dir, path, is_lit, pattern) : px.real;
     if (config_.mirror_bounce && m.has_mirror_bounce()) {
       const Eigen::Vector3d r = unit_dir - 2.0 * unit_dir.dot(n) * n;
       const double weight = m.mirror_weight * schlick(m.specular_weight, std::max(0.0, -unit_dir.dot(n)));
@@ -143,11 +146,16 @@ struct CameraRadiance {
   uint64_t rays = 0;
 };
 
+// One camera: each pixel's ray is traced once; its hit is shaded for every requested image
+// (projector on, off, sprayed), so the pairs share geometry, shadow and mirror rays.
 CameraRadiance render_camera(const RayScene& scene, const Shader& shader, const Camera& cam,
-                             const Pose& T_world_camera, DepthImage* depth, LabelImage* labels,
-                             cv::Mat_<uint8_t>* materials) {
-  CameraRadiance out{FloatImage(cam.height, cam.width, 0.0f), FloatImage(cam.height, cam.width, 0.0f),
-                     FloatImage(cam.height, cam.width, 0.0f)};
+                             const Pose& T_world_camera, const RenderConfig& config, DepthImage* depth,
+                             LabelImage* labels, cv::Mat_<uint8_t>* materials) {
+  CameraRadiance out;
+  out.real_on = FloatImage(cam.height, cam.width, 0.0f);
+  if (config.projector_off_images) out.real_off = FloatImage(cam.height, cam.width, 0.0f);
+  if (config.sprayed_images) out.sprayed_on = FloatImage(cam.height, cam.width, 0.0f);
+  const bool off = config.projector_off_images, sprayed = config.sprayed_images;
   if (depth) *depth = DepthImage(cam.height, cam.width, 0.0f);
   if (labels) *labels = LabelImage(cam.height, cam.width, -1);
   if (materials) *materials = cv::Mat_<uint8_t>(cam.height, cam.width, uint8_t{0});
@@ -164,10 +172,10 @@ CameraRadiance render_camera(const RayScene& scene, const Shader& shader, const 
         if (depth) (*depth)(v, u) = static_cast<float>(hit.t);
         if (labels) (*labels)(v, u) = hit.label;
         if (materials) (*materials)(v, u) = static_cast<uint8_t>(std::min(hit.material + 1, 255));
-        const Shader::Pixel px = shader.shade(origin, dir, hit, rays);
+        const Shader::Pixel px = shader.shade(origin, dir, hit, sprayed, rays);
         out.real_on(v, u) = static_cast<float>(px.real.projector + px.real.ambient);
-        out.real_off(v, u) = static_cast<float>(px.real.ambient);
-        out.sprayed_on(v, u) = static_cast<float>(px.sprayed.projector + px.sprayed.ambient);
+        if (off) out.real_off(v, u) = static_cast<float>(px.real.ambient);
+        if (sprayed) out.sprayed_on(v, u) = static_cast<float>(px.sprayed.projector + px.sprayed.ambient);
       }
   });
   out.rays = rays_cast.combine(std::plus<uint64_t>());
@@ -201,10 +209,10 @@ ViewImages render_view(const RayScene& scene, const StereoRig& rig, const Pose& 
   rig.validate("render_view");
   const Shader shader(scene, config, projector_pose(rig, T_world_left), rig.left.fx);
   ViewImages v;
-  const CameraRadiance left = render_camera(scene, shader, rig.left, T_world_left, &v.exact_depth,
+  const CameraRadiance left = render_camera(scene, shader, rig.left, T_world_left, config, &v.exact_depth,
                                             &v.labels, &v.material_ids);
-  const CameraRadiance right =
-      render_camera(scene, shader, rig.right, right_camera_pose(rig, T_world_left), &v.exact_depth_right, nullptr, nullptr);
+  const CameraRadiance right = render_camera(scene, shader, rig.right, right_camera_pose(rig, T_world_left),
+                                             config, &v.exact_depth_right, nullptr, nullptr);
   v.rays_cast = left.rays + right.rays;
   const SensorConfig& s = config.sensor;
   v.pattern_left = expose(left.real_on, s, 1.0, seed, 0);
