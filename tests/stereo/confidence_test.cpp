@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
@@ -104,6 +107,85 @@ TEST_P(StreamingVsDirect, OnRandomImages) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Sigmas, StreamingVsDirect, ::testing::Values(0.03, 0.07, 0.2, 1.0));
+
+// The exact mode works in tiles of 64 columns; with the left-right baseline it keeps whole rows.
+// Both must give the same bits (all window sums are exact integers).
+TEST(Confidence, ColumnTilesGiveTheWholeRowResult) {
+  const int w = 150, h = 30;
+  const GrayImage left = random_image(w, h, 41, 30, 220), right = random_image(w, h, 42, 30, 220);
+  FloatImage shifts(h, w);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(-6.0f, 14.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) shifts(y, x) = (3 * x + y) % 11 == 0 ? NAN : u(rng);
+  ConfidenceConfig tiles, rows;
+  rows.left_right_baseline = true;
+  const auto a = compute_confidence(left, right, shifts, {-8, 16}, tiles);
+  const auto b = compute_confidence(left, right, shifts, {-8, 16}, rows);
+  const size_t bytes = size_t{w} * h * sizeof(float);
+  EXPECT_EQ(std::memcmp(a.confidence.data, b.confidence.data, bytes), 0);
+  EXPECT_EQ(std::memcmp(a.mlm.data, b.mlm.data, bytes), 0);
+  EXPECT_EQ(std::memcmp(a.ncc.data, b.ncc.data, bytes), 0);
+}
+
+// Tile ranges (tile_range_width_px > 0): each pixel's curve spans its tile's own shifts +- the
+// margin, clipped to the given range; checked against the direct definition on brute-force
+// curves over exactly that range, and identical for any thread count.
+TEST(Confidence, TileRangesEqualBruteForceOverEachTilesRange) {
+  const int w = 100, h = 20, tile = 32, margin = 2;
+  const GrayImage left = random_image(w, h, 51, 40, 200), right = random_image(w, h, 52, 40, 200);
+  const ShiftRange range{-6, 12};
+  FloatImage shifts(h, w);
+  std::mt19937 rng(13);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      // Tiles with narrow, wide and no shifts (column 64..95 of rows 8..15 has none).
+      const float centre = static_cast<float>((x / tile + y / 8) % 3) * 4.0f - 2.0f;
+      std::uniform_real_distribution<float> u(centre - 1.5f, centre + 1.5f + static_cast<float>(x % 5 == 0) * 9.0f);
+      shifts(y, x) = (y / 8 == 1 && x / tile == 2) || (x + 2 * y) % 9 == 0 ? NAN : u(rng);
+    }
+  ConfidenceConfig config;
+  config.window_size_px = 5;
+  config.shift_margin_px = margin;
+  config.tile_range_width_px = tile;
+  ConfidenceMaps maps, two;
+  {
+    ThreadLimit limit(1);
+    maps = compute_confidence(left, right, shifts, range, config);
+  }
+  {
+    ThreadLimit limit(2);
+    two = compute_confidence(left, right, shifts, range, config);
+  }
+  EXPECT_EQ(std::memcmp(maps.confidence.data, two.confidence.data, size_t{w} * h * sizeof(float)), 0);
+  long checked = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const float s = shifts(y, x);
+      const int s1 = std::isfinite(s) ? static_cast<int>(std::lround(s)) : 0;
+      if (!std::isfinite(s) || !range.contains(s1)) {
+        EXPECT_TRUE(std::isnan(maps.confidence(y, x)));
+        continue;
+      }
+      int lo = 1000, hi = -1000;  // the tile's shifts within the range, found independently
+      for (int yy = y / 8 * 8; yy < std::min(h, y / 8 * 8 + 8); ++yy)
+        for (int xx = x / tile * tile; xx < std::min(w, x / tile * tile + tile); ++xx) {
+          const float t = shifts(yy, xx);
+          if (!std::isfinite(t) || !range.contains(static_cast<int>(std::lround(t)))) continue;
+          lo = std::min(lo, static_cast<int>(std::lround(t)));
+          hi = std::max(hi, static_cast<int>(std::lround(t)));
+        }
+      const int first = std::max(range.min_shift, lo - margin), last = std::min(range.max_shift, hi + margin);
+      std::vector<float> curve;
+      for (int sh = first; sh <= last; ++sh)
+        curve.push_back(static_cast<float>(brute_force_cost(left, right, x, y, sh, 2)));
+      const auto expected = confidence_of_curve(curve, first, s1, config.mlm_sigma);
+      ASSERT_NEAR(maps.mlm(y, x), expected.mlm, 1e-4) << x << "," << y;
+      ASSERT_NEAR(maps.confidence(y, x), expected.confidence, 1e-4) << x << "," << y;
+      ++checked;
+    }
+  EXPECT_GT(checked, 1000);
+}
 
 TEST(Confidence, IdenticalForAnyThreadCount) {
   const GrayImage left = random_image(120, 70, 31), right = random_image(120, 70, 32);

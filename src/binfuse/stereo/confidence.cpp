@@ -18,6 +18,10 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr int kNoShift = INT_MIN;
 constexpr int kRowsPerBlock = 8;  // fixed, so the work split never depends on the thread count
+// Columns per work unit in the exact mode: the per-pixel state of an 8 x 64 tile (14 KB) stays in
+// L1 while the shifts stream past, where whole 1280-px rows (290 KB) did not: 12% faster on a
+// full-resolution view (docs/confidence.md), bit-identical (exact integer sums).
+constexpr int kExactTileWidth = 64;
 
 size_t idx(long i) { return static_cast<size_t>(i); }
 
@@ -72,6 +76,8 @@ void validate(const ConfidenceConfig& config) {
           "use a sigma in cost units, e.g. 0.3 (the default)");
   require(config.shift_margin_px >= 0 && config.shift_margin_px <= 1024,
           "shift margin must be in 0..1024 px", "shift_margin_px", "use e.g. 16 (the default)");
+  require(config.tile_range_width_px >= 0, "tile range width must be >= 0 px (0 = the view's range)",
+          "tile_range_width_px", "use 0 (exact, the default) or e.g. 64");
 }
 
 FloatImage shifts_from_depth(const DepthImage& depth_mm, const StereoRig& rig) {
@@ -154,24 +160,41 @@ ConfidenceMaps compute_confidence(const GrayImage& left, const GrayImage& right,
   // computed up front by direct summation (terms can then only overflow towards C_MLM = 0, which
   // is the correct limit).
   const bool fixed_reference = k <= 78.0f;
-  tbb::parallel_for(tbb::blocked_range<int>(0, blocks), [&](const tbb::blocked_range<int>& br) {
+  // Work units: blocks of kRowsPerBlock rows x tile_width columns, a fixed split, so the result
+  // never depends on the thread count (and each unit's values not on the split: exact sums).
+  const bool tiled = config.tile_range_width_px > 0 && !config.left_right_baseline;
+  const int tile_width = tiled ? std::min(width, config.tile_range_width_px)
+                               : config.left_right_baseline ? width : std::min(width, kExactTileWidth);
+  const int tiles_x = (width + tile_width - 1) / tile_width;
+  tbb::parallel_for(tbb::blocked_range<int>(0, blocks * tiles_x), [&](const tbb::blocked_range<int>& br) {
     NccCost::Workspace ws;
-    const size_t n = idx(kRowsPerBlock) * idx(width);
-    std::vector<float> row_costs(idx(width)), prev(n), c1(n), reference(n), sum(n);
+    const size_t n = idx(kRowsPerBlock) * idx(tile_width);
+    std::vector<float> row_costs(idx(tile_width)), prev(n), c1(n), reference(n), sum(n);
     std::vector<int32_t> s1(n), descending(n);
     std::vector<float> right_best;
     std::vector<int> right_arg;
-    for (int b = br.begin(); b != br.end(); ++b) {
+    for (int t = br.begin(); t != br.end(); ++t) {
+      const int b = t / tiles_x, x0 = (t % tiles_x) * tile_width;
       const int y0 = b * kRowsPerBlock, y1 = std::min(height, y0 + kRowsPerBlock);
-      const size_t count = idx(y1 - y0) * idx(width);
+      const int tw = std::min(width, x0 + tile_width) - x0;  // this tile's width
+      const size_t count = idx(y1 - y0) * idx(tw);
+      int lowest = INT_MAX, highest = INT_MIN;
       for (int y = y0; y < y1; ++y)
-        for (int x = 0; x < width; ++x) {
-          const size_t i = idx(y - y0) * idx(width) + idx(x);
+        for (int x = x0; x < x0 + tw; ++x) {
+          const size_t i = idx(y - y0) * idx(tw) + idx(x - x0);
           const float s = assigned_shifts(y, x);
           s1[i] = std::isfinite(s) && std::abs(s) < 1e6f ? static_cast<int>(std::lround(s)) : kNoShift;
           if (!range.contains(s1[i])) s1[i] = kNoShift;
           reference[i] = fixed_reference || s1[i] == kNoShift ? 1.0f : cost.cost_at(x, y, s1[i]);
+          if (s1[i] != kNoShift) {
+            lowest = std::min(lowest, s1[i]);
+            highest = std::max(highest, s1[i]);
+          }
         }
+      if (lowest > highest) continue;  // no pixel with a shift: nothing to compute (all NaN)
+      const ShiftRange curve = tiled ? ShiftRange{std::max(range.min_shift, lowest - config.shift_margin_px),
+                                                  std::min(range.max_shift, highest + config.shift_margin_px)}
+                                     : range;
       // prev = -inf and not descending: the first shift of the range can never be a minimum.
       std::fill_n(prev.begin(), count, -kInf);
       std::fill_n(sum.begin(), count, 0.0f);
@@ -182,18 +205,19 @@ ConfidenceMaps compute_confidence(const GrayImage& left, const GrayImage& right,
         right_arg.assign(count, kNoShift);
       }
 
-      for (int s = range.min_shift; s <= range.max_shift; ++s) {
-        cost.start_rows(y0, s, ws);
+      for (int s = curve.min_shift; s <= curve.max_shift; ++s) {
+        cost.start_rows(y0, s, ws, x0, x0 + tw);
         for (int y = y0; y < y1; ++y) {
           // One row of costs, consumed while it is in L1.
           cost.next_row_costs(y, ws, row_costs.data());
-          const size_t row = idx(y - y0) * idx(width);
+          const size_t row = idx(y - y0) * idx(tw);
           update_row(row_costs.data(), prev.data() + row, sum.data() + row,
                      descending.data() + row, c1.data() + row, reference.data() + row,
-                     s1.data() + row, s, k, width);
+                     s1.data() + row, s, k, tw);
           const float* cs = row_costs.data();
           if (config.left_right_baseline) {
-            // Right pixel x - s sees this cost; winner-take-all over shifts (smallest shift wins).
+            // (Whole rows here: x0 = 0, tw = width.) Right pixel x - s sees this cost;
+            // winner-take-all over shifts (smallest shift wins).
             const int x_begin = std::max(0, s), x_end = std::min(width, width + s);
             for (int x = x_begin; x < x_end; ++x) {
               const size_t ir = row + idx(x - s);
@@ -207,8 +231,8 @@ ConfidenceMaps compute_confidence(const GrayImage& left, const GrayImage& right,
       }
 
       for (int y = y0; y < y1; ++y)
-        for (int x = 0; x < width; ++x) {
-          const size_t i = idx(y - y0) * idx(width) + idx(x);
+        for (int x = x0; x < x0 + tw; ++x) {
+          const size_t i = idx(y - y0) * idx(tw) + idx(x - x0);
           if (s1[i] == kNoShift) continue;
           const double scale =
               fixed_reference ? std::exp((double(c1[i]) - double(reference[i])) * double(k)) : 1.0;

@@ -33,6 +33,14 @@ struct ConfidenceConfig {
   double mlm_sigma = 0.2;
   int shift_margin_px = 16;   // added on both sides of the assigned shifts' range
   bool left_right_baseline = false;  // also compute the left-right consistency baseline
+  // Where the cost curves are evaluated. 0 (default, exact): every pixel's curve spans the whole
+  // range given to compute_confidence (SPEC §3: the view's depth range, shift_range_of). > 0:
+  // tiles of 8 rows x this many columns each evaluate only [min s1 - shift_margin_px, max s1 +
+  // shift_margin_px] over their own pixels (within the given range), which cuts the shifts of a
+  // full-resolution view 4-8x (docs/confidence.md: 64 px); C changes only where a local minimum
+  // outside the tile's range mattered (measured there). Ignored with left_right_baseline (its
+  // right-image winner-take-all needs whole rows).
+  int tile_range_width_px = 0;
 };
 
 // Throws binfuse::Error naming the parameter unless the config is usable.

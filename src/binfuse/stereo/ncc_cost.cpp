@@ -169,7 +169,7 @@ BINFUSE_HOT_LOOP void costs_int32_window7(float* o, const int32_t* col, const in
 }
 }  // namespace
 
-void NccCost::start_rows(int y0, int shift, Workspace& ws) const {
+void NccCost::start_rows(int y0, int shift, Workspace& ws, int x_begin, int x_end) const {
   // Checked with if/throw, not require(): this runs once per block and shift, and require() would
   // build its message strings every time.
   if (y0 < 0 || y0 >= height_)
@@ -177,49 +177,56 @@ void NccCost::start_rows(int y0, int shift, Workspace& ws) const {
   if (!range_.contains(shift))
     throw Error("shift " + std::to_string(shift) + " outside the cost's range", "NccCost",
                 "construct NccCost with a range that contains the shift");
-  const int r = radius_, win = 2 * r + 1, wp = width_ + 2 * r;
-  const int offset = right_pad_left_ - r - shift;  // padded right column of padded left column 0
+  if (x_end < 0) x_end = width_;
+  if (x_begin < 0 || x_begin >= x_end || x_end > width_)
+    throw Error("column range outside the image", "NccCost", "pass 0 <= x_begin < x_end <= width");
+  const int r = radius_, win = 2 * r + 1, wp = x_end - x_begin + 2 * r;
+  // Padded right column of padded left column x_begin.
+  const int offset = right_pad_left_ - r - shift + x_begin;
   ws.column_sums.assign(idx(wp), 0);
   ws.prefix.resize(idx(wp) + 1);
   int32_t* col = ws.column_sums.data();
   // Window rows y0-r..y0+r are padded rows y0..y0+2r.
   for (int j = 0; j < win; ++j) {
-    const uint8_t* l = left_padded_[y0 + j];
+    const uint8_t* l = left_padded_[y0 + j] + x_begin;
     const uint8_t* rr = right_padded_[y0 + j] + offset;
     add_products(col, l, rr, wp);
   }
   ws.first_row = ws.next_row = y0;
   ws.shift = shift;
+  ws.x_begin = x_begin;
+  ws.x_end = x_end;
 }
 
 void NccCost::next_row_costs(int y, Workspace& ws, float* o) const {
   if (y != ws.next_row || y >= height_)  // (not require(): once per row and shift)
     throw Error("rows of a stream must come in order", "NccCost",
                 "call start_rows first, then next_row_costs for y0, y0 + 1, ...");
-  const int r = radius_, win = 2 * r + 1, wp = width_ + 2 * r;
+  const int r = radius_, win = 2 * r + 1;
+  const int x0 = ws.x_begin, n = ws.x_end - ws.x_begin, wp = n + 2 * r;
   const int shift = ws.shift;
-  const int offset = right_pad_left_ - r - shift;  // padded right column of padded left column 0
+  const int offset = right_pad_left_ - r - shift + x0;  // padded right column of padded left column x0
   const int right_sum_cols = right_padded_.cols - 2 * r;
   int32_t* col = ws.column_sums.data();
   uint32_t* prefix = ws.prefix.data();
   if (y > ws.first_row) {
     // Slide the window down: add padded row y + 2r, remove padded row y - 1.
-    const uint8_t* ln = left_padded_[y + 2 * r];
+    const uint8_t* ln = left_padded_[y + 2 * r] + x0;
     const uint8_t* rn = right_padded_[y + 2 * r] + offset;
-    const uint8_t* lo = left_padded_[y - 1];
+    const uint8_t* lo = left_padded_[y - 1] + x0;
     const uint8_t* ro = right_padded_[y - 1] + offset;
     slide_products(col, ln, rn, lo, ro, wp);
   }
   ws.next_row = y + 1;
-  const int32_t* sl = left_sum_.data() + idx(y) * idx(width_);
-  const float* il = left_inv_norm_.data() + idx(y) * idx(width_);
+  const int32_t* sl = left_sum_.data() + idx(y) * idx(width_) + idx(x0);
+  const float* il = left_inv_norm_.data() + idx(y) * idx(width_) + idx(x0);
   // Right window centre of left pixel x: padded right column x - shift + right_pad_left_, whose
   // window sums sit at index (that column - r) of the right sum arrays.
-  const size_t right_base = idx(y) * idx(right_sum_cols) + idx(right_pad_left_ - shift - r);
+  const size_t right_base = idx(y) * idx(right_sum_cols) + idx(right_pad_left_ - shift - r + x0);
   const int32_t* sr = right_sum_.data() + right_base;
   const float* ir = right_inv_norm_.data() + right_base;
   if (win == 7) {
-    costs_int32_window7(o, col, sl, sr, il, ir, width_);
+    costs_int32_window7(o, col, sl, sr, il, ir, n);
     return;
   }
   // Prefix sums in uint32 with wrap-around: differences of two prefixes are exact as long as
@@ -227,11 +234,11 @@ void NccCost::next_row_costs(int y, Workspace& ws, float* o) const {
   prefix[0] = 0;
   for (int c = 0; c < wp; ++c) prefix[c + 1] = prefix[c] + static_cast<uint32_t>(col[c]);
   if (int32_numerator_) {
-    costs_int32(o, prefix, win, sl, sr, il, ir, width_);
+    costs_int32(o, prefix, win, sl, sr, il, ir, n);
   } else {
-    const double n = static_cast<double>(win) * win;
-    for (int x = 0; x < width_; ++x)
-      o[x] = cost_double(n, static_cast<double>(prefix[x + win] - prefix[x]), sl[x], sr[x], il[x], ir[x]);
+    const double nn = static_cast<double>(win) * win;
+    for (int x = 0; x < n; ++x)
+      o[x] = cost_double(nn, static_cast<double>(prefix[x + win] - prefix[x]), sl[x], sr[x], il[x], ir[x]);
   }
 }
 

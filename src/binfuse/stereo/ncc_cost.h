@@ -55,10 +55,14 @@ class NccCost {
     std::vector<int32_t> column_sums;
     std::vector<uint32_t> prefix;
     int first_row = -1, next_row = -1, shift = 0;  // state of a row stream (start_rows / next_row_costs)
+    int x_begin = 0, x_end = 0;                    // its columns
   };
   // Row stream at one shift: start_rows(y0, s) then next_row_costs for rows y0, y0 + 1, ... in
-  // order (each O(width)); lets callers consume a row while it is in cache.
-  void start_rows(int y0, int shift, Workspace& workspace) const;
+  // order (each O(width)); lets callers consume a row while it is in cache. The stream covers
+  // columns [x_begin, x_end) (x_end < 0: the whole width) and next_row_costs writes x_end - x_begin
+  // costs, those of column x_begin first; the costs do not depend on the column range (all sums
+  // are exact integers), so tiles give the same values as whole rows.
+  void start_rows(int y0, int shift, Workspace& workspace, int x_begin = 0, int x_end = -1) const;
   void next_row_costs(int y, Workspace& workspace, float* row_out) const;
   // Costs of rows [y0, y1) at shift `shift` (must lie in range()) into out[(y - y0) * width + x].
   // Const and thread-safe: different threads use different workspaces.
