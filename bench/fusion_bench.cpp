@@ -118,20 +118,65 @@ void BM_Integrate_binfuse_psdf(benchmark::State& state) {
   set_common_counters(state, d, frames, blocks, sizeof(fusion::PsdfVoxel));
 }
 
-void BM_Integrate_open3d_vbg(benchmark::State& state) {
-  const Dataset& d = dataset(state.range(0));
-  size_t frames = 0, blocks = 0;
+// Open3D's VoxelBlockGrid as fast as it runs (issue 13 item 6): float mm depth wrapped without a
+// copy, GetUniqueBlockCoordinates + Integrate per frame (Open3D's own tutorial loop), OpenMP on
+// all cores (Open3D's default), and a hash map created before the timing with room for the
+// blocks the data needs (it grows by itself when full). The peer used to be built inside the
+// timing with a 400 000-block capacity: Open3D allocates and fills the voxel buffers of the whole
+// capacity up front (400 000 x 512 voxels x 8 bytes = 1.6 GB), which took 1.4 s of the 2.1-2.4 s
+// that the 50 7-Scenes frames took; BM_Open3dVbgSetting keeps that and the other settings tried.
+struct VbgSetting {
+  int capacity;
+  bool time_construction;
+  bool uint16_depth;
+  const char* label;
+};
+
+double open3d_vbg_frames(benchmark::State& state, const Dataset& d, const VbgSetting& s, size_t& blocks) {
+  size_t frames = 0;
   for (auto _ : state) {
+    if (!s.time_construction) state.PauseTiming();
     peers::Open3dTsdfConfig c;
     c.voxel_size_mm = d.voxel_mm;
     c.truncation_mm = d.truncation_mm;
     c.block_resolution = 8;
-    peers::Open3dVoxelBlockGrid grid(c, d.camera, 400000);
-    for (size_t i = 0; i < d.depth.size(); ++i) grid.integrate(d.depth[i], d.poses[i]);
+    c.uint16_depth = s.uint16_depth;
+    auto grid = std::make_unique<peers::Open3dVoxelBlockGrid>(c, d.camera, s.capacity);
+    if (!s.time_construction) state.ResumeTiming();
+    for (size_t i = 0; i < d.depth.size(); ++i) grid->integrate(d.depth[i], d.poses[i]);
     frames += d.depth.size();
-    blocks = grid.num_blocks();
+    blocks = grid->num_blocks();
+    state.PauseTiming();
+    grid.reset();
+    state.ResumeTiming();
   }
+  return static_cast<double>(frames);
+}
+
+void BM_Integrate_open3d_vbg(benchmark::State& state) {
+  const Dataset& d = dataset(state.range(0));
+  size_t blocks = 0;
+  const VbgSetting s{state.range(0) == 0 ? 8000 : 40000, false, false, ""};
+  const auto frames = static_cast<size_t>(open3d_vbg_frames(state, d, s, blocks));
   set_common_counters(state, d, frames, blocks, 8);
+}
+
+// 7-Scenes only; range(0) picks the setting.
+void BM_Open3dVbgSetting(benchmark::State& state) {
+  static const VbgSetting settings[] = {
+      {8000, false, false, "float mm depth, 8000-block map built before the timing (the peer above)"},
+      {400000, true, false, "the old peer: 400000-block map built inside the timing"},
+      {400000, false, false, "400000-block map built before the timing"},
+      {8000, true, false, "8000-block map built inside the timing"},
+      {1000, true, false, "1000-block map built inside the timing (grows by rehashing)"},
+      {8000, false, true, "uint16 mm depth (converted from float in the timing)"},
+  };
+  const VbgSetting& s = settings[state.range(0)];
+  const Dataset& d = seven_scenes();
+  size_t blocks = 0;
+  const auto frames = static_cast<size_t>(open3d_vbg_frames(state, d, s, blocks));
+  set_common_counters(state, d, frames, blocks, 8);
+  state.SetLabel(s.label);
 }
 
 void BM_Integrate_open3d_scalable(benchmark::State& state) {
@@ -167,7 +212,7 @@ void BM_Mesh_open3d_vbg(benchmark::State& state) {
   c.voxel_size_mm = d.voxel_mm;
   c.truncation_mm = d.truncation_mm;
   c.block_resolution = 8;
-  peers::Open3dVoxelBlockGrid grid(c, d.camera, 400000);
+  peers::Open3dVoxelBlockGrid grid(c, d.camera, 8000);
   for (size_t i = 0; i < d.depth.size(); ++i) grid.integrate(d.depth[i], d.poses[i]);
   size_t triangles = 0;
   for (auto _ : state) triangles = grid.extract_mesh().num_triangles();
@@ -180,6 +225,7 @@ void BM_Mesh_open3d_vbg(benchmark::State& state) {
 BENCHMARK(BM_Integrate_binfuse_tsdf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Integrate_binfuse_psdf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Integrate_open3d_vbg)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Open3dVbgSetting)->DenseRange(0, 5)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Integrate_open3d_scalable)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_Mesh_binfuse_tsdf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 // Open3D 0.16's VoxelBlockGrid::ExtractTriangleMesh aborts on the 0.5 mm bin volume

@@ -35,6 +35,8 @@ struct Open3dVoxelBlockGrid::Impl {
   Camera camera;
   open3d::core::Tensor intrinsic;
   std::unique_ptr<open3d::t::geometry::VoxelBlockGrid> grid;
+  cv::Mat_<uint16_t> depth_u16;  // per-frame buffers (reused)
+  cv::Mat_<float> depth_f32;
 };
 
 Open3dVoxelBlockGrid::Open3dVoxelBlockGrid(const Open3dTsdfConfig& config, const Camera& camera, int block_count)
@@ -52,9 +54,25 @@ Open3dVoxelBlockGrid::Open3dVoxelBlockGrid(const Open3dTsdfConfig& config, const
 Open3dVoxelBlockGrid::~Open3dVoxelBlockGrid() = default;
 
 void Open3dVoxelBlockGrid::integrate(const DepthImage& depth_mm, const Pose& T_world_camera) {
-  // Open3D reads float depth images divided by depth_scale: pass mm with scale 1.
-  cv::Mat_<float> contiguous = depth_mm.isContinuous() ? depth_mm : depth_mm.clone();
-  open3d::core::Tensor t(contiguous.ptr<float>(0), open3d::core::Float32, {contiguous.rows, contiguous.cols, 1});
+  // Open3D divides depth by depth_scale: pass mm with scale 1, as float or as uint16 mm (what a
+  // Kinect PNG holds). The tensor wraps the image's memory (no copy).
+  const int64_t rows = depth_mm.rows, cols = depth_mm.cols;
+  if (impl_->config.uint16_depth) {
+    impl_->depth_u16.create(depth_mm.rows, depth_mm.cols);
+    for (int v = 0; v < depth_mm.rows; ++v) {
+      const float* in = depth_mm.ptr<float>(v);
+      uint16_t* out = impl_->depth_u16.ptr<uint16_t>(v);
+      for (int u = 0; u < depth_mm.cols; ++u)
+        out[u] = in[u] > 0.0f && in[u] < 65535.5f ? static_cast<uint16_t>(in[u] + 0.5f) : uint16_t{0};
+    }
+  } else if (!depth_mm.isContinuous()) {
+    impl_->depth_f32 = depth_mm.clone();
+  }
+  void* data = impl_->config.uint16_depth ? static_cast<void*>(impl_->depth_u16.ptr<uint16_t>(0))
+               : depth_mm.isContinuous()  ? const_cast<float*>(depth_mm.ptr<float>(0))
+                                          : static_cast<void*>(impl_->depth_f32.ptr<float>(0));
+  const open3d::core::Tensor t(data, impl_->config.uint16_depth ? open3d::core::UInt16 : open3d::core::Float32,
+                               {rows, cols, 1});
   const open3d::t::geometry::Image depth(t);
   const auto extrinsic = extrinsic_tensor(T_world_camera);
   const auto multiplier = static_cast<float>(impl_->config.truncation_mm / impl_->config.voxel_size_mm);

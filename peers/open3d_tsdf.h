@@ -20,6 +20,7 @@ struct Open3dTsdfConfig {
   double depth_max_mm = 1e6;
   int block_resolution = 8;  // VoxelBlockGrid block edge (binfuse's block_size)
   float weight_threshold = 1.0f;  // ExtractTriangleMesh's weight threshold (Open3D default 3)
+  bool uint16_depth = false;  // VoxelBlockGrid: hand Open3D uint16 mm depth instead of float mm
 };
 
 // t::geometry::VoxelBlockGrid on the CPU ("tsdf" + "weight" float attributes, no colour).

@@ -92,6 +92,14 @@ def fusion_tables(runs):
         out.append("|---|---|---|---|---|")
         out += psdf_rows
         out.append("")
+    settings = [b for b in runs if b["name"].startswith("BM_Open3dVbgSetting/")]
+    if settings:
+        out.append("### Open3D VoxelBlockGrid peer: settings tried (7scenes, 50 frames, all cores)\n")
+        out.append("| setting | Open3D ms/frame |")
+        out.append("|---|---|")
+        for b in settings:
+            out.append(f"| {b.get('label', '')} | {ms(b) / b.get('frames', 1):.1f} |")
+        out.append("")
     out.append("### Mesh extraction (marching cubes over the whole volume)\n")
     out.append("| data | binfuse ms | Open3D VoxelBlockGrid ms | ratio | triangles binfuse / Open3D | grid bytes per allocated voxel (binfuse, incl. hash map) |")
     out.append("|---|---|---|---|---|---|")
