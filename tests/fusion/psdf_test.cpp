@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "binfuse/core/error.h"
@@ -67,6 +68,55 @@ TEST(Psdf, ClosedFormBetaMatchEqualsTheTextbookFormulaOverRandomStates) {
     worst = std::max({worst, std::abs(v.a - a_ref) / a_ref, std::abs(v.b - b_ref) / b_ref});
   }
   EXPECT_LT(worst, 2e-5);  // float rounding of the inputs and of C1, not the formula
+}
+
+TEST(Psdf, ExpOfNonPositiveArgumentsMatchesStdExp) {
+  double worst = 0.0;
+  for (int i = 0; i <= 200000; ++i) {
+    const float x = -87.0f * static_cast<float>(i) / 200000.0f;
+    const double e = std::exp(static_cast<double>(x));
+    worst = std::max(worst, std::abs(exp_nonpositive(x) - e) / e);
+  }
+  EXPECT_LT(worst, 3e-7);
+  EXPECT_FLOAT_EQ(exp_nonpositive(0.0f), 1.0f);
+  EXPECT_GT(exp_nonpositive(-1000.0f), 0.0f);  // clamped at exp(-87), never 0 or NaN
+  EXPECT_LT(exp_nonpositive(-1000.0f), 2e-38f);
+}
+
+TEST(Psdf, BatchUpdateIsBitIdenticalToOneUpdatePerVoxel) {
+  // A block of 512 voxels (a quarter never observed) and 64 pixels whose sigma / pi include the
+  // cases that give no observation (NaN or 0 sigma, NaN pi); each variant through both paths.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  FloatImage sigma(8, 8), pi(8, 8);
+  for (int k = 0; k < 64; ++k) {
+    sigma(k / 8, k % 8) = k % 11 == 0 ? std::nanf("") : (k % 13 == 0 ? 0.0f : 0.05f + 0.5f * u(rng));
+    pi(k / 8, k % 8) = k % 7 == 0 ? std::nanf("") : u(rng);
+  }
+  std::vector<PsdfVoxel> start(512);
+  for (auto& v : start)
+    if (u(rng) > 0.25f) v = {2.0f * u(rng) - 1.0f, 0.01f + u(rng), 0.1f + 20.0f * u(rng), 0.1f + 20.0f * u(rng), 3};
+  std::vector<uint32_t> local, pixel;
+  std::vector<float> sdf;
+  for (uint32_t i = 0; i < 512; i += 1 + static_cast<uint32_t>(u(rng) * 2.0f)) {
+    local.push_back(i);
+    pixel.push_back(static_cast<uint32_t>(u(rng) * 63.99f));
+    sdf.push_back(3.0f * u(rng) - 1.5f);
+  }
+  for (const auto variant : {PsdfVariant::Ours, PsdfVariant::ConstantPi, PsdfVariant::ConstantTau}) {
+    PsdfConfig c = config_with_truncation(1.5);
+    c.variant = variant;
+    const PsdfPolicy policy(c, sigma, pi);
+    std::vector<PsdfVoxel> one = start, batch = start;
+    for (size_t i = 0; i < local.size(); ++i) policy.update(one[local[i]], sdf[i], pixel[i]);
+    policy.update_batch(batch.data(), local.data(), sdf.data(), pixel.data(), local.size());
+    size_t changed = 0;
+    for (size_t i = 0; i < 512; ++i) {
+      ASSERT_EQ(std::memcmp(&one[i], &batch[i], sizeof(PsdfVoxel)), 0) << "voxel " << i;
+      changed += std::memcmp(&one[i], &start[i], sizeof(PsdfVoxel)) != 0 ? 1u : 0u;
+    }
+    EXPECT_GT(changed, 150u);  // the updates did happen
+  }
 }
 
 TEST(Psdf, GuardsKeepTheStateFinite) {

@@ -9,7 +9,11 @@
 //   void update(Voxel& voxel, float sdf_mm, size_t pixel_index) const;
 // where sdf_mm is F clamped to [-t, t] (voxels with F < -t are skipped) and pixel_index is
 // row * width + column of the depth pixel the voxel projects to (so per-pixel sigma and inlier
-// probability maps ride along with the policy).
+// probability maps ride along with the policy). A policy may also have
+//   void update_batch(Voxel* block, const uint32_t* local, const float* sdf_mm,
+//                     const uint32_t* pixel_index, size_t n) const;
+// equivalent to n update() calls on block[local[i]] (distinct voxels of one block); the engine
+// then hands it each block's updates at once (PsdfPolicy vectorises its arithmetic that way).
 //
 // Determinism: every voxel is updated by exactly one task and blocks are allocated in sorted key
 // order, so the grid is bit-identical for any thread count.
@@ -89,10 +93,28 @@ IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const Depth
   const float* depth = depth_mm.ptr<float>(0);
   const size_t depth_stride = depth_mm.step1();
 
+  // A policy with update_batch (PSDF) gets each block's voxel updates as one list: the projection
+  // loop only collects (voxel, F, pixel), and the policy runs its arithmetic over the list in a
+  // form the compiler vectorises. Others (TSDF, two flops per voxel) update in place.
+  constexpr bool kBatched = requires(const Policy& p, typename Policy::Voxel* v, const uint32_t* u, const float* f) {
+    p.update_batch(v, u, f, u, size_t{0});
+  };
+  struct Batch {
+    std::vector<uint32_t> local, pixel;
+    std::vector<float> sdf;
+  };
+  const size_t block_voxels = static_cast<size_t>(bs) * static_cast<size_t>(bs) * static_cast<size_t>(bs);
+  tbb::enumerable_thread_specific<Batch> batches([block_voxels] {
+    Batch b;
+    if constexpr (kBatched) b.local.resize(block_voxels), b.pixel.resize(block_voxels), b.sdf.resize(block_voxels);
+    return b;
+  });
   tbb::enumerable_thread_specific<size_t> updated(0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, slots.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
     size_t& count = updated.local();
+    [[maybe_unused]] Batch& batch = batches.local();
     for (size_t i = r.begin(); i != r.end(); ++i) {
+      [[maybe_unused]] size_t queued = 0;
       typename Policy::Voxel* voxels = grid.block(slots[i]);
       const BlockIndex b = grid.block_indices()[slots[i]];
       const Eigen::Vector3f origin = grid.voxel_centre(b * bs);
@@ -117,12 +139,20 @@ IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const Depth
             float sdf = zd - p.z();
             if (sdf < -t) continue;
             if (sdf > t) sdf = t;
-            policy.update(voxels[local], sdf,
-                          static_cast<size_t>(vi) * static_cast<size_t>(width) + static_cast<size_t>(ui));
+            const size_t pixel = static_cast<size_t>(vi) * static_cast<size_t>(width) + static_cast<size_t>(ui);
+            if constexpr (kBatched) {
+              batch.local[queued] = static_cast<uint32_t>(local);
+              batch.pixel[queued] = static_cast<uint32_t>(pixel);
+              batch.sdf[queued] = sdf;
+              ++queued;
+            } else {
+              policy.update(voxels[local], sdf, pixel);
+            }
             ++count;
           }
         }
       }
+      if constexpr (kBatched) policy.update_batch(voxels, batch.local.data(), batch.sdf.data(), batch.pixel.data(), queued);
     }
   });
   for (size_t c : updated) stats.updated_voxels += c;

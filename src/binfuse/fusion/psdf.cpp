@@ -1,5 +1,7 @@
 #include "binfuse/fusion/psdf.h"
 
+#include <algorithm>
+#include <limits>
 
 #include "binfuse/core/error.h"
 
@@ -23,25 +25,77 @@ void psdf_update(PsdfVoxel& voxel, double F, double tau, double pi, const PsdfCo
 }
 
 PsdfPolicy::PsdfPolicy(const PsdfConfig& config, const FloatImage& sigma_mm, const FloatImage& inlier_probability)
-    : config_(config),
-      constants_(config),
-      constant_tau_(static_cast<float>(config.constant_tau_mm)),
-      constant_pi_(static_cast<float>(config.constant_pi)) {
+    : config_(config), constants_(config), constant_pi_variant_(config.variant == PsdfVariant::ConstantPi) {
   config_.validate();
+  const float* sigma = nullptr;
+  const float* pi = nullptr;
+  size_t pixels = 0;
   if (config_.variant != PsdfVariant::ConstantTau) {
     require(!sigma_mm.empty() && sigma_mm.isContinuous(), "the PSDF needs a geometric sigma map", "sigma map",
             "compute it with the geometry module (SPEC §5) or use the psdf-const-tau variant");
-    sigma_ = sigma_mm.ptr<float>(0);
+    sigma = sigma_mm.ptr<float>(0);
+    pixels = sigma_mm.total();
   }
   if (config_.variant != PsdfVariant::ConstantPi) {
     require(!inlier_probability.empty() && inlier_probability.isContinuous(),
             "the PSDF needs an inlier probability map", "inlier probability map",
             "compute it with the stereo module (SPEC §4) or use the psdf-const-pi variant");
-    pi_ = inlier_probability.ptr<float>(0);
+    pi = inlier_probability.ptr<float>(0);
+    pixels = inlier_probability.total();
   }
-  if (sigma_ != nullptr && pi_ != nullptr)
+  if (sigma != nullptr && pi != nullptr)
     require(sigma_mm.size() == inlier_probability.size(), "sigma and inlier probability maps differ in size",
             "sigma / inlier probability maps", "compute both from the same depth image");
+  const auto tau_constant = static_cast<float>(config_.constant_tau_mm);
+  const float pi_constant =
+      std::min(std::max(static_cast<float>(config_.constant_pi), constants_.pi_lo), constants_.pi_hi);
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  pixel_.resize(2 * pixels);
+  for (size_t i = 0; i < pixels; ++i) {
+    const float tau = sigma != nullptr ? sigma[i] : tau_constant;
+    const float p = pi != nullptr ? pi[i] : pi_constant;
+    const bool usable = tau > 0.0f && tau < inf && !std::isnan(p);
+    pixel_[2 * i] = usable ? std::max(tau * tau, constants_.var_floor) : nan;
+    pixel_[2 * i + 1] = usable ? std::min(std::max(p, constants_.pi_lo), constants_.pi_hi) : nan;
+  }
+}
+
+void PsdfPolicy::update_batch(Voxel* voxels, const uint32_t* local, const float* sdf_mm, const uint32_t* pixel_index,
+                              size_t n) const {
+  constexpr size_t kChunk = 256;
+  alignas(16) float F[kChunk], tau2[kChunk], pi[kChunk], mu[kChunk], s2[kChunk], a[kChunk], b[kChunk];
+  uint32_t slot[kChunk];
+  for (size_t start = 0; start < n; start += kChunk) {
+    const size_t end = std::min(n, start + kChunk);
+    size_t m = 0;
+    for (size_t i = start; i < end; ++i) {
+      const size_t px = 2 * size_t{pixel_index[i]};
+      const float t2 = pixel_[px];
+      if (std::isnan(t2)) continue;  // no observation from this pixel
+      Voxel& v = voxels[local[i]];
+      float p = pixel_[px + 1];
+      if (v.count == 0) {  // first observation: the prior, no posterior to compute
+        psdf_update_prepared(v, sdf_mm[i], t2, p, constants_);
+        continue;
+      }
+      if (constant_pi_variant_) p = std::min(std::max(v.a / (v.a + v.b), constants_.pi_lo), constants_.pi_hi);
+      slot[m] = local[i];
+      F[m] = sdf_mm[i];
+      tau2[m] = t2;
+      pi[m] = p;
+      mu[m] = v.mu, s2[m] = v.sigma2, a[m] = v.a, b[m] = v.b;
+      ++m;
+    }
+    for (size_t j = 0; j < m; ++j) {
+      const PsdfPosterior r = psdf_posterior({mu[j], s2[j], a[j], b[j]}, F[j], tau2[j], pi[j], constants_);
+      mu[j] = r.mu, s2[j] = r.sigma2, a[j] = r.a, b[j] = r.b;
+    }
+    for (size_t j = 0; j < m; ++j) {
+      Voxel& v = voxels[slot[j]];
+      v.mu = mu[j], v.sigma2 = s2[j], v.a = a[j], v.b = b[j];
+      ++v.count;
+    }
+  }
 }
 
 PsdfVariant parse_psdf_variant(const std::string& name) {

@@ -9,8 +9,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <algorithm>
+#include <bit>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "binfuse/core/image.h"
 
@@ -57,6 +59,25 @@ struct PsdfUpdateConstants {
         uniform(static_cast<float>(0.5 / c.truncation_mm)) {}
 };
 
+// exp(x) for x <= 0 to float precision (relative error < 2e-7; Cody-Waite reduction x = n ln 2 + r,
+// |r| <= ln 2 / 2, degree-6 polynomial, 2^n from the exponent bits), in plain arithmetic that the
+// compiler vectorises, where std::exp is a libm call. Below -87 (exp < 2e-38) it returns
+// exp(-87): the Gaussian term is then negligible beside the outlier term it is added to.
+inline float exp_nonpositive(float x) {
+  x = x > -87.0f ? x : -87.0f;
+  const int n = static_cast<int>(x * 1.44269504088896341f - 0.5f);  // round to nearest for x <= 0
+  const auto nf = static_cast<float>(n);
+  const float r = (x - nf * 0.693359375f) + nf * 2.12194440e-4f;
+  float p = 1.9875691500e-4f;
+  p = p * r + 1.3981999507e-3f;
+  p = p * r + 8.3334519073e-3f;
+  p = p * r + 4.1665795894e-2f;
+  p = p * r + 1.6666665459e-1f;
+  p = p * r + 5.0000001201e-1f;
+  p = p * r * r + r + 1.0f;
+  return p * std::bit_cast<float>((n + 127) << 23);
+}
+
 // One PSDF observation step (SPEC §7): F with std tau and prior pi. Inline and in float: it runs
 // once per voxel and view, the inner loop of PSDF fusion.
 //
@@ -67,20 +88,13 @@ struct PsdfUpdateConstants {
 //   K = a b + a C2 + b C1,   D = a b + a C2 (1 + C1) + b C1 (1 + C2) + 2 C1 C2.
 // K and D are sums of positive terms, so float keeps full relative precision where the textbook
 // form f - e / f subtracts two close numbers (and needed double).
-inline void psdf_update(PsdfVoxel& voxel, float F, float tau, float pi, const PsdfUpdateConstants& k) {
-  // Guard 1: pi in [eps, 1 - eps], so the outlier term C2 never vanishes and C1 + C2 > 0 even when
-  // the Gaussian term underflows far from mu.
-  pi = std::min(std::max(pi, k.pi_lo), k.pi_hi);
-  const float tau2 = std::max(tau * tau, k.var_floor);
-  if (voxel.count == 0) {
-    voxel.mu = F;
-    voxel.sigma2 = tau2;
-    voxel.a = k.kappa * pi;
-    voxel.b = k.kappa * (1.0f - pi);
-    voxel.count = 1;
-    return;
-  }
-  const float mu = voxel.mu, sigma2 = std::max(voxel.sigma2, k.var_floor);
+// The posterior of an observed voxel (count > 0) after one observation F with variance tau2 and
+// prior pi already clamped (guard 1): branch-free, so that PsdfPolicy::update_batch vectorises it.
+struct PsdfPosterior {
+  float mu, sigma2, a, b;
+};
+inline PsdfPosterior psdf_posterior(PsdfPosterior v, float F, float tau2, float pi, const PsdfUpdateConstants& k) {
+  const float mu = v.mu, sigma2 = v.sigma2 > k.var_floor ? v.sigma2 : k.var_floor;
   // The Gaussian product with one division: s2 = sigma2 tau2 / (sigma2 + tau2),
   // m = (mu tau2 + F sigma2) / (sigma2 + tau2).
   const float inv_var = 1.0f / (sigma2 + tau2);
@@ -88,14 +102,14 @@ inline void psdf_update(PsdfVoxel& voxel, float F, float tau, float pi, const Ps
   const float m = (mu * tau2 + F * sigma2) * inv_var;
   const float d = F - mu;
   constexpr float kInvSqrt2Pi = 0.3989422804014327f;
-  const float normal = std::exp(-0.5f * d * d * inv_var) * std::sqrt(inv_var) * kInvSqrt2Pi;
+  const float normal = exp_nonpositive(-0.5f * d * d * inv_var) * std::sqrt(inv_var) * kInvSqrt2Pi;
   // Unnormalised mixture weights c1 = pi N(F; mu, sigma2 + tau2), c2 = (1 - pi) U; S = c1 + c2 > 0
   // by guard 1. With C_i = c_i / S the Beta match's K / D = K' / D' for K' = K S^2, D' = D S^2
   // (below), so one reciprocal R = 1 / (S D') gives both 1 / S = D' R and K / D = K' S R.
   const float c1 = pi * normal;
   const float c2 = (1.0f - pi) * k.uniform;
   const float S = c1 + c2;
-  const float a = voxel.a, b = voxel.b;
+  const float a = v.a, b = v.b;
   const float abS2 = a * b * S * S;
   const float K2 = abS2 + (a * c2 + b * c1) * S;
   const float D2 = abS2 + a * c2 * (S + c1) + b * c1 * (S + c2) + 2.0f * c1 * c2;
@@ -105,17 +119,40 @@ inline void psdf_update(PsdfVoxel& voxel, float F, float tau, float pi, const Ps
   const float mu_new = C1 * m + C2 * mu;
   // Guard 4: the variance of a mixture is >= 0 in exact arithmetic; rounding can make it slightly
   // negative, and it must never collapse below the sensor floor.
-  const float s2_new = std::max(C1 * (s2 + m * m) + C2 * (sigma2 + mu * mu) - mu_new * mu_new, k.var_floor);
+  const float mixture_var = C1 * (s2 + m * m) + C2 * (sigma2 + mu * mu) - mu_new * mu_new;
+  const float s2_new = mixture_var > k.var_floor ? mixture_var : k.var_floor;
   // Guards 2 and 3: K, D > 0 whenever a, b > 0; a degenerate result keeps a and b.
   const float ratio = K2 * S * R;
   const float a_new = (a + C1) * ratio, b_new = (b + C2) * ratio;
-  if (a_new > 0.0f && b_new > 0.0f && std::isfinite(a_new) && std::isfinite(b_new)) {
-    voxel.a = a_new;
-    voxel.b = b_new;
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  // Bitwise &, not &&: no branch, so the loop over a batch vectorises.
+  const bool ok = (a_new > 0.0f) & (b_new > 0.0f) & (a_new < kInf) & (b_new < kInf);
+  return {mu_new, s2_new, ok ? a_new : a, ok ? b_new : b};
+}
+
+// One step with tau2 = max(tau^2, var_floor) and pi already clamped to [pi_lo, pi_hi].
+inline void psdf_update_prepared(PsdfVoxel& voxel, float F, float tau2, float pi, const PsdfUpdateConstants& k) {
+  if (voxel.count == 0) {
+    voxel.mu = F;
+    voxel.sigma2 = tau2;
+    voxel.a = k.kappa * pi;
+    voxel.b = k.kappa * (1.0f - pi);
+    voxel.count = 1;
+    return;
   }
-  voxel.mu = mu_new;
-  voxel.sigma2 = s2_new;
+  const PsdfPosterior p = psdf_posterior({voxel.mu, voxel.sigma2, voxel.a, voxel.b}, F, tau2, pi, k);
+  voxel.mu = p.mu;
+  voxel.sigma2 = p.sigma2;
+  voxel.a = p.a;
+  voxel.b = p.b;
   ++voxel.count;
+}
+
+inline void psdf_update(PsdfVoxel& voxel, float F, float tau, float pi, const PsdfUpdateConstants& k) {
+  // Guard 1: pi in [eps, 1 - eps], so the outlier term C2 never vanishes and C1 + C2 > 0 even when
+  // the Gaussian term underflows far from mu.
+  pi = std::min(std::max(pi, k.pi_lo), k.pi_hi);
+  psdf_update_prepared(voxel, F, std::max(tau * tau, k.var_floor), pi, k);
 }
 
 // The same step with the configuration (for tests and one-off updates).
@@ -130,27 +167,30 @@ class PsdfPolicy {
   PsdfPolicy(const PsdfConfig& config, const FloatImage& sigma_mm, const FloatImage& inlier_probability);
 
   void update(Voxel& voxel, float sdf_mm, size_t pixel_index) const {
-    float tau = constant_tau_;
-    if (sigma_ != nullptr) {
-      tau = sigma_[pixel_index];
-      if (!(tau > 0.0f && tau < std::numeric_limits<float>::infinity())) return;  // also rejects NaN
-    }
-    float pi;
-    if (pi_ != nullptr) {
-      pi = pi_[pixel_index];
-      if (std::isnan(pi)) return;
-    } else {  // ConstantPi: the voxel's own inlier ratio (the plain Vogiatzis filter)
-      pi = voxel.count > 0 ? voxel.a / (voxel.a + voxel.b) : constant_pi_;
-    }
-    psdf_update(voxel, sdf_mm, tau, pi, constants_);
+    const float tau2 = pixel_[2 * pixel_index];
+    if (std::isnan(tau2)) return;  // no sigma or no inlier probability at this pixel
+    float pi = pixel_[2 * pixel_index + 1];
+    if (constant_pi_variant_)  // the voxel's own inlier ratio (the plain Vogiatzis filter)
+      pi = voxel.count > 0 ? std::min(std::max(voxel.a / (voxel.a + voxel.b), constants_.pi_lo), constants_.pi_hi) : pi;
+    psdf_update_prepared(voxel, sdf_mm, tau2, pi, constants_);
   }
+
+  // The same updates for n voxels of one block (local indices distinct), the form the integration
+  // engine calls: the per-pixel look-ups and first observations run one by one, the posterior of
+  // the observed voxels over structure-of-arrays in a loop the compiler vectorises. Bit-identical
+  // to calling update() n times.
+  void update_batch(Voxel* voxels, const uint32_t* local, const float* sdf_mm, const uint32_t* pixel_index,
+                    size_t n) const;
 
  private:
   PsdfConfig config_;
   PsdfUpdateConstants constants_;
-  float constant_tau_ = 0.5f, constant_pi_ = 0.5f;
-  const float* sigma_ = nullptr;  // null for ConstantTau
-  const float* pi_ = nullptr;     // null for ConstantPi
+  bool constant_pi_variant_ = false;
+  // Per pixel (tau^2, pi), interleaved so that a voxel's update reads one cache line: tau^2 =
+  // max(tau, sigma floor)^2 from the sigma map (ConstantTau: constant_tau_mm), pi clamped (guard 1)
+  // from the inlier probability map (ConstantPi: constant_pi, used for first observations);
+  // tau^2 = NaN where the pixel gives no observation.
+  std::vector<float> pixel_;
 };
 
 // Marching-cubes adapter (SPEC §8): an edge yields a vertex only when both voxels have converged,
