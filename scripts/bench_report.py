@@ -154,8 +154,10 @@ def pose_rows(runs):
 
 
 def sim_rows(runs, context):
-    """Issue 3's simulator figures: the full-scale view against its 3 s requirement, 0.5 scale per view,
-    the whole 88-view bin at 0.5 scale, and the renderer's rays/s against Embree's single-ray ceiling."""
+    """The simulator's figures: the generator's full-scale view (pattern, projector-off and sprayed
+    pairs, both matchers, visibility) against issue 13's 1.2 s budget, the render + matcher view against
+    issue 3's 3 s requirement, 0.5 scale per view, the whole 88-view bin at 0.5 scale, the stages of a
+    full-scale view, and the renderer's rays/s against Embree's single-ray ceiling."""
     by = {b["name"].split("/min_time")[0].split("/iterations")[0].split("/real_time")[0]: b for b in runs}
 
     def row(key, what, need=None, per=1):
@@ -164,33 +166,43 @@ def sim_rows(runs, context):
             return None
         wall, cpu = ms(b) / 1e3 / per, b["cpu_time"] * {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[
             b.get("time_unit", "ns")] / per
-        verdict = "" if need is None else (" (pass)" if wall < need else " (over)")
+        verdict = "" if need is None else (" (pass)" if wall <= need else " (over)")
         rays = b.get("rays_per_s")
-        return (f"| {what} | {'' if need is None else f'< {need:g} s'} | {wall:.2f} s{verdict} | {cpu:.2f} s | "
+        return (f"| {what} | {'' if need is None else f'<= {need:g} s'} | {wall:.2f} s{verdict} | {cpu:.2f} s | "
                 f"{'' if rays is None else f'{rays / 1e6:.2f} M/s'} |")
 
-    rows = [row("BM_ViewPatternPairAndMatcher/100/0", "view, full scale, top-centre: render L+R pattern + matcher", 3.0),
-            row("BM_ViewPatternPairAndMatcher/100/40", "view, full scale, inclined (view 40)", 3.0),
+    rows = [row("BM_GeneratorViewComplete/100/40", "generator view, full scale, inclined (view 40, 256 shifts): "
+                "pattern, projector-off and sprayed pairs, 2 matchers, visibility, realism (issue 13)", 1.2),
+            row("BM_GeneratorViewComplete/100/0", "generator view, full scale, top-centre (issue 13)", 1.2),
+            row("BM_GeneratorViewComplete/50/40", "generator view, 0.5 scale, inclined"),
+            row("BM_ViewPatternPairAndMatcher/100/0", "view, full scale, top-centre: render L+R pattern + matcher (issue 3)", 3.0),
+            row("BM_ViewPatternPairAndMatcher/100/40", "view, full scale, inclined (view 40) (issue 3)", 3.0),
             row("BM_ViewPatternPairAndMatcher/50/0", "view, 0.5 scale, top-centre"),
             row("BM_ViewPatternPairAndMatcher/50/40", "view, 0.5 scale, inclined"),
-            row("BM_RenderOnly", "render only (L+R, full scale, inclined)"),
+            row("BM_RenderOnly", "render only (L+R pattern pair, full scale, inclined)"),
             row("BM_EmbreeSingleRayCeiling", "Embree ceiling: rtcIntersect1 camera rays, same scene and view, no shading"),
-            row("BM_GeneratorViewComplete/100", "generator view, full scale (pattern, off, sprayed pairs, 2 matchers, visibility)"),
-            row("BM_GeneratorViewComplete/50", "generator view, 0.5 scale"),
             row("BM_WholeBin88ViewsHalfScale", "whole full bin: pile + 88 views at 0.5 scale, written to disk"),
             row("BM_WholeBin88ViewsHalfScale", "the same, per view", per=88)]
     rows = [r for r in rows if r]
     if not rows:
         return []
-    out = ["### issue 3: simulator time per view, per bin, rays per second\n",
-           "| what | required | wall | calling-thread CPU | rays/s |", "|---|---|---|---|---|"] + rows + [""]
+    out = ["### simulator time per view, per bin, rays per second\n",
+           "| what | budget | wall | calling-thread CPU | rays/s |", "|---|---|---|---|---|"] + rows + [""]
+    stages = by.get("BM_GeneratorViewStages")
+    if stages:
+        parts = [("render_s", "render (both cameras, all three pairs, sensor)"), ("matcher_s", "one matcher"),
+                 ("matcher_1thread_s", "one matcher on one thread"),
+                 ("two_matchers_concurrent_s", "raw and sprayed matchers side by side"),
+                 ("visibility_s", "visibility"), ("mask_s", "right-visible mask"), ("realism_s", "realism")]
+        out.append("Stages of the full-scale inclined view, each timed on its own (wall): " + "; ".join(
+            f"{what} {stages[k]:.2f} s" for k, what in parts if k in stages) + ".\n")
     load = ", ".join(f"{x:.1f}" for x in context.get("load_avg", [])) or "n/a"
     render, ceiling = by.get("BM_RenderOnly"), by.get("BM_EmbreeSingleRayCeiling")
     if render and ceiling and render.get("rays_per_s") and ceiling.get("rays_per_s"):
         out.append(f"The renderer (camera, shadow and mirror rays of both cameras, with shading) runs at "
                    f"{100 * render['rays_per_s'] / ceiling['rays_per_s']:.0f} % of Embree's own single-ray rate for "
                    f"bare camera rays on the same scene ({render['rays_per_s'] / 1e6:.2f} vs "
-                   f"{ceiling['rays_per_s'] / 1e6:.2f} M rays/s; the rest is shading). The 3 s requirement is for "
+                   f"{ceiling['rays_per_s'] / 1e6:.2f} M rays/s; the rest is shading). Budgets are for "
                    f"the 2-core machine to itself: wall times grow with the load average of the run ({load}), "
                    f"the calling-thread CPU much less (see docs/simulator.md, Performance).\n")
     return out

@@ -6,6 +6,9 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "binfuse/core/error.h"
 
@@ -53,6 +56,73 @@ ShiftRange shift_range_for_bin(const StereoRig& rig, const Pose& T_world_left, c
   return shift_range_for_depths(rig, z_min, z_max);
 }
 
+namespace {
+
+// Integer sums over the (2r+1)^2 window of left pixels L (first column lx) and the right pixels
+// A = right(x0 + i), B = right(x0 + i + 1) beside them.
+struct WindowSums {
+  int64_t a = 0, b = 0, la = 0, lb = 0, aa = 0, bb = 0, ab = 0;
+};
+
+WindowSums window_sums_scalar(const GrayImage& left, const GrayImage& right, int y, int r, int lx, int x0) {
+  const int n = 2 * r + 1;
+  WindowSums s;
+  for (int j = -r; j <= r; ++j) {
+    const uint8_t* lrow = left[y + j] + lx;
+    const uint8_t* rrow = right[y + j] + x0;
+    for (int i = 0; i < n; ++i) {
+      const int64_t l = lrow[i], av = rrow[i], bv = rrow[i + 1];
+      s.a += av, s.b += bv, s.la += l * av, s.lb += l * bv, s.aa += av * av, s.bb += bv * bv, s.ab += av * bv;
+    }
+  }
+  return s;
+}
+
+#ifdef __SSE2__
+int64_t horizontal_sum(__m128i v) {
+  v = _mm_add_epi32(v, _mm_shuffle_epi32(v, 0x4E));
+  v = _mm_add_epi32(v, _mm_shuffle_epi32(v, 0xB1));
+  return _mm_cvtsi128_si32(v);
+}
+
+// The same sums, eight columns at a time (windows up to 8 wide; integer arithmetic, so equal to
+// the scalar sums). Reads 8 bytes from lx and 9 from x0 in every row.
+WindowSums window_sums_sse2(const GrayImage& left, const GrayImage& right, int y, int r, int lx, int x0) {
+  const int n = 2 * r + 1;
+  alignas(16) int16_t lanes[8];
+  for (int i = 0; i < 8; ++i) lanes[i] = static_cast<int16_t>(i < n ? -1 : 0);
+  const __m128i mask = _mm_load_si128(reinterpret_cast<const __m128i*>(lanes));
+  const __m128i zero = _mm_setzero_si128(), ones = _mm_set1_epi16(1);
+  __m128i a = zero, b = zero, la = zero, lb = zero, aa = zero, bb = zero, ab = zero;
+  const auto load = [&](const uint8_t* p) {
+    return _mm_and_si128(_mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)), zero), mask);
+  };
+  for (int j = -r; j <= r; ++j) {
+    const __m128i lv = load(left[y + j] + lx), av = load(right[y + j] + x0), bv = load(right[y + j] + x0 + 1);
+    a = _mm_add_epi32(a, _mm_madd_epi16(av, ones));
+    b = _mm_add_epi32(b, _mm_madd_epi16(bv, ones));
+    la = _mm_add_epi32(la, _mm_madd_epi16(lv, av));
+    lb = _mm_add_epi32(lb, _mm_madd_epi16(lv, bv));
+    aa = _mm_add_epi32(aa, _mm_madd_epi16(av, av));
+    bb = _mm_add_epi32(bb, _mm_madd_epi16(bv, bv));
+    ab = _mm_add_epi32(ab, _mm_madd_epi16(av, bv));
+  }
+  WindowSums s;
+  s.a = horizontal_sum(a), s.b = horizontal_sum(b), s.la = horizontal_sum(la), s.lb = horizontal_sum(lb);
+  s.aa = horizontal_sum(aa), s.bb = horizontal_sum(bb), s.ab = horizontal_sum(ab);
+  return s;
+}
+#endif
+
+WindowSums window_sums(const GrayImage& left, const GrayImage& right, int y, int r, int lx, int x0) {
+#ifdef __SSE2__
+  if (r <= 3 && lx + 8 <= left.cols && x0 + 9 <= right.cols) return window_sums_sse2(left, right, y, r, lx, x0);
+#endif
+  return window_sums_scalar(left, right, y, r, lx, x0);
+}
+
+}  // namespace
+
 void refine_shifts(const GrayImage& left, const GrayImage& right, const MatcherConfig& config,
                    FloatImage& shift) {
   if (config.refine_iterations == 0) return;
@@ -91,21 +161,11 @@ void refine_shifts(const GrayImage& left, const GrayImage& right, const MatcherC
         const double f = first - x0f;
         if (x0 != x0_sums) {
           x0_sums = x0;
-          int64_t sa = 0, sb = 0, sla = 0, slb = 0, saa = 0, sbb = 0, sab = 0;
-          for (int j = -r; j <= r; ++j) {
-            const uint8_t* lrow = left[y + j] + (x - r);
-            const uint8_t* rrow = right[y + j] + x0;
-            int32_t ra = 0, rb = 0, rla = 0, rlb = 0, raa = 0, rbb = 0, rab = 0;
-            for (int i = 0; i < n; ++i) {
-              const int32_t l = lrow[i], av = rrow[i], bv = rrow[i + 1];
-              ra += av, rb += bv, rla += l * av, rlb += l * bv, raa += av * av, rbb += bv * bv, rab += av * bv;
-            }
-            sa += ra, sb += rb, sla += rla, slb += rlb, saa += raa, sbb += rbb, sab += rab;
-          }
-          const int64_t sg = sb - sa;                   // sum of gradients
-          den_k = k * (sbb - 2 * sab + saa) - sg * sg;  // >= 0 (Cauchy-Schwarz)
-          n0 = k * ((slb - sla) - (sab - saa)) - sg * (sum_l - sa);
-          n1 = sg * sg - k * ((sbb - sab) - (sab - saa));
+          const WindowSums ws = window_sums(left, right, y, r, x - r, x0);
+          const int64_t sg = ws.b - ws.a;                      // sum of gradients
+          den_k = k * (ws.bb - 2 * ws.ab + ws.aa) - sg * sg;  // >= 0 (Cauchy-Schwarz)
+          n0 = k * ((ws.lb - ws.la) - (ws.ab - ws.aa)) - sg * (sum_l - ws.a);
+          n1 = sg * sg - k * ((ws.bb - ws.ab) - (ws.ab - ws.aa));
         }
         if (den_k == 0) { ok = false; break; }  // flat gradient: no step
         s -= (static_cast<double>(n0) + f * static_cast<double>(n1)) / static_cast<double>(den_k);
