@@ -201,17 +201,23 @@ TEST(TruthSensorVisibility, ShadowAndRightCameraOcclusionLeaveTheTruthOnlyUnderT
   std::vector<int32_t> drawn_labels;
   sample_surface(box_mesh(kPlate), std::vector<int32_t>(12, 1), kSpacing, TruthConfig{}.seed, drawn, drawn_labels);
   ASSERT_EQ(drawn.size(), new_rule.samples_drawn);
-  double drawn_new = 0, drawn_old = 0;
+  double drawn_new = 0, drawn_old = 0, drawn_lit = 0;
   for (const auto& p : drawn) {
     if (!on_top(p)) continue;
     const double x = p.x();
     const bool all_three = x < r.right_hidden || x > r.projector_shadow;
     drawn_new += all_three;
     drawn_old += all_three || (x < r.left_hidden) || (x > kWallX1 && x <= r.projector_shadow);
+    drawn_lit += all_three || (x < r.left_hidden);
   }
   EXPECT_NEAR(count_top(new_rule), drawn_new, 80.0) << "new rule against the drawn samples in the analytic regions";
   EXPECT_GE(count_top(old_rule), drawn_old - 80.0);
   EXPECT_LE(count_top(old_rule), drawn_old + lenient);
+  // The sensor rule's stages (over all samples, sides and bottom included): the left camera's exact
+  // ray keeps the old rule's analytic set without its pixel leniency and without the plate's sides,
+  // the projector then drops its shadow.
+  EXPECT_NEAR(static_cast<double>(new_rule.samples_seen_left_exact), drawn_old, 80.0);
+  EXPECT_NEAR(static_cast<double>(new_rule.samples_lit), drawn_lit, 80.0);
   EXPECT_EQ(old_rule.samples_seen_left, old_rule.samples.size());
   EXPECT_EQ(new_rule.samples_seen_left, old_rule.samples.size()) << "both runs see the same left-camera set";
   EXPECT_EQ(new_rule.samples_drawn, old_rule.samples_drawn);

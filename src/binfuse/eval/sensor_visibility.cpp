@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <atomic>
 #include <cmath>
 #include <string>
 
@@ -68,9 +69,9 @@ void OcclusionScene::segments_free(const Eigen::Vector3f* origins, const Eigen::
   }
 }
 
-void keep_seen_by_eye(const OcclusionScene& scene, const std::vector<Eigen::Vector3f>& points,
-                      const std::vector<Eigen::Vector3f>& normals, const Eigen::Vector3d& reference_viewpoint,
-                      const Eye& eye, const LineOfSightConfig& config, std::vector<uint8_t>& keep) {
+size_t keep_seen_by_eye(const OcclusionScene& scene, const std::vector<Eigen::Vector3f>& points,
+                        const std::vector<Eigen::Vector3f>& normals, const Eigen::Vector3d& reference_viewpoint,
+                        const Eye& eye, const LineOfSightConfig& config, std::vector<uint8_t>& keep) {
   require(normals.size() == points.size() && keep.size() == points.size(),
           "points, normals and flags must have one entry per sample (" + std::to_string(points.size()) + ", " +
               std::to_string(normals.size()) + ", " + std::to_string(keep.size()) + ")",
@@ -82,6 +83,7 @@ void keep_seen_by_eye(const OcclusionScene& scene, const std::vector<Eigen::Vect
   const Eigen::Vector3f reference = reference_viewpoint.cast<float>();
   const auto offset = static_cast<float>(config.surface_offset_mm);
   constexpr size_t kChunk = 2048;
+  std::atomic<size_t> rays{0};
   tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), kChunk), [&](const tbb::blocked_range<size_t>& r) {
     // Cheap tests first (front, image, facing); rays only for the points that pass them.
     std::vector<size_t> index;
@@ -108,7 +110,9 @@ void keep_seen_by_eye(const OcclusionScene& scene, const std::vector<Eigen::Vect
     std::vector<uint8_t> open(index.size(), 0);
     scene.segments_free(origins.data(), ends.data(), index.size(), open.data());
     for (size_t j = 0; j < index.size(); ++j) keep[index[j]] = open[j];
+    rays.fetch_add(index.size(), std::memory_order_relaxed);
   });
+  return rays.load();
 }
 
 }  // namespace binfuse::eval

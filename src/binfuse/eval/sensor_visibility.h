@@ -54,8 +54,9 @@ struct LineOfSightConfig {
 // front of the eye (and inside its image for a camera), the eye is on the side of the surface that
 // faces `reference_viewpoint` (the left camera centre: the side the left camera measured; normals
 // need not be oriented), and the segment from the offset point to the eye centre is free.
-// points, normals and keep have one entry per sample; TBB-parallel, rays batched.
-void keep_seen_by_eye(const OcclusionScene& scene, const std::vector<Eigen::Vector3f>& points,
+// points, normals and keep have one entry per sample; TBB-parallel, rays batched. Returns the
+// number of rays cast.
+size_t keep_seen_by_eye(const OcclusionScene& scene, const std::vector<Eigen::Vector3f>& points,
                       const std::vector<Eigen::Vector3f>& normals, const Eigen::Vector3d& reference_viewpoint,
                       const Eye& eye, const LineOfSightConfig& config, std::vector<uint8_t>& keep);
 

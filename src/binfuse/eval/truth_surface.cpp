@@ -154,7 +154,10 @@ void keep_seen_samples(const io::RobiScene& scene, const std::vector<size_t>& vi
   const auto start = std::chrono::steady_clock::now();
   const size_t n = truth.samples.size();
   const bool sensor = config.visibility == TruthVisibility::sensor;
-  std::vector<uint8_t> left_seen(n, 0), observed(n, 0), todo(n, 1), seen(n, 0);
+  // Per sample, whether some view passed each stage of the rule so far (the stages are nested, so
+  // the counts are exact although an observed sample is not tested again): the left camera's
+  // pixel test, then its exact ray, then the projector's, then the right camera's (= observed).
+  std::vector<uint8_t> left_seen(n, 0), left_exact(n, 0), lit(n, 0), observed(n, 0), todo(n, 1), seen(n, 0);
   std::unique_ptr<OcclusionScene> occluders;
   SensorPoses poses;
   if (sensor) {
@@ -164,6 +167,11 @@ void keep_seen_samples(const io::RobiScene& scene, const std::vector<size_t>& vi
   }
   const nlohmann::json sim_views = sim.value("views", nlohmann::json::array());
   const LineOfSightConfig line_of_sight{config.ray_offset_mm};
+  auto mark = [n](const std::vector<uint8_t>& pass, std::vector<uint8_t>& ever) {
+    for (size_t i = 0; i < n; ++i)
+      if (pass[i]) ever[i] = 1;
+  };
+  size_t rays = 0;
   for (size_t v : views) {
     const std::string& name = scene.views[v].name;
     // The exact depth is rendered from the true pose (recorded poses may carry calibration noise).
@@ -172,33 +180,42 @@ void keep_seen_samples(const io::RobiScene& scene, const std::vector<size_t>& vi
       if (sv.value("name", std::string()) == name && sv.contains("T_world_left_true"))
         T_world_left = io::pose_from_json(sv["T_world_left_true"], "Sim/scene.json " + name);
     left_camera_test(scene, name, T_world_left, config, truth, todo, seen);
-    for (size_t i = 0; i < n; ++i)
-      if (seen[i]) left_seen[i] = 1;
+    mark(seen, left_seen);
     if (sensor) {
+      // The same exact test for all three eyes. The left camera's ray also drops what its pixel test
+      // lets through: surface up to a pixel behind an occluding edge and, within the depth
+      // tolerance of a visible edge, faces turned away from the camera.
       const Eigen::Vector3d left_centre = T_world_left.translation();
-      keep_seen_by_eye(*occluders, truth.samples, normals, left_centre,
-                       Eye{T_world_left * poses.T_left_projector, nullptr}, line_of_sight, seen);
-      keep_seen_by_eye(*occluders, truth.samples, normals, left_centre,
-                       Eye{T_world_left * poses.T_left_right[v], &scene.rig.right}, line_of_sight, seen);
+      rays += keep_seen_by_eye(*occluders, truth.samples, normals, left_centre, Eye{T_world_left, &scene.rig.left},
+                               line_of_sight, seen);
+      mark(seen, left_exact);
+      rays += keep_seen_by_eye(*occluders, truth.samples, normals, left_centre,
+                               Eye{T_world_left * poses.T_left_projector, nullptr}, line_of_sight, seen);
+      mark(seen, lit);
+      rays += keep_seen_by_eye(*occluders, truth.samples, normals, left_centre,
+                               Eye{T_world_left * poses.T_left_right[v], &scene.rig.right}, line_of_sight, seen);
     }
     for (size_t i = 0; i < n; ++i)
       if (seen[i]) observed[i] = 1, todo[i] = 0;
   }
   size_t out = 0;
-  truth.samples_seen_left = 0;
-  for (size_t i = 0; i < n; ++i) {
-    truth.samples_seen_left += left_seen[i];
+  auto count = [](const std::vector<uint8_t>& f) { return static_cast<size_t>(std::count(f.begin(), f.end(), 1)); };
+  truth.samples_seen_left = count(left_seen);
+  truth.samples_seen_left_exact = sensor ? count(left_exact) : 0;
+  truth.samples_lit = sensor ? count(lit) : 0;
+  for (size_t i = 0; i < n; ++i)
     if (observed[i]) {
       truth.samples[out] = truth.samples[i];
       truth.sample_labels[out] = truth.sample_labels[i];
       ++out;
     }
-  }
   truth.samples.resize(out);
   truth.sample_labels.resize(out);
   truth.visibility = config.visibility;
-  spdlog::debug("truth visibility ({}): {} drawn, {} seen by the left camera, {} observed; {:.2f} s for {} views",
-                to_string(config.visibility), n, truth.samples_seen_left, out,
+  spdlog::debug("truth visibility ({}): {} drawn, {} pass the left camera's pixel test, {} its exact ray, {} also lit "
+                "by the projector, {} also seen by the right camera (observed); {} rays, {:.2f} s for {} views",
+                to_string(config.visibility), n, truth.samples_seen_left, truth.samples_seen_left_exact,
+                truth.samples_lit, out, rays,
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), views.size());
 }
 

@@ -36,16 +36,18 @@ struct TruthConfig {
   // same object (Sim/Mask) at a depth (Sim/Exact_Depth) within this tolerance plus one pixel
   // footprint (depth / fx) of the sample's depth.
   double seen_tolerance_mm = 0.5;
-  // SPEC §9: sensor (default) also asks, in the same view, for the right camera and the projector:
-  // exact occlusion rays from the sample (offset by ray_offset_mm along its normal, turned to the
-  // left camera) to the eye's centre against the true meshes (objects and bin; the table lies below
-  // the bin floor and cannot cut a ray from a part to an eye above it), the sample in front of the
-  // eye, inside the right image, and on the side of the surface facing the left camera. Poses: the
-  // right camera from the view's right-image cam_pose relative to the left one, else the rig's
-  // baseline along x; the projector from Sim/scene.json "T_left_projector" (4x4 row-major, mm), else
-  // the simulator's convention (half the baseline along the left camera's x axis, as the Ensenso's
-  // projector sits between its cameras). Both are applied to the left camera's true pose.
-  // Simulated scenes only: the real truth (TSDF of GT_Depth_Raw) was scanned through the sensor.
+  // Which eyes must see a sample in one view. left: the pixel test above (the old rule). sensor
+  // (default, SPEC §9): the pixel test and, in the same view, one exact test for the left camera,
+  // the right camera and the projector: an occlusion ray from the sample (offset by ray_offset_mm
+  // along its normal, turned to the left camera) to the eye's centre against the true meshes
+  // (objects and bin; the table lies below the bin floor and cannot cut a ray from a part to an
+  // eye above it), the sample in front of the eye, inside the camera's image, and on the side of
+  // the surface facing the left camera. Poses: the right camera from the view's right-image
+  // cam_pose relative to the left one, else the rig's baseline along x; the projector from
+  // Sim/scene.json "T_left_projector" (4x4 row-major, mm), else the simulator's convention (half
+  // the baseline along the left camera's x axis: the Ensenso's projector sits between its
+  // cameras). Both are applied to the left camera's true pose. Simulated scenes only: the real
+  // truth (TSDF of GT_Depth_Raw) was scanned through the sensor already.
   TruthVisibility visibility = TruthVisibility::sensor;
   double ray_offset_mm = 0.01;      // the simulator's shadow rays start 0.01 mm off the surface too
   uint64_t seed = 1;                // sample positions are deterministic for a seed
@@ -57,7 +59,7 @@ struct TruthConfig {
 };
 
 struct TruthSurface {
-  std::string source;  // "simulation (exact meshes)" or "TSDF of GT_Depth_Raw"
+  std::string source;  // "simulation (exact meshes; seen by ...)" or "TSDF of GT_Depth_Raw"
   std::unique_ptr<ClosestPointSurface> surface;  // labels: 0 bin / background, k = Object_k
   std::vector<Eigen::Vector3f> samples;          // object surface seen in >= 1 view, world mm
   std::vector<int32_t> sample_labels;            // object of each sample
@@ -65,6 +67,9 @@ struct TruthSurface {
   // Simulated scenes: drawn samples the left camera sees in >= 1 view (the count of the old rule,
   // whatever `visibility` is; equal to samples.size() under TruthVisibility::left).
   size_t samples_seen_left = 0;
+  // Sensor rule, for diagnosis: drawn samples that in some view also pass the left camera's exact
+  // ray (samples_seen_left_exact), and then the projector's too (samples_lit); 0 under the left rule.
+  size_t samples_seen_left_exact = 0, samples_lit = 0;
   TruthVisibility visibility = TruthVisibility::sensor;  // the rule `samples` were kept by
   std::string sensor_poses_source;               // where the right camera and projector poses came from
   std::vector<std::string> views;                // views whose visibility counted
