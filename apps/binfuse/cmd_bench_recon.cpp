@@ -143,6 +143,7 @@ nlohmann::json work_configuration(const BenchArgs& a) {
           {"scale", a.scale},
           {"voxel_size_mm", a.config.grid.voxel_size_mm},
           {"truncation_mm", a.config.integration.truncation_mm},
+          {"sdf_distance", fusion::to_string(a.config.integration.distance)},
           {"parts", chosen_parts(a.parts)},
           {"full_bins", a.full_bins},
           {"low_bins", a.low_bins},

@@ -32,6 +32,12 @@ const std::vector<Field>& fields() {
       field<double>("--truncation-mm", "truncation_mm", [](FuseConfig& c) -> double& { return c.integration.truncation_mm; }),
       field<double>("--depth-min-mm", "depth_min_mm", [](FuseConfig& c) -> double& { return c.integration.depth_min_mm; }),
       field<double>("--depth-max-mm", "depth_max_mm", [](FuseConfig& c) -> double& { return c.integration.depth_max_mm; }),
+      Field{"--sdf-distance", "sdf_distance",
+            [](const nlohmann::json& j, FuseConfig& c) {
+              c.integration.distance = fusion::sdf_distance_from_string(j.get<std::string>(), "sdf_distance");
+            },
+            [](const FuseConfig& c) { return nlohmann::json(fusion::to_string(c.integration.distance)); }},
+      field<double>("--max-incidence-deg", "max_incidence_deg", [](FuseConfig& c) -> double& { return c.integration.max_incidence_deg; }),
       field<double>("--max-weight", "max_weight", [](FuseConfig& c) -> double& { return c.tsdf.max_weight; }),
       field<double>("--weight-threshold", "weight_threshold", [](FuseConfig& c) -> double& { return c.tsdf.weight_threshold; }),
       field<double>("--kappa", "kappa", [](FuseConfig& c) -> double& { return c.psdf.kappa; }),
@@ -59,6 +65,14 @@ void add_fuse_flags(CLI::App& sub, FuseConfig& c) {
   sub.add_option("--truncation-mm", c.integration.truncation_mm, "truncation distance t, mm")->capture_default_str();
   sub.add_option("--depth-min-mm", c.integration.depth_min_mm, "ignore depths at or below, mm")->capture_default_str();
   sub.add_option("--depth-max-mm", c.integration.depth_max_mm, "ignore depths above, mm")->capture_default_str();
+  sub.add_option_function<std::string>(
+         "--sdf-distance",
+         [&c](const std::string& name) { c.integration.distance = fusion::sdf_distance_from_string(name, "--sdf-distance"); },
+         "projective (F = Z(u) - z, SPEC §6) or incidence (F cos(theta) from the depth map's normals)")
+      ->default_str("projective");
+  sub.add_option("--max-incidence-deg", c.integration.max_incidence_deg,
+                 "incidence: cos(theta) is clamped at cos of this angle")
+      ->capture_default_str();
   sub.add_option("--max-weight", c.tsdf.max_weight, "TSDF weight cap (0 = none)")->capture_default_str();
   sub.add_option("--weight-threshold", c.tsdf.weight_threshold, "W_thr of tsdf-wthr: min observations")->capture_default_str();
   sub.add_option("--kappa", c.psdf.kappa, "PSDF: Beta prior strength of a first observation")->capture_default_str();

@@ -32,6 +32,7 @@
 #include "binfuse/core/error.h"
 #include "binfuse/core/image.h"
 #include "binfuse/core/pose.h"
+#include "binfuse/fusion/incidence.h"
 #include "binfuse/fusion/sparse_grid.h"
 
 namespace binfuse::fusion {
@@ -40,6 +41,10 @@ struct IntegrationConfig {
   double truncation_mm = 1.5;  // t of SPEC §6 (the paper's 1.5 mm = 3 voxels of 0.5 mm)
   double depth_min_mm = 0.0;   // depths outside [depth_min_mm, depth_max_mm] are ignored
   double depth_max_mm = std::numeric_limits<double>::infinity();
+  // projective: F = Z(u) - z_v (SPEC §6, the paper's); incidence: F cos(theta) with the depth
+  // map's normals (incidence.h), an estimate of the Euclidean distance that views agree on.
+  SdfDistance distance = SdfDistance::projective;
+  double max_incidence_deg = 75.0;  // incidence: cos(theta) is clamped at cos of this
 
   void validate() const;
 };
@@ -68,7 +73,12 @@ IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const Depth
                            const Camera& camera, const Pose& T_world_camera,
                            const IntegrationConfig& config, const Policy& policy) {
   config.validate();
+  validate_max_incidence(config.max_incidence_deg);
   detail::validate_frame(depth_mm, camera, T_world_camera);
+  const FloatImage cosine = config.distance == SdfDistance::incidence
+                                ? incidence_cosine(depth_mm, camera, config.max_incidence_deg)
+                                : FloatImage();
+  const float* scale = cosine.empty() ? nullptr : cosine.ptr<float>(0);
   IntegrationStats stats;
   const int bs = grid.block_size();
   const float vs = grid.voxel_size();
@@ -136,10 +146,11 @@ IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const Depth
             const auto vi = static_cast<int>(v + 0.5f);
             const float zd = depth[static_cast<size_t>(vi) * depth_stride + static_cast<size_t>(ui)];
             if (!(zd > z_min && zd <= z_max)) continue;  // invalid (0, NaN) or out of range
+            const size_t pixel = static_cast<size_t>(vi) * static_cast<size_t>(width) + static_cast<size_t>(ui);
             float sdf = zd - p.z();
+            if (scale != nullptr) sdf *= scale[pixel];
             if (sdf < -t) continue;
             if (sdf > t) sdf = t;
-            const size_t pixel = static_cast<size_t>(vi) * static_cast<size_t>(width) + static_cast<size_t>(ui);
             if constexpr (kBatched) {
               batch.local[queued] = static_cast<uint32_t>(local);
               batch.pixel[queued] = static_cast<uint32_t>(pixel);

@@ -22,6 +22,7 @@ void MethodConfig::validate() const {
   grid.validate();
   psdf.validate();
   integration.validate();
+  validate_max_incidence(integration.max_incidence_deg);
   require(std::isfinite(tsdf.max_weight) && tsdf.max_weight >= 0.0, "max weight must be >= 0 (0 = no cap)",
           "--max-weight", "leave it at 0 for the plain running mean");
   require(std::isfinite(tsdf.weight_threshold) && tsdf.weight_threshold >= 1.0,
