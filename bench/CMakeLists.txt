@@ -47,7 +47,9 @@ endif()
 # stereo (issue 4): confidence of a 1280x1024 pattern pair vs OpenCV StereoSGBM on the same pair.
 if(TARGET binfuse_stereo)
   add_executable(bench_stereo EXCLUDE_FROM_ALL stereo_confidence_bench.cpp)
-  target_link_libraries(bench_stereo PRIVATE binfuse::stereo benchmark::benchmark)
+  # geometry and the analytic scene of tests/geometry: the PSDF observation row (issue 13).
+  target_link_libraries(bench_stereo PRIVATE binfuse::stereo binfuse::geometry benchmark::benchmark)
+  target_include_directories(bench_stereo PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   binfuse_set_compiler_options(bench_stereo)
   add_dependencies(benchmarks bench_stereo)
 endif()

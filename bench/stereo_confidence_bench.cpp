@@ -1,6 +1,9 @@
 // Photometric confidence (SPEC §3) on a 1280x1024 pattern pair over the view's shift range, 2
 // threads, beside OpenCV StereoSGBM (MODE_SGBM, same range) on the same pair (issue 4,
 // "Performance"), and a memory ceiling: one streaming pass over the image pair per shift.
+// Issue 13: the whole PSDF observation of one 1280x1024 view (confidence + inlier probability +
+// geometric sigma, what fusion::build_observation computes after reading the files) on an
+// analytic active-stereo view, against the 0.25 s budget, with its parts.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -9,7 +12,11 @@
 #include <random>
 
 #include "binfuse/core/parallel.h"
+#include "binfuse/core/stereo_rig.h"
+#include "binfuse/geometry/geometric_uncertainty.h"
 #include "binfuse/stereo/confidence.h"
+#include "binfuse/stereo/inlier_model.h"
+#include "geometry/analytic_scene.h"
 
 namespace {
 
@@ -153,6 +160,169 @@ void BM_OnePassPerShift(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_OnePassPerShift)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime()->MinTime(2.0);
+
+
+// ---- issue 13: the PSDF observation of one full-resolution view -----------------------------
+
+// An analytic active-stereo view: the plane + sphere + box scene of the geometry benchmark
+// (tests/geometry/analytic_scene.h) seen by the built-in Ensenso rig, a random-dot pattern
+// projected from the middle of the baseline onto the surfaces, both cameras rendering it (each
+// its own ray cast, so occlusions are right), the left depth with z^2 noise and 1% outliers.
+// Its shifts are the real rig's (-170 .. -80 px), so the confidence spans a view-like range.
+struct AnalyticView {
+  binfuse::StereoRig rig = binfuse::StereoRig::ensenso_default();
+  binfuse::DepthImage depth;
+  GrayImage left, right;
+};
+
+// Intensity of the projected dot pattern at camera-frame point X (mm, left-camera frame): dots
+// of about 2.5 projector pixels on a jittered 4-px grid, from a projector at (B/2, 0, 0) with the
+// left camera's focal length.
+float pattern_at(const Eigen::Vector3d& X, const binfuse::StereoRig& rig) {
+  const double f = rig.left.fx;
+  const double u = f * (X.x() - 0.5 * rig.baseline_mm) / X.z(), v = f * X.y() / X.z();
+  auto hash = [](int64_t a, int64_t b) {
+    uint64_t h = static_cast<uint64_t>(a) * 0x9E3779B97F4A7C15ull ^ static_cast<uint64_t>(b) * 0xC2B2AE3D27D4EB4Full;
+    h ^= h >> 29;
+    h *= 0xBF58476D1CE4E5B9ull;
+    return static_cast<double>(h >> 40) / static_cast<double>(1ull << 24);
+  };
+  const double cell = 4.0;
+  const auto cu = static_cast<int64_t>(std::floor(u / cell)), cv = static_cast<int64_t>(std::floor(v / cell));
+  double value = 40.0;
+  for (int64_t j = cv - 1; j <= cv + 1; ++j)
+    for (int64_t i = cu - 1; i <= cu + 1; ++i) {
+      const double du = u - (static_cast<double>(i) + hash(i, j)) * cell;
+      const double dv = v - (static_cast<double>(j) + hash(j, i + 7)) * cell;
+      value += 180.0 * std::exp(-(du * du + dv * dv) / 1.6);
+    }
+  return static_cast<float>(std::min(255.0, value));
+}
+
+const AnalyticView& analytic_view() {
+  static const AnalyticView view = [] {
+    namespace t = binfuse::test;
+    AnalyticView v;
+    const t::AnalyticScene scene;
+    t::NoiseModel noise;
+    noise.outlier_fraction = 0.01;
+    const t::RenderedScene left_render = t::render_analytic_scene(v.rig.left, scene);
+    v.depth = t::add_depth_noise(left_render, noise, 1);
+    // The right camera sits at (B, 0, 0) of the left frame: the same scene moved by -B in x.
+    t::AnalyticScene moved = scene;
+    const Eigen::Vector3d b(v.rig.baseline_mm, 0.0, 0.0);
+    moved.plane_offset -= scene.plane_normal.dot(b);
+    moved.sphere_centre -= b;
+    moved.box_centre -= b;
+    const t::RenderedScene right_render = t::render_analytic_scene(v.rig.right, moved);
+    std::mt19937 rng(3);
+    std::normal_distribution<float> grain(0.0f, 2.0f);
+    v.left = GrayImage(kHeight, kWidth, uint8_t{0});
+    v.right = GrayImage(kHeight, kWidth, uint8_t{0});
+    for (int y = 0; y < kHeight; ++y)
+      for (int x = 0; x < kWidth; ++x) {
+        const double zl = left_render.depth(y, x), zr = right_render.depth(y, x);
+        if (zl > 0) {
+          const Eigen::Vector3d X = v.rig.left.backproject(x, y, zl);
+          v.left(y, x) = cv::saturate_cast<uint8_t>(pattern_at(X, v.rig) + grain(rng));
+        }
+        if (zr > 0) {
+          const Eigen::Vector3d X = v.rig.right.backproject(x, y, zr) + b;
+          v.right(y, x) = cv::saturate_cast<uint8_t>(pattern_at(X, v.rig) + grain(rng));
+        }
+      }
+    return v;
+  }();
+  return view;
+}
+
+// What build_observation computes from the loaded view (fusion/observation.cpp; its defaults:
+// exact confidence over the view's range, sigma along the depth direction).
+struct ObservationMaps {
+  stereo::ConfidenceMaps confidence;
+  FloatImage pi, sigma;
+};
+ObservationMaps observe(const AnalyticView& v, const stereo::InlierModel& model,
+                        const stereo::ConfidenceConfig& confidence_config) {
+  ObservationMaps out;
+  const FloatImage shifts = stereo::shifts_from_depth(v.depth, v.rig);
+  const stereo::ShiftRange range = stereo::shift_range_of(shifts, confidence_config.shift_margin_px);
+  out.confidence = stereo::compute_confidence(v.left, v.right, shifts, range, confidence_config);
+  out.pi = model.probability_map(out.confidence.confidence);
+  binfuse::geometry::GeometricUncertaintyConfig g;
+  g.direction = binfuse::geometry::SigmaDirection::depth;
+  out.sigma = binfuse::geometry::geometric_uncertainty(v.depth, v.rig.left, g).sigma_mm;
+  return out;
+}
+
+// The budget row of issue 13 (<= 0.25 s on 2 cores). Arg 0: exact confidence (the default);
+// arg 64: the per-tile shift ranges (an approximation, docs/confidence.md).
+void BM_PsdfObservation(benchmark::State& state) {
+  const AnalyticView& v = analytic_view();
+  const auto model = stereo::InlierModel::builtin_default();
+  binfuse::ThreadLimit limit(kThreads);
+  stereo::ConfidenceConfig config;
+  config.tile_range_width_px = static_cast<int>(state.range(0));
+  ObservationMaps maps;
+  for (auto _ : state) {
+    maps = observe(v, model, config);
+    benchmark::DoNotOptimize(maps.sigma.data);
+  }
+  state.counters["shifts"] = maps.confidence.range.count();
+  state.counters["budget_s"] = 0.25;
+  state.counters["pixels_with_depth"] = static_cast<double>(maps.confidence.pixels_with_shift);
+  // Sanity of the view: a consistent pattern pair gives high confidence on most pixels.
+  double sum = 0.0;
+  long n = 0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x)
+      if (std::isfinite(maps.confidence.confidence(y, x))) {
+        sum += maps.confidence.confidence(y, x);
+        ++n;
+      }
+  state.counters["mean_confidence"] = n ? sum / static_cast<double>(n) : 0.0;
+}
+BENCHMARK(BM_PsdfObservation)->Arg(0)->Arg(64)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+// Its parts on the same view, 2 threads.
+void BM_ObservationConfidence(benchmark::State& state) {
+  const AnalyticView& v = analytic_view();
+  binfuse::ThreadLimit limit(kThreads);
+  const FloatImage shifts = stereo::shifts_from_depth(v.depth, v.rig);
+  const stereo::ShiftRange range = stereo::shift_range_of(shifts, 16);
+  stereo::ConfidenceConfig config;
+  config.tile_range_width_px = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    auto maps = stereo::compute_confidence(v.left, v.right, shifts, range, config);
+    benchmark::DoNotOptimize(maps.confidence.data);
+  }
+  state.counters["shifts"] = range.count();
+}
+BENCHMARK(BM_ObservationConfidence)->Arg(0)->Arg(64)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+void BM_ObservationInlierProbability(benchmark::State& state) {
+  const AnalyticView& v = analytic_view();
+  const auto model = stereo::InlierModel::builtin_default();
+  const FloatImage shifts = stereo::shifts_from_depth(v.depth, v.rig);
+  const auto maps = stereo::compute_confidence(v.left, v.right, shifts, stereo::shift_range_of(shifts, 16), {});
+  for (auto _ : state) {
+    FloatImage pi = model.probability_map(maps.confidence);
+    benchmark::DoNotOptimize(pi.data);
+  }
+}
+BENCHMARK(BM_ObservationInlierProbability)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+void BM_ObservationSigma(benchmark::State& state) {
+  const AnalyticView& v = analytic_view();
+  binfuse::ThreadLimit limit(kThreads);
+  binfuse::geometry::GeometricUncertaintyConfig g;
+  g.direction = binfuse::geometry::SigmaDirection::depth;
+  for (auto _ : state) {
+    auto r = binfuse::geometry::geometric_uncertainty(v.depth, v.rig.left, g);
+    benchmark::DoNotOptimize(r.sigma_mm.data);
+  }
+}
+BENCHMARK(BM_ObservationSigma)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 }  // namespace
 

@@ -81,24 +81,29 @@ SurfaceFitStatus solve_quadric(const QuadricMoments& moments, double inv_scale,
             s20, s02, s11, s10, s01, s00;
   Eigen::Matrix<double, 6, 1> rhs;
   rhs << h20, h02, h11, h10, h01, h00;
-  // Cholesky factorisation A = L L^T of the 6x6 system, written out (Eigen's general LLT costs
-  // several times more at this size); pivots are d_j = L_jj^2.
+  // Cholesky factorisation in its square-root-free form A = L D L^T (L unit lower triangular),
+  // written out (Eigen's general LLT costs several times more at this size). The pivots d_j are
+  // those of L L^T (its L_jj^2) without the six dependent square roots on the critical path.
   double L[6][6] = {};
-  double inv_diag[6];  // 1 / L_jj: one division per column, multiplications elsewhere
+  double d[6], inv_d[6];  // one division per column, multiplications elsewhere
   double min_pivot = std::numeric_limits<double>::infinity(), max_pivot = 0.0;
   for (int j = 0; j < 6; ++j) {
-    double d = normal(j, j);
-    for (int m = 0; m < j; ++m) d -= L[j][m] * L[j][m];
-    if (!(d > 0.0)) return SurfaceFitStatus::ill_conditioned;
-    min_pivot = std::min(min_pivot, d);
-    max_pivot = std::max(max_pivot, d);
-    const double ljj = std::sqrt(d);
-    L[j][j] = ljj;
-    inv_diag[j] = 1.0 / ljj;
+    double dj = normal(j, j);
+    double ld[6];  // L_jm d_m
+    for (int m = 0; m < j; ++m) {
+      ld[m] = L[j][m] * d[m];
+      dj -= L[j][m] * ld[m];
+    }
+    if (!(dj > 0.0)) return SurfaceFitStatus::ill_conditioned;
+    min_pivot = std::min(min_pivot, dj);
+    max_pivot = std::max(max_pivot, dj);
+    d[j] = dj;
+    inv_d[j] = 1.0 / dj;
+    L[j][j] = 1.0;
     for (int i = j + 1; i < 6; ++i) {
       double v = normal(i, j);
-      for (int m = 0; m < j; ++m) v -= L[i][m] * L[j][m];
-      L[i][j] = v * inv_diag[j];
+      for (int m = 0; m < j; ++m) v -= L[i][m] * ld[m];
+      L[i][j] = v * inv_d[j];
     }
   }
   if (!(min_pivot > config.min_relative_pivot * max_pivot)) return SurfaceFitStatus::ill_conditioned;
@@ -107,12 +112,12 @@ SurfaceFitStatus solve_quadric(const QuadricMoments& moments, double inv_scale,
   for (int i = 0; i < 6; ++i) {  // L w = rhs
     double v = rhs(i);
     for (int m = 0; m < i; ++m) v -= L[i][m] * w[m];
-    w[i] = v * inv_diag[i];
+    w[i] = v;
   }
-  for (int i = 5; i >= 0; --i) {  // L^T k = w
-    double v = w[i];
+  for (int i = 5; i >= 0; --i) {  // D L^T k = w
+    double v = w[i] * inv_d[i];
     for (int m = i + 1; m < 6; ++m) v -= L[m][i] * k(m);
-    k(i) = v * inv_diag[i];
+    k(i) = v;
   }
   if (!k.allFinite()) return SurfaceFitStatus::ill_conditioned;
   // Back to millimetres: f = A (u/s)^2 + ... -> a = A/s^2, c = C/s^2, d = D/s, ...
