@@ -165,6 +165,22 @@ TEST(Matcher, RefinementEqualsTheSampleBySampleGaussNewtonStep) {
   EXPECT_LT(max_diff, 1e-4);
 }
 
+TEST(Matcher, ResultsDoNotDependOnEarlierCallsOfTheSameThread) {
+  // The matcher object (and its work buffer) is kept per thread: a call after calls on other image
+  // sizes and shift ranges gives the same depth as the first call.
+  const StereoRig rig = StereoRig::ensenso_default().scaled(0.25);
+  const GrayImage left = random_texture(320, 256, 7), right = random_texture(320, 256, 8);
+  GrayImage shifted(left.size(), uint8_t{0});
+  for (int y = 0; y < left.rows; ++y)
+    for (int x = 0; x + 9 < left.cols; ++x) shifted(y, x) = left(y, x + 9);
+  const DepthImage first = match_depth(left, shifted, rig, {-20, 40}, MatcherConfig{});
+  match_depth(random_texture(480, 300, 9), random_texture(480, 300, 10), rig, {-60, 100}, MatcherConfig{});
+  match_depth(left, right, rig, {0, 15}, MatcherConfig{});
+  const DepthImage again = match_depth(left, shifted, rig, {-20, 40}, MatcherConfig{});
+  EXPECT_GT(cv::countNonZero(first > 0), 10000);
+  EXPECT_EQ(cv::norm(first, again, cv::NORM_INF), 0.0);
+}
+
 TEST(Matcher, BadInputIsAClearError) {
   const StereoRig rig = StereoRig::ensenso_default().scaled(0.25);
   const GrayImage a = random_texture(64, 48, 2), b = random_texture(32, 48, 3);

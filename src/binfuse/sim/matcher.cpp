@@ -198,10 +198,20 @@ DepthImage match_depth(const GrayImage& left, const GrayImage& right, const Ster
   int mode = cv::StereoSGBM::MODE_SGBM;
   if (config.mode == "hh") mode = cv::StereoSGBM::MODE_HH;
   if (config.mode == "3way") mode = cv::StereoSGBM::MODE_SGBM_3WAY;
-  auto sgbm = cv::StereoSGBM::create(0, n, bs, config.p1_per_pixel * bs * bs,
-                                     config.p2_per_pixel * bs * bs, config.lr_max_diff_px,
-                                     config.prefilter_cap, config.uniqueness_percent,
-                                     config.speckle_window_px, config.speckle_range_px, mode);
+  // One matcher object per thread, reconfigured per call: StereoSGBM keeps its work buffer (tens of
+  // MB at full scale) between calls instead of allocating and page-faulting it in every view.
+  thread_local cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create();
+  sgbm->setMinDisparity(0);
+  sgbm->setNumDisparities(n);
+  sgbm->setBlockSize(bs);
+  sgbm->setP1(config.p1_per_pixel * bs * bs);
+  sgbm->setP2(config.p2_per_pixel * bs * bs);
+  sgbm->setDisp12MaxDiff(config.lr_max_diff_px);
+  sgbm->setPreFilterCap(config.prefilter_cap);
+  sgbm->setUniquenessRatio(config.uniqueness_percent);
+  sgbm->setSpeckleWindowSize(config.speckle_window_px);
+  sgbm->setSpeckleRange(config.speckle_range_px);
+  sgbm->setMode(mode);
   cv::Mat disparity;
   sgbm->compute(left_pad, right_pad, disparity);  // CV_16S, 16 x disparity, < 0 invalid
 
