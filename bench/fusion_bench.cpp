@@ -194,6 +194,25 @@ void BM_Integrate_open3d_scalable(benchmark::State& state) {
   set_common_counters(state, d, frames, 0, 0);
 }
 
+// The touched-block search alone (detail::touched_block_keys, part of BM_Integrate_binfuse_tsdf).
+void BM_TouchedBlocks_binfuse(benchmark::State& state) {
+  const Dataset& d = dataset(state.range(0));
+  fusion::IntegrationConfig config;
+  config.truncation_mm = d.truncation_mm;
+  size_t frames = 0, keys = 0;
+  for (auto _ : state) {
+    keys = 0;
+    for (size_t i = 0; i < d.depth.size(); ++i) {
+      size_t valid = 0;
+      keys += fusion::detail::touched_block_keys(d.depth[i], d.camera, d.poses[i], config, d.voxel_mm * 8, valid).size();
+    }
+    frames += d.depth.size();
+  }
+  state.SetLabel(d.name);
+  state.counters["frames"] = static_cast<double>(frames) / static_cast<double>(state.iterations());
+  state.counters["keys_per_frame"] = static_cast<double>(keys) / static_cast<double>(d.depth.size());
+}
+
 void BM_Mesh_binfuse_tsdf(benchmark::State& state) {
   const Dataset& d = dataset(state.range(0));
   const auto grid = fuse_all(d, fusion::TsdfPolicy{});
@@ -227,6 +246,7 @@ BENCHMARK(BM_Integrate_binfuse_psdf)->Arg(0)->Arg(1)->Unit(benchmark::kMilliseco
 BENCHMARK(BM_Integrate_open3d_vbg)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Open3dVbgSetting)->DenseRange(0, 5)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Integrate_open3d_scalable)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_TouchedBlocks_binfuse)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
 BENCHMARK(BM_Mesh_binfuse_tsdf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 // Open3D 0.16's VoxelBlockGrid::ExtractTriangleMesh aborts on the 0.5 mm bin volume
 // ("Internal error: GetVoxelAt returns nullptr", an assertion in VoxelBlockGridImpl.h), so its

@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <numbers>
+#include <set>
 
 #include "binfuse/core/analytic_scene.h"
 #include "binfuse/core/parallel.h"
@@ -170,6 +171,140 @@ TEST(Integrator, IdenticalForOneAndTwoThreads) {
   ASSERT_EQ(ma.num_vertices(), mb.num_vertices());
   ASSERT_EQ(ma.triangles, mb.triangles);
   ASSERT_EQ(ma.vertices, mb.vertices);
+}
+
+// The touched-block search against two references on the same pixels: (1) the plain per-pixel
+// Amanatides-Woo traversal it replaced (every segment walked, no shortcuts): the same keys; (2)
+// brute force: every block whose box the segment [Z - t, Z + t] meets, by the slab test on the
+// boxes shrunk and grown by 1e-9 block (so rounding on a face decides nothing): every block the
+// segment surely crosses is found, and no block it surely misses.
+struct Segment {
+  Eigen::Vector3d a, b;  // block units
+};
+
+std::vector<Segment> pixel_segments(const DepthImage& depth, const Camera& camera, const Pose& pose,
+                                    double truncation, double block_mm) {
+  std::vector<Segment> out;
+  const Eigen::Matrix3d R = pose.linear();
+  const Eigen::Vector3d origin = pose.translation();
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u) {
+      const double z = depth(v, u);
+      if (!(z > 0.0 && z <= 1e30)) continue;
+      const Eigen::Vector3d ray = R * Eigen::Vector3d((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0);
+      const double z_near = std::max(z - truncation, 1e-3);
+      out.push_back({(origin + z_near * ray) * (1.0 / block_mm), (origin + (z + truncation) * ray) * (1.0 / block_mm)});
+    }
+  return out;
+}
+
+std::set<uint64_t> reference_traversal(const std::vector<Segment>& segments) {
+  std::set<uint64_t> keys;
+  for (const Segment& s : segments) {
+    Eigen::Vector3i cell(int(std::floor(s.a.x())), int(std::floor(s.a.y())), int(std::floor(s.a.z())));
+    const Eigen::Vector3i last(int(std::floor(s.b.x())), int(std::floor(s.b.y())), int(std::floor(s.b.z())));
+    const Eigen::Vector3d d = s.b - s.a;
+    double t_max[3], t_delta[3];
+    int step[3];
+    for (int i = 0; i < 3; ++i) {
+      const double inf = std::numeric_limits<double>::infinity();
+      step[i] = d[i] > 0 ? 1 : d[i] < 0 ? -1 : 0;
+      t_delta[i] = d[i] != 0 ? std::abs(1.0 / d[i]) : inf;
+      t_max[i] = d[i] > 0 ? (std::floor(s.a[i]) + 1.0 - s.a[i]) / d[i]
+                 : d[i] < 0 ? (s.a[i] - std::floor(s.a[i])) / -d[i]
+                            : inf;
+    }
+    keys.insert(pack_block_index(cell));
+    const int max_steps = 3 * (int(d.cwiseAbs().sum()) + 2);
+    for (int n = 0; n < max_steps && cell != last; ++n) {
+      int axis = 0;
+      if (t_max[1] < t_max[axis]) axis = 1;
+      if (t_max[2] < t_max[axis]) axis = 2;
+      if (t_max[axis] > 1.0) break;
+      cell[axis] += step[axis];
+      t_max[axis] += t_delta[axis];
+      keys.insert(pack_block_index(cell));
+    }
+  }
+  return keys;
+}
+
+// Does segment a -> b meet the box [lo, hi]? (slab test)
+bool segment_meets_box(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& lo,
+                       const Eigen::Vector3d& hi) {
+  double t0 = 0.0, t1 = 1.0;
+  for (int i = 0; i < 3; ++i) {
+    const double d = b[i] - a[i];
+    if (d == 0.0) {
+      if (a[i] < lo[i] || a[i] > hi[i]) return false;
+      continue;
+    }
+    double ta = (lo[i] - a[i]) / d, tb = (hi[i] - a[i]) / d;
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+void check_touched_blocks(const DepthImage& depth, const Camera& camera, const Pose& pose, double truncation,
+                          double block_mm) {
+  IntegrationConfig config;
+  config.truncation_mm = truncation;
+  size_t valid = 0;
+  const std::vector<uint64_t> found = detail::touched_block_keys(depth, camera, pose, config, block_mm, valid);
+  ASSERT_TRUE(std::is_sorted(found.begin(), found.end()));
+  ASSERT_EQ(std::adjacent_find(found.begin(), found.end()), found.end());
+  const auto segments = pixel_segments(depth, camera, pose, truncation, block_mm);
+  EXPECT_EQ(valid, segments.size());
+  const std::set<uint64_t> reference = reference_traversal(segments);
+  EXPECT_EQ(std::vector<uint64_t>(reference.begin(), reference.end()), found);
+
+  std::set<uint64_t> surely, possibly;
+  const double eps = 1e-9;
+  for (const Segment& s : segments) {
+    const Eigen::Vector3d lo = s.a.cwiseMin(s.b), hi = s.a.cwiseMax(s.b);
+    for (int z = int(std::floor(lo.z() - 1e-6)); z <= int(std::floor(hi.z() + 1e-6)); ++z)
+      for (int y = int(std::floor(lo.y() - 1e-6)); y <= int(std::floor(hi.y() + 1e-6)); ++y)
+        for (int x = int(std::floor(lo.x() - 1e-6)); x <= int(std::floor(hi.x() + 1e-6)); ++x) {
+          const Eigen::Vector3d c(x, y, z);
+          const uint64_t key = pack_block_index(BlockIndex(x, y, z));
+          if (segment_meets_box(s.a, s.b, c + Eigen::Vector3d::Constant(eps), c + Eigen::Vector3d::Constant(1 - eps)))
+            surely.insert(key);
+          if (segment_meets_box(s.a, s.b, c - Eigen::Vector3d::Constant(eps), c + Eigen::Vector3d::Constant(1 + eps)))
+            possibly.insert(key);
+        }
+  }
+  const std::set<uint64_t> got(found.begin(), found.end());
+  size_t missing = 0, extra = 0;
+  for (uint64_t k : surely) missing += got.count(k) == 0;
+  for (uint64_t k : got) extra += possibly.count(k) == 0;
+  EXPECT_EQ(missing, 0u) << "blocks the segments cross but the search left out";
+  EXPECT_EQ(extra, 0u) << "blocks the search found that no segment reaches";
+  EXPECT_GT(got.size(), 10u);
+}
+
+TEST(Integrator, TouchedBlocksEqualTraversalAndBruteForce) {
+  const AnalyticScene scene = AnalyticScene::demo_bin();
+  const Camera camera{160.0, 160.0, 63.5, 47.5, 128, 96, 1.0};
+  const auto poses = dome_poses(5, {0, 0, 0}, 450.0, 45.0);
+  unsigned long long seed = 7;
+  // (block edge, truncation) in mm: segments shorter than a block (the shortcut), about a block,
+  // and several blocks long (the traversal), on block sizes that put faces everywhere.
+  const std::vector<std::pair<double, double>> settings = {{16.0, 6.0}, {8.0, 4.0}, {4.0, 6.0}, {2.0, 9.0}, {5.3, 1.7}};
+  for (const Pose& pose : poses) {
+    const DepthImage depth = scene.render_depth(camera, pose, {0.5, seed++});
+    for (const auto& [block_mm, truncation] : settings) {
+      SCOPED_TRACE(testing::Message() << "block " << block_mm << " mm, truncation " << truncation << " mm");
+      check_touched_blocks(depth, camera, pose, truncation, block_mm);
+    }
+  }
+  // Segments that start exactly on block faces: integer depths on a fronto-parallel plane with the
+  // camera on a block corner.
+  DepthImage plane(camera.height, camera.width, 64.0f);
+  check_touched_blocks(plane, camera, Pose::Identity(), 8.0, 8.0);
+  check_touched_blocks(plane, camera, Pose::Identity(), 16.0, 8.0);
 }
 
 TEST(Integrator, PsdfRunsInTheSameEngineAndMeshesWithAttributes) {

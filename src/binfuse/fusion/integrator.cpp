@@ -88,6 +88,75 @@ void traverse_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Recent
   }
 }
 
+// Drops repeats of the key just emitted before the hash cache (neighbouring pixels mostly give
+// the same blocks in the same order).
+struct KeySink {
+  RecentKeys recent;
+  std::vector<uint64_t> keys;
+  uint64_t last = ~uint64_t{0};
+  void push(const Eigen::Vector3i& cell) {
+    const uint64_t key = pack_block_index(cell);
+    if (key == last) return;
+    last = key;
+    if (recent.insert(key)) keys.push_back(key);
+  }
+};
+
+inline Eigen::Vector3i floor_cell(const Eigen::Vector3d& p) {
+  return {static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y())),
+          static_cast<int>(std::floor(p.z()))};
+}
+
+// The blocks crossed by segment a -> b (block units), the same cells in the same order as
+// traverse_segment. Most segments of a frame are shorter than a block: their end cells are equal
+// (one block) or differ by at most one in each axis, and then the crossed cells are the start
+// cell followed by one step per differing axis, in the order of the crossing parameters t that
+// Amanatides-Woo computes (ties to the lower axis, as its strict comparisons do). Longer
+// segments, and crossings whose t rounds past the end point, take the traversal itself.
+void segment_cells(const Eigen::Vector3d& a, const Eigen::Vector3d& b, KeySink& sink) {
+  const Eigen::Vector3i ca = floor_cell(a), cb = floor_cell(b);
+  if (ca == cb) {
+    sink.push(ca);
+    return;
+  }
+  std::array<double, 3> t{};
+  std::array<int, 3> axis{};
+  int n = 0;
+  for (int i = 0; i < 3; ++i) {
+    const int diff = cb[i] - ca[i];
+    if (diff == 0) continue;
+    if (diff > 1 || diff < -1) {
+      traverse_segment(a, b, sink.recent, sink.keys);
+      sink.last = ~uint64_t{0};
+      return;
+    }
+    const double d = b[i] - a[i];
+    // The same expressions as traverse_segment's first t_max.
+    const double ti = d > 0 ? (std::floor(a[i]) + 1.0 - a[i]) / d : (a[i] - std::floor(a[i])) / -d;
+    if (!(d != 0 && ti <= 1.0)) {
+      traverse_segment(a, b, sink.recent, sink.keys);
+      sink.last = ~uint64_t{0};
+      return;
+    }
+    // Insertion in ascending t; an equal t stays behind the lower axis already there.
+    int k = n++;
+    while (k > 0 && ti < t[static_cast<size_t>(k - 1)]) {
+      t[static_cast<size_t>(k)] = t[static_cast<size_t>(k - 1)];
+      axis[static_cast<size_t>(k)] = axis[static_cast<size_t>(k - 1)];
+      --k;
+    }
+    t[static_cast<size_t>(k)] = ti;
+    axis[static_cast<size_t>(k)] = i;
+  }
+  Eigen::Vector3i cell = ca;
+  sink.push(cell);
+  for (int k = 0; k < n; ++k) {
+    const int i = axis[static_cast<size_t>(k)];
+    cell[i] = cb[i];
+    sink.push(cell);
+  }
+}
+
 void sort_unique(std::vector<uint64_t>& keys) {
   std::sort(keys.begin(), keys.end());
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
@@ -102,36 +171,39 @@ std::vector<uint64_t> touched_block_keys(const DepthImage& depth_mm, const Camer
   const double z_max = std::min(config.depth_max_mm, 1e30);  // also rejects +infinity
   const double inv_block = 1.0 / block_size_mm;
   struct Local {
-    std::vector<uint64_t> keys;
-    RecentKeys recent;
+    KeySink sink;
     size_t valid = 0;
   };
   tbb::enumerable_thread_specific<Local> locals;
   const Eigen::Matrix3d R = T_world_camera.linear();
   const Eigen::Vector3d origin = T_world_camera.translation();
+  // (u - cx) / fx per column, the same value the per-pixel expression gives.
+  std::vector<double> ray_x(static_cast<size_t>(depth_mm.cols));
+  for (int u = 0; u < depth_mm.cols; ++u) ray_x[static_cast<size_t>(u)] = (u - camera.cx) / camera.fx;
   tbb::parallel_for(tbb::blocked_range<int>(0, depth_mm.rows, 8), [&](const tbb::blocked_range<int>& rows) {
     Local& local = locals.local();
     for (int v = rows.begin(); v != rows.end(); ++v) {
       const float* row = depth_mm.ptr<float>(v);
+      const double ray_y = (v - camera.cy) / camera.fy;
       for (int u = 0; u < depth_mm.cols; ++u) {
         const double z = row[u];
         if (!(z > config.depth_min_mm && z <= z_max)) continue;
         ++local.valid;
         // Ray direction scaled so that its camera z component is 1: points at depth z are origin + z * ray.
-        const Eigen::Vector3d ray = R * Eigen::Vector3d((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0);
+        const Eigen::Vector3d ray = R * Eigen::Vector3d(ray_x[static_cast<size_t>(u)], ray_y, 1.0);
         const double z_near = std::max(z - t, 1e-3);
         const Eigen::Vector3d a = (origin + z_near * ray) * inv_block;
         const Eigen::Vector3d b = (origin + (z + t) * ray) * inv_block;
-        traverse_segment(a, b, local.recent, local.keys);
+        segment_cells(a, b, local.sink);
       }
       // Keep thread-local lists compact on large images.
-      if (local.keys.size() > (1u << 20)) sort_unique(local.keys);
+      if (local.sink.keys.size() > (1u << 20)) sort_unique(local.sink.keys);
     }
   });
   std::vector<uint64_t> keys;
   valid_pixels = 0;
   for (Local& local : locals) {
-    keys.insert(keys.end(), local.keys.begin(), local.keys.end());
+    keys.insert(keys.end(), local.sink.keys.begin(), local.sink.keys.end());
     valid_pixels += local.valid;
   }
   sort_unique(keys);
