@@ -212,11 +212,15 @@ void keep_seen_samples(const io::RobiScene& scene, const std::vector<size_t>& vi
   truth.samples.resize(out);
   truth.sample_labels.resize(out);
   truth.visibility = config.visibility;
-  spdlog::debug("truth visibility ({}): {} drawn, {} pass the left camera's pixel test, {} its exact ray, {} also lit "
-                "by the projector, {} also seen by the right camera (observed); {} rays, {:.2f} s for {} views",
-                to_string(config.visibility), n, truth.samples_seen_left, truth.samples_seen_left_exact,
-                truth.samples_lit, out, rays,
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), views.size());
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (sensor)
+    spdlog::debug("truth visibility (sensor): {} drawn, {} pass the left camera's pixel test, {} its exact ray, {} also "
+                  "lit by the projector, {} also seen by the right camera (observed); {} rays, {:.2f} s for {} views",
+                  n, truth.samples_seen_left, truth.samples_seen_left_exact, truth.samples_lit, out, rays, seconds,
+                  views.size());
+  else
+    spdlog::debug("truth visibility (left): {} drawn, {} pass the left camera's pixel test (observed); {:.2f} s for {} views",
+                  n, out, seconds, views.size());
 }
 
 double object_extent(const Mesh& mesh, const std::vector<int32_t>& labels) {
