@@ -1,6 +1,7 @@
 #include "binfuse/core/hash.h"
 #include "binfuse/sim/projector.h"
 
+#include <array>
 #include <cmath>
 
 #include "binfuse/core/error.h"
@@ -33,28 +34,57 @@ DotPattern::DotPattern(const ProjectorConfig& config, double fx_px) : config_(co
   sigma_ = config.dot_radius_cells * cell_;
 }
 
-double DotPattern::value(const Eigen::Vector3d& p, double footprint_rad) const {
-  if (p.z() <= 0.0) return 0.0;
-  const double a = p.x() / p.z() / cell_, b = p.y() / p.z() / cell_;  // in cells
-  const double fa = std::floor(a), fb = std::floor(b);
-  const auto ia = static_cast<int64_t>(fa), ib = static_cast<int64_t>(fb);
-  // Blurring a Gaussian dot by the footprint widens it and keeps its energy.
-  const double s2 = (sigma_ * sigma_ + footprint_rad * footprint_rad) / (cell_ * cell_);
-  const double gain = (sigma_ * sigma_) / (cell_ * cell_) / s2;
-  double dots = 0.0;
+namespace {
+
+// The dots of a cell's 3 x 3 neighbourhood (centres in cells, in the order value() sums them).
+// They depend only on the cell, the pattern seed and the density, so they are cached per thread:
+// neighbouring pixels (a cell spans 2.5 of them) and the sprayed pair reuse them instead of
+// hashing nine cells again. Direct-mapped, a few entries, so that a mirror bounce's lookup
+// elsewhere does not evict the camera ray's cell.
+struct Neighbourhood {
+  bool valid = false;
+  int64_t ia = 0, ib = 0;
+  uint64_t seed = 0;
+  double density = 0.0;
+  int count = 0;
+  double ca[9], cb[9];
+};
+
+const Neighbourhood& dots_around(int64_t ia, int64_t ib, uint64_t seed, double density) {
+  thread_local std::array<Neighbourhood, 8> cache;
+  Neighbourhood& n = cache[static_cast<size_t>((ia * 3 + ib * 5) & 7)];
+  if (n.valid && n.ia == ia && n.ib == ib && n.seed == seed && n.density == density) return n;
+  n.valid = true, n.ia = ia, n.ib = ib, n.seed = seed, n.density = density, n.count = 0;
   for (int64_t dj = -1; dj <= 1; ++dj)
     for (int64_t di = -1; di <= 1; ++di) {
       const uint64_t key = static_cast<uint64_t>(ia + di) * 0x8DA6B343ull ^
-                           static_cast<uint64_t>(ib + dj) * 0xD8163841ull ^ config_.seed;
+                           static_cast<uint64_t>(ib + dj) * 0xD8163841ull ^ seed;
       const uint64_t h = splitmix64(key);
-      if (unit(h) >= config_.dot_density) continue;
+      if (unit(h) >= density) continue;
       const uint64_t h2 = splitmix64(h);
       // Dot centre jittered inside its cell (kept 0.2 cells from the border).
-      const double ca = static_cast<double>(ia + di) + 0.2 + 0.6 * unit(h2);
-      const double cb = static_cast<double>(ib + dj) + 0.2 + 0.6 * unit(splitmix64(h2));
-      const double d2 = (a - ca) * (a - ca) + (b - cb) * (b - cb);
-      dots += gain * std::exp(-0.5 * d2 / s2);
+      n.ca[n.count] = static_cast<double>(ia + di) + 0.2 + 0.6 * unit(h2);
+      n.cb[n.count] = static_cast<double>(ib + dj) + 0.2 + 0.6 * unit(splitmix64(h2));
+      ++n.count;
     }
+  return n;
+}
+
+}  // namespace
+
+double DotPattern::value(const Eigen::Vector3d& p, double footprint_rad) const {
+  if (p.z() <= 0.0) return 0.0;
+  const double a = p.x() / p.z() / cell_, b = p.y() / p.z() / cell_;  // in cells
+  const auto ia = static_cast<int64_t>(std::floor(a)), ib = static_cast<int64_t>(std::floor(b));
+  // Blurring a Gaussian dot by the footprint widens it and keeps its energy.
+  const double s2 = (sigma_ * sigma_ + footprint_rad * footprint_rad) / (cell_ * cell_);
+  const double gain = (sigma_ * sigma_) / (cell_ * cell_) / s2;
+  const Neighbourhood& n = dots_around(ia, ib, config_.seed, config_.dot_density);
+  double dots = 0.0;
+  for (int q = 0; q < n.count; ++q) {
+    const double d2 = (a - n.ca[q]) * (a - n.ca[q]) + (b - n.cb[q]) * (b - n.cb[q]);
+    dots += gain * std::exp(-0.5 * d2 / s2);
+  }
   dots = std::min(dots, 1.0);
   return config_.background_level + (1.0 - config_.background_level) * dots;
 }
