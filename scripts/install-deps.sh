@@ -14,7 +14,9 @@ PACKAGES=(
 )
 # Peers used only by `make bench` (benchmarks compare binfuse against them).
 # libpcl-dev: PCL MovingLeastSquares, the peer of bench_geometry (geometric sigma).
-BENCH_PACKAGES=(libopencv-contrib-dev libpcl-dev python3)
+# python3-open3d, python3-opencv, hyperfine: the whole-run row (binfuse fuse against Open3D's
+# VoxelBlockGrid driven from Python, bench/open3d_python_fuse.py, timed as processes).
+BENCH_PACKAGES=(libopencv-contrib-dev libpcl-dev python3 python3-open3d python3-opencv hyperfine)
 
 want=("${PACKAGES[@]}")
 # The HTML report: Node.js + npm bundle its 3D viewer (three.js from npm, scripts/install-web-deps.sh)
