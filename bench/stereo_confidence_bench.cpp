@@ -282,7 +282,7 @@ void BM_PsdfObservation(benchmark::State& state) {
       }
   state.counters["mean_confidence"] = n ? sum / static_cast<double>(n) : 0.0;
 }
-BENCHMARK(BM_PsdfObservation)->Arg(0)->Arg(64)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_PsdfObservation)->Arg(0)->Arg(64)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime()->MinTime(2.0);
 
 // Its parts on the same view, 2 threads.
 void BM_ObservationConfidence(benchmark::State& state) {
@@ -298,7 +298,7 @@ void BM_ObservationConfidence(benchmark::State& state) {
   }
   state.counters["shifts"] = range.count();
 }
-BENCHMARK(BM_ObservationConfidence)->Arg(0)->Arg(64)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_ObservationConfidence)->Arg(0)->Arg(64)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime()->MinTime(2.0);
 
 void BM_ObservationInlierProbability(benchmark::State& state) {
   const AnalyticView& v = analytic_view();
@@ -322,7 +322,7 @@ void BM_ObservationSigma(benchmark::State& state) {
     benchmark::DoNotOptimize(r.sigma_mm.data);
   }
 }
-BENCHMARK(BM_ObservationSigma)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_ObservationSigma)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime()->MinTime(2.0);
 
 }  // namespace
 

@@ -224,17 +224,20 @@ def observation_rows(runs):
         if not b:
             continue
         t = ms(b)
+        cpu = b["cpu_time"] * {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b.get("time_unit", "ns")]
         verdict = "" if budget is None else (" (met)" if t <= budget * 1e3 else " (over)")
         shifts = b.get("shifts")
         rows.append(f"| {what} | {'' if budget is None else f'<= {budget * 1e3:.0f} ms'} | {t:.1f}{verdict} | "
-                    f"{'' if shifts is None else int(shifts)} |")
+                    f"{cpu:.1f} | {'' if shifts is None else int(shifts)} |")
     if not rows:
         return []
     return ["### issue 13: PSDF observation of one full-resolution view (2 threads)\n",
             "Analytic active-stereo view (plane + sphere + box, 1 310 720 pixels with depth, random-dot pattern "
             "projected and rendered by both cameras of the built-in Ensenso rig); a simulated Gear-bin view has "
-            "0.73-0.81 M pixels with depth and 160-352 shifts (docs/confidence.md, docs/geometric-uncertainty.md).\n",
-            "| what | budget | wall ms | shifts |", "|---|---|---|---|"] + rows + [""]
+            "0.73-0.81 M pixels with depth and 160-352 shifts (docs/confidence.md, docs/geometric-uncertainty.md). "
+            "CPU ms is the whole process's CPU time (both threads): on a machine shared with other jobs, wall time "
+            "includes waiting, and CPU / 2 is what two idle cores would take.\n",
+            "| what | budget | wall ms | process CPU ms | shifts |", "|---|---|---|---|---|"] + rows + [""]
 
 
 def peer_rows(name, runs):
@@ -263,40 +266,7 @@ def generic_table(runs, title):
     return out
 
 
-def whole_run_section(path):
-    """docs/bench/whole_run.json (scripts/bench.sh): binfuse fuse and the Open3D Python loop as processes."""
-    with open(path) as f:
-        w = json.load(f)
-    by = {r["command"]: r for r in w.get("results", [])}
-    ours, peer = by.get("binfuse fuse"), by.get("Open3D Python")
-    out = ["## whole run: `binfuse fuse` against Open3D from Python\n",
-           f"Run {w.get('date', '?')} ({w.get('num_cpus', '?')} cores), load average {w.get('load_avg', 'n/a')}. "
-           f"`{w.get('manifest', '')}` (50 real 7-Scenes frames, 640x480), `{w.get('fuse_args', '')}`, block size 8, "
-           "all cores each. Both timed as whole processes by hyperfine (1 warm-up, 5 runs, median): binfuse "
-           "reads the PNGs, integrates, meshes and writes a binary PLY; the peer is bench/open3d_python_fuse.py, "
-           "Open3D 0.16's VoxelBlockGrid driven from Python as its integration tutorial does (cv2.imread, "
-           "compute_unique_block_coordinates + integrate per frame, extract_triangle_mesh, write_triangle_mesh). "
-           "ratio = peer time / binfuse time.\n",
-           "| what | binfuse s | Open3D Python s | ratio |", "|---|---|---|---|"]
-    if ours and peer:
-        out.append(f"| whole process, median of {len(ours['times'])} | {ours['median']:.2f} | {peer['median']:.2f} | "
-                   f"{peer['median'] / ours['median']:.2f}x |")
-        out.append(f"| fastest run | {ours['min']:.2f} | {peer['min']:.2f} | {peer['min'] / ours['min']:.2f}x |")
-    out.append("")
-    ph = w.get("open3d_phases", {})
-    if ph:
-        out.append("Open3D Python, phases of one run (s): " + ", ".join(
-            f"{k[:-2]} {ph[k]:.3f}" for k in ("import_s", "read_s", "integrate_s", "extract_s", "write_s") if k in ph)
-            + f"; integration {ph.get('integrate_ms_per_frame', 0):.1f} ms/frame, {ph.get('blocks', 0)} blocks, "
-            f"{ph.get('triangles', 0)} triangles.\n")
-    if w.get("binfuse_summary"):
-        out.append(f"binfuse's own summary line: `{w['binfuse_summary']}`\n")
-    return out
-
-
 def main(paths):
-    whole = [p for p in paths if p.endswith("whole_run.json")]
-    paths = [p for p in paths if p not in whole]
     runs, ctx = load(paths)
     commit = sh("git rev-parse --short HEAD")
     # The benchmark outputs themselves (docs/) do not count as changes to the measured code.
@@ -332,8 +302,6 @@ def main(paths):
         if name == "bench_stereo":
             lines += observation_rows(rs)
         lines += generic_table(rs, "all runs")
-    for p in whole:
-        lines += whole_run_section(p)
     print("\n".join(lines))
 
 
