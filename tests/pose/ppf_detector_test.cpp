@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <map>
+#include <numbers>
+
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/pose/pose_error.h"
@@ -146,7 +150,64 @@ TEST(PpfDetector, IdenticalForAnyThreadCount) {
   }
 }
 
-// The voting's alpha spreading (a guard cell at each end of an accumulator row, branch-free
+// The largest accumulator cell over all reference points, voted the plain way: each vote into its
+// alpha bin and, within the spread of a border, into the neighbouring bin as well (a second
+// increment), in double precision. The detector counts each vote once in a sub-cell and sums
+// the sub-cells afterwards; both must give the same cells.
+double brute_force_best_votes(const PpfModel& model, const PointCloud& scene, const PpfConfig& c) {
+  const int A = model.quantisation.angle_bins;
+  const double step = 2.0 * std::numbers::pi / A;
+  double best = 0.0;
+  for (size_t r = 0; r < scene.size(); r += static_cast<size_t>(c.reference_point_step)) {
+    std::map<std::pair<uint32_t, int>, int> cells;
+    const Eigen::Isometry3f Ts = canonical_transform(scene.points[r], scene.normals[r]);
+    for (size_t j = 0; j < scene.size(); ++j) {
+      if (j == r) continue;
+      QuantisedFeature qf;
+      if (!quantise(compute_ppf(scene.points[r], scene.normals[r], scene.points[j], scene.normals[j]),
+                    model.quantisation, qf))
+        continue;
+      const double alpha_s = planar_angle(Ts, scene.points[j]);
+      uint32_t keys[16];
+      const int nk = neighbour_keys(qf, model.quantisation, c.feature_spread_fraction, keys);
+      for (int k = 0; k < nk; ++k)
+        for (const PpfEntry& e : model.bucket(keys[k])) {
+          double x = (e.alpha - alpha_s + std::numbers::pi) / step;
+          x -= A * std::floor(x / A);
+          const int b = std::min(static_cast<int>(x), A - 1);
+          const double frac = x - b;
+          ++cells[{e.model_point, b}];
+          if (frac < c.alpha_spread_fraction) ++cells[{e.model_point, (b + A - 1) % A}];
+          else if (frac >= 1.0 - c.alpha_spread_fraction) ++cells[{e.model_point, (b + 1) % A}];
+        }
+    }
+    for (const auto& [cell, votes] : cells) best = std::max(best, static_cast<double>(votes));
+  }
+  return best;
+}
+
+TEST(PpfDetector, SubCellVotingEqualsVotingTwice) {
+  test::TestSceneConfig sc;
+  sc.spacing_mm = 1.5;
+  const PointCloud scene = test::make_test_scene(fixture().mesh, {make_test_pose(0.7, {1, 2, 3}, {5, -3, 20})}, sc);
+  for (const float spread : {0.5f, 0.25f, 0.0f}) {  // 2, 3 and 3 sub-cells per bin
+    PpfConfig c = config_for(sc);
+    c.alpha_spread_fraction = spread;
+    c.suppression_ratio = 0.0;  // every cluster kept: the best single pose is some hypothesis's
+    c.max_hypotheses = 100000;
+    c.refine_icp = false;
+    const PpfDetection det = detect(fixture().model, scene, c);
+    float best = 0.0f;
+    for (const auto& h : det.hypotheses) best = std::max(best, h.votes);
+    const double expected = brute_force_best_votes(fixture().model, det.scene, c);
+    ASSERT_GT(expected, 10.0);
+    // Double against single precision: a vote within rounding of a bin border may fall on the
+    // other side; a handful of such votes at most.
+    EXPECT_NEAR(best, expected, 0.01 * expected) << "spread " << spread;
+  }
+}
+
+// The voting's alpha spreading (one increment per vote in a sub-cell of its bin, branch-free
 // selects): off, within a quarter bin of a border, and always the nearer bin all find the part;
 // spreading only adds votes to accumulator cells, and here the best single pose gains with it.
 TEST(PpfDetector, AlphaSpreadingOffPartialAndFull) {

@@ -65,5 +65,36 @@ TEST(Sampling, VoxelSubsampleKeepsBothFacesOfAThinSheet) {
   EXPECT_EQ(voxel_subsample(c, vc).size(), 4u);
 }
 
+TEST(Sampling, MinClusterFractionMergesScatteredNormalsButNotASecondFace) {
+  // One 2 mm voxel: 8 points of a face with normal +z, 1 whose normal is 40 degrees off (scatter),
+  // and 3 of a face with normal -z (a second surface).
+  PointCloud c;
+  for (int i = 0; i < 8; ++i) {
+    c.points.emplace_back(0.2f * static_cast<float>(i) + 0.1f, 0.5f, 0.5f);
+    c.normals.emplace_back(0, 0, 1);
+  }
+  const float a = 40.0f * 3.14159265f / 180.0f;
+  c.points.emplace_back(1.0f, 1.0f, 0.5f);
+  c.normals.emplace_back(std::sin(a), 0.0f, std::cos(a));
+  for (int i = 0; i < 3; ++i) {
+    c.points.emplace_back(0.5f * static_cast<float>(i) + 0.1f, 1.5f, 1.5f);
+    c.normals.emplace_back(0, 0, -1);
+  }
+  VoxelSubsampleConfig vc;
+  vc.voxel_mm = 2.0;
+  EXPECT_EQ(voxel_subsample(c, vc).size(), 3u);  // every cluster kept
+  vc.min_cluster_fraction = 0.2;  // 1 / 12 < 0.2 <= 3 / 12
+  const PointCloud s = voxel_subsample(c, vc);
+  ASSERT_EQ(s.size(), 2u);
+  // The scattered point joined the +z face (nearest mean normal): its mean is over 9 points.
+  const int up = s.normals[0].z() > 0.0f ? 0 : 1;
+  EXPECT_NEAR(s.points[static_cast<size_t>(up)].x(), (0.1f + 0.3f + 0.5f + 0.7f + 0.9f + 1.1f + 1.3f + 1.5f + 1.0f) / 9.0f, 1e-5f);
+  EXPECT_NEAR(s.points[static_cast<size_t>(1 - up)].z(), 1.5f, 1e-6f);
+  vc.min_cluster_fraction = 0.3;  // 3 / 12 < 0.3: the -z face joins too (nearest kept cluster)
+  EXPECT_EQ(voxel_subsample(c, vc).size(), 1u);
+  vc.min_cluster_fraction = 1.5;
+  EXPECT_THROW(voxel_subsample(c, vc), Error);
+}
+
 }  // namespace
 }  // namespace binfuse::pose

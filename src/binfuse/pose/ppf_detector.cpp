@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <memory>
 #include <cmath>
@@ -37,6 +38,10 @@ void PpfConfig::validate(const std::string& where) const {
               scene_normal_cluster_deg <= 180.0,
           "the scene normal cluster angle must be in (0, 180] degrees",
           where + ".scene_normal_cluster_deg", "use 30");
+  require(std::isfinite(scene_min_cluster_fraction) && scene_min_cluster_fraction >= 0.0 &&
+              scene_min_cluster_fraction <= 1.0,
+          "the minimum scene normal cluster fraction must be in [0, 1]", where + ".scene_min_cluster_fraction",
+          "use 0 (keep every cluster) or 0.2");
   require(reference_point_step >= 1, "the reference point step must be >= 1",
           where + ".reference_point_step", "use 5 (every 5th scene point)");
   require(std::isfinite(peak_ratio) && peak_ratio > 0.0 && peak_ratio <= 1.0,
@@ -106,6 +111,7 @@ PointCloud preprocess_scene(const PointCloud& scene, const PpfModel& model, cons
   VoxelSubsampleConfig vc;
   vc.voxel_mm = model.quantisation.distance_step_mm;
   vc.normal_cluster_deg = config.scene_normal_cluster_deg;
+  vc.min_cluster_fraction = config.scene_min_cluster_fraction;
   PointCloud sub = voxel_subsample(cropped, vc);
   if (icp_scene != nullptr) {
     PointCloud bare;
@@ -133,34 +139,44 @@ struct Peak {
   uint32_t votes = 0;
 };
 
-// The accumulator of one reference point: a row of A + 2 cells per model point, the A alpha bins
-// at 1..A and one guard cell on each side, so that the spread vote to the neighbouring alpha bin
-// (b - 1 or b + 1, wrapping around) is a branch-free store next to the vote itself; the guards are
-// folded onto bins A - 1 and 0 before the peaks are read.
+// The accumulator of one reference point: per model point a row of S sub-cells per alpha bin, so
+// that every vote is one increment. A vote at bin position x (bin b, fraction f = x - b) goes to
+// bin b and, when f < low, also to bin b - 1, when f >= high, also to bin b + 1
+// (alpha_spread_fraction: low = spread, high = 1 - spread). Which of the three cases a vote is
+// only depends on f, so the vote is counted once in the sub-cell of its case, and the bins are
+// summed afterwards: bin b = its own S sub-cells + the last sub-cell of bin b - 1 (its "also up"
+// votes) + the first sub-cell of bin b + 1 (its "also down" votes), wrapping around. The bin
+// counts are exactly those of voting twice (the first version), with half the memory writes,
+// which were most of the voting time (docs/pose.md). S = 2 (the halves of a bin) when
+// low = high = 0.5, the default; S = 3 ([0, low), [low, high), [high, 1)) otherwise.
 using Cell = uint32_t;  // uint16_t measured no faster, and could overflow
 struct Accumulator {
-  size_t row = 0;  // alpha bins + 2
+  size_t row = 0;  // S x alpha bins
   std::vector<Cell> cells;
-  void reset(size_t model_points, int bins) {
-    row = static_cast<size_t>(bins) + 2;
+  void reset(size_t model_points, size_t row_cells) {
+    row = row_cells;
     if (cells.size() != model_points * row) cells.assign(model_points * row, Cell{0});
     else std::fill(cells.begin(), cells.end(), Cell{0});
   }
 };
 
 // The model table as the voting reads it, one structure of arrays per detection (8 bytes per
-// entry, built in a few milliseconds): alpha_m / step + A, so that a vote's bin position
-// (alpha_m - alpha_s + pi) / step plus one full turn, always positive, is one addition of
-// (pi - alpha_s) / step; and the entry's accumulator row start (model point x row + 1, past the
-// guard cell).
+// entry, built in a few milliseconds): alpha_m / step + A in sub-cell units (x S), so that a
+// vote's position (alpha_m - alpha_s + pi) / step plus one full turn, always positive, is one
+// addition of S (pi - alpha_s) / step; and the entry's accumulator row start (model point x row).
 struct VotingTable {
+  int sub_cells = 2;  // S
   std::vector<float> alpha_units;
   std::vector<uint32_t> row_start;
-  VotingTable(const PpfModel& model, size_t row) : alpha_units(model.entries.size()), row_start(model.entries.size()) {
+  VotingTable(const PpfModel& model, int sub, size_t row)
+      : sub_cells(sub), alpha_units(model.entries.size()), row_start(model.entries.size()) {
     const float inv_step = static_cast<float>(model.quantisation.angle_bins) / (2.0f * kPi);
+    const auto scale = static_cast<float>(sub == 2 ? 2 : 1);
     for (size_t i = 0; i < model.entries.size(); ++i) {
-      alpha_units[i] = model.entries[i].alpha * inv_step + static_cast<float>(model.quantisation.angle_bins);
-      row_start[i] = static_cast<uint32_t>(model.entries[i].model_point * row + 1);
+      // (a + b) x 2 = 2 a + 2 b exactly in floating point: the half-cell position of the S = 2
+      // path is exactly twice the bin position of the S = 3 path.
+      alpha_units[i] = (model.entries[i].alpha * inv_step + static_cast<float>(model.quantisation.angle_bins)) * scale;
+      row_start[i] = static_cast<uint32_t>(model.entries[i].model_point * row);
     }
   }
 };
@@ -171,7 +187,8 @@ void vote_reference(const PpfModel& model, const VotingTable& table, const Point
                     std::vector<geometry::Neighbour>& found, std::vector<Peak>& out, size_t& pairs, size_t& votes) {
   const int A = model.quantisation.angle_bins;
   const auto Af = static_cast<float>(A);
-  acc.reset(model.points.size(), A);
+  const int S = table.sub_cells;
+  acc.reset(model.points.size(), static_cast<size_t>(S * A));
   Cell* const cells = acc.cells.data();
   const size_t row = acc.row;
   const Eigen::Vector3f& pr = scene.points[r];
@@ -181,10 +198,10 @@ void vote_reference(const PpfModel& model, const VotingTable& table, const Point
   const float inv_step = Af / (2.0f * kPi);
   uint32_t keys[16];
   const float spread = config.alpha_spread_fraction;
-  // frac < low: also the bin below; frac >= high: also the bin above (at most one of the two,
-  // as spread <= 0.5).
   const float low = std::min(spread, 0.5f), high = std::max(1.0f - spread, 0.5f);
   const uint32_t* const offsets = model.offsets.data();
+  const float* __restrict u = table.alpha_units.data();
+  const uint32_t* __restrict start = table.row_start.data();
   for (const geometry::Neighbour& nb : found) {
     if (nb.index == r) continue;
     const Eigen::Vector3f& pj = scene.points[nb.index];
@@ -196,48 +213,55 @@ void vote_reference(const PpfModel& model, const VotingTable& table, const Point
     for (int k = 0; k < nk; ++k) {
       const uint32_t first = offsets[keys[k]], last = offsets[keys[k] + 1];
       votes += last - first;
-      const float* __restrict u = table.alpha_units.data();
-      const uint32_t* __restrict start = table.row_start.data();
-      for (uint32_t i = first; i < last; ++i) {
-        // Integer and bitwise selects only: the bin wrap and the spread side are 50 / 50
-        // decisions, and as branches (the first version) they were mispredicted on every other
-        // vote, which made voting 3.5x slower (docs/pose.md, Performance).
-        const float x = u[i] + shift;  // in [A / 2, 5 A / 2): the bin position + A
-        const int unwrapped = std::min(static_cast<int>(x), 3 * A - 1);
-        const float frac = x - static_cast<float>(unwrapped);
-        const int b = unwrapped - A * (static_cast<int>(unwrapped >= A) + static_cast<int>(unwrapped >= 2 * A));
-        Cell* const cell = cells + start[i] + static_cast<uint32_t>(b);
-        ++cell[0];
-        // The neighbour cell (the guard at the row's ends) gets 1 when the vote lies within the
-        // spread of a border, 0 otherwise.
-        const int up = static_cast<int>(frac >= 0.5f);
-        const int spread_vote = (up & static_cast<int>(frac >= high)) | ((up ^ 1) & static_cast<int>(frac < low));
-        Cell& neighbour = cell[2 * up - 1];
-        neighbour = static_cast<Cell>(neighbour + static_cast<Cell>(spread_vote));
+      // Integer selects only: the bin wrap and the sub-cell are 50 / 50 decisions, and as
+      // branches (the first version) they were mispredicted on every other vote, which made
+      // voting 3.5x slower (docs/pose.md, Performance).
+      if (S == 2) {
+        const float shift2 = 2.0f * shift;
+        for (uint32_t i = first; i < last; ++i) {
+          const float y = u[i] + shift2;  // in [A, 5 A): the half-bin position + 2 A
+          const int h = std::min(static_cast<int>(y), 6 * A - 1);
+          const int c = h - 2 * A * (static_cast<int>(h >= 2 * A) + static_cast<int>(h >= 4 * A));
+          ++cells[start[i] + static_cast<uint32_t>(c)];
+        }
+      } else {
+        for (uint32_t i = first; i < last; ++i) {
+          const float x = u[i] + shift;  // in [A / 2, 5 A / 2): the bin position + A
+          const int unwrapped = std::min(static_cast<int>(x), 3 * A - 1);
+          const float frac = x - static_cast<float>(unwrapped);
+          const int b = unwrapped - A * (static_cast<int>(unwrapped >= A) + static_cast<int>(unwrapped >= 2 * A));
+          const int sub = static_cast<int>(frac >= low) + static_cast<int>(frac >= high);
+          ++cells[start[i] + static_cast<uint32_t>(3 * b + sub)];
+        }
       }
     }
   }
-  // Fold the guards: cell 0 is bin A - 1's, cell A + 1 is bin 0's.
-  const size_t Au = static_cast<size_t>(A);
+  // Sum the sub-cells into bins (see Accumulator), written over the first A cells of each row.
+  const auto Au = static_cast<size_t>(A);
+  const auto Su = static_cast<size_t>(S);
   uint32_t best = 0;
+  std::array<Cell, 360> bins;  // angle_bins <= 360 (PpfQuantisation::validate)
   for (size_t m = 0; m < model.points.size(); ++m) {
     Cell* c = cells + m * row;
-    c[Au] = static_cast<Cell>(c[Au] + c[0]);
-    c[1] = static_cast<Cell>(c[1] + c[Au + 1]);
-    for (size_t b = 1; b <= Au; ++b) best = std::max<uint32_t>(best, c[b]);
+    for (size_t b = 0; b < Au; ++b) {
+      Cell sum = c[(b * Su + row - 1) % row] + c[(b * Su + Su) % row];
+      for (size_t j = 0; j < Su; ++j) sum += c[b * Su + j];
+      bins[b] = sum;
+      best = std::max<uint32_t>(best, sum);
+    }
+    std::copy(bins.begin(), bins.begin() + static_cast<std::ptrdiff_t>(Au), c);
   }
   if (best == 0) return;
   const auto threshold = static_cast<uint32_t>(std::ceil(config.peak_ratio * best));
-  const size_t start = out.size();
+  const size_t first_peak = out.size();
   for (size_t m = 0; m < model.points.size(); ++m) {
     const Cell* c = cells + m * row;
-    for (size_t b = 1; b <= Au; ++b)
-      if (c[b] >= threshold && c[b] > 0)
-        out.push_back({r, static_cast<uint32_t>(m), static_cast<int>(b - 1), c[b]});
+    for (size_t b = 0; b < Au; ++b)
+      if (c[b] >= threshold && c[b] > 0) out.push_back({r, static_cast<uint32_t>(m), static_cast<int>(b), c[b]});
   }
-  std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end(),
+  std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(first_peak), out.end(),
                    [](const Peak& a, const Peak& b) { return a.votes > b.votes; });
-  const size_t cap = start + static_cast<size_t>(config.max_peaks_per_reference);
+  const size_t cap = first_peak + static_cast<size_t>(config.max_peaks_per_reference);
   if (out.size() > cap) out.resize(cap);
 }
 
@@ -262,7 +286,10 @@ PpfDetection detect(const PpfModel& model, const PointCloud& scene, const PpfCon
   det.stats.reference_points = num_refs;
   std::vector<std::vector<Peak>> peaks(num_refs);
   std::vector<size_t> pair_counts(num_refs, 0), vote_counts(num_refs, 0);
-  const VotingTable table(model, static_cast<size_t>(model.quantisation.angle_bins) + 2);
+  // S = 2 sub-cells per alpha bin when every vote also goes to the nearer neighbour (spread 0.5),
+  // else 3 (see Accumulator).
+  const int sub_cells = config.alpha_spread_fraction == 0.5f ? 2 : 3;
+  const VotingTable table(model, sub_cells, static_cast<size_t>(sub_cells * model.quantisation.angle_bins));
   struct Scratch {
     Accumulator acc;
     std::vector<geometry::Neighbour> found;

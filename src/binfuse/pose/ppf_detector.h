@@ -41,6 +41,10 @@ struct PpfConfig {
   int normal_neighbours = 10;      // k of the scene's PCA normals on the tau_d-subsampled cloud
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  // normals point towards it (camera centre)
   double scene_normal_cluster_deg = 30.0;  // as PpfModelConfig::normal_cluster_deg, for scene normals
+  // VoxelSubsampleConfig::min_cluster_fraction for scene normals (only acts when the cloud's own
+  // normals are used). 0 keeps every cluster, as the model does; docs/pose.md measures 0.2 on
+  // fused meshes (3.5 x fewer scene points than 0, one part fewer found).
+  double scene_min_cluster_fraction = 0.0;
   // Voting.
   int reference_point_step = 5;  // every 5th subsampled point is a reference point
   // Vote spreading to neighbouring bins (ppf_feature.h neighbour_keys): the neighbour whose

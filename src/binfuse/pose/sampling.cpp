@@ -76,6 +76,9 @@ void VoxelSubsampleConfig::validate(const std::string& where) const {
   require(std::isfinite(normal_cluster_deg) && normal_cluster_deg > 0.0 && normal_cluster_deg <= 180.0,
           "the normal cluster angle must be in (0, 180] degrees", where + ".normal_cluster_deg",
           "use 30");
+  require(std::isfinite(min_cluster_fraction) && min_cluster_fraction >= 0.0 && min_cluster_fraction <= 1.0,
+          "the minimum normal cluster fraction must be in [0, 1]", where + ".min_cluster_fraction",
+          "use 0 (keep every cluster) or 0.2");
 }
 
 PointCloud voxel_subsample(const PointCloud& cloud, const VoxelSubsampleConfig& config) {
@@ -129,7 +132,33 @@ PointCloud voxel_subsample(const PointCloud& cloud, const VoxelSubsampleConfig& 
       if (normals) target->normal_sum += cloud.normals[i];
       ++target->count;
     }
+    if (normals && config.min_cluster_fraction > 0.0 && clusters.size() > 1) {
+      // Small clusters are scatter of the normals, not a second surface: they join the kept
+      // cluster whose mean normal is nearest (ties: the first).
+      const auto total = static_cast<double>(end - begin);
+      const auto min_count = config.min_cluster_fraction * total;
+      size_t largest = 0;
+      for (size_t k = 1; k < clusters.size(); ++k)
+        if (clusters[k].count > clusters[largest].count) largest = k;
+      std::vector<char> keep(clusters.size(), 0);
+      for (size_t k = 0; k < clusters.size(); ++k) keep[k] = k == largest || clusters[k].count >= min_count;
+      for (size_t k = 0; k < clusters.size(); ++k) {
+        if (keep[k]) continue;
+        size_t target = largest;
+        float best = -2.0f;
+        for (size_t j = 0; j < clusters.size(); ++j) {
+          if (!keep[j]) continue;
+          const float dot = clusters[j].normal_sum.normalized().dot(clusters[k].normal_sum.normalized());
+          if (dot > best) best = dot, target = j;
+        }
+        clusters[target].sum += clusters[k].sum;
+        clusters[target].normal_sum += clusters[k].normal_sum;
+        clusters[target].count += clusters[k].count;
+        clusters[k].count = 0;
+      }
+    }
     for (const Cluster& c : clusters) {
+      if (c.count == 0) continue;
       out.points.push_back((c.sum / c.count).cast<float>());
       if (normals) {
         const float len = c.normal_sum.norm();

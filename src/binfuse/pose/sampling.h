@@ -29,6 +29,11 @@ struct VoxelSubsampleConfig {
   // Points of one voxel whose normals differ by more than this (degrees) become separate output
   // points; only used when the cloud has normals.
   double normal_cluster_deg = 30.0;
+  // A normal cluster with fewer than this fraction of its voxel's points joins the kept cluster
+  // with the nearest mean normal (the largest cluster is always kept): on a fused mesh the vertex
+  // normals scatter by tens of degrees, and without this a voxel of one surface splits into
+  // several points (docs/pose.md, "Fused meshes"). 0 = every cluster stays, in [0, 1].
+  double min_cluster_fraction = 0.0;
   void validate(const std::string& where) const;
 };
 
