@@ -266,7 +266,40 @@ def generic_table(runs, title):
     return out
 
 
+def whole_run_section(path):
+    """docs/bench/whole_run.json (scripts/bench.sh): binfuse fuse and the Open3D Python loop as processes."""
+    with open(path) as f:
+        w = json.load(f)
+    by = {r["command"]: r for r in w.get("results", [])}
+    ours, peer = by.get("binfuse fuse"), by.get("Open3D Python")
+    out = ["## whole run: `binfuse fuse` against Open3D from Python\n",
+           f"Run {w.get('date', '?')} ({w.get('num_cpus', '?')} cores), load average {w.get('load_avg', 'n/a')}. "
+           f"`{w.get('manifest', '')}` (50 real 7-Scenes frames, 640x480), `{w.get('fuse_args', '')}`, block size 8, "
+           "all cores each. Both timed as whole processes by hyperfine (1 warm-up, 5 runs, median): binfuse "
+           "reads the PNGs, integrates, meshes and writes a binary PLY; the peer is bench/open3d_python_fuse.py, "
+           "Open3D 0.16's VoxelBlockGrid driven from Python as its integration tutorial does (cv2.imread, "
+           "compute_unique_block_coordinates + integrate per frame, extract_triangle_mesh, write_triangle_mesh). "
+           "ratio = peer time / binfuse time.\n",
+           "| what | binfuse s | Open3D Python s | ratio |", "|---|---|---|---|"]
+    if ours and peer:
+        out.append(f"| whole process, median of {len(ours['times'])} | {ours['median']:.2f} | {peer['median']:.2f} | "
+                   f"{peer['median'] / ours['median']:.2f}x |")
+        out.append(f"| fastest run | {ours['min']:.2f} | {peer['min']:.2f} | {peer['min'] / ours['min']:.2f}x |")
+    out.append("")
+    ph = w.get("open3d_phases", {})
+    if ph:
+        out.append("Open3D Python, phases of one run (s): " + ", ".join(
+            f"{k[:-2]} {ph[k]:.3f}" for k in ("import_s", "read_s", "integrate_s", "extract_s", "write_s") if k in ph)
+            + f"; integration {ph.get('integrate_ms_per_frame', 0):.1f} ms/frame, {ph.get('blocks', 0)} blocks, "
+            f"{ph.get('triangles', 0)} triangles.\n")
+    if w.get("binfuse_summary"):
+        out.append(f"binfuse's own summary line: `{w['binfuse_summary']}`\n")
+    return out
+
+
 def main(paths):
+    whole = [p for p in paths if p.endswith("whole_run.json")]
+    paths = [p for p in paths if p not in whole]
     runs, ctx = load(paths)
     commit = sh("git rev-parse --short HEAD")
     # The benchmark outputs themselves (docs/) do not count as changes to the measured code.
@@ -302,6 +335,8 @@ def main(paths):
         if name == "bench_stereo":
             lines += observation_rows(rs)
         lines += generic_table(rs, "all runs")
+    for p in whole:
+        lines += whole_run_section(p)
     print("\n".join(lines))
 
 
