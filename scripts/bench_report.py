@@ -286,6 +286,11 @@ def whole_run_section(path):
                    f"{peer['median'] / ours['median']:.2f}x |")
         out.append(f"| fastest run | {ours['min']:.2f} | {peer['min']:.2f} | {peer['min'] / ours['min']:.2f}x |")
     out.append("")
+    load = w.get("load_avg") or [0]
+    if load[0] > (w.get("num_cpus") or 2):
+        out.append(f"**Not representative:** the load average ({load[0]:.1f}) exceeded the {w.get('num_cpus')} cores; "
+                   "Open3D's OpenMP loops lose far more than binfuse's TBB tasks when other processes take a core, "
+                   "so this ratio overstates binfuse's lead. Rerun on a quiet machine.\n")
     ph = w.get("open3d_phases", {})
     if ph:
         out.append("Open3D Python, phases of one run (s): " + ", ".join(
@@ -326,6 +331,10 @@ def main(paths):
             lines.append(f"Run {c.get('date', '?')} on {c.get('host_name', '?')} ({c.get('num_cpus', '?')} cores at "
                          f"{c.get('mhz_per_cpu', '?')} MHz), load average {c.get('load_avg', 'n/a')}.\n")
         if name == "bench_fusion":
+            load_1m = (c.get("load_avg") or [0])[0]
+            if load_1m > (c.get("num_cpus") or 2):
+                lines.append(f"**Not representative:** load average {load_1m:.1f} on {c.get('num_cpus')} cores; "
+                             "the Open3D peers (OpenMP) slow down far more than binfuse under load.\n")
             lines += fusion_tables(rs)
         lines += peer_rows(name, rs)
         if name == "bench_pose":
