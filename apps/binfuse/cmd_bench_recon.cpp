@@ -309,10 +309,16 @@ void phase_train(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
       c.inlier_model = model.string();
       volumes.push_back(fusion::make_scene_fusion(c, inputs));
     }
+    double observation_s = 0.0, integrate_s = 0.0;
     for (size_t v : views) {
+      auto t = std::chrono::steady_clock::now();
       const fusion::Observation obs = fusion::build_observation(scene, v, inlier_model);
+      observation_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+      t = std::chrono::steady_clock::now();
       for (auto& f : volumes) f->integrate(obs);
+      integrate_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     }
+    const auto t_gates = std::chrono::steady_clock::now();
     auto metrics_of = [&](const fusion::SceneFusion& f, const std::string& what) {
       const Mesh mesh = f.extract_mesh();
       eval::SurfaceMetrics m;
@@ -329,9 +335,17 @@ void phase_train(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
         out["points"].push_back({{"kappa", p.kappa}, {"sigma_threshold_mm", p.sigma}, {"inlier_threshold", p.pi},
                                  {"metrics", metrics_of(*volumes[ki + 1], "psdf").to_json()}});
       }
+    const double gates_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_gates).count();
     out["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out["observation_seconds"] = observation_s;
+    out["integrate_seconds"] = integrate_s;
+    out["gates_seconds"] = gates_s;  // meshing and evaluating every gate
     io::write_json_file(done, out, 2);
-    std::cout << fmt::format("swept {} in {:.1f} s\n", s.id(), out["seconds"].get<double>()) << std::flush;
+    std::cout << fmt::format("swept {} in {:.1f} s (observations {:.1f} s, integration into {} volumes {:.1f} s, "
+                             "{} gates meshed and evaluated {:.1f} s)\n",
+                             s.id(), out["seconds"].get<double>(), observation_s, volumes.size(), integrate_s,
+                             points.size() + 1, gates_s)
+              << std::flush;
   });
   fail_on(errors, "train");
   eval::SurfaceMetrics reference;  // TSDF w/ W_thr on the same scenes
