@@ -246,14 +246,19 @@ BENCHMARK(BM_Match_binfuse)
 // The whole detection of `binfuse detect` on the full-resolution fused mesh: preprocessing of all
 // its vertices (crop, tau_d subsampling, normals), voting, clustering and ICP, 2 threads. Arg:
 // 0 = the mesh's vertex normals (what `binfuse detect` uses for a PLY with normals), 1 = PCA
-// normals on the subsampled cloud (bench-detect's recompute_normals, SPEC §10.1). Issue 13's
-// budget: <= 5 s.
+// normals on the subsampled cloud (bench-detect's recompute_normals, SPEC §10.1); 2 and 3 = the
+// mesh's normals with fewer scene points: normal clusters under 0.2 of a voxel merged
+// (scene_min_cluster_fraction), or one point per voxel (scene_normal_cluster_deg 180), the
+// trade-off docs/pose.md measures. Issue 13's budget: <= 5 s.
 void BM_Detect_full_res_binfuse(benchmark::State& state) {
   const Fixture& f = fixture();
   const RawScene& s = f.full_res;
   ThreadLimit limit(2);
   pose::PpfConfig c = s.config;
-  c.recompute_normals = state.range(0) != 0;
+  const int64_t mode = state.range(0);
+  c.recompute_normals = mode == 1;
+  if (mode == 2) c.scene_min_cluster_fraction = 0.2;
+  if (mode == 3) c.scene_normal_cluster_deg = 180.0;
   c.max_hypotheses = std::max(20, s.k);
   pose::PpfDetection det;
   for (auto _ : state) {
@@ -283,9 +288,11 @@ void BM_Detect_full_res_binfuse(benchmark::State& state) {
   state.counters["clustering_s"] = det.stats.clustering_s;
   state.counters["icp_s"] = det.stats.icp_s;
   state.counters["top_score"] = det.hypotheses.empty() ? 0.0 : det.hypotheses[0].score;
-  state.SetLabel(s.label + (c.recompute_normals ? ", PCA normals" : ", mesh normals") + ", with ICP");
+  const char* const modes[] = {", mesh normals", ", PCA normals", ", mesh normals, clusters < 0.2 merged",
+                               ", mesh normals, one point per voxel"};
+  state.SetLabel(s.label + modes[mode] + ", with ICP");
 }
-BENCHMARK(BM_Detect_full_res_binfuse)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_Detect_full_res_binfuse)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 #ifdef BINFUSE_HAVE_OPENCV_PPF
 cv::Mat to_cv(const PointCloud& c) {

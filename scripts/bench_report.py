@@ -140,16 +140,39 @@ PEER_PAIRS = [
 ]
 
 
-def pose_rows(runs):
-    """Detection rates of binfuse and OpenCV on the bench_pose clouds (SPEC §10.2 protocol)."""
+def pose_full_res_rows(runs):
+    """The whole detection (preprocessing included) on the full-resolution fused mesh against issue
+    13's budget of 5 s per part and cloud on 2 cores."""
     out = []
     for b in runs:
-        if "detection_rate_percent" in b:
-            out.append(f"| {b['name'].split('/iterations')[0]} | {b.get('label', '')} | {ms(b):.0f} | "
-                       f"{b['detection_rate_percent']:.1f} | {int(b.get('k', 0))} |")
+        if not b["name"].startswith("BM_Detect_full_res_binfuse/"):
+            continue
+        wall = ms(b) / 1e3
+        verdict = "pass" if wall <= 5.0 else "over"
+        out.append(f"| {b.get('label', '')} | <= 5 s | {wall:.2f} s ({verdict}) | {int(b.get('input_points', 0))} / "
+                   f"{int(b.get('cropped_points', 0))} / {int(b.get('scene_points', 0))} | "
+                   f"{b.get('preprocess_s', 0):.2f} / {b.get('voting_s', 0):.2f} / {b.get('clustering_s', 0):.2f} / "
+                   f"{b.get('icp_s', 0):.2f} | {b.get('votes', 0) / 1e9:.2f} G | {b['detection_rate_percent']:.1f} "
+                   f"(k = {int(b.get('k', 0))}) | {int(b.get('correct_of_top20', 0))} |")
     if out:
-        out = ["### detection rate on the same clouds (visib_fract >= 0.5, top-k, ADD-S < 0.1 d)\n",
-               "| benchmark | cloud | time (ms) | detection rate % | k |", "|---|---|---|---|---|"] + out + [""]
+        out = ["### PPF detection of one part in a fused full-resolution bin (issue 13 budget: <= 5 s, 2 threads)\n",
+               "| input | budget | wall | points: input / cropped / scene | preprocess / voting / clustering / ICP s "
+               "| table entries visited | detection rate % | correct of top 20 |",
+               "|---|---|---|---|---|---|---|---|"] + out + [""]
+    return out
+
+
+def pose_rows(runs):
+    """Detection rates of binfuse and OpenCV on the bench_pose clouds (SPEC §10.2 protocol)."""
+    out = pose_full_res_rows(runs)
+    rates = []
+    for b in runs:
+        if "detection_rate_percent" in b and not b["name"].startswith("BM_Detect_full_res"):
+            rates.append(f"| {b['name'].split('/iterations')[0]} | {b.get('label', '')} | {ms(b):.0f} | "
+                         f"{b['detection_rate_percent']:.1f} | {int(b.get('k', 0))} |")
+    if rates:
+        out += ["### detection rate on the same clouds (visib_fract >= 0.5, top-k, ADD-S < 0.1 d)\n",
+                "| benchmark | cloud | time (ms) | detection rate % | k |", "|---|---|---|---|---|"] + rates + [""]
     return out
 
 
