@@ -3,6 +3,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <functional>
@@ -209,22 +211,29 @@ ViewImages render_view(const RayScene& scene, const StereoRig& rig, const Pose& 
   rig.validate("render_view");
   const Shader shader(scene, config, projector_pose(rig, T_world_left), rig.left.fx);
   ViewImages v;
-  const CameraRadiance left = render_camera(scene, shader, rig.left, T_world_left, config, &v.exact_depth,
-                                            &v.labels, &v.material_ids);
-  const CameraRadiance right = render_camera(scene, shader, rig.right, right_camera_pose(rig, T_world_left),
-                                             config, &v.exact_depth_right, nullptr, nullptr);
+  // The cameras and then the six exposures are independent: run as tasks (each also parallel
+  // inside), so no thread idles at the end of one camera's or one image's rows.
+  CameraRadiance left, right;
+  tbb::parallel_invoke(
+      [&] { left = render_camera(scene, shader, rig.left, T_world_left, config, &v.exact_depth, &v.labels, &v.material_ids); },
+      [&] {
+        right = render_camera(scene, shader, rig.right, right_camera_pose(rig, T_world_left), config,
+                              &v.exact_depth_right, nullptr, nullptr);
+      });
   v.rays_cast = left.rays + right.rays;
   const SensorConfig& s = config.sensor;
-  v.pattern_left = expose(left.real_on, s, 1.0, seed, 0);
-  v.pattern_right = expose(right.real_on, s, 1.0, seed, 1);
+  tbb::task_group exposures;
+  exposures.run([&] { v.pattern_left = expose(left.real_on, s, 1.0, seed, 0); });
+  exposures.run([&] { v.pattern_right = expose(right.real_on, s, 1.0, seed, 1); });
   if (config.projector_off_images) {
-    v.stereo_left = expose(left.real_off, s, s.ambient_exposure_gain, seed, 2);
-    v.stereo_right = expose(right.real_off, s, s.ambient_exposure_gain, seed, 3);
+    exposures.run([&] { v.stereo_left = expose(left.real_off, s, s.ambient_exposure_gain, seed, 2); });
+    exposures.run([&] { v.stereo_right = expose(right.real_off, s, s.ambient_exposure_gain, seed, 3); });
   }
   if (config.sprayed_images) {
-    v.sprayed_left = expose(left.sprayed_on, s, 1.0, seed, 4);
-    v.sprayed_right = expose(right.sprayed_on, s, 1.0, seed, 5);
+    exposures.run([&] { v.sprayed_left = expose(left.sprayed_on, s, 1.0, seed, 4); });
+    exposures.run([&] { v.sprayed_right = expose(right.sprayed_on, s, 1.0, seed, 5); });
   }
+  exposures.wait();
   return v;
 }
 
