@@ -148,17 +148,21 @@ def pose_full_res_rows(runs):
         if not b["name"].startswith("BM_Detect_full_res_binfuse/"):
             continue
         wall = ms(b) / 1e3
+        cpu = b["cpu_time"] * {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[b.get("time_unit", "ns")]
         verdict = "pass" if wall <= 5.0 else "over"
-        out.append(f"| {b.get('label', '')} | <= 5 s | {wall:.2f} s ({verdict}) | {int(b.get('input_points', 0))} / "
+        out.append(f"| {b.get('label', '')} | <= 5 s | {wall:.2f} s ({verdict}) | {cpu:.2f} s | {int(b.get('input_points', 0))} / "
                    f"{int(b.get('cropped_points', 0))} / {int(b.get('scene_points', 0))} | "
                    f"{b.get('preprocess_s', 0):.2f} / {b.get('voting_s', 0):.2f} / {b.get('clustering_s', 0):.2f} / "
                    f"{b.get('icp_s', 0):.2f} | {b.get('votes', 0) / 1e9:.2f} G | {b['detection_rate_percent']:.1f} "
                    f"(k = {int(b.get('k', 0))}) | {int(b.get('correct_of_top20', 0))} |")
     if out:
         out = ["### PPF detection of one part in a fused full-resolution bin (issue 13 budget: <= 5 s, 2 threads)\n",
-               "| input | budget | wall | points: input / cropped / scene | preprocess / voting / clustering / ICP s "
+               "The whole `pose::detect` on the raw mesh (preprocessing included). The main thread's CPU time is",
+               "about the wall time of an unshared machine (the two threads split the work evenly); when the run's",
+               "load average exceeds the cores, the wall time is not representative.\n",
+               "| input | budget | wall | main-thread CPU | points: input / cropped / scene | preprocess / voting / clustering / ICP s "
                "| table entries visited | detection rate % | correct of top 20 |",
-               "|---|---|---|---|---|---|---|---|"] + out + [""]
+               "|---|---|---|---|---|---|---|---|---|"] + out + [""]
     return out
 
 
