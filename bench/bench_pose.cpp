@@ -12,6 +12,9 @@
 // normals towards the top-centre camera (binfuse's preprocess_scene). OpenCV samples the scene
 // again on its own grid (relativeSceneDistance set so that its cells are half tau_d, which keeps
 // the cloud) and uses every 5th point as a reference, as binfuse does.
+// A fourth input, binfuse only: a full bin at image scale 1 fused by TSDF at 0.5 mm (about 2.7 M
+// vertices with their normals), on which the whole detection, preprocessing included, is timed
+// against issue 13's budget of 5 s (BM_Detect_full_res_binfuse).
 //
 // OpenCV's parameters (tuned to match SPEC §10.1 where it lets us): PPF3DDetector(0.05, 0.05, 30),
 // setSearchParams(0.1 d, 12 degrees, weighted clustering on), match(scene, 1/5, see below). Its known
