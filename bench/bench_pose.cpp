@@ -136,19 +136,23 @@ struct Fixture {
     full_res.instances = eval::read_ground_truth_instances(robi, robi.views[view].name);
     for (const auto& g : full_res.instances) full_res.k += g.visib_fract >= 0.5;
     full_res.config = config(robi.views[view].T_world_camera.translation());
-    const auto sequence = io::open_depth_sequence(robi.scene_dir);
+    Mesh mesh = fused_mesh(robi, "tsdf", 0.5, 1.5);
+    full_res.cloud.points = std::move(mesh.vertices);
+    full_res.cloud.normals = std::move(mesh.normals);
+  }
+  // Every view of a scene fused with one method, meshed.
+  static Mesh fused_mesh(const io::RobiScene& robi, const std::string& method, double voxel_mm, double truncation_mm) {
+    const auto sequence = io::make_depth_sequence(robi);
     fusion::SceneFusionInputs inputs;
     inputs.sequence = sequence.get();
     inputs.robi = &robi;
     fusion::MethodConfig mc;
-    mc.method = "tsdf";
-    mc.grid.voxel_size_mm = 0.5;
-    mc.integration.truncation_mm = 1.5;
+    mc.method = method;
+    mc.grid.voxel_size_mm = voxel_mm;
+    mc.integration.truncation_mm = truncation_mm;
     const auto f = fusion::make_scene_fusion(mc, inputs);
     for (size_t v = 0; v < robi.views.size(); ++v) f->integrate(v);
-    Mesh mesh = f->extract_mesh();
-    full_res.cloud.points = std::move(mesh.vertices);
-    full_res.cloud.normals = std::move(mesh.normals);
+    return f->extract_mesh();
   }
   void add_scene(const std::string& label, const PointCloud& input, const std::vector<eval::GroundTruthInstance>& instances,
                  const pose::PpfConfig& pc) {
@@ -165,18 +169,8 @@ struct Fixture {
   // PSDF over every view of the scene (1 mm voxels, 3 mm truncation for the 0.5-scale images:
   // a pixel covers about 0.85 mm at 450 mm), the mesh's vertices without their normals.
   static PointCloud fused_vertices(const io::RobiScene& robi) {
-    const auto sequence = io::open_depth_sequence(robi.scene_dir);
-    fusion::SceneFusionInputs inputs;
-    inputs.sequence = sequence.get();
-    inputs.robi = &robi;
-    fusion::MethodConfig mc;
-    mc.method = "psdf";
-    mc.grid.voxel_size_mm = 1.0;
-    mc.integration.truncation_mm = 3.0;
-    const auto f = fusion::make_scene_fusion(mc, inputs);
-    for (size_t v = 0; v < robi.views.size(); ++v) f->integrate(v);
     PointCloud out;
-    out.points = f->extract_mesh().vertices;
+    out.points = fused_mesh(robi, "psdf", 1.0, 3.0).vertices;
     return out;
   }
   ~Fixture() {
