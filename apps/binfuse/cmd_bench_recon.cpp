@@ -288,7 +288,7 @@ void phase_train(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
   const stereo::InlierModel inlier_model = stereo::InlierModel::load(model.string());
   const auto errors = run_jobs(train, a.jobs, [&](const SceneRef& s) {
     const std::filesystem::path done = sweep_dir / (s.id() + ".json");
-    if (std::filesystem::exists(done)) return;
+    if (std::filesystem::exists(done) && io::read_json_file(done).contains("reference_tsdf")) return;
     const auto t0 = std::chrono::steady_clock::now();
     const io::RobiScene scene = io::read_robi_scene(s.dir(data));
     std::vector<size_t> views(scene.views.size());
@@ -328,6 +328,8 @@ void phase_train(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
     };
     nlohmann::json out = {{"scene", s.id()}, {"reference_tsdf_wthr", metrics_of(*volumes[0], "tsdf-wthr").to_json()},
                           {"points", nlohmann::json::array()}};
+    volumes[0]->set_weight_gate(1.0);  // the same volume meshed as plain TSDF
+    out["reference_tsdf"] = metrics_of(*volumes[0], "tsdf").to_json();
     for (size_t ki = 0; ki < kappas.size(); ++ki)
       for (const auto& p : points) {
         if (p.kappa != kappas[ki]) continue;
@@ -348,11 +350,12 @@ void phase_train(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
               << std::flush;
   });
   fail_on(errors, "train");
-  eval::SurfaceMetrics reference;  // TSDF w/ W_thr on the same scenes
-  double reference_sum = 0.0;
+  eval::SurfaceMetrics reference, reference_tsdf;  // TSDF w/ W_thr and TSDF on the same scenes
+  double reference_sum = 0.0, reference_tsdf_sum = 0.0;
   for (const auto& s : train) {
     const nlohmann::json j = io::read_json_file(sweep_dir / (s.id() + ".json"));
     pool(reference, reference_sum, eval::SurfaceMetrics::from_json(j["reference_tsdf_wthr"]));
+    pool(reference_tsdf, reference_tsdf_sum, eval::SurfaceMetrics::from_json(j["reference_tsdf"]));
     for (const auto& q : j["points"])
       for (auto& p : points)
         if (p.kappa == q["kappa"].get<double>() && p.sigma == q["sigma_threshold_mm"].get<double>() &&
@@ -360,14 +363,17 @@ void phase_train(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
           pool(p.pooled, p.distance_sum, eval::SurfaceMetrics::from_json(q["metrics"]));
   }
 
-  // 3. The rule: the smallest mean distance among the gates whose completeness is within 2 points
-  //    of TSDF w/ W_thr's and whose outlier % is no higher; if none qualifies, the largest
+  // 3. The rule, in tiers: (0) the smallest mean distance among the gates at least as complete as
+  //    TSDF w/ W_thr and with no more outliers than TSDF (issue 13's targets: the gate must not
+  //    trade surface for accuracy); else (1) the smallest mean distance among those within 2
+  //    points of W_thr's completeness and with no more outliers than W_thr; else (2) the largest
   //    completeness - outlier %.
   const nlohmann::json ref = pooled_json(reference, reference_sum);
+  const nlohmann::json ref_tsdf = pooled_json(reference_tsdf, reference_tsdf_sum);
   const double ref_c = ref["completeness_pct"].get<double>(), ref_o = ref["outlier_pct"].get<double>();
+  const double tsdf_o = ref_tsdf["outlier_pct"].get<double>();
   nlohmann::json sweep = nlohmann::json::array();
-  int best = -1;
-  bool qualified = false;
+  int best = -1, best_tier = 3;
   double best_score = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < points.size(); ++i) {
     const nlohmann::json m = pooled_json(points[i].pooled, points[i].distance_sum);
@@ -376,20 +382,24 @@ void phase_train(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
     const double d = m["mean_distance_mm"].get<double>(), c = m["completeness_pct"].get<double>(),
                  o = m["outlier_pct"].get<double>();
     if (!std::isfinite(d)) continue;
-    const bool ok = c >= ref_c - 2.0 && o <= ref_o;
-    const double score = ok ? d : -(c - o);
-    if ((ok && (!qualified || score < best_score)) || (!ok && !qualified && score < best_score)) {
-      best = static_cast<int>(i), best_score = score, qualified = ok;
-    }
+    const int tier = c >= ref_c && o <= tsdf_o ? 0 : (c >= ref_c - 2.0 && o <= ref_o ? 1 : 2);
+    const double score = tier < 2 ? d : -(c - o);
+    if (tier < best_tier || (tier == best_tier && score < best_score))
+      best = static_cast<int>(i), best_score = score, best_tier = tier;
   }
+  static const char* kRules[3] = {
+      "smallest mean distance with completeness >= TSDF w/ W_thr's and outliers <= TSDF's",
+      "no gate met completeness >= W_thr's with outliers <= TSDF's: smallest mean distance with completeness >= "
+      "W_thr's - 2 points and outliers <= W_thr's",
+      "no gate met either rule: largest completeness - outlier %"};
   require(best >= 0, "no PSDF gate of the sweep gave a surface", "bench-recon train", "check the train scenes");
   const SweepPoint& b = points[static_cast<size_t>(best)];
   const nlohmann::json params = {
       {"kappa", b.kappa}, {"sigma_threshold_mm", b.sigma}, {"inlier_threshold", b.pi},
       {"inlier_model", std::filesystem::absolute(model).string()},
-      {"rule", qualified ? "smallest mean distance with completeness >= TSDF w/ W_thr's - 2 points and outliers <= its"
-                         : "no gate met the rule (completeness >= W_thr's - 2, outliers <= W_thr's): largest completeness - outlier %"},
+      {"rule", kRules[best_tier]},
       {"reference_tsdf_wthr", ref},
+      {"reference_tsdf", ref_tsdf},
       {"train_scenes", [&] {
          nlohmann::json j = nlohmann::json::array();
          for (const auto& s : train) j.push_back(s.id());
