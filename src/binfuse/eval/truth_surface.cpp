@@ -111,9 +111,9 @@ SensorPoses sensor_poses(const io::RobiScene& scene, const nlohmann::json& sim) 
 }
 
 // Marks the samples that the left camera sees in one view (see TruthConfig::seen_tolerance_mm):
-// seen[i] = 1 for the samples with todo[i] that pass.
+// seen[i] = 1 for the samples still pending (not yet observed in an earlier view) that pass.
 void left_camera_test(const io::RobiScene& scene, const std::string& name, const Pose& T_world_camera,
-                      const TruthConfig& config, const TruthSurface& truth, const std::vector<uint8_t>& todo,
+                      const TruthConfig& config, const TruthSurface& truth, const std::vector<uint8_t>& pending,
                       std::vector<uint8_t>& seen) {
   const Camera& cam = scene.rig.left;
   const DepthImage depth = sim::read_sim_exact_depth(scene.scene_dir, name, scene.rig.depth_unit_mm);
@@ -126,7 +126,7 @@ void left_camera_test(const io::RobiScene& scene, const std::string& name, const
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
       seen[i] = 0;
-      if (!todo[i]) continue;
+      if (!pending[i]) continue;
       const Eigen::Vector3f p = (T_camera_world * truth.samples[i].homogeneous()).head<3>();
       if (!(p.z() > 0.0f)) continue;
       const double u = cam.fx * p.x() / p.z() + cam.cx, w = cam.fy * p.y() / p.z() + cam.cy;
@@ -157,7 +157,7 @@ void keep_seen_samples(const io::RobiScene& scene, const std::vector<size_t>& vi
   // Per sample, whether some view passed each stage of the rule so far (the stages are nested, so
   // the counts are exact although an observed sample is not tested again): the left camera's
   // pixel test, then its exact ray, then the projector's, then the right camera's (= observed).
-  std::vector<uint8_t> left_seen(n, 0), left_exact(n, 0), lit(n, 0), observed(n, 0), todo(n, 1), seen(n, 0);
+  std::vector<uint8_t> left_seen(n, 0), left_exact(n, 0), lit(n, 0), observed(n, 0), pending(n, 1), seen(n, 0);
   std::unique_ptr<OcclusionScene> occluders;
   SensorPoses poses;
   if (sensor) {
@@ -179,7 +179,7 @@ void keep_seen_samples(const io::RobiScene& scene, const std::vector<size_t>& vi
     for (const auto& sv : sim_views)
       if (sv.value("name", std::string()) == name && sv.contains("T_world_left_true"))
         T_world_left = io::pose_from_json(sv["T_world_left_true"], "Sim/scene.json " + name);
-    left_camera_test(scene, name, T_world_left, config, truth, todo, seen);
+    left_camera_test(scene, name, T_world_left, config, truth, pending, seen);
     mark(seen, left_seen);
     if (sensor) {
       // The same exact test for all three eyes. The left camera's ray also drops what its pixel test
@@ -196,7 +196,7 @@ void keep_seen_samples(const io::RobiScene& scene, const std::vector<size_t>& vi
                                Eye{T_world_left * poses.T_left_right[v], &scene.rig.right}, line_of_sight, seen);
     }
     for (size_t i = 0; i < n; ++i)
-      if (seen[i]) observed[i] = 1, todo[i] = 0;
+      if (seen[i]) observed[i] = 1, pending[i] = 0;
   }
   size_t out = 0;
   auto count = [](const std::vector<uint8_t>& f) { return static_cast<size_t>(std::count(f.begin(), f.end(), 1)); };
