@@ -244,6 +244,10 @@ void run_scene(ConfidenceArgs& a) {
       }
     }
   }
+  require(done > 0, "none of the scene's " + std::to_string(scene.views.size()) +
+                       " views has a stereo pattern pair with valid depth: no confidence was computed",
+          a.scene, "give a scene with Ensenso/StereoPattern images (binfuse simulate writes them; binfuse "
+                   "analytic-scene does not)");
   io::write_bytes_atomically(out / "confidence_report.json", report.dump(2) + "\n");
   std::cout << fmt::format("{} of {} views -> {}\n", done, scene.views.size(), out.string());
 }

@@ -2,6 +2,8 @@
 // (SPEC §9) of a ROBI scene (simulated: exact meshes; real: TSDF of GT_Depth_Raw), for a given
 // mesh (--mesh) or for fusions that it runs itself (--methods), with the convergence curve.
 #include <fmt/format.h>
+#include <algorithm>
+#include <filesystem>
 
 #include <iostream>
 #include <sstream>
@@ -33,6 +35,8 @@ std::vector<std::string> split_methods(const std::string& spec) {
   for (std::string item; std::getline(ss, item, ',');)
     if (!item.empty()) out.push_back(item);
   for (const auto& m : out) {
+    require(std::count(out.begin(), out.end(), m) == 1, "method '" + m + "' is listed twice", "--methods " + spec,
+            "name each method once");
     const auto& all = fusion::fusion_methods();
     require(std::find(all.begin(), all.end(), m) != all.end(), "unknown fusion method '" + m + "'", "--methods " + spec,
             "use a comma-separated list of tsdf, tsdf-wthr, psdf, psdf-const-pi, psdf-const-tau");
@@ -67,9 +71,11 @@ void run_eval(EvalArgs& a) {
     c.convergence_every = a.convergence_every;
     c.mesh_dir = a.mesh_dir;
     c.observation_cache = a.observation_cache;
-    if (!c.mesh_dir.empty())
-      require(std::filesystem::is_directory(c.mesh_dir), "the mesh folder does not exist", "--mesh-dir " + a.mesh_dir,
-              "create it first");
+    if (!c.mesh_dir.empty()) {
+      require(!std::filesystem::exists(c.mesh_dir) || std::filesystem::is_directory(c.mesh_dir),
+              "the mesh folder is a file", "--mesh-dir " + a.mesh_dir, "give a folder for <method>.ply");
+      std::filesystem::create_directories(c.mesh_dir);
+    }
     e = eval::evaluate_scene(scene, c);
   }
   std::cout << format_scene_table(e);

@@ -96,8 +96,9 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
   require(!args.out.empty(), "no output file given", "--out", "give --out mesh.ply");
   const std::filesystem::path out(args.out);
   require(out.extension() == ".ply", "the output must be a .ply file", "--out " + args.out, "name it mesh.ply");
-  require(!out.has_parent_path() || std::filesystem::is_directory(out.parent_path()),
-          "the output folder does not exist", "--out " + args.out, "create the folder first");
+  require(!out.has_parent_path() || !std::filesystem::exists(out.parent_path()) ||
+              std::filesystem::is_directory(out.parent_path()),
+          "the output's folder is a file", "--out " + args.out, "give a path such as out/mesh.ply");
 
   if (!args.colour_by.empty()) {
     const std::vector<std::string> attributes =
@@ -138,6 +139,8 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
   }
   size_t empty_views = 0;
   std::vector<std::filesystem::path> written_snapshots;
+  // The output folder is created (like every output path) once the input is known to be good.
+  if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
   Progress progress("fusing", views.size());
   for (size_t k = 0; k < views.size(); ++k) {
     const auto [name, valid_pixels] = fusion->integrate(views[k]);
@@ -156,6 +159,13 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (empty_views > 0)
     std::cerr << "warning: " << empty_views << " of " << views.size() << " views had no valid depth\n";
+  if (mesh.num_vertices() == 0)
+    std::cerr << "warning: the mesh is empty: no voxel passed the " << config.method << " surface gate"
+              << (config.method == "tsdf-wthr" ? fmt::format(" (W_thr {} with {} views)", config.tsdf.weight_threshold,
+                                                             views.size())
+                                               : std::string())
+              << "; check --views, --depth-min-mm / --depth-max-mm and the gate (--weight-threshold, "
+                 "--sigma-threshold-mm, --inlier-threshold)\n";
   std::cout << fmt::format("{}: {} views, {} blocks, {} voxels, {} vertices, {} triangles, {:.2f} s -> {}\n",
                            config.method, views.size(), fusion->num_blocks(), fusion->num_voxels(),
                            mesh.num_vertices(), mesh.num_triangles(), seconds, out.string());

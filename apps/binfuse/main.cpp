@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <exception>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "binfuse/core/error.h"
 #include "command.h"
@@ -19,6 +21,57 @@ std::vector<Command>& command_registry() {
 RegisterCommand::RegisterCommand(std::string name, std::function<void(CLI::App&)> setup) {
   command_registry().push_back({std::move(name), std::move(setup)});
 }
+
+namespace {
+
+// Levenshtein distance: insertions, deletions and substitutions of one character each cost 1.
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+// The first word of the command line that is not a global flag must name a subcommand. CLI11 would
+// take an unknown word for a stray positional and answer "A subcommand is required"; this names the
+// word and the closest subcommand instead. Throws binfuse::Error.
+void check_subcommand(int argc, char** argv, const std::vector<Command>& registry) {
+  std::string all;
+  for (const auto& c : registry) all += (all.empty() ? "" : ", ") + c.name;
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word.empty() || word[0] == '-') {
+      if (word == "-h" || word == "--help" || word == "--help-all") return;  // CLI11 prints the help
+      continue;                                                              // -v, --verbose, or CLI11's error
+    }
+    if (std::any_of(registry.begin(), registry.end(), [&](const Command& c) { return c.name == word; })) return;
+    // The subcommands that start with the word ("bench"), else the one closest in edit distance.
+    std::vector<std::string> suggestions;
+    for (const auto& c : registry)
+      if (c.name.rfind(word, 0) == 0) suggestions.push_back("'binfuse " + c.name + "'");
+    const auto closest = std::min_element(registry.begin(), registry.end(), [&](const Command& a, const Command& b) {
+      return edit_distance(word, a.name) < edit_distance(word, b.name);
+    });
+    if (suggestions.empty() && closest != registry.end()) suggestions.push_back("'binfuse " + closest->name + "'");
+    std::string guess;
+    for (size_t k = 0; k < suggestions.size(); ++k)
+      guess += (k == 0 ? "" : k + 1 == suggestions.size() ? " or " : ", ") + suggestions[k];
+    throw Error("unknown subcommand '" + word + "'", "binfuse " + word,
+                (guess.empty() ? std::string() : "did you mean " + guess + "? ") + "The subcommands are: " + all +
+                    "; binfuse <subcommand> --help describes one");
+  }
+  throw Error("no subcommand given", "binfuse", "give one of: " + all + " (binfuse --help describes them)");
+}
+
+}  // namespace
 
 }  // namespace binfuse::cli
 
@@ -35,6 +88,7 @@ int main(int argc, char** argv) {
     spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::warn);
   });
   try {
+    binfuse::cli::check_subcommand(argc, argv, registry);
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

@@ -28,7 +28,8 @@ std::vector<size_t> select_views(const std::string& spec, const std::vector<std:
   }
   size_t count = 0;
   if (parse_size(spec, count)) {
-    require(count > 0, "view count must be at least 1", where, "use all, a count N >= 1 or a list");
+    require(count > 0, "a bare number is a view count (the first N views), and 0 views fuse nothing", where,
+            "use all, a count N >= 1, or 0-0 for the view with index 0 alone");
     require(count <= n, "asked for " + std::to_string(count) + " views but the input has " + std::to_string(n),
             where, "use all or a smaller count");
     std::vector<size_t> first(count);
