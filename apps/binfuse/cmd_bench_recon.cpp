@@ -28,6 +28,7 @@
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
+#include "binfuse/eval/gated_surface_metrics.h"
 #include "binfuse/eval/scene_evaluation.h"
 #include "binfuse/eval/table1.h"
 #include "binfuse/fusion/observation.h"
@@ -330,13 +331,24 @@ void phase_train(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
                           {"points", nlohmann::json::array()}};
     volumes[0]->set_weight_gate(1.0);  // the same volume meshed as plain TSDF
     out["reference_tsdf"] = metrics_of(*volumes[0], "tsdf").to_json();
-    for (size_t ki = 0; ki < kappas.size(); ++ki)
-      for (const auto& p : points) {
-        if (p.kappa != kappas[ki]) continue;
-        volumes[ki + 1]->set_surface_gate(p.sigma, p.pi);
-        out["points"].push_back({{"kappa", p.kappa}, {"sigma_threshold_mm", p.sigma}, {"inlier_threshold", p.pi},
-                                 {"metrics", metrics_of(*volumes[ki + 1], "psdf").to_json()}});
+    // Per kappa one meshing and one evaluation for all its gates (exactly what meshing and
+    // evaluating each gate gives: fusion/gated_mesh.h, eval/gated_surface_metrics.h).
+    for (size_t ki = 0; ki < kappas.size(); ++ki) {
+      std::vector<const SweepPoint*> mine;
+      std::vector<fusion::SurfaceGate> gates;
+      for (const auto& p : points)
+        if (p.kappa == kappas[ki]) mine.push_back(&p), gates.push_back({p.sigma, p.pi});
+      const fusion::GatedMesh gated = volumes[ki + 1]->extract_gated_mesh(gates);
+      std::vector<eval::SurfaceMetrics> m(gates.size());
+      if (!gated.mesh.empty()) {
+        m = eval::evaluate_gated_surface(gated, truth, {}, s.id() + " psdf");
+      } else {
+        for (auto& x : m) x.truth_samples = truth.samples.size(), x.mean_distance_mm = std::nan("");
       }
+      for (size_t g = 0; g < gates.size(); ++g)
+        out["points"].push_back({{"kappa", mine[g]->kappa}, {"sigma_threshold_mm", mine[g]->sigma},
+                                 {"inlier_threshold", mine[g]->pi}, {"metrics", m[g].to_json()}});
+    }
     const double gates_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_gates).count();
     out["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     out["observation_seconds"] = observation_s;

@@ -85,10 +85,9 @@ double extent(const std::vector<Eigen::Vector3f>& points) {
 
 }  // namespace
 
-SurfaceMetrics evaluate_surface(const Mesh& reconstruction, const TruthSurface& truth,
-                                const SurfaceMetricsConfig& config, const std::string& where) {
+std::vector<std::string> check_surface_input(const Mesh& reconstruction, const TruthSurface& truth,
+                                             const SurfaceMetricsConfig& config, const std::string& where) {
   config.validate();
-  const auto start = std::chrono::steady_clock::now();
   require(!reconstruction.vertices.empty(), "the mesh has no vertices", where,
           "check that fusion produced a surface (thresholds, views)");
   for (size_t i = 0; i < reconstruction.vertices.size(); ++i)
@@ -97,21 +96,28 @@ SurfaceMetrics evaluate_surface(const Mesh& reconstruction, const TruthSurface& 
                   "remove non-finite vertices before evaluating");
   require(truth.surface != nullptr && !truth.samples.empty(), "the ground truth has no object surface samples",
           truth.source, "check that the evaluated views see objects");
-
-  SurfaceMetrics m;
-  m.reconstructed_vertices = reconstruction.vertices.size();
-  m.truth_samples = truth.samples.size();
+  std::vector<std::string> warnings;
   const double mesh_extent = extent(reconstruction.vertices);
   if (truth.object_extent_mm > 0.0 && mesh_extent > 0.0) {
     const double ratio = mesh_extent / truth.object_extent_mm;
     if (ratio > config.units_warning_factor || ratio < 1.0 / config.units_warning_factor) {
-      m.warnings.push_back(fmt::format(
+      warnings.push_back(fmt::format(
           "{}: its extent ({:.4g}) is {:.3g}x that of the ground-truth objects ({:.4g} mm); is it in the wrong "
           "units (binfuse works in mm)?",
           where, mesh_extent, ratio, truth.object_extent_mm));
-      spdlog::warn("{}", m.warnings.back());
+      spdlog::warn("{}", warnings.back());
     }
   }
+  return warnings;
+}
+
+SurfaceMetrics evaluate_surface(const Mesh& reconstruction, const TruthSurface& truth,
+                                const SurfaceMetricsConfig& config, const std::string& where) {
+  const auto start = std::chrono::steady_clock::now();
+  SurfaceMetrics m;
+  m.warnings = check_surface_input(reconstruction, truth, config, where);
+  m.reconstructed_vertices = reconstruction.vertices.size();
+  m.truth_samples = truth.samples.size();
 
   const float inlier = static_cast<float>(config.inlier_distance_mm);
   const ClosestPointSurface& surface = *truth.surface;

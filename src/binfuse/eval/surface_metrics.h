@@ -48,6 +48,11 @@ struct SurfaceMetrics {
 
 // Throws binfuse::Error naming `where` (the mesh file, say) when the mesh has no vertices or a
 // non-finite vertex, or the truth has no samples.
+// The checks of evaluate_surface (same errors) and its warnings (logged): a mesh whose extent is
+// far from the truth's (wrong units).
+std::vector<std::string> check_surface_input(const Mesh& reconstruction, const TruthSurface& truth,
+                                             const SurfaceMetricsConfig& config, const std::string& where);
+
 SurfaceMetrics evaluate_surface(const Mesh& reconstruction, const TruthSurface& truth,
                                 const SurfaceMetricsConfig& config = {}, const std::string& where = "mesh");
 

@@ -11,12 +11,21 @@
 // so vertices are welded across blocks by construction; vertices that no triangle uses are dropped.
 // Output is deterministic for any thread count (blocks are processed and concatenated in sorted
 // key order).
+//
+// Gate keys (one meshing for many gates, issue 13's train sweep). A Surface whose gate is "every
+// key of both ends of a crossing edge below a threshold" may also give
+//   static constexpr size_t kNumGateKeys; void gate_keys(const Voxel&, float*)
+// and then extract_mesh can return, per triangle, the cube's key: per component the largest key
+// of the voxels at the ends of the cube's crossing edges. Under any stricter gate of that form the
+// cube is triangulated exactly when each key component is below the threshold, so the mesh of a
+// stricter gate is the loose mesh's triangles that pass (with the same vertices, in the same order).
 #pragma once
 
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <numeric>
 #include <vector>
 
@@ -30,10 +39,22 @@ struct MeshingConfig {
   bool compute_normals = true;  // area-weighted vertex normals, pointing towards free space
 };
 
+template <typename Surface>
+constexpr size_t surface_gate_keys() {
+  if constexpr (requires { Surface::kNumGateKeys; })
+    return Surface::kNumGateKeys;
+  else
+    return 0;
+}
+
+// triangle_gate_keys (optional, Surfaces with gate keys only): kNumGateKeys floats per triangle of
+// the returned mesh, in triangle order.
 template <typename Voxel, typename Surface>
-Mesh extract_mesh(const SparseGrid<Voxel>& grid, const Surface& surface,
-                  const MeshingConfig& config = {}) {
+Mesh extract_mesh(const SparseGrid<Voxel>& grid, const Surface& surface, const MeshingConfig& config = {},
+                  std::vector<float>* triangle_gate_keys = nullptr) {
   constexpr size_t kAttr = Surface::kNumAttributes;
+  constexpr size_t kKeys = surface_gate_keys<Surface>();
+  const bool want_keys = kKeys > 0 && triangle_gate_keys != nullptr;
   const int bs = grid.block_size();
   const size_t nb = grid.num_blocks();
   const float vs = grid.voxel_size();
@@ -69,6 +90,7 @@ Mesh extract_mesh(const SparseGrid<Voxel>& grid, const Surface& surface,
     std::vector<uint32_t> edge_vertex;  // local voxel * 3 + axis -> local vertex id (or kNone)
     std::vector<Eigen::Vector3f> positions;
     std::vector<float> attributes;      // kAttr per vertex
+    std::vector<float> keys;            // kKeys per vertex (want_keys): max over the edge's two voxels
   };
   std::vector<BlockVertices> blocks(nb);
   tbb::parallel_for(size_t{0}, nb, [&](size_t s) {
@@ -97,6 +119,14 @@ Mesh extract_mesh(const SparseGrid<Voxel>& grid, const Surface& surface,
             surface.attributes(v, a0.data());
             surface.attributes(*w, a1.data());
             for (size_t k = 0; k < kAttr; ++k) out.attributes.push_back(a0[k] + t * (a1[k] - a0[k]));
+            if constexpr (kKeys > 0) {
+              if (want_keys) {
+                std::array<float, kKeys> k0{}, k1{};
+                surface.gate_keys(v, k0.data());
+                surface.gate_keys(*w, k1.data());
+                for (size_t k = 0; k < kKeys; ++k) out.keys.push_back(std::max(k0[k], k1[k]));
+              }
+            }
           }
         }
   });
@@ -110,8 +140,10 @@ Mesh extract_mesh(const SparseGrid<Voxel>& grid, const Surface& surface,
   const auto& table = marching_cubes_table();
   const auto& edges = cube_edges();
   std::vector<std::vector<Triangle>> block_triangles(nb);
+  std::vector<std::vector<float>> block_keys(want_keys ? nb : 0);  // kKeys per triangle
   tbb::parallel_for(size_t{0}, nb, [&](size_t s) {
     std::vector<Triangle>& tris = block_triangles[s];
+    std::array<float, kKeys + 1> cube_key{};
     for (int z = 0; z < bs; ++z)
       for (int y = 0; y < bs; ++y)
         for (int x = 0; x < bs; ++x) {
@@ -128,6 +160,7 @@ Mesh extract_mesh(const SparseGrid<Voxel>& grid, const Surface& surface,
           std::array<uint32_t, 12> vertex{};
           vertex.fill(kNone);
           bool gated = false;
+          if (want_keys) cube_key.fill(-std::numeric_limits<float>::infinity());
           for (int e = 0; e < 12 && !gated; ++e) {
             const CubeEdge& ce = edges[static_cast<size_t>(e)];
             const bool in0 = ((mask >> ce.corner) & 1) != 0;
@@ -144,11 +177,15 @@ Mesh extract_mesh(const SparseGrid<Voxel>& grid, const Surface& surface,
               gated = true;  // the gate rejected this edge: leave the cube out
             } else {
               vertex[static_cast<size_t>(e)] = offset[rank[owner]] + id;
+              if (want_keys)
+                for (size_t k = 0; k < kKeys; ++k) cube_key[k] = std::max(cube_key[k], ob.keys[id * kKeys + k]);
             }
           }
           if (gated) continue;
-          for (uint8_t t = 0; t < cc.num_triangles; ++t)
+          for (uint8_t t = 0; t < cc.num_triangles; ++t) {
             tris.push_back({vertex[cc.triangles[t][0]], vertex[cc.triangles[t][1]], vertex[cc.triangles[t][2]]});
+            if (want_keys) block_keys[s].insert(block_keys[s].end(), cube_key.begin(), cube_key.begin() + static_cast<ptrdiff_t>(kKeys));
+          }
         }
   });
 
@@ -166,6 +203,12 @@ Mesh extract_mesh(const SparseGrid<Voxel>& grid, const Surface& surface,
   mesh.triangles.reserve(num_triangles);
   for (size_t r = 0; r < nb; ++r)
     mesh.triangles.insert(mesh.triangles.end(), block_triangles[order[r]].begin(), block_triangles[order[r]].end());
+  if (want_keys) {
+    triangle_gate_keys->clear();
+    triangle_gate_keys->reserve(num_triangles * kKeys);
+    for (size_t r = 0; r < nb; ++r)
+      triangle_gate_keys->insert(triangle_gate_keys->end(), block_keys[order[r]].begin(), block_keys[order[r]].end());
+  }
 
   std::vector<uint32_t> remap(positions.size(), kNone);
   for (const Triangle& t : mesh.triangles)

@@ -207,6 +207,13 @@ struct PsdfSurface {
     return std::sqrt(v.sigma2) < sigma_threshold_mm && v.a / (v.a + v.b) > inlier_threshold;
   }
   bool edge_gate(const PsdfVoxel& v1, const PsdfVoxel& v2) const { return converged(v1) && converged(v2); }
+  // Gate keys (marching_cubes.h): converged(v) is sqrt(sigma2) < sigma_thr and -(a / (a + b)) <
+  // -pi_thr, the same float comparisons.
+  static constexpr size_t kNumGateKeys = 2;
+  void gate_keys(const PsdfVoxel& v, float* out) const {
+    out[0] = std::sqrt(v.sigma2);
+    out[1] = -(v.a / (v.a + v.b));
+  }
   void attributes(const PsdfVoxel& v, float* out) const {
     out[0] = std::sqrt(v.sigma2);
     out[1] = v.a / (v.a + v.b);

@@ -34,6 +34,11 @@ const std::vector<std::string>& fusion_methods() {
   return m;
 }
 
+GatedMesh SceneFusion::extract_gated_mesh(const std::vector<SurfaceGate>&) const {
+  throw Error("only a PSDF volume has sigma / inlier-probability surface gates", config_.method,
+              "mesh a TSDF volume with extract_mesh (set_weight_gate chooses TSDF or W_thr)");
+}
+
 namespace {
 
 template <typename Voxel>
@@ -134,6 +139,9 @@ class PsdfFusion final : public GridFusion<PsdfVoxel, PsdfSurface> {
     config_.inlier_threshold = inlier_threshold;
     config_.validate();
     surface_ = PsdfSurface{static_cast<float>(sigma_threshold_mm), static_cast<float>(inlier_threshold)};
+  }
+  GatedMesh extract_gated_mesh(const std::vector<SurfaceGate>& gates) const override {
+    return fusion::extract_gated_mesh(*grid_, gates);
   }
   void set_weight_gate(double) override {
     throw Error("a PSDF volume has no weight gate", config_.method,

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "binfuse/core/mesh.h"
+#include "binfuse/fusion/gated_mesh.h"
 #include "binfuse/fusion/integrator.h"
 #include "binfuse/fusion/observation.h"
 #include "binfuse/fusion/psdf.h"
@@ -67,6 +68,9 @@ class SceneFusion {
   // TSDF methods: meshes (and visit_observed) use voxels observed at least min_weight times (1:
   // TSDF, W_thr: TSDF w/ W_thr), so one fused volume gives both surfaces. PSDF: binfuse::Error.
   virtual void set_weight_gate(double min_weight) = 0;
+  // PSDF methods: the volume meshed once for many surface gates, each vertex marked with the gates
+  // that keep it (gated_mesh.h; the train sweep's one meshing per kappa). TSDF: binfuse::Error.
+  virtual GatedMesh extract_gated_mesh(const std::vector<SurfaceGate>& gates) const;
   virtual size_t num_blocks() const = 0;
   virtual size_t num_voxels() const = 0;
   virtual void save_volume(const std::filesystem::path& path) const = 0;
