@@ -13,6 +13,7 @@ endif()
 option(BINFUSE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(BINFUSE_BUILD_BENCH "Build the benchmarks (needs Open3D and Google Benchmark)" ON)
 option(BINFUSE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(BINFUSE_BUILD_PYTHON "Build the binfuse Python module (pybind11, numpy; not with BINFUSE_SANITIZE)" ON)
 set(BINFUSE_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
     "Folder holding the real validation data (shared/data) beside the checkout")
 
@@ -23,6 +24,9 @@ include(BinfuseModule)
 
 add_subdirectory(src/binfuse)
 add_subdirectory(apps/binfuse)
+if(BINFUSE_BUILD_PYTHON AND NOT BINFUSE_SANITIZE)
+  add_subdirectory(python)
+endif()
 include(WebBundle)
 if(BINFUSE_BUILD_TESTS OR BINFUSE_BUILD_BENCH)
   add_subdirectory(peers)

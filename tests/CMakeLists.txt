@@ -16,3 +16,6 @@ foreach(module core io stereo geometry fusion sim pose eval report)
 endforeach()
 add_subdirectory(cli)
 add_subdirectory(realdata)
+if(TARGET binfuse_python)
+  add_subdirectory(python)  # pytest over the Python module
+endif()
