@@ -11,6 +11,7 @@ PACKAGES=(
   libassimp-dev libnanoflann-dev libembree-dev libbullet-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libopen3d-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 # Peers used only by `make bench` (benchmarks compare binfuse against them).
 # libpcl-dev: PCL MovingLeastSquares, the peer of bench_geometry (geometric sigma).
