@@ -28,7 +28,7 @@
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
-#include "binfuse/eval/gated_surface_metrics.h"
+#include "binfuse/eval/gate_sweep.h"
 #include "binfuse/eval/scene_evaluation.h"
 #include "binfuse/eval/table1.h"
 #include "binfuse/fusion/observation.h"
@@ -227,29 +227,6 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
-struct SweepPoint {
-  double kappa, sigma, pi;
-  eval::SurfaceMetrics pooled;  // inliers, outliers, samples, reached summed over the train scenes
-  double distance_sum = 0.0;
-};
-
-void pool(eval::SurfaceMetrics& into, double& distance_sum, const eval::SurfaceMetrics& m) {
-  into.inliers += m.inliers;
-  into.outliers += m.outliers;
-  into.evaluated_vertices += m.evaluated_vertices;
-  into.truth_samples += m.truth_samples;
-  into.truth_samples_reached += m.truth_samples_reached;
-  if (m.inliers > 0) distance_sum += m.mean_distance_mm * static_cast<double>(m.inliers);
-}
-
-nlohmann::json pooled_json(const eval::SurfaceMetrics& m, double distance_sum) {
-  auto ratio = [](double x, double y, double s) { return y > 0 ? s * x / y : std::nan(""); };
-  return {{"mean_distance_mm", ratio(distance_sum, static_cast<double>(m.inliers), 1.0)},
-          {"outlier_pct", ratio(static_cast<double>(m.outliers), static_cast<double>(m.truth_samples), 100.0)},
-          {"completeness_pct",
-           ratio(static_cast<double>(m.truth_samples_reached), static_cast<double>(m.truth_samples), 100.0)}};
-}
-
 void phase_train(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
   const std::filesystem::path work(a.work), data = work / "data", train_dir = work / "train";
   std::filesystem::create_directories(train_dir);
@@ -272,155 +249,44 @@ void phase_train(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
     require(std::system(cmd.c_str()) == 0, "training the inlier model failed", cmd, "see the messages above");
   }
 
-  // 2. The sweep: per scene one pass over the views; each view's observation is built once and
-  //    integrated into the TSDF volume (the W_thr reference) and one PSDF volume per kappa (the
-  //    only parameter that changes the volume); every gate meshes the fused volumes. Per-scene
-  //    metrics go to train/sweep/<scene>.json, so a killed run resumes at the next scene.
-  const std::vector<double> kappas = a.sweep ? std::vector<double>{5, 10, 20} : std::vector<double>{a.config.psdf.kappa};
-  const std::vector<double> sigmas = a.sweep ? std::vector<double>{0.75, 1.0, 1.5, 2.0}
-                                             : std::vector<double>{a.config.sigma_threshold_mm};
-  const std::vector<double> pis = a.sweep ? std::vector<double>{0.3, 0.5, 0.7} : std::vector<double>{a.config.inlier_threshold};
-  std::vector<SweepPoint> points;
-  for (double k : kappas)
-    for (double s : sigmas)
-      for (double p : pis) points.push_back({k, s, p, {}, 0.0});
+  // 2. The sweep (eval::sweep_scene): per-scene metrics go to train/sweep/<scene>.json, so a
+  //    killed run resumes at the next scene.
+  eval::GateSweepConfig sweep;
+  sweep.fusion = a.config;
+  sweep.fusion.inlier_model = model.string();
+  sweep.truth = truth_config(a);
+  if (!a.sweep) {
+    sweep.kappas = {a.config.psdf.kappa};
+    sweep.sigma_thresholds_mm = {a.config.sigma_threshold_mm};
+    sweep.inlier_thresholds = {a.config.inlier_threshold};
+  }
   const std::filesystem::path sweep_dir = train_dir / "sweep";
   std::filesystem::create_directories(sweep_dir);
-  const stereo::InlierModel inlier_model = stereo::InlierModel::load(model.string());
   const auto errors = run_jobs(train, a.jobs, [&](const SceneRef& s) {
     const std::filesystem::path done = sweep_dir / (s.id() + ".json");
     if (std::filesystem::exists(done) && io::read_json_file(done).contains("reference_tsdf")) return;
-    const auto t0 = std::chrono::steady_clock::now();
-    const io::RobiScene scene = io::read_robi_scene(s.dir(data));
-    std::vector<size_t> views(scene.views.size());
-    std::iota(views.begin(), views.end(), size_t{0});
-    const eval::TruthSurface truth = eval::load_truth(scene, views, truth_config(a));
-    const auto sequence = io::make_depth_sequence(scene);
-    fusion::SceneFusionInputs inputs;
-    inputs.sequence = sequence.get();
-    inputs.robi = &scene;
-    fusion::MethodConfig wthr = a.config;
-    wthr.method = "tsdf-wthr";
-    std::vector<std::unique_ptr<fusion::SceneFusion>> volumes;
-    volumes.push_back(fusion::make_scene_fusion(wthr, inputs));
-    for (double k : kappas) {
-      fusion::MethodConfig c = a.config;
-      c.method = "psdf";
-      c.psdf.kappa = k;
-      c.inlier_model = model.string();
-      volumes.push_back(fusion::make_scene_fusion(c, inputs));
-    }
-    double observation_s = 0.0, integrate_s = 0.0;
-    for (size_t v : views) {
-      auto t = std::chrono::steady_clock::now();
-      const fusion::Observation obs = fusion::build_observation(scene, v, inlier_model);
-      observation_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-      t = std::chrono::steady_clock::now();
-      for (auto& f : volumes) f->integrate(obs);
-      integrate_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-    }
-    const auto t_gates = std::chrono::steady_clock::now();
-    auto metrics_of = [&](const fusion::SceneFusion& f, const std::string& what) {
-      const Mesh mesh = f.extract_mesh();
-      eval::SurfaceMetrics m;
-      if (!mesh.empty()) m = eval::evaluate_surface(mesh, truth, {}, s.id() + " " + what);
-      else m.truth_samples = truth.samples.size();
-      return m;
-    };
-    nlohmann::json out = {{"scene", s.id()}, {"reference_tsdf_wthr", metrics_of(*volumes[0], "tsdf-wthr").to_json()},
-                          {"points", nlohmann::json::array()}};
-    volumes[0]->set_weight_gate(1.0);  // the same volume meshed as plain TSDF
-    out["reference_tsdf"] = metrics_of(*volumes[0], "tsdf").to_json();
-    // Per kappa one meshing and one evaluation for all its gates (exactly what meshing and
-    // evaluating each gate gives: fusion/gated_mesh.h, eval/gated_surface_metrics.h).
-    for (size_t ki = 0; ki < kappas.size(); ++ki) {
-      std::vector<const SweepPoint*> mine;
-      std::vector<fusion::SurfaceGate> gates;
-      for (const auto& p : points)
-        if (p.kappa == kappas[ki]) mine.push_back(&p), gates.push_back({p.sigma, p.pi});
-      const fusion::GatedMesh gated = volumes[ki + 1]->extract_gated_mesh(gates);
-      std::vector<eval::SurfaceMetrics> m(gates.size());
-      if (!gated.mesh.empty()) {
-        m = eval::evaluate_gated_surface(gated, truth, {}, s.id() + " psdf");
-      } else {
-        for (auto& x : m) x.truth_samples = truth.samples.size(), x.mean_distance_mm = std::nan("");
-      }
-      for (size_t g = 0; g < gates.size(); ++g)
-        out["points"].push_back({{"kappa", mine[g]->kappa}, {"sigma_threshold_mm", mine[g]->sigma},
-                                 {"inlier_threshold", mine[g]->pi}, {"metrics", m[g].to_json()}});
-    }
-    const double gates_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_gates).count();
-    out["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    out["observation_seconds"] = observation_s;
-    out["integrate_seconds"] = integrate_s;
-    out["gates_seconds"] = gates_s;  // meshing and evaluating every gate
-    io::write_json_file(done, out, 2);
+    const eval::SceneSweep r = eval::sweep_scene(io::read_robi_scene(s.dir(data)), s.id(), sweep);
+    io::write_json_file(done, r.to_json(), 2);
     std::cout << fmt::format("swept {} in {:.1f} s (observations {:.1f} s, integration into {} volumes {:.1f} s, "
                              "{} gates meshed and evaluated {:.1f} s)\n",
-                             s.id(), out["seconds"].get<double>(), observation_s, volumes.size(), integrate_s,
-                             points.size() + 1, gates_s)
+                             s.id(), r.seconds, r.observation_seconds, sweep.kappas.size() + 1, r.integrate_seconds,
+                             r.points.size() + 2, r.gates_seconds)
               << std::flush;
   });
   fail_on(errors, "train");
-  eval::SurfaceMetrics reference, reference_tsdf;  // TSDF w/ W_thr and TSDF on the same scenes
-  double reference_sum = 0.0, reference_tsdf_sum = 0.0;
-  for (const auto& s : train) {
-    const nlohmann::json j = io::read_json_file(sweep_dir / (s.id() + ".json"));
-    pool(reference, reference_sum, eval::SurfaceMetrics::from_json(j["reference_tsdf_wthr"]));
-    pool(reference_tsdf, reference_tsdf_sum, eval::SurfaceMetrics::from_json(j["reference_tsdf"]));
-    for (const auto& q : j["points"])
-      for (auto& p : points)
-        if (p.kappa == q["kappa"].get<double>() && p.sigma == q["sigma_threshold_mm"].get<double>() &&
-            p.pi == q["inlier_threshold"].get<double>())
-          pool(p.pooled, p.distance_sum, eval::SurfaceMetrics::from_json(q["metrics"]));
-  }
 
-  // 3. The rule, in tiers: (0) the smallest mean distance among the gates at least as complete as
-  //    TSDF w/ W_thr and with no more outliers than TSDF (issue 13's targets: the gate must not
-  //    trade surface for accuracy); else (1) the smallest mean distance among those within 2
-  //    points of W_thr's completeness and with no more outliers than W_thr; else (2) the largest
-  //    completeness - outlier %.
-  const nlohmann::json ref = pooled_json(reference, reference_sum);
-  const nlohmann::json ref_tsdf = pooled_json(reference_tsdf, reference_tsdf_sum);
-  const double ref_c = ref["completeness_pct"].get<double>(), ref_o = ref["outlier_pct"].get<double>();
-  const double tsdf_o = ref_tsdf["outlier_pct"].get<double>();
-  nlohmann::json sweep = nlohmann::json::array();
-  int best = -1, best_tier = 3;
-  double best_score = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < points.size(); ++i) {
-    const nlohmann::json m = pooled_json(points[i].pooled, points[i].distance_sum);
-    sweep.push_back({{"kappa", points[i].kappa}, {"sigma_threshold_mm", points[i].sigma},
-                     {"inlier_threshold", points[i].pi}, {"metrics", m}});
-    const double d = m["mean_distance_mm"].get<double>(), c = m["completeness_pct"].get<double>(),
-                 o = m["outlier_pct"].get<double>();
-    if (!std::isfinite(d)) continue;
-    const int tier = c >= ref_c && o <= tsdf_o ? 0 : (c >= ref_c - 2.0 && o <= ref_o ? 1 : 2);
-    const double score = tier < 2 ? d : -(c - o);
-    if (tier < best_tier || (tier == best_tier && score < best_score))
-      best = static_cast<int>(i), best_score = score, best_tier = tier;
-  }
-  static const char* kRules[3] = {
-      "smallest mean distance with completeness >= TSDF w/ W_thr's and outliers <= TSDF's",
-      "no gate met completeness >= W_thr's with outliers <= TSDF's: smallest mean distance with completeness >= "
-      "W_thr's - 2 points and outliers <= W_thr's",
-      "no gate met either rule: largest completeness - outlier %"};
-  require(best >= 0, "no PSDF gate of the sweep gave a surface", "bench-recon train", "check the train scenes");
-  const SweepPoint& b = points[static_cast<size_t>(best)];
-  const nlohmann::json params = {
-      {"kappa", b.kappa}, {"sigma_threshold_mm", b.sigma}, {"inlier_threshold", b.pi},
-      {"inlier_model", std::filesystem::absolute(model).string()},
-      {"rule", kRules[best_tier]},
-      {"reference_tsdf_wthr", ref},
-      {"reference_tsdf", ref_tsdf},
-      {"train_scenes", [&] {
-         nlohmann::json j = nlohmann::json::array();
-         for (const auto& s : train) j.push_back(s.id());
-         return j;
-       }()},
-      {"sweep", sweep}};
+  // 3. The choice on the pooled train metrics (eval::choose_gate).
+  std::vector<eval::SceneSweep> swept;
+  for (const auto& s : train) swept.push_back(eval::SceneSweep::from_json(io::read_json_file(sweep_dir / (s.id() + ".json"))));
+  const eval::GateChoice choice = eval::choose_gate(swept);
+  nlohmann::json params = choice.to_json();
+  params["inlier_model"] = std::filesystem::absolute(model).string();
+  params["train_scenes"] = nlohmann::json::array();
+  for (const auto& s : train) params["train_scenes"].push_back(s.id());
   io::write_json_file(train_dir / "params.json", params, 2);
-  std::cout << fmt::format("chosen on the train split: kappa {}, sigma_thr {} mm, pi_thr {} -> {}\n", b.kappa, b.sigma,
-                           b.pi, (train_dir / "params.json").string());
+  std::cout << fmt::format("chosen on the train split: kappa {}, sigma_thr {} mm, pi_thr {} -> {}\n",
+                           choice.gate.kappa, choice.gate.sigma_threshold_mm, choice.gate.inlier_threshold,
+                           (train_dir / "params.json").string());
 }
 
 // ---- test ----
