@@ -34,6 +34,7 @@
 #include "binfuse/fusion/observation.h"
 #include "binfuse/io/depth_sequence.h"
 #include "binfuse/stereo/inlier_model.h"
+#include "binfuse/stereo/inlier_training.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/sim/generator.h"
 #include "binfuse/sim/parts.h"
@@ -219,14 +220,6 @@ eval::TruthConfig truth_config(const BenchArgs& a) {
 }
 
 // ---- train ----
-std::filesystem::path self_executable() { return std::filesystem::read_symlink("/proc/self/exe"); }
-
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 void phase_train(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
   const std::filesystem::path work(a.work), data = work / "data", train_dir = work / "train";
   std::filesystem::create_directories(train_dir);
@@ -238,15 +231,17 @@ void phase_train(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
     require(io::looks_like_robi_scene(s.dir(data)), "train scene " + s.id() + " is missing", s.dir(data).string(),
             "run the simulate phase first");
 
-  // 1. The inlier model of the train split (the train-inlier-model command of this binary); kept
-  //    when a killed run already wrote it (written atomically, so it is whole).
+  // 1. The inlier model of the train split (stereo::train_inlier_model, the defaults of
+  //    train-inlier-model); kept when a killed run already wrote it (saved atomically, so it is whole).
   const std::filesystem::path model = train_dir / "inlier_model.json";
   if (!std::filesystem::exists(model)) {
-    std::string cmd = shell_quote(self_executable().string()) + " train-inlier-model";
-    for (const auto& s : train) cmd += " " + shell_quote(s.dir(data).string());
-    cmd += " --out " + shell_quote(model.string());
+    stereo::InlierTrainingConfig training;
+    for (const auto& s : train) training.inputs.push_back(s.dir(data));
     std::cout << "training the inlier model on " << train.size() << " scenes\n" << std::flush;
-    require(std::system(cmd.c_str()) == 0, "training the inlier model failed", cmd, "see the messages above");
+    const stereo::InlierTraining trained = stereo::train_inlier_model(training);
+    trained.model.save(model);
+    std::cout << fmt::format("{} views, {} labelled pixels, inlier prior {:.4f} -> {}\n", trained.views,
+                             trained.labelled_pixels, trained.model.prior_inlier(), model.string());
   }
 
   // 2. The sweep (eval::sweep_scene): per-scene metrics go to train/sweep/<scene>.json, so a

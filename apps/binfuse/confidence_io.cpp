@@ -8,6 +8,7 @@
 #include "binfuse/io/camera_yaml.h"
 #include "binfuse/io/depth_png.h"
 #include "binfuse/io/robi.h"
+#include "binfuse/stereo/inlier_training.h"
 
 namespace binfuse::cli {
 namespace {
@@ -77,21 +78,10 @@ void write_png(const std::filesystem::path& path, const cv::Mat& image) {
   io::write_bytes_atomically(path, bytes);
 }
 
-void check_truth_option(const std::string& truth) {
-  require(truth == "auto" || truth == "exact" || truth == "sprayed", "unknown truth '" + truth + "'",
-          "--truth", "use auto, exact (Sim/Exact_Depth) or sprayed (GT_Depth_Raw)");
-}
+void check_truth_option(const std::string& truth) { stereo::truth_depth_from_string(truth, "--truth"); }
 
 DepthImage load_truth_depth(const io::RobiScene& scene, size_t view, const std::string& truth) {
-  check_truth_option(truth);
-  const auto exact = scene.scene_dir / "Sim" / "Exact_Depth" / ("DEPTH_" + scene.views[view].name + ".png");
-  if (truth == "exact" || (truth == "auto" && std::filesystem::exists(exact))) {
-    require(std::filesystem::exists(exact), "the scene has no exact depth (not simulated)", exact.string(),
-            "use --truth sprayed (GT_Depth_Raw) for real data");
-    return io::read_depth_png(exact, scene.rig.depth_unit_mm);
-  }
-  if (!scene.views[view].has_gt_depth) return {};
-  return scene.load_gt_depth(view);
+  return stereo::load_truth_depth(scene, view, stereo::truth_depth_from_string(truth, "--truth"));
 }
 
 MaterialMap load_material_map(const io::RobiScene& scene, size_t view) {

@@ -2,8 +2,10 @@
 // and the tiny reconstruction benchmark end to end (2 scenes, few views, 0.25 scale).
 #include <gtest/gtest.h>
 
+#include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/ply.h"
+#include "binfuse/stereo/inlier_training.h"
 #include "cli_runner.h"
 #include "test_support.h"
 
@@ -108,6 +110,11 @@ TEST(CliBenchRecon, TinyBenchmarkRunsEndToEnd) {
     EXPECT_TRUE(j["convergence"]["full"].contains(m)) << m;
   }
   EXPECT_EQ(j["train"]["train_scenes"][0], "Gear_Scene_1");
+  // The train split's inlier model is the library's training of scene 1, saved as is.
+  stereo::InlierTrainingConfig training;
+  training.inputs = {dir.path() / "work" / "data" / "Gear" / "Scene_1"};
+  EXPECT_EQ(io::read_file_bytes(dir.path() / "work" / "train" / "inlier_model.json", "model"),
+            stereo::train_inlier_model(training).model.to_json());
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "docs" / "results.md"));
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "docs" / "img" / "results_convergence_full.png"));
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "work" / "fused" / "Gear" / "Scene_2" / "psdf.ply"));
