@@ -18,7 +18,11 @@ set_target_properties(binfuse_python PROPERTIES OUTPUT_NAME binfuse
 target_link_libraries(binfuse_python PRIVATE binfuse::fusion binfuse::io binfuse::stereo binfuse::geometry
                       binfuse::core)
 binfuse_set_compiler_options(binfuse_python)
-# The static libraries linked into a shared module must be position independent.
-set_target_properties(binfuse_core binfuse_io binfuse_stereo binfuse_geometry binfuse_fusion
-                      PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The static libraries linked into a shared module must be position independent. -fPIC alone lets
+# GCC assume that any exported function may be interposed at run time and stops it inlining them
+# within their own file; binfuse never relies on interposition, so the CLI keeps -fPIE's code.
+foreach(lib binfuse_core binfuse_io binfuse_stereo binfuse_geometry binfuse_fusion)
+  set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(${lib} PRIVATE -fno-semantic-interposition)
+endforeach()
 set(BINFUSE_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "the interpreter the module is built for")
