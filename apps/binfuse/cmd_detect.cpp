@@ -17,9 +17,18 @@
 #include "binfuse/io/json_util.h"
 #include "binfuse/pose/ppf_detector.h"
 #include "command.h"
-#include "detect_inputs.h"
+#include "binfuse/eval/detection_inputs.h"
 
 namespace binfuse::cli {
+using eval::LoadedModel;
+using eval::load_model;
+using eval::cloud_from_ply;
+using eval::cloud_from_view;
+using eval::warn_on_unit_mismatch;
+using eval::DetectionTruth;
+using eval::read_detection_truth;
+using eval::hypotheses_json;
+using eval::add_truth_labels;
 namespace {
 
 struct DetectArgs {

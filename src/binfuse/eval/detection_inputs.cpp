@@ -1,4 +1,4 @@
-#include "detect_inputs.h"
+#include "binfuse/eval/detection_inputs.h"
 
 #include <spdlog/spdlog.h>
 
@@ -15,7 +15,7 @@
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/ply.h"
 
-namespace binfuse::cli {
+namespace binfuse::eval {
 
 namespace {
 
@@ -33,7 +33,7 @@ uint64_t fingerprint(const std::string& bytes, double scale, const pose::PpfMode
 
 LoadedModel load_model(const std::filesystem::path& model_file, double scale_to_mm,
                        const pose::PpfModelConfig& config, const std::filesystem::path& cache) {
-  require(std::isfinite(scale_to_mm) && scale_to_mm > 0.0, "the model scale must be positive", "--model-scale",
+  require(std::isfinite(scale_to_mm) && scale_to_mm > 0.0, "the model scale must be positive", "scale_to_mm",
           "use 1 for mm, 1000 for a model in metres");
   LoadedModel out;
   if (model_file.extension() == ".ppf") {
@@ -95,7 +95,7 @@ PointCloud cloud_from_ply(const std::filesystem::path& path) {
 }
 
 PointCloud cloud_from_view(const io::RobiScene& scene, size_t view, bool gt_depth) {
-  require(view < scene.views.size(), "view index out of range", "--view", "pick a view from Ensenso/list.txt");
+  require(view < scene.views.size(), "view index out of range", "view", "pick a view from Ensenso/list.txt");
   const DepthImage depth = gt_depth ? scene.load_gt_depth(view) : scene.load_depth(view);
   const geometry::OrganisedCloud oc = geometry::organised_cloud_from_depth(depth, scene.rig.left);
   const Pose& T = scene.views[view].T_world_camera;
@@ -126,12 +126,12 @@ DetectionTruth read_detection_truth(const io::RobiScene& scene, std::optional<si
           scene.scene_dir.string(), "pass --truth a ROBI scene folder with GT_world2obj.json");
   DetectionTruth t;
   t.source = scene.scene_dir;
-  t.kind = eval::error_kind_of(scene);
-  const size_t v = view ? *view : eval::top_centre_view_index(scene);
+  t.kind = error_kind_of(scene);
+  const size_t v = view ? *view : top_centre_view_index(scene);
   t.view = scene.views[v].name;
   const auto visibility = scene.scene_dir / "Sim" / "visibility.json";
   if (std::filesystem::exists(visibility) && io::read_json_file(visibility).contains(t.view)) {
-    t.instances = eval::read_ground_truth_instances(scene, t.view);
+    t.instances = read_ground_truth_instances(scene, t.view);
     t.visibility_known = true;
   } else {
     for (const auto& [name, T] : scene.objects) t.instances.push_back({name, T, 1.0});
@@ -157,17 +157,17 @@ nlohmann::json hypotheses_json(const std::vector<pose::PoseHypothesis>& hypothes
 }
 
 void add_truth_labels(nlohmann::json& out, const DetectionTruth& truth, const pose::PoseErrorMetric& metric,
-                      double diameter_mm, const eval::DetectionProtocolConfig& protocol) {
+                      double diameter_mm, const DetectionProtocolConfig& protocol) {
   nlohmann::json& hyps = out["hypotheses"];
-  std::vector<eval::ScoredPose> scored;
+  std::vector<ScoredPose> scored;
   for (const auto& h : hyps) scored.push_back({io::pose_from_json(h["T_world_object"], "hypothesis"), h["score"].get<double>()});
   // Every instance is a candidate (visibility only decides what the detection rate counts), so
   // the protocol's matching runs with visibility threshold 0. It ranks by score as the
   // hypotheses already are and labels the first min(#hypotheses, #instances); the others
   // find every instance taken.
-  eval::DetectionProtocolConfig all = protocol;
+  DetectionProtocolConfig all = protocol;
   all.visibility_threshold = 0.0;
-  const eval::SceneMatch m = eval::match_detections(scored, truth.instances, metric, truth.kind, diameter_mm, all);
+  const SceneMatch m = match_detections(scored, truth.instances, metric, truth.kind, diameter_mm, all);
   std::vector<size_t> order(scored.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return scored[a].score > scored[b].score; });
@@ -203,4 +203,4 @@ void add_truth_labels(nlohmann::json& out, const DetectionTruth& truth, const po
   out["correct_below_mm"] = protocol.correct_ratio * diameter_mm;
 }
 
-}  // namespace binfuse::cli
+}  // namespace binfuse::eval

@@ -16,7 +16,7 @@
 #include "binfuse/pose/ppf_detector.h"
 #include "binfuse/pose/ppf_model.h"
 
-namespace binfuse::cli {
+namespace binfuse::eval {
 
 struct LoadedModel {
   pose::PpfModel ppf;
@@ -47,7 +47,7 @@ bool warn_on_unit_mismatch(double model_diameter_mm, const PointCloud& scene, co
 struct DetectionTruth {
   std::filesystem::path source;                   // the scene folder
   std::string view;                               // the view the visibility is from
-  std::vector<eval::GroundTruthInstance> instances;
+  std::vector<GroundTruthInstance> instances;
   bool visibility_known = false;                  // false: visib_fract is 1 for all
   pose::PoseErrorKind kind = pose::PoseErrorKind::add;  // ADD-S for symmetric parts (Sim/scene.json)
 };
@@ -60,13 +60,13 @@ DetectionTruth read_detection_truth(const io::RobiScene& scene, std::optional<si
 // T_camera_object (= T_world_camera^-1 T_world_object), T_world_object_unrefined, icp.
 nlohmann::json hypotheses_json(const std::vector<pose::PoseHypothesis>& hypotheses, const Pose& T_world_camera);
 
-// Labels out["hypotheses"] (SPEC §10.2, eval::match_detections): greedy one-to-one in score order
+// Labels out["hypotheses"] (SPEC §10.2, match_detections): greedy one-to-one in score order
 // over all ground-truth instances (visible or not); a hypothesis is "correct" when its error to the
 // instance it takes is < correct_ratio x d. Each gets "correct", "error_mm" (to the instance it
 // took, else to the nearest instance; ADD or ADD-S per truth.kind) and "gt_instance" (index into
 // "truth_poses", or null). Adds "truth" (the folder), "instances" ({total, visible, ...}),
 // "truth_poses" ([{name, T_world_object, visible, visib_fract}]) and "error_metric".
 void add_truth_labels(nlohmann::json& out, const DetectionTruth& truth, const pose::PoseErrorMetric& metric,
-                      double diameter_mm, const eval::DetectionProtocolConfig& protocol = {});
+                      double diameter_mm, const DetectionProtocolConfig& protocol = {});
 
-}  // namespace binfuse::cli
+}  // namespace binfuse::eval

@@ -1,0 +1,79 @@
+// The paper's Table 2 protocol (SPEC §10.2): detection rates of the PPF detector per bin type, part
+// and input on simulated ROBI-like scenes (the library behind `binfuse bench-detect`). Inputs per
+// scene <Object>/Scene_<n>:
+//   single-view  the top-centre view's raw depth, back-projected
+//   tsdf, tsdf-wthr, psdf   <fused>/<Object>/Scene_<n>/<method>.ply (written by bench-recon)
+//   gt-mesh      the true part meshes at their GT poses plus the bin (Sim/bin.stl), sampled at
+//                tau_d / 4, the samples facing the top-centre camera
+// Every input is cropped to the bin interior (walls and floor cut by floor_margin_mm, as a cell that
+// knows its bin's pose does) and its normals are estimated the same way (PCA on the tau_d cloud,
+// oriented to the top-centre camera).
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "binfuse/eval/detection.h"
+#include "binfuse/eval/detection_inputs.h"
+#include "binfuse/pose/ppf_detector.h"
+
+namespace binfuse::eval {
+
+// The inputs of Table 2, in its column order.
+const std::vector<std::string>& detection_inputs();
+
+struct DetectionBenchmarkConfig {
+  std::vector<std::string> inputs = detection_inputs();
+  std::filesystem::path fused;            // bench-recon's meshes (empty: the fused inputs are skipped)
+  std::filesystem::path model_cache_dir;  // trained models <part>.ppf (empty: no cache)
+  std::filesystem::path poses_dir;        // every run's hypotheses, detect's schema (empty: none)
+  double floor_margin_mm = 1.5;           // crop: cut this much off the bin floor and walls
+  bool icp = true;
+  pose::PpfConfig ppf;
+  // Throws binfuse::Error naming the field (unknown input, negative margin).
+  void validate() const;
+};
+
+struct SceneRef {
+  std::string part;
+  int number = 0;
+  std::string id() const { return part + "/Scene_" + std::to_string(number); }
+};
+
+// The scenes: "test" (the scenes with a folder under `fused`), "all" (every <Object>/Scene_<n>
+// under `data`) or a list "Gear/Scene_2,Zigzag/Scene_3"; sorted by part, then number. Throws
+// binfuse::Error naming `data` / the spec when there is nothing to run.
+std::vector<SceneRef> detection_scenes(const std::filesystem::path& data, const std::filesystem::path& fused,
+                                       const std::string& spec);
+
+struct DetectionRun {
+  std::string input;
+  SceneMatch visib_05, visib_01;  // matched among the instances with visib_fract >= 0.5 / 0.1
+  double seconds = 0.0;           // detection (with ICP), not loading
+  size_t points = 0;              // of the input cloud before the crop
+  std::string failure;            // the detector's error (counted as no detection)
+};
+
+struct SceneDetection {
+  SceneRef scene;
+  std::string bin, view;
+  size_t instances = 0;
+  int k_05 = 0, k_01 = 0;
+  std::vector<DetectionRun> runs;
+  std::vector<std::string> notes;  // skipped inputs, failures
+};
+
+// Runs every input of one scene. `models` caches the trained model per part across calls.
+SceneDetection detect_scene(const std::filesystem::path& data, const SceneRef& scene,
+                            const DetectionBenchmarkConfig& config, std::map<std::string, LoadedModel>& models);
+
+// Table 2 and everything bench-detect writes: table2[bin][part][input] (percent, visib >= 0.5),
+// table2_visib_0.1, counts, the paper's totals, mean detection seconds per input, per-scene rows,
+// notes and the settings.
+nlohmann::json make_table2(const std::vector<SceneDetection>& scenes, const DetectionBenchmarkConfig& config,
+                           const std::vector<std::string>& notes);
+
+}  // namespace binfuse::eval
