@@ -17,6 +17,7 @@ set_target_properties(binfuse_python PROPERTIES OUTPUT_NAME binfuse
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 target_link_libraries(binfuse_python PRIVATE binfuse::fusion binfuse::io binfuse::stereo binfuse::geometry
                       binfuse::core)
+target_compile_definitions(binfuse_python PRIVATE BINFUSE_VERSION="${PROJECT_VERSION}")
 binfuse_set_compiler_options(binfuse_python)
 # The static libraries linked into a shared module must be position independent. -fPIC alone lets
 # GCC assume that any exported function may be interposed at run time and stops it inlining them

@@ -5,6 +5,7 @@ PYBIND11_MODULE(binfuse, m) {
   m.doc() =
       "binfuse: TSDF and probabilistic (PSDF) fusion of active stereo depth maps, pushed frame by frame "
       "from numpy arrays (depth in mm, poses as 4x4 T_world_camera in mm).";
+  m.attr("__version__") = BINFUSE_VERSION;
   binfuse::python::bind_core(m);
   binfuse::python::bind_stereo(m);
   binfuse::python::bind_fusion(m);

@@ -1,6 +1,8 @@
 """The volumes against analytic truth: planes at known depths give vertices on the plane, and every
 observed voxel holds the SPEC §6 running mean (TSDF) or the SPEC §7 posterior (PSDF) computed here in
 plain numpy, independently of the C++ update code."""
+import pathlib
+import re
 import threading
 
 import numpy as np
@@ -26,6 +28,29 @@ def look_down_tilted(deg, distance):
     T[:3, :3] = R_down @ R_tilt
     T[:3, 3] = [3.0, -5.0, distance]
     return T
+
+
+def test_module_version_is_the_project_version():
+    cmake = (pathlib.Path(__file__).resolve().parents[2] / "CMakeLists.txt").read_text()
+    assert re.search(r"project\(binfuse VERSION ([0-9.]+)", cmake).group(1) == binfuse.__version__
+
+
+def test_an_observation_fuses_like_the_arrays_it_came_from():
+    depth = plane(500.0)
+    depth[10:20, 5:30] = 480.0  # a step, so that the geometric sigma is not uniform
+    pi = np.full((H, W), 0.7, np.float32)
+    obs = binfuse.observe(depth, CAM, np.eye(4), inlier_probability=pi, name="f0")
+    assert obs.name == "f0" and obs.depth_mm is depth and obs.inlier_probability is pi
+    for make in (lambda: binfuse.TsdfVolume(voxel_mm=2.0, truncation_mm=6.0),
+                 lambda: binfuse.PsdfVolume(voxel_mm=2.0, truncation_mm=6.0)):
+        direct, via = make(), make()
+        kwargs = {} if isinstance(direct, binfuse.TsdfVolume) else {"inlier_probability": pi}
+        direct.integrate(depth, CAM, np.eye(4), **kwargs)
+        via.integrate_observation(obs)
+        a, b = direct.voxels(), via.voxels()
+        assert a.keys() == b.keys() and len(a["centres"]) > 1000
+        for key in a:
+            np.testing.assert_array_equal(a[key], b[key])
 
 
 def test_camera_and_rig_round_trip():
