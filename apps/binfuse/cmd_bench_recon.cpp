@@ -316,14 +316,15 @@ void phase_test(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
     c.convergence_every = a.convergence_every;
     c.truth = truth_config(a);
     c.mesh_dir = work / "fused" / s.part / ("Scene_" + std::to_string(s.number));
-    c.observation_cache = work / "cache" / s.id();
+    // The observation cache only pays when a scene is fused again (--keep-cache); writing it costs
+    // about 0.4 s per full-resolution view, so by default none is written.
+    if (a.keep_cache) c.observation_cache = work / "cache" / s.id();
     std::filesystem::create_directories(c.mesh_dir);
     const auto t0 = std::chrono::steady_clock::now();
     const eval::SceneEvaluation e = eval::evaluate_scene(scene, c);
     nlohmann::json j = e.to_json();
     j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     io::write_json_file(work / "results" / (s.id() + ".json"), j, 2);
-    if (!a.keep_cache) std::filesystem::remove_all(c.observation_cache);
     std::cout << format_scene_table(e) << std::flush;
   });
   fail_on(errors, "test");
@@ -429,7 +430,7 @@ const RegisterCommand reg("bench-recon", [](CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--commit", a->commit, "commit recorded in the report (default: git rev-parse in the cwd)");
   sub->add_flag("!--no-sweep", a->sweep, "train: use the given kappa / gate instead of sweeping");
-  sub->add_flag("--keep-cache", a->keep_cache, "keep the per-view observation caches");
+  sub->add_flag("--keep-cache", a->keep_cache, "write and keep per-view observation caches in <work>/cache (default: none is written)");
   add_fuse_flags(*sub, a->config);
   // Every method runs and every view is fused: these two fuse flags do not apply.
   sub->remove_option(sub->get_option("--method"));
