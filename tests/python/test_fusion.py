@@ -4,6 +4,7 @@ plain numpy, independently of the C++ update code."""
 import pathlib
 import re
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -256,3 +257,32 @@ def test_threads_fuse_into_one_volume_as_in_one_thread():
     np.testing.assert_array_equal(a["weight"], b["weight"])
     # The running mean depends on the order only through rounding.
     np.testing.assert_allclose(a["sdf"], b["sdf"], atol=1e-5)
+
+
+def test_long_calls_release_the_gil():
+    """While one thread integrates (or meshes) a 640 x 512 view, Python code in another thread keeps
+    running. With the GIL held the loop below only runs outside the call (a few 5 ms switch
+    intervals): 1 % of its free-running count during a GIL-holding 2.3 s Mesh.save_ply, measured.
+    Released, it ran at 33 % of that count beside the integrator's threads on 2 cores; the test
+    asks for 5 %."""
+    cam = binfuse.StereoRig.ensenso_default().scaled(0.5).left  # 640 x 512
+    depth = np.full((cam.height, cam.width), 600.0, np.float32)
+    pi = np.full_like(depth, 0.8)
+    volume = binfuse.PsdfVolume(voxel_mm=1.0, truncation_mm=3.0)
+    ticks, start = 0, time.perf_counter()
+    while time.perf_counter() - start < 0.2:
+        ticks += 1
+    rate = ticks / (time.perf_counter() - start)  # loop iterations per second, free running
+    for call in (lambda: volume.integrate(depth, cam, np.eye(4), inlier_probability=pi),
+                 lambda: volume.extract_mesh()):
+        worker = threading.Thread(target=call)
+        ticks = 0
+        start = time.perf_counter()
+        worker.start()
+        while worker.is_alive():
+            ticks += 1
+        worker.join()
+        seconds = time.perf_counter() - start
+        assert seconds > 0.2, "the call is too short to tell"
+        assert ticks > 0.05 * rate * seconds, f"{ticks} loop iterations in {seconds:.2f} s (free: {rate:.0f}/s)"
+    assert volume.observed_voxels > 0
