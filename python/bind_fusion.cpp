@@ -409,11 +409,23 @@ void bind_fusion(py::module_& m) {
       .def_property_readonly("num_triangles", [](const PyMesh& p) { return p.mesh->num_triangles(); })
       .def("surface_area", [](const PyMesh& p) { return p.mesh->surface_area(); }, "mm^2")
       .def(
-          "save_ply", [](const PyMesh& p, const fs::path& path) { io::write_ply(path, *p.mesh); }, py::arg("path"),
-          "Writes a binary PLY (the CLI's format).")
+          "save_ply",
+          [](const PyMesh& p, const fs::path& path) {
+            py::gil_scoped_release nogil;
+            io::write_ply(path, *p.mesh);
+          },
+          py::arg("path"), "Writes a binary PLY (the CLI's format).")
       .def_static(
-          "load_ply", [](const fs::path& path) { return PyMesh{std::make_shared<Mesh>(io::read_ply_mesh(path))}; },
-          py::arg("path"));
+          "load_ply",
+          [](const fs::path& path) {
+            auto mesh = std::make_shared<Mesh>();
+            {
+              py::gil_scoped_release nogil;
+              *mesh = io::read_ply_mesh(path);
+            }
+            return PyMesh{mesh};
+          },
+          py::arg("path"), "Reads a PLY mesh (vertices, faces, normals, per-vertex attributes).");
 
   const double inf = std::numeric_limits<double>::infinity();
   py::class_<TsdfVolume> tsdf(m, "TsdfVolume",
