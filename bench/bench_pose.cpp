@@ -147,7 +147,7 @@ struct Fixture {
     inputs.sequence = sequence.get();
     inputs.robi = &robi;
     fusion::MethodConfig mc;
-    mc.method = method;
+    mc.method = fusion::fusion_method_from_string(method, "bench_pose fused_mesh");
     mc.grid.voxel_size_mm = voxel_mm;
     mc.integration.truncation_mm = truncation_mm;
     const auto f = fusion::make_scene_fusion(mc, inputs);

@@ -311,7 +311,7 @@ void phase_test(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
     if (std::filesystem::exists(work / "results" / (s.id() + ".json"))) return;
     const io::RobiScene scene = io::read_robi_scene(s.dir(data));
     eval::SceneEvaluationConfig c;
-    c.methods = fusion::fusion_methods();
+    c.methods = fusion::all_fusion_methods();
     c.fusion = config;
     c.convergence_every = a.convergence_every;
     c.truth = truth_config(a);

@@ -29,17 +29,15 @@ struct EvalArgs {
   eval::SurfaceMetricsConfig metrics;
 };
 
-std::vector<std::string> split_methods(const std::string& spec) {
-  std::vector<std::string> out;
+std::vector<fusion::FusionMethod> split_methods(const std::string& spec) {
+  std::vector<fusion::FusionMethod> out;
   std::stringstream ss(spec);
-  for (std::string item; std::getline(ss, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  for (const auto& m : out) {
-    require(std::count(out.begin(), out.end(), m) == 1, "method '" + m + "' is listed twice", "--methods " + spec,
-            "name each method once");
-    const auto& all = fusion::fusion_methods();
-    require(std::find(all.begin(), all.end(), m) != all.end(), "unknown fusion method '" + m + "'", "--methods " + spec,
-            "use a comma-separated list of tsdf, tsdf-wthr, psdf, psdf-const-pi, psdf-const-tau");
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (item.empty()) continue;
+    const fusion::FusionMethod m = fusion::fusion_method_from_string(item, "--methods " + spec);
+    require(std::find(out.begin(), out.end(), m) == out.end(), "method '" + item + "' is listed twice",
+            "--methods " + spec, "name each method once");
+    out.push_back(m);
   }
   return out;
 }

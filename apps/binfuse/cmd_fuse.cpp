@@ -104,7 +104,7 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
     const std::vector<std::string> attributes =
         config.is_psdf() ? std::vector<std::string>{"sigma", "inlier_probability"} : std::vector<std::string>{"weight"};
     require(std::find(attributes.begin(), attributes.end(), args.colour_by) != attributes.end(),
-            "method " + config.method + " gives no vertex attribute '" + args.colour_by + "'", "--colour-by",
+            "method " + fusion::to_string(config.method) + " gives no vertex attribute '" + args.colour_by + "'", "--colour-by",
             "use " + fmt::format("{}", fmt::join(attributes, " or ")));
   }
   io::RobiReadOptions robi;
@@ -160,14 +160,15 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
   if (empty_views > 0)
     std::cerr << "warning: " << empty_views << " of " << views.size() << " views had no valid depth\n";
   if (mesh.num_vertices() == 0)
-    std::cerr << "warning: the mesh is empty: no voxel passed the " << config.method << " surface gate"
-              << (config.method == "tsdf-wthr" ? fmt::format(" (W_thr {} with {} views)", config.tsdf.weight_threshold,
+    std::cerr << "warning: the mesh is empty: no voxel passed the " << fusion::to_string(config.method)
+              << " surface gate"
+              << (config.method == fusion::FusionMethod::TsdfWthr ? fmt::format(" (W_thr {} with {} views)", config.tsdf.weight_threshold,
                                                              views.size())
                                                : std::string())
               << "; check --views, --depth-min-mm / --depth-max-mm and the gate (--weight-threshold, "
                  "--sigma-threshold-mm, --inlier-threshold)\n";
   std::cout << fmt::format("{}: {} views, {} blocks, {} voxels, {} vertices, {} triangles, {:.2f} s -> {}\n",
-                           config.method, views.size(), fusion->num_blocks(), fusion->num_voxels(),
+                           fusion::to_string(config.method), views.size(), fusion->num_blocks(), fusion->num_voxels(),
                            mesh.num_vertices(), mesh.num_triangles(), seconds, out.string());
   for (const auto& path : written_snapshots) std::cout << "snapshot -> " << path.string() << "\n";
 }

@@ -26,7 +26,11 @@ Field field(std::string flag, std::string key, Get get) {
 
 const std::vector<Field>& fields() {
   static const std::vector<Field> f = {
-      field<std::string>("--method", "method", [](FuseConfig& c) -> std::string& { return c.method; }),
+      Field{"--method", "method",
+            [](const nlohmann::json& j, FuseConfig& c) {
+              c.method = fusion::fusion_method_from_string(j.get<std::string>(), "method");
+            },
+            [](const FuseConfig& c) { return nlohmann::json(fusion::to_string(c.method)); }},
       field<double>("--voxel-mm", "voxel_size_mm", [](FuseConfig& c) -> double& { return c.grid.voxel_size_mm; }),
       field<int>("--block-size", "block_size", [](FuseConfig& c) -> int& { return c.grid.block_size; }),
       field<double>("--truncation-mm", "truncation_mm", [](FuseConfig& c) -> double& { return c.integration.truncation_mm; }),
@@ -54,12 +58,22 @@ const std::vector<Field>& fields() {
 }  // namespace
 
 void FuseConfig::validate() const {
-  MethodConfig::validate();
+  try {
+    MethodConfig::validate();
+  } catch (const Error& e) {
+    // The library names its field (voxel_size_mm); the command line names the flag (--voxel-mm).
+    for (const Field& f : fields())
+      if (f.key == e.where()) throw Error(e.problem(), f.flag, e.fix());
+    throw;
+  }
   require(threads >= 0, "thread count must be >= 0", "--threads", "use 0 for all cores");
 }
 
 void add_fuse_flags(CLI::App& sub, FuseConfig& c) {
-  sub.add_option("--method", c.method, "fusion method: tsdf | tsdf-wthr | psdf | psdf-const-pi | psdf-const-tau")->capture_default_str();
+  sub.add_option_function<std::string>(
+         "--method", [&c](const std::string& name) { c.method = fusion::fusion_method_from_string(name, "--method"); },
+         "fusion method: " + fusion::fusion_method_names())
+      ->default_str(fusion::to_string(c.method));
   sub.add_option("--voxel-mm", c.grid.voxel_size_mm, "voxel size, mm")->capture_default_str();
   sub.add_option("--block-size", c.grid.block_size, "voxels per block edge")->capture_default_str();
   sub.add_option("--truncation-mm", c.integration.truncation_mm, "truncation distance t, mm")->capture_default_str();

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "binfuse/fusion/method.h"
 #include "binfuse/eval/table1.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
@@ -27,7 +28,12 @@ using report::SvgSeries;
 
 namespace {
 
-const std::vector<std::string> kMethods = {"tsdf", "tsdf-wthr", "psdf", "psdf-const-pi", "psdf-const-tau"};
+// The fusion methods' names, from the one table (fusion/method.h).
+const std::vector<std::string> kMethods = [] {
+  std::vector<std::string> m;
+  for (const auto method : fusion::all_fusion_methods()) m.push_back(fusion::to_string(method));
+  return m;
+}();
 const std::vector<std::string> kInputs = {"single-view", "tsdf", "tsdf-wthr", "psdf", "gt-mesh"};
 const std::map<std::string, std::string> kColours = {{"tsdf", "#1f77b4"},          {"tsdf-wthr", "#ff7f0e"},
                                                      {"psdf", "#2ca02c"},          {"psdf-const-pi", "#9467bd"},
@@ -35,10 +41,10 @@ const std::map<std::string, std::string> kColours = {{"tsdf", "#1f77b4"},       
                                                      {"mlm", "#9467bd"},           {"ncc", "#1f77b4"},
                                                      {"left_right", "#ff7f0e"},    {"optimal", "#444"}};
 
+// Fusion methods: the label of the one table (fusion/method.h); the other inputs and curves here.
 std::string method_label(const std::string& m) {
+  if (fusion::find_fusion_method(m)) return fusion::method_label(m);
   static const std::map<std::string, std::string> labels = {
-      {"tsdf", "TSDF"},           {"tsdf-wthr", "TSDF w/ W_thr"}, {"psdf", "PSDF (ours)"},
-      {"psdf-const-pi", "PSDF, constant pi (ablation)"},          {"psdf-const-tau", "PSDF, constant tau (ablation)"},
       {"single-view", "single view"}, {"gt-mesh", "GT mesh"},     {"confidence", "C (NCC + MLM, ours)"},
       {"mlm", "MLM alone"},       {"ncc", "NCC peak alone"},      {"left_right", "left-right consistency"},
       {"optimal", "optimal (by true error)"}};

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "binfuse/fusion/method.h"
 #include "binfuse/eval/truth_surface.h"
 #include "binfuse/geometry/mesh_decimation.h"
 #include "binfuse/io/cad_import.h"
@@ -43,12 +44,10 @@ nlohmann::json mesh_json(const Mesh& m, const std::vector<std::string>& scalars)
   return j;
 }
 
+// Fusion methods: the label of the one table (fusion/method.h).
 std::string pretty_method(const std::string& m) {
-  if (m == "tsdf") return "TSDF";
-  if (m == "tsdf-wthr") return "TSDF w/ W_thr";
-  if (m == "psdf") return "PSDF (ours)";
   if (m == "gt-mesh" || m == "truth") return "Truth";
-  return m;
+  return fusion::method_label(m);
 }
 
 // The triangles whose three vertices lie in the box, re-indexed (attributes and normals kept).

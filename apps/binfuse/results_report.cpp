@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "binfuse/fusion/method.h"
 #include "binfuse/eval/line_plot.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
@@ -17,9 +18,12 @@ namespace {
 const std::vector<std::string> kBins = {"full", "low", "total"};
 const std::vector<std::pair<std::string, std::string>> kCategories = {
     {"large_size", "Large Size"}, {"complex_shape", "Complex Shape"}, {"high_gloss", "High Gloss"}, {"all", "Total"}};
-const std::vector<std::pair<std::string, std::string>> kMethods = {
-    {"tsdf", "TSDF"}, {"tsdf-wthr", "TSDF w/ W_thr"}, {"psdf", "Ours (PSDF)"},
-    {"psdf-const-pi", "PSDF const pi"}, {"psdf-const-tau", "PSDF const tau"}};
+// (name, label) of every fusion method, from the one table (fusion/method.h).
+const std::vector<std::pair<std::string, std::string>> kMethods = [] {
+  std::vector<std::pair<std::string, std::string>> m;
+  for (const auto method : fusion::all_fusion_methods()) m.emplace_back(fusion::to_string(method), fusion::method_label(method));
+  return m;
+}();
 
 std::string cell(const nlohmann::json& j, const char* key, const char* format) {
   if (!j.is_object() || !j.contains(key) || !j[key].is_number()) return "-";

@@ -127,5 +127,37 @@ TEST_F(CliNewUser, ConfidenceOfASceneWithoutPatternPairsFails) {
   EXPECT_FALSE(std::filesystem::exists(out / "confidence_report.json"));
 }
 
+TEST_F(CliNewUser, MethodNamesDefaultsAndFlagsComeFromTheLibrarysTables) {
+  // The library's error names its field (sigma_threshold_mm); the CLI answers with the flag.
+  const std::string out = (dir() / "m.ply").string();
+  auto r = run_binfuse("fuse " + scene() + kGrid + " --sigma-threshold-mm -1 --out " + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: --sigma-threshold-mm: sigma threshold must be positive"), std::string::npos)
+      << r.output;
+  r = run_binfuse("fuse " + scene() + " --voxel-mm 0 --out " + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: --voxel-mm: voxel size"), std::string::npos) << r.output;
+  // An unknown method, on the command line or in a config file, names the word and the known names.
+  r = run_binfuse("fuse " + scene() + " --method psdf-const-sigma --out " + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--method: unknown fusion method 'psdf-const-sigma'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("tsdf, tsdf-wthr, psdf, psdf-const-pi, psdf-const-tau"), std::string::npos) << r.output;
+  const auto config = dir() / "method.json";
+  std::ofstream(config) << R"({"method": "magic"})";
+  r = run_binfuse("fuse " + scene() + kGrid + " --config " + config.string() + " --out " + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("method: unknown fusion method 'magic'"), std::string::npos) << r.output;
+  std::ofstream(config, std::ios::trunc) << R"({"method": "tsdf-wthr"})";
+  r = run_binfuse("fuse " + scene() + kGrid + " --config " + config.string() + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("tsdf-wthr: 4 views"), std::string::npos) << r.output;
+  // The one kappa default, SPEC §7's 10, in every subcommand's help.
+  for (const std::string sub : {"fuse", "eval", "bench-recon"}) {
+    r = run_binfuse(sub + " --help");
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("--kappa FLOAT=10 "), std::string::npos) << sub << "\n" << r.output;
+  }
+}
+
 }  // namespace
 }  // namespace binfuse

@@ -101,12 +101,14 @@ TEST(GateSweep, ConfigRefusesNonsense) {
   EXPECT_NO_THROW(c.validate());
   c.kappas = {};
   EXPECT_THROW(c.validate(), Error);
-  c = GateSweepConfig{};
-  c.inlier_thresholds = {1.0};
-  EXPECT_THROW(c.validate(), Error);
-  c = GateSweepConfig{};
-  c.sigma_thresholds_mm = {-1.0};
-  EXPECT_THROW(c.validate(), Error);
+  // Fresh objects, not `c = GateSweepConfig{}`: GCC 12 warns (maybe-uninitialized) on that
+  // move-assignment of MethodConfig's strings.
+  GateSweepConfig pi;
+  pi.inlier_thresholds = {1.0};
+  EXPECT_THROW(pi.validate(), Error);
+  GateSweepConfig sigma;
+  sigma.sigma_thresholds_mm = {-1.0};
+  EXPECT_THROW(sigma.validate(), Error);
 }
 
 }  // namespace

@@ -41,7 +41,7 @@ TEST(GateSweepScene, EveryPointEqualsEvaluatingThatMethodAndGate) {
   EXPECT_DOUBLE_EQ(s.points[3].inlier_threshold, 0.5);
 
   SceneEvaluationConfig c;
-  c.methods = {"tsdf", "tsdf-wthr", "psdf"};
+  c.methods = {fusion::FusionMethod::Tsdf, fusion::FusionMethod::TsdfWthr, fusion::FusionMethod::Psdf};
   c.fusion = g.fusion;
   c.fusion.psdf.kappa = 20;
   c.fusion.sigma_threshold_mm = 1.5;

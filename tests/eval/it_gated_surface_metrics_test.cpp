@@ -35,7 +35,7 @@ TEST(GatedSurfaceMetrics, EveryGateEqualsMeshingAndEvaluatingThatGate) {
   in.sequence = sequence.get();
   in.robi = &scene;
   fusion::MethodConfig c;
-  c.method = "psdf";
+  c.method = fusion::FusionMethod::Psdf;
   c.grid.voxel_size_mm = 1.5;
   c.integration.truncation_mm = 4.5;
   auto f = fusion::make_scene_fusion(c, in);

@@ -23,7 +23,7 @@ TEST(PsdfOutliersSimulated, FewerFarVerticesThanTsdfOnAGlossyBin) {
   const auto summary = sim::simulate(sc);
   const io::RobiScene scene = io::read_robi_scene(summary.front().scene_dir);
   SceneEvaluationConfig c;
-  c.methods = {"tsdf", "psdf"};
+  c.methods = {fusion::FusionMethod::Tsdf, fusion::FusionMethod::Psdf};
   c.fusion.grid.voxel_size_mm = 1.5;
   c.fusion.integration.truncation_mm = 4.5;
   c.fusion.sigma_threshold_mm = 1.5;

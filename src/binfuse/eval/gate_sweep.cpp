@@ -97,12 +97,12 @@ SceneSweep sweep_scene(const io::RobiScene& scene, const std::string& id, const 
   inputs.sequence = sequence.get();
   inputs.robi = &scene;
   fusion::MethodConfig wthr = config.fusion;
-  wthr.method = "tsdf-wthr";
+  wthr.method = fusion::FusionMethod::TsdfWthr;
   std::vector<std::unique_ptr<fusion::SceneFusion>> volumes;
   volumes.push_back(fusion::make_scene_fusion(wthr, inputs));
   for (double k : config.kappas) {
     fusion::MethodConfig c = config.fusion;
-    c.method = "psdf";
+    c.method = fusion::FusionMethod::Psdf;
     c.psdf.kappa = k;
     volumes.push_back(fusion::make_scene_fusion(c, inputs));
   }

@@ -101,15 +101,15 @@ struct Volume {
 };
 
 struct MethodRun {
-  std::string method;
+  fusion::FusionMethod method = fusion::FusionMethod::Tsdf;
   size_t volume = 0;
   std::optional<ConvergenceTracker> tracker;
 };
 
 // Points the (possibly shared) volume's surface gate at this method's.
-void select_gate(fusion::SceneFusion& f, const fusion::MethodConfig& c, const std::string& method) {
-  if (method == "tsdf") f.set_weight_gate(1.0);
-  if (method == "tsdf-wthr") f.set_weight_gate(c.tsdf.weight_threshold);
+void select_gate(fusion::SceneFusion& f, const fusion::MethodConfig& c, fusion::FusionMethod method) {
+  if (method == fusion::FusionMethod::Tsdf) f.set_weight_gate(1.0);
+  if (method == fusion::FusionMethod::TsdfWthr) f.set_weight_gate(c.tsdf.weight_threshold);
 }
 
 }  // namespace
@@ -126,11 +126,11 @@ SceneEvaluation evaluate_scene(const io::RobiScene& scene, const SceneEvaluation
   // and sigma) is computed once and integrated into every volume.
   std::vector<Volume> volumes;
   std::vector<MethodRun> runs;
-  std::map<std::string, size_t> volume_of;
-  for (const std::string& method : config.methods) {
+  std::map<fusion::FusionMethod, size_t> volume_of;
+  for (const fusion::FusionMethod method : config.methods) {
     fusion::MethodConfig mc = config.fusion;
     mc.method = method;
-    const std::string key = mc.volume_method();
+    const fusion::FusionMethod key = mc.volume_method();
     if (!volume_of.count(key)) {
       fusion::SceneFusionInputs inputs;
       inputs.sequence = sequence.get();
@@ -183,7 +183,7 @@ SceneEvaluation evaluate_scene(const io::RobiScene& scene, const SceneEvaluation
   for (auto& run : runs) {
     const Volume& v = volumes[run.volume];
     MethodEvaluation r;
-    r.method = run.method;
+    r.method = fusion::to_string(run.method);
     const auto t0 = std::chrono::steady_clock::now();
     select_gate(*v.fusion, config.fusion, run.method);
     const Mesh mesh = v.fusion->extract_mesh();
@@ -195,13 +195,13 @@ SceneEvaluation evaluate_scene(const io::RobiScene& scene, const SceneEvaluation
     r.vertices = mesh.num_vertices();
     r.triangles = mesh.num_triangles();
     if (run.tracker) r.convergence = run.tracker->curve();
-    if (!config.mesh_dir.empty()) io::write_ply(config.mesh_dir / (run.method + ".ply"), mesh);
+    if (!config.mesh_dir.empty()) io::write_ply(config.mesh_dir / (r.method + ".ply"), mesh);
     if (mesh.empty()) {
       r.metrics.truth_samples = truth.samples.size();
       r.metrics.mean_distance_mm = std::numeric_limits<double>::quiet_NaN();
-      r.metrics.warnings.push_back(run.method + " gave an empty mesh");
+      r.metrics.warnings.push_back(r.method + " gave an empty mesh");
     } else {
-      r.metrics = evaluate_surface(mesh, truth, config.metrics, run.method);
+      r.metrics = evaluate_surface(mesh, truth, config.metrics, r.method);
     }
     e.methods.push_back(std::move(r));
   }

@@ -24,7 +24,8 @@ std::string category_key(const std::string& name);
 std::string bin_of(const io::RobiScene& scene);
 
 struct SceneEvaluationConfig {
-  std::vector<std::string> methods = {"tsdf", "tsdf-wthr", "psdf"};
+  std::vector<fusion::FusionMethod> methods = {fusion::FusionMethod::Tsdf, fusion::FusionMethod::TsdfWthr,
+                                               fusion::FusionMethod::Psdf};
   fusion::MethodConfig fusion;       // every setting but `method`, which is taken from `methods`
   std::vector<size_t> views;         // indices into the scene's views; empty = all
   TruthConfig truth;

@@ -7,7 +7,7 @@ namespace binfuse::fusion {
 void IntegrationConfig::validate() const {
   require(std::isfinite(truncation_mm) && truncation_mm > 0.0,
           "truncation must be a positive number of millimetres, got " + std::to_string(truncation_mm),
-          "truncation_mm (--truncation-mm)", "use about 3 voxel sizes, e.g. 1.5 for 0.5 mm voxels");
+          "truncation_mm", "use about 3 voxel sizes, e.g. 1.5 for 0.5 mm voxels");
   require(!std::isnan(depth_min_mm) && !std::isnan(depth_max_mm) && depth_min_mm >= 0.0 &&
               depth_max_mm > depth_min_mm,
           "depth range must satisfy 0 <= depth_min_mm < depth_max_mm", "depth_min_mm / depth_max_mm",

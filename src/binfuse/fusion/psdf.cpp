@@ -98,11 +98,22 @@ void PsdfPolicy::update_batch(Voxel* voxels, const uint32_t* local, const float*
   }
 }
 
+PsdfVariant psdf_variant(FusionMethod method) {
+  switch (method) {
+    case FusionMethod::Psdf: return PsdfVariant::Ours;
+    case FusionMethod::PsdfConstPi: return PsdfVariant::ConstantPi;
+    case FusionMethod::PsdfConstTau: return PsdfVariant::ConstantTau;
+    case FusionMethod::Tsdf:
+    case FusionMethod::TsdfWthr: break;
+  }
+  throw Error("method " + to_string(method) + " is no PSDF variant", "variant", "use psdf, psdf-const-pi or psdf-const-tau");
+}
+
 PsdfVariant parse_psdf_variant(const std::string& name) {
-  if (name == "psdf") return PsdfVariant::Ours;
-  if (name == "psdf-const-pi") return PsdfVariant::ConstantPi;
-  if (name == "psdf-const-tau") return PsdfVariant::ConstantTau;
-  throw Error("unknown PSDF variant '" + name + "'", "--method", "use psdf, psdf-const-pi or psdf-const-tau");
+  const auto m = find_fusion_method(name);
+  if (!m || !is_psdf(*m))
+    throw Error("unknown PSDF variant '" + name + "'", "variant", "use psdf, psdf-const-pi or psdf-const-tau");
+  return psdf_variant(*m);
 }
 
 }  // namespace binfuse::fusion

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "binfuse/core/image.h"
+#include "binfuse/fusion/method.h"
 
 namespace binfuse::fusion {
 
@@ -35,7 +36,9 @@ enum class PsdfVariant {
 
 struct PsdfConfig {
   PsdfVariant variant = PsdfVariant::Ours;
-  double kappa = 10.0;             // Beta prior strength of the first observation: a = kappa pi, b = kappa (1 - pi)
+  // Beta prior strength of the first observation: a = kappa pi, b = kappa (1 - pi). 10: SPEC §7 (the
+  // library's one default; bench-recon's train phase sweeps {5, 10, 20} and passes its choice).
+  double kappa = 10.0;
   double constant_tau_mm = 0.5;    // tau of the ConstantTau variant
   double constant_pi = 0.5;        // pi used by ConstantPi for a voxel's first observation
   double min_sigma_mm = 1e-3;      // variance floor: sigma never drops below this (guard 4)
@@ -220,6 +223,7 @@ struct PsdfSurface {
   }
 };
 
+PsdfVariant psdf_variant(FusionMethod method);  // Error for the TSDF methods
 PsdfVariant parse_psdf_variant(const std::string& name);  // "psdf" | "psdf-const-pi" | "psdf-const-tau"
 
 }  // namespace binfuse::fusion

@@ -12,30 +12,22 @@
 namespace binfuse::fusion {
 
 void MethodConfig::validate() const {
-  const auto& methods = fusion_methods();
-  require(std::find(methods.begin(), methods.end(), method) != methods.end(), "unknown fusion method '" + method + "'",
-          "--method", "use tsdf, tsdf-wthr, psdf, psdf-const-pi or psdf-const-tau");
   require(std::isfinite(sigma_threshold_mm) && sigma_threshold_mm > 0.0, "sigma threshold must be positive, mm",
-          "--sigma-threshold-mm", "use e.g. 0.5");
+          "sigma_threshold_mm", "use e.g. 0.5");
   require(inlier_threshold >= 0.0 && inlier_threshold < 1.0, "inlier threshold must be in [0, 1)",
-          "--inlier-threshold", "use e.g. 0.5");
+          "inlier_threshold", "use e.g. 0.5");
   grid.validate();
   psdf.validate();
   integration.validate();
   validate_max_incidence(integration.max_incidence_deg);
   require(std::isfinite(tsdf.max_weight) && tsdf.max_weight >= 0.0, "max weight must be >= 0 (0 = no cap)",
-          "--max-weight", "leave it at 0 for the plain running mean");
+          "max_weight", "leave it at 0 for the plain running mean");
   require(std::isfinite(tsdf.weight_threshold) && tsdf.weight_threshold >= 1.0,
-          "weight threshold W_thr must be >= 1", "--weight-threshold", "the paper uses 3");
-}
-
-const std::vector<std::string>& fusion_methods() {
-  static const std::vector<std::string> m = {"tsdf", "tsdf-wthr", "psdf", "psdf-const-pi", "psdf-const-tau"};
-  return m;
+          "weight threshold W_thr must be >= 1", "weight_threshold", "the paper uses 3");
 }
 
 GatedMesh SceneFusion::extract_gated_mesh(const std::vector<SurfaceGate>&) const {
-  throw Error("only a PSDF volume has sigma / inlier-probability surface gates", config_.method,
+  throw Error("only a PSDF volume has sigma / inlier-probability surface gates", to_string(config_.method),
               "mesh a TSDF volume with extract_mesh (set_weight_gate chooses TSDF or W_thr)");
 }
 
@@ -46,9 +38,9 @@ SparseGrid<Voxel> start_grid(const std::filesystem::path& load, MethodConfig& co
   if (load.empty()) return SparseGrid<Voxel>(config.grid);
   VolumeHeader h;
   SparseGrid<Voxel> grid = load_volume<Voxel>(load, h);
-  require(h.method == config.volume_method(), "the volume was fused with method '" + h.method + "', not '" +
-                                                  config.method + "'",
-          load.string(), "resume it with --method " + h.method);
+  require(h.method == to_string(config.volume_method()),
+          "the volume was fused with method '" + h.method + "', not '" + to_string(config.method) + "'", load.string(),
+          "resume it with method " + h.method);
   config.grid.voxel_size_mm = h.voxel_size_mm;
   config.grid.block_size = h.block_size;
   config.integration.truncation_mm = h.truncation_mm;
@@ -65,7 +57,7 @@ class GridFusion : public SceneFusion {
   size_t num_blocks() const override { return grid_->num_blocks(); }
   size_t num_voxels() const override { return grid_->num_voxels(); }
   void save_volume(const std::filesystem::path& path) const override {
-    fusion::save_volume(path, *grid_, config_.volume_method(), config_.integration.truncation_mm);
+    fusion::save_volume(path, *grid_, to_string(config_.volume_method()), config_.integration.truncation_mm);
   }
   void visit_observed(const std::function<void(uint32_t, uint32_t, const Eigen::Vector3f&, float)>& fn) const override {
     const int bs = grid_->block_size();
@@ -93,10 +85,11 @@ class TsdfFusion final : public GridFusion<TsdfVoxel, TsdfSurface> {
  public:
   TsdfFusion(const MethodConfig& config, const SceneFusionInputs& in)
       : GridFusion(config, in.load_volume), sequence_(*in.sequence), policy_(config_.tsdf) {
-    surface_.min_weight = config_.method == "tsdf-wthr" ? static_cast<float>(config_.tsdf.weight_threshold) : 1.0f;
+    surface_.min_weight =
+        config_.method == FusionMethod::TsdfWthr ? static_cast<float>(config_.tsdf.weight_threshold) : 1.0f;
   }
   void set_surface_gate(double, double) override {
-    throw Error("a TSDF volume has no sigma / inlier-probability gate", config_.method,
+    throw Error("a TSDF volume has no sigma / inlier-probability gate", to_string(config_.method),
                 "sweep the gate of a PSDF method (psdf, psdf-const-pi, psdf-const-tau)");
   }
   void set_weight_gate(double min_weight) override {
@@ -129,7 +122,7 @@ class PsdfFusion final : public GridFusion<PsdfVoxel, PsdfSurface> {
         model_(config_.inlier_model.empty() ? stereo::InlierModel::builtin_default()
                                             : stereo::InlierModel::load(config_.inlier_model)) {
     psdf_ = config_.psdf;
-    psdf_.variant = parse_psdf_variant(config_.method);
+    psdf_.variant = psdf_variant(config_.method);
     psdf_.truncation_mm = config_.integration.truncation_mm;
     surface_ = PsdfSurface{static_cast<float>(config_.sigma_threshold_mm), static_cast<float>(config_.inlier_threshold)};
     if (!in.observation_cache.empty()) cache_.emplace(in.observation_cache);
@@ -144,14 +137,14 @@ class PsdfFusion final : public GridFusion<PsdfVoxel, PsdfSurface> {
     return fusion::extract_gated_mesh(*grid_, gates);
   }
   void set_weight_gate(double) override {
-    throw Error("a PSDF volume has no weight gate", config_.method,
+    throw Error("a PSDF volume has no weight gate", to_string(config_.method),
                 "set the sigma / inlier-probability gate of a PSDF method instead");
   }
   std::pair<std::string, size_t> integrate(size_t view) override {
     return integrate(cache_ ? cache_->get(scene_, view, model_) : build_observation(scene_, view, model_));
   }
   std::pair<std::string, size_t> integrate(const Observation& obs) override {
-    obs.validate(obs.name.empty() ? config_.method : obs.name);
+    obs.validate(obs.name.empty() ? to_string(config_.method) : obs.name);
     const PsdfPolicy policy(psdf_, obs.sigma_mm, obs.inlier_probability);
     const auto stats = fusion::integrate(*grid_, obs.depth_mm, obs.camera, obs.T_world_camera, config_.integration, policy);
     return {obs.name, stats.valid_pixels};
@@ -171,7 +164,7 @@ std::unique_ptr<SceneFusion> make_scene_fusion(const MethodConfig& config, const
   require(inputs.sequence != nullptr, "no depth input given", "scene fusion", "open the input with open_depth_sequence");
   if (!config.is_psdf()) return std::make_unique<TsdfFusion>(config, inputs);
   require(inputs.robi != nullptr, "the PSDF needs a ROBI scene with stereo pattern pairs", inputs.sequence->description(),
-          "give a ROBI scene folder (.../<Object>/Scene_<n>) or use --method tsdf for depth-only input");
+          "give a ROBI scene folder (.../<Object>/Scene_<n>) or use method tsdf for depth-only input");
   return std::make_unique<PsdfFusion>(config, inputs);
 }
 

@@ -14,6 +14,7 @@
 #include "binfuse/core/mesh.h"
 #include "binfuse/fusion/gated_mesh.h"
 #include "binfuse/fusion/integrator.h"
+#include "binfuse/fusion/method.h"
 #include "binfuse/fusion/observation.h"
 #include "binfuse/fusion/psdf.h"
 #include "binfuse/fusion/sparse_grid.h"
@@ -25,17 +26,12 @@ namespace binfuse::fusion {
 
 // Everything that defines a fusion result (the flags of `binfuse fuse` but --views and --threads).
 struct MethodConfig {
-  std::string method = "tsdf";   // tsdf | tsdf-wthr | psdf | psdf-const-pi | psdf-const-tau
+  FusionMethod method = FusionMethod::Tsdf;  // names and labels: fusion/method.h
   GridConfig grid;               // voxel_size_mm, block_size
   IntegrationConfig integration; // truncation_mm, depth_min_mm, depth_max_mm
   TsdfConfig tsdf;               // max_weight, weight_threshold
-  // kappa, constant_tau_mm (variant and truncation are set from the above). kappa = 5: chosen on
-  // the benchmark's train split from {5, 10, 20} (docs/results.md, "PSDF parameters").
-  PsdfConfig psdf = [] {
-    PsdfConfig c;
-    c.kappa = 5.0;
-    return c;
-  }();
+  // kappa (default 10, SPEC §7), constant_tau_mm (variant and truncation are set from the above).
+  PsdfConfig psdf;
   // Surface gate of the PSDF (SPEC §8), chosen on the train split: pi_thr 0.3 from {0.3, 0.5, 0.7}
   // (the parameter that matters: completeness 47 / 23 / 8 %); sigma_thr moved completeness by
   // under 2 points over 0.75-2 mm at 1.5 mm voxels, so it stays at one default voxel (0.5 mm).
@@ -43,15 +39,12 @@ struct MethodConfig {
   double inlier_threshold = 0.3;
   std::string inlier_model;      // JSON from train-inlier-model; empty = the built-in model
 
-  bool is_psdf() const { return method.rfind("psdf", 0) == 0; }
+  bool is_psdf() const { return fusion::is_psdf(method); }
   // The method a saved volume records: tsdf-wthr shares the TSDF volume.
-  std::string volume_method() const { return method == "tsdf-wthr" ? "tsdf" : method; }
-  // Throws binfuse::Error naming the flag for an unknown method or unusable values.
+  FusionMethod volume_method() const { return fusion::volume_method(method); }
+  // Throws binfuse::Error naming the field (sigma_threshold_mm, ...) for an unusable value.
   void validate() const;
 };
-
-// All methods, in the order of the paper's tables (TSDF, TSDF w/ W_thr, ours, then the ablations).
-const std::vector<std::string>& fusion_methods();
 
 class SceneFusion {
  public:

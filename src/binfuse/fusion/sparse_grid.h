@@ -28,10 +28,10 @@ struct GridConfig {
   void validate() const {
     require(std::isfinite(voxel_size_mm) && voxel_size_mm > 0.0,
             "voxel size must be a positive number of millimetres, got " + std::to_string(voxel_size_mm),
-            "voxel_size_mm (--voxel-mm)", "use for example 0.5 for bins, 10 for rooms");
+            "voxel_size_mm", "use for example 0.5 for bins, 10 for rooms");
     require(block_size >= 2 && block_size <= 32,
             "block size must be between 2 and 32 voxels, got " + std::to_string(block_size),
-            "block_size (--block-size)", "the default 8 suits most scenes");
+            "block_size", "the default 8 suits most scenes");
   }
 };
 

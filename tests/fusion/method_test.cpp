@@ -1,0 +1,105 @@
+// The one table of fusion methods (fusion/method.h): names as the CLI, JSON and volume files
+// spell them, labels for people, string <-> enum only through it, with a clear error; the one
+// kappa default (SPEC §7); library errors name the library's fields, not CLI flags.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "binfuse/core/error.h"
+#include "binfuse/fusion/method.h"
+#include "binfuse/fusion/psdf.h"
+#include "binfuse/fusion/scene_fusion.h"
+
+namespace binfuse::fusion {
+namespace {
+
+TEST(FusionMethodTable, NamesAndLabelsInThePapersOrder) {
+  // The names of SPEC §6 / §7 and of every results file so far, in the order of the paper's tables.
+  const std::vector<std::string> names = {"tsdf", "tsdf-wthr", "psdf", "psdf-const-pi", "psdf-const-tau"};
+  const std::vector<std::string> labels = {"TSDF", "TSDF w/ W_thr", "PSDF (ours)", "PSDF, constant pi (ablation)",
+                                           "PSDF, constant tau (ablation)"};
+  const std::vector<FusionMethod> all = all_fusion_methods();
+  ASSERT_EQ(all.size(), names.size());
+  for (size_t i = 0; i < all.size(); ++i) {
+    EXPECT_EQ(to_string(all[i]), names[i]);
+    EXPECT_EQ(method_label(all[i]), labels[i]);
+    EXPECT_EQ(method_label(names[i]), labels[i]);
+    EXPECT_EQ(fusion_method_from_string(names[i], "x"), all[i]);
+  }
+  EXPECT_EQ(fusion_method_names(), "tsdf, tsdf-wthr, psdf, psdf-const-pi, psdf-const-tau");
+  // Not a method: the label is the name itself (a mesh's stem, a detection input).
+  EXPECT_EQ(method_label("gt-mesh"), "gt-mesh");
+  EXPECT_FALSE(find_fusion_method("TSDF").has_value());  // names are case-sensitive
+}
+
+TEST(FusionMethodTable, UnknownNameNamesTheWordWhereAndTheKnownNames) {
+  try {
+    fusion_method_from_string("psdf-const-sigma", "--method");
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "--method");
+    EXPECT_NE(e.problem().find("'psdf-const-sigma'"), std::string::npos) << e.what();
+    EXPECT_NE(e.fix().find("psdf-const-tau"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parse_psdf_variant("tsdf"), Error);  // a method, but no PSDF variant
+}
+
+TEST(FusionMethodTable, PsdfFamilyVariantAndSharedVolume) {
+  EXPECT_FALSE(is_psdf(FusionMethod::Tsdf));
+  EXPECT_FALSE(is_psdf(FusionMethod::TsdfWthr));
+  EXPECT_TRUE(is_psdf(FusionMethod::Psdf));
+  EXPECT_TRUE(is_psdf(FusionMethod::PsdfConstPi));
+  EXPECT_TRUE(is_psdf(FusionMethod::PsdfConstTau));
+  EXPECT_EQ(volume_method(FusionMethod::TsdfWthr), FusionMethod::Tsdf);  // W_thr meshes the TSDF volume
+  EXPECT_EQ(volume_method(FusionMethod::PsdfConstPi), FusionMethod::PsdfConstPi);
+  EXPECT_EQ(psdf_variant(FusionMethod::Psdf), PsdfVariant::Ours);
+  EXPECT_EQ(psdf_variant(FusionMethod::PsdfConstPi), PsdfVariant::ConstantPi);
+  EXPECT_EQ(parse_psdf_variant("psdf-const-tau"), PsdfVariant::ConstantTau);
+  EXPECT_THROW(psdf_variant(FusionMethod::TsdfWthr), Error);
+}
+
+TEST(FusionMethodTable, OneKappaDefaultTheSpecs) {
+  // SPEC §7: "a = kappa*pi, b = kappa*(1-pi) with kappa = 10 (parameter)".
+  EXPECT_EQ(PsdfConfig{}.kappa, 10.0);
+  EXPECT_EQ(MethodConfig{}.psdf.kappa, 10.0);
+  EXPECT_EQ(MethodConfig{}.method, FusionMethod::Tsdf);
+}
+
+TEST(FusionMethodTable, LibraryErrorsNameTheFieldNotAFlag) {
+  auto where_of = [](const MethodConfig& c) {
+    try {
+      c.validate();
+    } catch (const Error& e) {
+      return e.where();
+    }
+    return std::string("(no error)");
+  };
+  MethodConfig c;
+  c.sigma_threshold_mm = -1.0;
+  EXPECT_EQ(where_of(c), "sigma_threshold_mm");
+  c = MethodConfig();
+  c.inlier_threshold = 1.5;
+  EXPECT_EQ(where_of(c), "inlier_threshold");
+  c = MethodConfig();
+  c.grid.voxel_size_mm = 0.0;
+  EXPECT_EQ(where_of(c), "voxel_size_mm");
+  c = MethodConfig();
+  c.grid.block_size = 1;
+  EXPECT_EQ(where_of(c), "block_size");
+  c = MethodConfig();
+  c.integration.truncation_mm = -2.0;
+  EXPECT_EQ(where_of(c), "truncation_mm");
+  c = MethodConfig();
+  c.tsdf.weight_threshold = 0.5;
+  EXPECT_EQ(where_of(c), "weight_threshold");
+  c = MethodConfig();
+  c.tsdf.max_weight = -1.0;
+  EXPECT_EQ(where_of(c), "max_weight");
+  c = MethodConfig();
+  c.psdf.kappa = 0.0;
+  EXPECT_EQ(where_of(c), "kappa");
+  EXPECT_EQ(where_of(MethodConfig()), "(no error)");
+}
+
+}  // namespace
+}  // namespace binfuse::fusion
