@@ -1,6 +1,7 @@
 // Array checks and conversions at the Python boundary (bindings.h).
 #include <climits>
 #include <cstdint>
+#include <cstring>
 
 #include "binfuse/core/error.h"
 #include "bindings.h"
@@ -84,6 +85,36 @@ Pose pose_from_array(const py::handle& obj, const std::string& name) {
   Pose pose = Pose::Identity();
   pose.matrix() = m;
   return pose;
+}
+
+std::vector<Eigen::Vector3f> points_from_array(const py::handle& obj, const std::string& name, py::ssize_t rows) {
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "points are read as (n, 3) float32");
+  const std::string fix = "pass an (n, 3) float32 C-contiguous array in mm (np.ascontiguousarray(" + name +
+                          ", dtype=np.float32)); binfuse never converts an array silently";
+  if (!py::isinstance<py::array>(obj))
+    throw Error("got a " + std::string(py::str(py::type::handle_of(obj).attr("__name__"))) +
+                    ", not a numpy array (binfuse needs an (n, 3) float32 C-contiguous array)",
+                name, fix);
+  const auto a = py::reinterpret_borrow<py::array>(obj);
+  if (!py::array_t<float>::check_(a))
+    throw Error("the array has dtype " + std::string(py::str(a.dtype())) +
+                    "; binfuse needs float32 (native byte order), C-contiguous, shape (n, 3)",
+                name, fix);
+  if (a.ndim() != 2 || a.shape(1) != 3)
+    throw Error("the array has shape " + shape_of(a) + "; binfuse needs (n, 3): one x, y, z row per point", name, fix);
+  if (!(a.flags() & py::array::c_style) || reinterpret_cast<std::uintptr_t>(a.data()) % alignof(float) != 0)
+    throw Error("the array is not C-contiguous (a slice, a transpose or a Fortran-order array)", name, fix);
+  if (a.shape(0) == 0) throw Error("the array has no points (shape " + shape_of(a) + ")", name, "pass at least one point");
+  if (rows >= 0 && a.shape(0) != rows)
+    throw Error("the array has " + std::to_string(a.shape(0)) + " rows but the points have " + std::to_string(rows),
+                name, "give one normal per point (the same number of rows)");
+  const auto* first = static_cast<const float*>(a.data());
+  std::vector<Eigen::Vector3f> points(static_cast<size_t>(a.shape(0)));
+  std::memcpy(points.data()->data(), first, points.size() * sizeof(Eigen::Vector3f));
+  for (size_t i = 0; i < points.size(); ++i)
+    require(points[i].allFinite(), "row " + std::to_string(i) + " has a non-finite coordinate (NaN or inf)", name,
+            "drop invalid points first, e.g. " + name + "[np.isfinite(" + name + ").all(axis=1)]");
+  return points;
 }
 
 py::array_t<double> pose_to_array(const Pose& pose) {

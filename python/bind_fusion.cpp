@@ -39,10 +39,6 @@ py::array_t<T> vector_to_array(std::vector<T>&& values, std::vector<py::ssize_t>
   return py::array_t<T>(shape, keep->data(), base);
 }
 
-struct PyMesh {
-  std::shared_ptr<Mesh> mesh;
-};
-
 // (n, 3) array over a mesh buffer, kept alive by the Python mesh object.
 template <typename T>
 py::array rows_of_three(const py::object& self, const T* data, size_t n) {

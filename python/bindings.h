@@ -6,9 +6,12 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "binfuse/core/image.h"
+#include "binfuse/core/mesh.h"
 #include "binfuse/core/pose.h"
 #include "binfuse/fusion/observation.h"
 
@@ -39,9 +42,20 @@ struct PyObservation {
   py::object depth_owner, sigma_owner, pi_owner;
 };
 
+// (n, 3) float32 C-contiguous points (mm) copied into the library's point type (the one copy a
+// PointCloud needs). Throws binfuse::Error naming `name` for another dtype, shape or layout, no
+// points, a non-finite coordinate, or (when rows >= 0) another number of rows.
+std::vector<Eigen::Vector3f> points_from_array(const py::handle& obj, const std::string& name, py::ssize_t rows = -1);
+
+// binfuse.Mesh: shared, so that the numpy arrays over its buffers keep it alive.
+struct PyMesh {
+  std::shared_ptr<Mesh> mesh;
+};
+
 void bind_core(py::module_& m);    // Error, Camera, StereoRig
 void bind_stereo(py::module_& m);  // confidence, geometric_sigma, Observation and its builders
 void bind_fusion(py::module_& m);  // Mesh, TsdfVolume, PsdfVolume
 void bind_io(py::module_& m);      // read_robi_scene
+void bind_eval(py::module_& m);    // simulate, PpfModel, detect, evaluate_mesh
 
 }  // namespace binfuse::python

@@ -10,4 +10,5 @@ PYBIND11_MODULE(binfuse, m) {
   binfuse::python::bind_stereo(m);
   binfuse::python::bind_fusion(m);
   binfuse::python::bind_io(m);
+  binfuse::python::bind_eval(m);
 }
