@@ -89,3 +89,14 @@ if(TARGET binfuse_eval)
   endif()
   binfuse_set_compiler_options(bench_eval)
 endif()
+
+# Python binding (issue 14, Performance): the push-style integration of binfuse.TsdfVolume /
+# PsdfVolume called from C++; bench/python_binding_bench.py runs it and the same calls from Python
+# side by side (not a bench_* executable: scripts/bench.sh runs it through that script, which
+# gives it the frames).
+if(TARGET binfuse_python)
+  add_executable(python_binding_bench EXCLUDE_FROM_ALL python_binding_bench.cpp)
+  add_dependencies(benchmarks python_binding_bench binfuse_python)
+  target_link_libraries(python_binding_bench PRIVATE binfuse::fusion binfuse::io benchmark::benchmark)
+  binfuse_set_compiler_options(python_binding_bench)
+endif()

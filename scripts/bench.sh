@@ -7,9 +7,9 @@ build=${1:-build/release}
 filter=${2:-.}
 mkdir -p docs/bench
 ran=0
-# Filter "whole_run": only the whole-run row below (the Google Benchmark JSON stays as it is).
+# Filter "whole_run" or "python_binding": only that row below (the Google Benchmark JSON stays as it is).
 for exe in "$build"/bench/bench_*; do
-  [ "$filter" != "whole_run" ] || { ran=1; break; }
+  case "$filter" in whole_run | python_binding) ran=1; break ;; esac
   [ -x "$exe" ] || continue
   name=$(basename "$exe")
   echo "== $name"
@@ -55,6 +55,14 @@ print(json.dumps({
     "open3d_phases": json.load(open(os.path.join(work, "open3d_phases.json"))),
 }, indent=1))
 PY
+fi
+# Python binding (issue 14, Performance): the same push-style integration of 1280x1024 views from
+# C++ (build/<preset>/bench/python_binding_bench) and from Python (binfuse.TsdfVolume / PsdfVolume),
+# alternating in one run on the same frames; bench/python_binding_bench.py compares the medians.
+if [[ "$filter" == "." || "python_binding" =~ $filter ]]; then
+  echo "== python binding: the same integration from C++ and from Python"
+  PYTHONPATH="$build/python" /usr/bin/python3 bench/python_binding_bench.py --build "$build" \
+    --work out/bench/python-binding --json docs/bench/python_binding.json
 fi
 python3 scripts/bench_report.py docs/bench/*.json > docs/benchmarks.md.tmp
 mv docs/benchmarks.md.tmp docs/benchmarks.md

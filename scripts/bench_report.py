@@ -329,9 +329,33 @@ def whole_run_section(path):
     return out
 
 
+def python_binding_section(path):
+    """docs/bench/python_binding.json (bench/python_binding_bench.py): one integration from C++ and from Python."""
+    with open(path) as f:
+        w = json.load(f)
+    out = ["## Python binding: the same integration from C++ and from Python\n",
+           f"Run {w.get('date', '?')} ({w.get('num_cpus', '?')} cores), load average {w.get('load_avg', 'n/a')}, "
+           f"Python {w.get('python', '?')}. {w.get('views', '?')} views of the analytic bin at {w.get('image', '?')} "
+           f"(`binfuse analytic-scene --scale 1`), voxel {w.get('voxel_mm')} mm, truncation {w.get('truncation_mm')} "
+           "mm, each iteration into a fresh volume. C++: bench/python_binding_bench.cpp (Google Benchmark) calls "
+           "what the module calls; Python: binfuse.TsdfVolume.integrate / PsdfVolume.integrate (with sigma and pi "
+           "maps) on the same numpy frames. The sides alternate over "
+           f"{len(w.get('rounds', []))} rounds; medians. Issue 14 asks for at most 5 % overhead.\n",
+           "| integrate one view | C++ ms | Python ms | Python overhead | limit |", "|---|---|---|---|---|"]
+    for r in w.get("rows", []):
+        out.append(f"| {r['method']} {w.get('image', '')} | {r['cxx_ms_per_view']:.1f} | {r['python_ms_per_view']:.1f} | "
+                   f"{r['overhead_pct']:+.1f} % | {r['limit_pct']:.0f} % |")
+    out.append("")
+    load = w.get("load_avg") or [0]
+    if load[0] > (w.get("num_cpus") or 2):
+        out.append(f"**Not representative:** the load average ({load[0]:.1f}) exceeded the {w.get('num_cpus')} cores.\n")
+    return out
+
+
 def main(paths):
     whole = [p for p in paths if p.endswith("whole_run.json")]
-    paths = [p for p in paths if p not in whole]
+    binding = [p for p in paths if p.endswith("python_binding.json")]
+    paths = [p for p in paths if p not in whole and p not in binding]
     runs, ctx = load(paths)
     commit = sh("git rev-parse --short HEAD")
     # The benchmark outputs themselves (docs/) do not count as changes to the measured code.
@@ -373,6 +397,8 @@ def main(paths):
         lines += generic_table(rs, "all runs")
     for p in whole:
         lines += whole_run_section(p)
+    for p in binding:
+        lines += python_binding_section(p)
     print("\n".join(lines))
 
 
