@@ -4,6 +4,8 @@ Table-1 metrics) and against independent truth (the simulated images' size and t
 poses read from the files; a known pose recovered from a moved copy of the model; the exact model at its
 true poses lies on the truth surface, a copy 50 mm above it has no inlier), and their bad inputs."""
 import json
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -189,6 +191,33 @@ def test_evaluate_mesh_matches_the_cli_and_the_truth(simulated, tmp_path):
     assert lifted["outliers"] == lifted["evaluated_vertices"] and lifted["truth_samples_reached"] == 0
     # The inlier distance is a parameter: at 60 mm the lifted copy is within it.
     assert binfuse.evaluate_mesh(scene, tmp_path / "lifted.ply", inlier_distance_mm=60.0)["inliers"] > 0
+
+
+def test_long_calls_release_the_gil(simulated, tmp_path):
+    """simulate and evaluate_mesh run without the GIL: a Python loop in another thread keeps running
+    during the call (test_fusion.py's integrate check: a GIL-holding call leaves it about 1 % of its
+    free-running count; asked here: 5 %)."""
+    _, _, dirs = simulated
+    scene = binfuse.read_robi_scene(dirs[0])
+    v, tri = model_at_truth(dirs[0])
+    write_ply(tmp_path / "exact.ply", v, triangles=tri)
+    ticks, start = 0, time.perf_counter()
+    while time.perf_counter() - start < 0.2:
+        ticks += 1
+    rate = ticks / (time.perf_counter() - start)
+    for call in (lambda: binfuse.simulate(tmp_path / "again", **SIM),
+                 lambda: binfuse.evaluate_mesh(scene, tmp_path / "exact.ply")):
+        worker = threading.Thread(target=call)
+        ticks, start = 0, time.perf_counter()
+        worker.start()
+        while worker.is_alive():
+            ticks += 1
+        worker.join()
+        seconds = time.perf_counter() - start
+        assert seconds > 0.2, "the call is too short to tell"
+        assert ticks > 0.05 * rate * seconds, f"{ticks} loop iterations in {seconds:.2f} s (free: {rate:.0f}/s)"
+    assert (tmp_path / "again" / "Zigzag" / "Scene_1" / "GT_world2obj.json").read_bytes() == \
+        (dirs[0] / "GT_world2obj.json").read_bytes()
 
 
 def expect_error(fn, *fragments, where=None):
