@@ -57,17 +57,19 @@ def cxx_round(exe, frames, min_time):
 
 def python_round(binfuse, camera, frames, sigma, pi, min_time):
     """ms per iteration of the same loops from Python (at least min_time s and 2 iterations each)."""
+    # As in the C++ loop, each volume is created, filled and freed inside the timed iteration (the
+    # next one then starts from the same heap state on both sides).
     def tsdf():
         volume = binfuse.TsdfVolume(voxel_mm=VOXEL_MM, truncation_mm=TRUNCATION_MM)
         for depth, T in frames:
             volume.integrate(depth, camera, T)
-        return volume
+        return volume.num_blocks
 
     def psdf():
         volume = binfuse.PsdfVolume(voxel_mm=VOXEL_MM, truncation_mm=TRUNCATION_MM)
         for depth, T in frames:
             volume.integrate(depth, camera, T, sigma_mm=sigma, inlier_probability=pi)
-        return volume
+        return volume.num_blocks
 
     result = {}
     for name, fn in (("BM_Integrate_cxx_tsdf", tsdf), ("BM_Integrate_cxx_psdf", psdf)):
@@ -76,10 +78,10 @@ def python_round(binfuse, camera, frames, sigma, pi, min_time):
         start = time.perf_counter()
         while len(times) < 2 or time.perf_counter() - start < min_time:
             t0 = time.perf_counter()
-            volume = fn()
+            blocks = fn()
             times.append(time.perf_counter() - t0)
         result[name] = 1e3 * sum(times) / len(times)
-        result[name + "_blocks"] = volume.num_blocks
+        result[name + "_blocks"] = blocks
     return result
 
 
