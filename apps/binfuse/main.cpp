@@ -42,17 +42,18 @@ size_t edit_distance(const std::string& a, const std::string& b) {
 
 // The first word of the command line that is not a global flag must name a subcommand. CLI11 would
 // take an unknown word for a stray positional and answer "A subcommand is required"; this names the
-// word and the closest subcommand instead. Throws binfuse::Error.
-void check_subcommand(int argc, char** argv, const std::vector<Command>& registry) {
+// word and the closest subcommand instead. Throws binfuse::Error; returns the subcommand ("" for
+// --help).
+std::string check_subcommand(int argc, char** argv, const std::vector<Command>& registry) {
   std::string all;
   for (const auto& c : registry) all += (all.empty() ? "" : ", ") + c.name;
   for (int i = 1; i < argc; ++i) {
     const std::string word = argv[i];
     if (word.empty() || word[0] == '-') {
-      if (word == "-h" || word == "--help" || word == "--help-all") return;  // CLI11 prints the help
+      if (word == "-h" || word == "--help" || word == "--help-all") return "";  // CLI11 prints the help
       continue;                                                              // -v, --verbose, or CLI11's error
     }
-    if (std::any_of(registry.begin(), registry.end(), [&](const Command& c) { return c.name == word; })) return;
+    if (std::any_of(registry.begin(), registry.end(), [&](const Command& c) { return c.name == word; })) return word;
     // The subcommands that start with the word ("bench"), else the one closest in edit distance.
     std::vector<std::string> suggestions;
     for (const auto& c : registry)
@@ -84,14 +85,29 @@ int main(int argc, char** argv) {
   std::sort(registry.begin(), registry.end(),
             [](const auto& a, const auto& b) { return a.name < b.name; });
   for (const auto& command : registry) command.setup(app);
+  // A count given as -1 would wrap around to 2^64 - 1: every unsigned option refuses negative numbers.
+  const CLI::Validator non_negative(
+      [](std::string& value) {
+        return value.find('-') == std::string::npos ? std::string()
+                                                    : "'" + value + "' is negative; give a number of 0 or more";
+      },
+      "", "non-negative");
+  for (CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    for (CLI::Option* option : sub->get_options())
+      if (option->get_type_name() == "UINT") option->check(non_negative);
+  std::string subcommand;
   app.parse_complete_callback([&] {
     spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::warn);
   });
   try {
-    binfuse::cli::check_subcommand(argc, argv, registry);
+    subcommand = binfuse::cli::check_subcommand(argc, argv, registry);
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);  // --help
+    // CLI11's own message ("Could not convert: --voxel-mm = abc"), in the form of every other error.
+    std::cerr << "error: " << (subcommand.empty() ? "binfuse" : "binfuse " + subcommand) << ": " << e.what()
+              << " (binfuse " << (subcommand.empty() ? "" : subcommand + " ") << "--help lists the options)\n";
+    return 2;
   } catch (const binfuse::Error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

@@ -59,6 +59,34 @@ TEST_F(CliNewUser, UnknownSubcommandNamesTheWordAndTheClosestSubcommand) {
   EXPECT_NE(r.output.find("views         4"), std::string::npos) << r.output;
 }
 
+TEST_F(CliNewUser, ParseErrorsLookLikeEveryOtherError) {
+  const std::string out = (dir() / "parse.ply").string();
+  // A number that is none, an unknown flag, a missing required option: "error: ...", status 2.
+  auto r = run_binfuse("fuse " + scene() + " --voxel-mm abc --out " + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: binfuse fuse: Could not convert: --voxel-mm = abc"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(binfuse fuse --help lists the options)"), std::string::npos) << r.output;
+  r = run_binfuse("fuse " + scene() + " --voxels 2 --out " + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: binfuse fuse:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--voxels"), std::string::npos) << r.output;
+  r = run_binfuse("fuse " + scene());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: binfuse fuse: --out is required"), std::string::npos) << r.output;
+  // A negative count no longer wraps around to 2^64 - 1 (it meant "never" for --convergence-every).
+  r = run_binfuse("eval " + scene() + kGrid + " --methods tsdf --convergence-every -1");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--convergence-every: '-1' is negative"), std::string::npos) << r.output;
+  r = run_binfuse("report " + dir().string() + " --out " + (dir() / "r.html").string() + " --figure-scenes -2");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--figure-scenes: '-2' is negative"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir() / "r.html"));
+  // Help is no error.
+  r = run_binfuse("eval --help");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("--convergence-every UINT=0"), std::string::npos) << r.output;
+}
+
 TEST_F(CliNewUser, ViewCountZeroIsRefusedAndPointsToTheFirstViewAlone) {
   const std::string out = (dir() / "views.ply").string();
   auto r = run_binfuse("fuse " + scene() + kGrid + " --views 0 --out " + out);
