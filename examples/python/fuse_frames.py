@@ -7,6 +7,9 @@
 2. PSDF (the paper's method): the ROBI sample scene (a dot-textured plane z_world = 0 seen by an
    Ensenso-like rig at 160x128), each view given as depth + stereo pattern pair; prints the mesh and
    its distance to the true plane (accuracy, mm), against plain TSDF on the same views.
+3. A simulated ROBI scene (binfuse.simulate: Zigzag parts in a low bin, quarter scale), fused from its
+   numpy arrays with PSDF, TSDF and TSDF w/ W_thr = 3; prints each mesh's Table-1 metrics
+   (binfuse.evaluate_mesh: mean distance, outliers, completeness against the exact ground truth).
 
 Run after `make build` (or `make demo`) from the repository root:
     PYTHONPATH=build/release/python python3 examples/python/fuse_frames.py
@@ -15,6 +18,7 @@ import argparse
 import json
 import pathlib
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -75,6 +79,25 @@ def fuse_robi(scene_dir, voxel_mm):
     return result
 
 
+def fuse_simulated(out_dir, views, voxel_mm, seed):
+    scene_dir = binfuse.simulate(out_dir, object="Zigzag", bin="low", views=views, scale=0.25, seed=seed,
+                                 overwrite=True)[0]
+    scene = binfuse.read_robi_scene(scene_dir)
+    psdf = binfuse.PsdfVolume(voxel_mm=voxel_mm, truncation_mm=3 * voxel_mm)
+    tsdf = binfuse.TsdfVolume(voxel_mm=voxel_mm, truncation_mm=3 * voxel_mm)
+    for view in range(len(scene)):
+        depth_mm = scene.load_depth(view)
+        left, right = scene.load_pattern_pair(view)
+        psdf.integrate_stereo(depth_mm, left, right, scene.rig, scene.pose(view))  # pi and sigma from the pair
+        tsdf.integrate(depth_mm, scene.camera, scene.pose(view))
+    result = {"scene": str(scene_dir), "views": len(scene), "voxel_mm": voxel_mm, "seed": seed}
+    for name, mesh in (("tsdf", tsdf.extract_mesh()), ("tsdf-wthr", tsdf.extract_mesh(min_weight=3)),
+                       ("psdf", psdf.extract_mesh())):
+        m = binfuse.evaluate_mesh(scene, mesh)  # Table 1 against the exact meshes of the simulation
+        result[name] = {k: m[k] for k in ("mean_distance_mm", "outlier_pct", "completeness_pct", "vertices")}
+    return result
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--manifest", default=ROOT / "data/manifests/7scenes-frames-150-199.json", type=pathlib.Path)
@@ -82,6 +105,9 @@ def main():
     parser.add_argument("--voxel-mm", type=float, default=20.0, help="7-Scenes voxel size")
     parser.add_argument("--robi", default=ROOT.parent / "shared/data/robi-sample/Zigzag/Scene_1", type=pathlib.Path)
     parser.add_argument("--robi-voxel-mm", type=float, default=1.0)
+    parser.add_argument("--sim-views", type=int, default=4, help="views of the simulated scene")
+    parser.add_argument("--sim-seed", type=int, default=11)
+    parser.add_argument("--sim-out", type=pathlib.Path, help="keep the simulated scene here (default: a temporary folder)")
     parser.add_argument("--json", type=pathlib.Path, help="also write the numbers to this file")
     args = parser.parse_args()
 
@@ -100,6 +126,14 @@ def main():
             print(f"ROBI sample {name.upper()}: {r['views']} views at {r['voxel_mm']:g} mm -> {m['vertices']} vertices, "
                   f"distance to the true plane mean {m['plane_error_mean_mm']:.3f} mm, "
                   f"95th percentile {m['plane_error_p95_mm']:.3f} mm")
+        with tempfile.TemporaryDirectory() as tmp:
+            results["simulated"] = fuse_simulated(args.sim_out or pathlib.Path(tmp), args.sim_views, 1.0, args.sim_seed)
+        r = results["simulated"]
+        for name in ("tsdf", "tsdf-wthr", "psdf"):
+            m = r[name]
+            print(f"Simulated Zigzag low bin {name.upper()}: {r['views']} views at 1 mm -> {m['vertices']} vertices, "
+                  f"mean distance {m['mean_distance_mm']:.3f} mm, outliers {m['outlier_pct']:.2f} %, "
+                  f"completeness {m['completeness_pct']:.1f} %")
     except binfuse.Error as e:
         print(f"error: {e}", file=sys.stderr)
         return 1

@@ -1,7 +1,7 @@
 """The Python module against the CLI on the shared real data: the same frames pushed from numpy arrays
 give the CLI's volume file byte for byte and its mesh vertex for vertex (TSDF on 7-Scenes, PSDF on
-the ROBI sample, three ways of giving the PSDF its maps), and the example script runs and reports
-the true plane of the ROBI sample."""
+the ROBI sample, three ways of giving the PSDF its maps), and the example script runs, reports
+the true plane of the ROBI sample and the CLI's Table-1 metrics of a simulated scene."""
 import json
 import subprocess
 import sys
@@ -106,7 +106,7 @@ def test_example_script_runs(tmp_path):
     require_shared(ROBI_SAMPLE)
     out = tmp_path / "numbers.json"
     result = subprocess.run([sys.executable, str(SOURCE_DIR / "examples/python/fuse_frames.py"), "--frames", "6",
-                             "--json", str(out)], capture_output=True, text=True)
+                             "--sim-out", str(tmp_path / "sim"), "--json", str(out)], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert "7-Scenes TSDF: 6 frames" in result.stdout and "ROBI sample PSDF" in result.stdout
     numbers = json.loads(out.read_text())
@@ -117,3 +117,15 @@ def test_example_script_runs(tmp_path):
     assert numbers["7scenes_tsdf"]["vertices_wthr3"] < numbers["7scenes_tsdf"]["vertices"]
     robi = numbers["robi_sample"]
     assert robi["psdf"]["vertices"] > 1000 and robi["psdf"]["plane_error_mean_mm"] < 0.5
+    # The simulated scene's Table-1 metrics are those `binfuse eval --methods` gives on the same scene.
+    assert "Simulated Zigzag low bin PSDF" in result.stdout
+    sim = numbers["simulated"]
+    run_cli("eval", sim["scene"], "--methods", "tsdf,tsdf-wthr,psdf", "--voxel-mm", 1, "--truncation-mm", 3,
+            "--json", tmp_path / "eval.json")
+    cli = json.loads((tmp_path / "eval.json").read_text())["methods"]
+    for method in ("tsdf", "tsdf-wthr", "psdf"):
+        for key in ("mean_distance_mm", "outlier_pct", "completeness_pct", "vertices"):
+            assert sim[method][key] == cli[method][key], (method, key)
+    # W_thr only drops surface of the same volume: never more complete than plain TSDF.
+    assert sim["tsdf-wthr"]["completeness_pct"] <= sim["tsdf"]["completeness_pct"]
+    assert 0 < sim["psdf"]["mean_distance_mm"] < 1.0
