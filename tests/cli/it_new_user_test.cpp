@@ -122,6 +122,18 @@ TEST_F(CliNewUser, OutputFoldersAreCreated) {
   EXPECT_NE(r.output.find("--out"), std::string::npos) << r.output;
 }
 
+TEST_F(CliNewUser, AVoxelSizeInMetresIsRefusedInsteadOfRunningForever) {
+  // --voxel-mm 0.0005 (0.5 mm written in metres) with the default 1.5 mm truncation: 3000 voxels
+  // per ray. Refused at once, naming the flag; the output is not written.
+  const auto out = dir() / "metres.ply";
+  const auto r = run_binfuse("fuse " + scene() + " --voxel-mm 0.0005 --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: --voxel-mm: the truncation band is 3000 voxels deep"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("in millimetres"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
 TEST_F(CliNewUser, AnEmptyMeshIsWarnedAbout) {
   // W_thr = 100 observations with 4 views keeps no voxel.
   const auto out = dir() / "empty.ply";

@@ -101,5 +101,25 @@ TEST(FusionMethodTable, LibraryErrorsNameTheFieldNotAFlag) {
   EXPECT_EQ(where_of(MethodConfig()), "(no error)");
 }
 
+TEST(MethodConfigValidation, ATruncationBandOfHundredsOfVoxelsIsRefused) {
+  // A voxel size given in metres (0.0005 for 0.5 mm) with the default 1.5 mm truncation: a band
+  // 3000 voxels deep. The limit is kMaxTruncationVoxels = 100 voxels.
+  MethodConfig c;
+  c.grid.voxel_size_mm = 0.0005;
+  try {
+    c.validate();
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "voxel_size_mm");
+    EXPECT_NE(e.problem().find("3000 voxels deep"), std::string::npos) << e.what();
+  }
+  c.grid.voxel_size_mm = 0.01;  // 150 voxels
+  EXPECT_THROW(c.validate(), Error);
+  c.grid.voxel_size_mm = 0.02;  // 75 voxels: unusual, allowed
+  EXPECT_NO_THROW(c.validate());
+  c.grid.voxel_size_mm = 0.5;  // the paper's 3 voxels
+  EXPECT_NO_THROW(c.validate());
+}
+
 }  // namespace
 }  // namespace binfuse::fusion

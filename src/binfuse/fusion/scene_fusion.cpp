@@ -1,5 +1,7 @@
 #include "binfuse/fusion/scene_fusion.h"
 
+#include <fmt/format.h>
+
 #include <optional>
 
 #include "binfuse/core/error.h"
@@ -19,6 +21,15 @@ void MethodConfig::validate() const {
   grid.validate();
   psdf.validate();
   integration.validate();
+  // A band hundreds of voxels deep (a voxel size given in metres, --voxel-mm 0.0005) makes every
+  // pixel's ray touch that many voxels: a run that never ends or exhausts memory, not a result.
+  const double band_voxels = integration.truncation_mm / grid.voxel_size_mm;
+  require(band_voxels <= kMaxTruncationVoxels,
+          fmt::format("the truncation band is {:.0f} voxels deep (truncation_mm {} / voxel_size_mm {}); more than {:.0f} "
+                      "makes every depth pixel update that many voxels",
+                      band_voxels, integration.truncation_mm, grid.voxel_size_mm, kMaxTruncationVoxels),
+          "voxel_size_mm", "give the voxel size in millimetres with a truncation of about 3 voxels (the paper: 0.5 mm "
+                           "voxels, 1.5 mm truncation)");
   validate_max_incidence(integration.max_incidence_deg);
   require(std::isfinite(tsdf.max_weight) && tsdf.max_weight >= 0.0, "max weight must be >= 0 (0 = no cap)",
           "max_weight", "leave it at 0 for the plain running mean");

@@ -24,6 +24,9 @@
 
 namespace binfuse::fusion {
 
+// validate() refuses a truncation band deeper than this many voxels (SPEC §6 uses 3).
+inline constexpr double kMaxTruncationVoxels = 100.0;
+
 // Everything that defines a fusion result (the flags of `binfuse fuse` but --views and --threads).
 struct MethodConfig {
   FusionMethod method = FusionMethod::Tsdf;  // names and labels: fusion/method.h
