@@ -3,7 +3,7 @@
 JOBS ?= $(shell nproc)
 RELEASE := build/release
 
-.PHONY: deps configure build demo test sanitize bench bench-recon check clean
+.PHONY: deps configure build demo test sanitize bench bench-recon check fuzz clean
 
 deps:
 	bash scripts/install-deps.sh
@@ -48,6 +48,14 @@ bench-recon: build
 	    --out-json $(BENCH_WORK)/detect/table2.json --poses-dir $(BENCH_WORK)/detect/poses
 	$(RELEASE)/bin/binfuse bench-recon --preset $(BENCH_PRESET) --work $(BENCH_WORK) --out $(BENCH_DOCS) --phase report
 	$(RELEASE)/bin/binfuse report $(BENCH_WORK) --out $(BENCH_WORK)/report.html
+
+# Coverage-guided fuzzing of every reader (fuzz/, docs/reliability.md): libFuzzer + ASan + UBSan
+# (clang 14, preset fuzz), FUZZ_RUNS executions (default 1 million) or FUZZ_SECONDS (default 600)
+# per harness, whichever comes first; summary in out/fuzz/summary.md. `make test` replays the seed
+# corpora (FuzzReplay.*).
+fuzz:
+	bash scripts/install-deps.sh --fuzz
+	bash scripts/fuzz.sh
 
 # Only the sanitizer job (ASan + UBSan over the unit tests).
 check: deps

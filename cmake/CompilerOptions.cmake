@@ -2,7 +2,7 @@
 function(binfuse_set_compiler_options target)
   target_compile_options(${target} PRIVATE
     -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow -Wnon-virtual-dtor
-    -Wold-style-cast -Wcast-align -Woverloaded-virtual -Werror
+    -Wold-style-cast -Wcast-align -Woverloaded-virtual $<$<BOOL:${BINFUSE_WERROR}>:-Werror>
     # No code of ours reads errno after a math call or unmasks floating-point traps; without these
     # flags GCC cannot vectorise a loop with sqrt (libm's errno side effect) or with selects over
     # float arithmetic (it may not compute both sides of a branch that might trap). Rounding and
@@ -12,6 +12,9 @@ function(binfuse_set_compiler_options target)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                              -fno-sanitize-recover=undefined)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+  if(BINFUSE_FUZZ)  # coverage for libFuzzer in every library the harnesses call
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
   endif()
 endfunction()
 

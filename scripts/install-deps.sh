@@ -19,12 +19,16 @@ PACKAGES=(
 # VoxelBlockGrid driven from Python, bench/open3d_python_fuse.py, timed as processes).
 BENCH_PACKAGES=(libopencv-contrib-dev libpcl-dev python3 python3-open3d python3-opencv hyperfine)
 
+# The fuzz harnesses (make fuzz): clang 14 with its libFuzzer and sanitizer runtimes.
+FUZZ_PACKAGES=(clang-14 libclang-rt-14-dev)
+
 want=("${PACKAGES[@]}")
 # The HTML report: Node.js + npm bundle its 3D viewer (three.js from npm, scripts/install-web-deps.sh)
 # and the browser test drives Debian's Chromium. A Node.js already on PATH (e.g. a newer one) is kept.
 if ! command -v node > /dev/null || ! command -v npm > /dev/null; then want+=(nodejs npm); fi
 if [[ ! -x /usr/bin/chromium ]]; then want+=(chromium); fi
 if [[ "${1:-}" == "--bench" ]]; then want+=("${BENCH_PACKAGES[@]}"); fi
+if [[ "${1:-}" == "--fuzz" ]]; then want+=("${FUZZ_PACKAGES[@]}"); fi
 
 missing=()
 for p in "${want[@]}"; do

@@ -39,6 +39,30 @@ void append_map(std::string& out, const FloatImage& m) {
 
 }  // namespace
 
+bool decode_observation_entry(const std::string& bytes, int rows, int cols, FloatImage& sigma_mm,
+                              FloatImage& inlier_probability, FloatImage& confidence) {
+  if (rows <= 0 || cols <= 0) return false;
+  const size_t pixels = static_cast<size_t>(rows) * static_cast<size_t>(cols);
+  const size_t header = sizeof(kMagic) + 3 * sizeof(uint32_t);
+  const size_t expected = header + 3 * pixels * sizeof(float) + sizeof(uint64_t);
+  if (bytes.size() != expected || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) return false;
+  uint32_t version = 0, width = 0, height = 0;
+  uint64_t stored = 0;
+  std::memcpy(&version, bytes.data() + 8, 4);
+  std::memcpy(&width, bytes.data() + 12, 4);
+  std::memcpy(&height, bytes.data() + 16, 4);
+  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
+  if (version != kVersion || width != static_cast<uint32_t>(cols) || height != static_cast<uint32_t>(rows) ||
+      fnv1a(bytes.data(), bytes.size() - 8) != stored)
+    return false;
+  FloatImage* maps[3] = {&sigma_mm, &inlier_probability, &confidence};
+  for (size_t k = 0; k < 3; ++k) {
+    *maps[k] = FloatImage(rows, cols);
+    std::memcpy(maps[k]->ptr<float>(0), bytes.data() + header + k * pixels * sizeof(float), pixels * sizeof(float));
+  }
+  return true;
+}
+
 ObservationCache::ObservationCache(std::filesystem::path dir) : dir_(std::move(dir)) {
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
@@ -68,27 +92,8 @@ Observation ObservationCache::get(const io::RobiScene& scene, size_t view, const
       obs.depth_mm = scene.load_depth(view);
       obs.camera = scene.rig.left;
       obs.T_world_camera = scene.views[view].T_world_camera;
-      const size_t pixels = obs.depth_mm.total();
-      const size_t header = sizeof(kMagic) + 3 * sizeof(uint32_t);
-      const size_t expected = header + 3 * pixels * sizeof(float) + sizeof(uint64_t);
-      uint32_t version = 0, width = 0, height = 0;
-      uint64_t stored = 0;
-      bool ok = bytes.size() == expected && std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) == 0;
-      if (ok) {
-        std::memcpy(&version, bytes.data() + 8, 4);
-        std::memcpy(&width, bytes.data() + 12, 4);
-        std::memcpy(&height, bytes.data() + 16, 4);
-        std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
-        ok = version == kVersion && width == static_cast<uint32_t>(obs.depth_mm.cols) &&
-             height == static_cast<uint32_t>(obs.depth_mm.rows) && fnv1a(bytes.data(), bytes.size() - 8) == stored;
-      }
-      if (ok) {
-        FloatImage* maps[3] = {&obs.sigma_mm, &obs.inlier_probability, &obs.confidence};
-        for (int k = 0; k < 3; ++k) {
-          *maps[k] = FloatImage(obs.depth_mm.rows, obs.depth_mm.cols);
-          std::memcpy(maps[k]->ptr<float>(0), bytes.data() + header + static_cast<size_t>(k) * pixels * sizeof(float),
-                      pixels * sizeof(float));
-        }
+      if (decode_observation_entry(bytes, obs.depth_mm.rows, obs.depth_mm.cols, obs.sigma_mm, obs.inlier_probability,
+                                   obs.confidence)) {
         obs.validate(path.string());
         ++hits_;
         return obs;

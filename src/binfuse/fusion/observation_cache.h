@@ -12,6 +12,12 @@
 
 namespace binfuse::fusion {
 
+// Decodes an entry's bytes for a view of rows x cols pixels into its three maps; false when the
+// bytes are not a whole entry of this version and size (magic, version, size, checksum), which
+// the cache treats as damaged (rebuilt with a warning).
+bool decode_observation_entry(const std::string& bytes, int rows, int cols, FloatImage& sigma_mm,
+                              FloatImage& inlier_probability, FloatImage& confidence);
+
 class ObservationCache {
  public:
   // Creates the folder when missing; Error naming it when that fails.

@@ -48,6 +48,13 @@ std::vector<std::string> read_view_list(const fs::path& list_path) {
     require(name.find_first_of("/\\") == std::string::npos,
             "view name '" + name + "' contains a path separator", list_path.string(),
             "list.txt holds one view name per line, e.g. view_0");
+    // File names are built from it (DEPTH_<view>.png): a name the file system cannot hold, or one
+    // with control bytes, is a broken list (found by fuzzing: a 5 kB line made fs::exists throw).
+    require(name.size() <= 200 && std::none_of(name.begin(), name.end(), [](char c) {
+              return static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+            }),
+            "a view name in the list is longer than 200 characters or holds control characters", list_path.string(),
+            "list.txt holds one view name per line, e.g. view_0");
     require(seen.insert(name).second, "view '" + name + "' is listed twice", list_path.string(),
             "remove the duplicate line");
     names.push_back(std::move(name));

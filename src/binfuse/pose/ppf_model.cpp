@@ -192,7 +192,8 @@ class Reader {
             "delete the file and retrain the model");
     need(count * sizeof(T));
     std::vector<T> v(count);
-    std::memcpy(static_cast<void*>(v.data()), bytes_.data() + pos_, count * sizeof(T));
+    if (count > 0)  // an empty vector's data() may be null, and memcpy from / to null is undefined
+      std::memcpy(static_cast<void*>(v.data()), bytes_.data() + pos_, count * sizeof(T));
     pos_ += count * sizeof(T);
     return v;
   }

@@ -1,0 +1,20 @@
+// Volume files (fusion::load_volume for both voxel types); the input is the body, the checksum is
+// appended.
+#include "binfuse/fusion/psdf.h"
+#include "binfuse/fusion/tsdf.h"
+#include "binfuse/fusion/volume_file.h"
+#include "fuzz_support.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace binfuse::fusion;
+  const std::string bytes = binfuse::fuzz::with_checksum(data, size);
+  const auto path = binfuse::fuzz::input_file("volume.bin", reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+  binfuse::fuzz::accept_errors([&] {
+    VolumeHeader h;
+    (void)load_volume<TsdfVoxel>(path, h);
+  });
+  return binfuse::fuzz::accept_errors([&] {
+    VolumeHeader h;
+    (void)load_volume<PsdfVoxel>(path, h);
+  });
+}
