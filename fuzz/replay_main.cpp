@@ -1,5 +1,7 @@
 // Replays a fuzz harness over corpus files or folders (the ctest of every harness, and a way to
 // re-run a crash input: fuzz_replay_<name> crash-<sha>). Exit status 0 when every input ran.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -36,5 +38,8 @@ int main(int argc, char** argv) {
     LLVMFuzzerTestOneInput(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
   }
   std::printf("replayed %zu inputs\n", files.size());
+  // The harnesses' scratch folder (fuzz_support.h: work_dir()) goes with the process.
+  std::error_code ec;
+  std::filesystem::remove_all(std::filesystem::temp_directory_path() / ("binfuse-fuzz-" + std::to_string(::getpid())), ec);
   return 0;
 }

@@ -27,6 +27,7 @@ for exe in build/fuzz/fuzz/*_fuzzer; do
   if [[ -n "${FUZZ_ONLY:-}" && ",$FUZZ_ONLY," != *",$name,"* ]]; then continue; fi
   mkdir -p "$out/corpus/$name"
   log="$out/$name.log"
+  touch "$out/.stamp"
   start=$(date +%s)
   set +e
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
@@ -41,7 +42,7 @@ for exe in build/fuzz/fuzz/*_fuzzer; do
   cov=$(echo "$last" | grep -o 'cov: [0-9]*' | grep -o '[0-9]*' || true)
   ft=$(echo "$last" | grep -o 'ft: [0-9]*' | grep -o '[0-9]*' || true)
   corp=$(echo "$last" | grep -o 'corp: [0-9]*' | grep -o '[0-9]*' || true)
-  findings=$(ls "$out/crashes" | grep -c "^$name-" || true)
+  findings=$(find "$out/crashes" -name "$name-*" -newer "$out/.stamp" | wc -l)  # of this run
   [[ $rc -ne 0 ]] && status=1
   echo "| $name | ${execs:-?} | $took | ${rate:-?} | ${cov:-?} | ${ft:-?} | ${corp:-?} | $findings$([[ $rc -ne 0 ]] && echo " (exit $rc, see $log)") |" >> "$summary.tmp"
   echo "fuzz: $name: ${execs:-?} executions in ${took}s, cov ${cov:-?}, findings $findings"

@@ -49,6 +49,9 @@ const std::vector<Field>& fields() {
       field<double>("--sigma-threshold-mm", "sigma_threshold_mm", [](FuseConfig& c) -> double& { return c.sigma_threshold_mm; }),
       field<double>("--inlier-threshold", "inlier_threshold", [](FuseConfig& c) -> double& { return c.inlier_threshold; }),
       field<std::string>("--inlier-model", "inlier_model", [](FuseConfig& c) -> std::string& { return c.inlier_model; }),
+      field<double>("--max-memory-mb", "max_memory_mb", [](FuseConfig& c) -> double& { return c.grid.max_memory_mb; }),
+      field<bool>("--skip-views-over-budget", "skip_views_over_budget",
+                  [](FuseConfig& c) -> bool& { return c.grid.skip_views_over_budget; }),
       field<std::string>("--views", "views", [](FuseConfig& c) -> std::string& { return c.views; }),
       field<int>("--threads", "threads", [](FuseConfig& c) -> int& { return c.threads; }),
   };
@@ -56,6 +59,12 @@ const std::vector<Field>& fields() {
 }
 
 }  // namespace
+
+std::string flag_of_field(const std::string& key) {
+  for (const Field& f : fields())
+    if (f.key == key) return f.flag;
+  return key;
+}
 
 void FuseConfig::validate() const {
   try {
@@ -94,6 +103,11 @@ void add_fuse_flags(CLI::App& sub, FuseConfig& c) {
   sub.add_option("--sigma-threshold-mm", c.sigma_threshold_mm, "PSDF surface gate: sigma below, mm")->capture_default_str();
   sub.add_option("--inlier-threshold", c.inlier_threshold, "PSDF surface gate: a/(a+b) above")->capture_default_str();
   sub.add_option("--inlier-model", c.inlier_model, "PSDF: inlier model JSON (default: built-in)");
+  sub.add_option("--max-memory-mb", c.grid.max_memory_mb,
+                 "memory budget of the volume, MB (0 = none): a view that would exceed it stops fusion with an error")
+      ->capture_default_str();
+  sub.add_flag("--skip-views-over-budget", c.grid.skip_views_over_budget,
+               "with --max-memory-mb: leave such a view out with a warning instead of stopping");
   sub.add_option("--views", c.views, "all | N (first N) | list such as 0,3,10-19,view_7")->capture_default_str();
   sub.add_option("--threads", c.threads, "worker threads (0 = all cores)")->capture_default_str();
 }

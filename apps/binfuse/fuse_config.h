@@ -21,6 +21,10 @@ struct FuseConfig : fusion::MethodConfig {
 
 // Adds the flags of every FuseConfig field to `sub`, bound to `config`.
 void add_fuse_flags(CLI::App& sub, FuseConfig& config);
+
+// The command-line flag of a library field named in an error (max_memory_mb -> --max-memory-mb);
+// the key itself when no flag maps to it.
+std::string flag_of_field(const std::string& key);
 // For every field whose flag was not given on the command line, takes the value from the JSON
 // file. Unknown keys and wrong types are errors naming the file and key.
 void apply_config_file(const std::filesystem::path& path, const CLI::App& sub, FuseConfig& config);

@@ -10,6 +10,7 @@
 
 #include "binfuse/core/error.h"
 #include "command.h"
+#include "fuse_config.h"
 
 namespace binfuse::cli {
 
@@ -109,7 +110,9 @@ int main(int argc, char** argv) {
               << " (binfuse " << (subcommand.empty() ? "" : subcommand + " ") << "--help lists the options)\n";
     return 2;
   } catch (const binfuse::Error& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    // An error the library raised while running names its field; the user typed the flag.
+    const std::string flag = binfuse::cli::flag_of_field(e.where());
+    std::cerr << "error: " << (flag == e.where() ? e.what() : binfuse::Error(e.problem(), flag, e.fix()).what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";

@@ -140,6 +140,10 @@ TEST_F(CliFuse, BadInputGivesClearErrorsAndKeepsExistingOutput) {
   expect_error("fuse " + scene() + " --method magic --out " + out.string(), "--method");
   expect_error("fuse " + scene() + " --views 99 --out " + out.string(), "--views");
   expect_error("fuse " + (dir_->path() / "nowhere").string() + " --out " + out.string(), "nowhere");
+  // Issue 16 item 3: a memory budget the scene exceeds stops fusion naming the flag and the voxel.
+  expect_error("fuse " + scene() + " --max-memory-mb 0.01 --out " + out.string(), "--max-memory-mb");
+  expect_error("fuse " + scene() + " --max-memory-mb 0.01 --out " + out.string(), "0.5 mm voxels");
+  expect_error("fuse " + scene() + " --max-memory-mb -5 --out " + out.string(), "--max-memory-mb");
 
   // A corrupt depth PNG in a copy of the scene: the error names the file.
   const auto broken = dir_->path() / "broken";

@@ -335,6 +335,58 @@ TEST(Integrator, PsdfRunsInTheSameEngineAndMeshesWithAttributes) {
   EXPECT_EQ(extract_mesh(grid, PsdfSurface{1e-4f, 0.5f}).num_vertices(), 0u);
 }
 
+// Issue 16 item 3: the memory budget. The first view of a plane needs a known number of blocks;
+// a budget below what the second view needs stops (or skips) exactly that view.
+TEST(Integrator, MemoryBudgetStopsOrSkipsTheViewThatWouldExceedIt) {
+  AnalyticScene scene;
+  scene.add_plane({0, 0, 0}, {0, 0, 1});
+  const auto poses = dome_poses(2, {0, 0, 0}, 300.0, 50.0);
+  IntegrationConfig config;
+  config.truncation_mm = 1.5;
+  std::vector<DepthImage> depth;
+  for (const Pose& p : poses) depth.push_back(scene.render_depth(kCamera, p, {0.0, 1}));
+  // Unlimited: the blocks of both views.
+  SparseGrid<TsdfVoxel> free(GridConfig{0.5, 8});
+  integrate(free, depth[0], kCamera, poses[0], config, TsdfPolicy{});
+  const size_t after_one = free.num_blocks(), bytes_after_one = free.memory_bytes();
+  integrate(free, depth[1], kCamera, poses[1], config, TsdfPolicy{});
+  const size_t after_two = free.num_blocks();
+  ASSERT_GT(after_two, after_one);
+  EXPECT_EQ(free.block_bytes(), 512 * sizeof(TsdfVoxel) + sizeof(BlockIndex) + sizeof(void*) + 24);
+  // A budget between the two: the first view fits, the second does not.
+  GridConfig tight{0.5, 8};
+  tight.max_memory_mb = static_cast<double>(bytes_after_one + 1) / (1024.0 * 1024.0);
+  SparseGrid<TsdfVoxel> stop(tight);
+  EXPECT_FALSE(integrate(stop, depth[0], kCamera, poses[0], config, TsdfPolicy{}).skipped_over_budget);
+  try {
+    integrate(stop, depth[1], kCamera, poses[1], config, TsdfPolicy{});
+    FAIL() << "the second view should exceed the budget";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "max_memory_mb");
+    EXPECT_NE(std::string(e.what()).find("0.5 mm voxels"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(std::to_string(after_two - after_one) + " new blocks"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(stop.num_blocks(), after_one);  // nothing of the refused view was allocated
+  tight.skip_views_over_budget = true;
+  SparseGrid<TsdfVoxel> skip(tight);
+  integrate(skip, depth[0], kCamera, poses[0], config, TsdfPolicy{});
+  const IntegrationStats s = integrate(skip, depth[1], kCamera, poses[1], config, TsdfPolicy{});
+  EXPECT_TRUE(s.skipped_over_budget);
+  EXPECT_EQ(s.updated_voxels, 0u);
+  EXPECT_EQ(skip.num_blocks(), after_one);
+  // Exactly enough: both views fuse, as without a budget.
+  tight = GridConfig{0.5, 8};
+  tight.max_memory_mb =
+      static_cast<double>(bytes_after_one + (after_two - after_one) * free.block_bytes()) / (1024.0 * 1024.0);
+  SparseGrid<TsdfVoxel> enough(tight);
+  for (size_t i = 0; i < 2; ++i) integrate(enough, depth[i], kCamera, poses[i], config, TsdfPolicy{});
+  EXPECT_EQ(enough.num_blocks(), after_two);
+  GridConfig bad;
+  bad.max_memory_mb = -1.0;
+  EXPECT_THROW(bad.validate(), Error);
+}
+
 TEST(Integrator, BadInputIsRefusedWithClearErrors) {
   SparseGrid<TsdfVoxel> grid;
   IntegrationConfig config;

@@ -1,5 +1,8 @@
 #include "binfuse/fusion/integrator.h"
 
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
 #include <array>
 
 namespace binfuse::fusion {
@@ -15,6 +18,21 @@ void IntegrationConfig::validate() const {
 }
 
 namespace detail {
+
+bool budget_exceeded(double needed_mb, double budget_mb, double voxel_size_mm, size_t blocks, size_t new_blocks,
+                     size_t block_bytes, bool skip) {
+  const std::string what = fmt::format(
+      "fusing this view would take the volume to {:.1f} MB ({} + {} new blocks of {} bytes at {} mm voxels), over the "
+      "memory budget of {:.1f} MB",
+      needed_mb, blocks, new_blocks, block_bytes, voxel_size_mm, budget_mb);
+  if (skip) {
+    spdlog::warn("{}: view left out (skip_views_over_budget)", what);
+    return true;
+  }
+  throw Error(what, "max_memory_mb",
+              "use a larger voxel_size_mm (a surface's memory grows with 1 / voxel^2), raise max_memory_mb, or fuse "
+              "fewer views");
+}
 
 void validate_frame(const DepthImage& depth_mm, const Camera& camera, const Pose& T_world_camera) {
   camera.validate("camera of the depth image");

@@ -54,9 +54,27 @@ struct IntegrationStats {
   size_t touched_blocks = 0;     // blocks the truncation band reached in this image
   size_t allocated_blocks = 0;   // of those, newly allocated
   size_t updated_voxels = 0;     // voxels whose policy update ran
+  bool skipped_over_budget = false;  // GridConfig::skip_views_over_budget left this view out
 };
 
 namespace detail {
+
+// The memory budget (GridConfig::max_memory_mb): true when the view's new blocks fit. Otherwise
+// throws binfuse::Error naming the voxel size and what the volume would need, or, with
+// skip_views_over_budget, logs a warning and returns false.
+bool budget_exceeded(double needed_mb, double budget_mb, double voxel_size_mm, size_t blocks, size_t new_blocks,
+                     size_t block_bytes, bool skip);
+
+template <typename Voxel>
+bool within_budget(const SparseGrid<Voxel>& grid, const std::vector<uint64_t>& keys) {
+  size_t fresh = 0;
+  for (uint64_t k : keys) fresh += grid.find_slot(unpack_block_index(k)) == BlockHashMap::kNotFound ? 1u : 0u;
+  const double needed_mb =
+      static_cast<double>(grid.memory_bytes() + fresh * grid.block_bytes()) / (1024.0 * 1024.0);
+  if (needed_mb <= grid.config().max_memory_mb) return true;
+  return !budget_exceeded(needed_mb, grid.config().max_memory_mb, grid.config().voxel_size_mm, grid.num_blocks(),
+                          fresh, grid.block_bytes(), grid.config().skip_views_over_budget);
+}
 
 // Collects the keys of all blocks crossed by the segments [Z - t, Z + t] of the pixel rays
 // (Amanatides-Woo traversal in block units). Returns sorted unique keys and counts valid pixels.
@@ -85,6 +103,10 @@ IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const Depth
   const std::vector<uint64_t> keys = detail::touched_block_keys(
       depth_mm, camera, T_world_camera, config, static_cast<double>(vs) * bs, stats.valid_pixels);
   stats.touched_blocks = keys.size();
+  if (grid.config().max_memory_mb > 0.0 && !detail::within_budget(grid, keys)) {
+    stats.skipped_over_budget = true;
+    return stats;
+  }
 
   const size_t blocks_before = grid.num_blocks();
   std::vector<uint32_t> slots(keys.size());

@@ -23,6 +23,12 @@ namespace binfuse::fusion {
 struct GridConfig {
   double voxel_size_mm = 0.5;  // SPEC §6 default (the paper's 0.5 mm)
   int block_size = 8;          // voxels per block edge (8^3 = 512 voxels per block)
+  // Memory budget of the grid (voxel blocks and their index), MB; 0 = none. A view whose new
+  // blocks would take the grid past it is refused by fusion::integrate with an Error naming the
+  // voxel size and the memory it would need, or, with skip_views_over_budget, left out with a
+  // warning (the volume stays as it was). Never the kernel's OOM killer.
+  double max_memory_mb = 0.0;
+  bool skip_views_over_budget = false;
 
   // Throws binfuse::Error naming the parameter when a value is unusable.
   void validate() const {
@@ -32,6 +38,9 @@ struct GridConfig {
     require(block_size >= 2 && block_size <= 32,
             "block size must be between 2 and 32 voxels, got " + std::to_string(block_size),
             "block_size", "the default 8 suits most scenes");
+    require(std::isfinite(max_memory_mb) && max_memory_mb >= 0.0,
+            "the memory budget must be a number of MB >= 0 (0 = none)", "max_memory_mb",
+            "use e.g. 4096, or 0 for no budget");
   }
 };
 
@@ -54,6 +63,12 @@ class SparseGrid {
   size_t voxels_per_block() const { return voxels_per_block_; }
   size_t num_blocks() const { return block_indices_.size(); }
   size_t num_voxels() const { return num_blocks() * voxels_per_block_; }
+  // What one more block costs: its voxels, its index and slot pointer, and its hash-map entry (the
+  // map keeps at most half its slots filled: two 12-byte slots per block). The memory budget
+  // adds this per new block to memory_bytes().
+  size_t block_bytes() const {
+    return voxels_per_block_ * sizeof(Voxel) + sizeof(BlockIndex) + sizeof(std::unique_ptr<Voxel[]>) + 2 * 12;
+  }
 
   // Blocks in allocation order (deterministic: the integrator allocates in sorted key order).
   const std::vector<BlockIndex>& block_indices() const { return block_indices_; }
