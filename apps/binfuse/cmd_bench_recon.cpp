@@ -206,7 +206,8 @@ void phase_simulate(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
     std::cout << fmt::format("simulated {} ({} bin, {} views, {} parts{}) in {:.1f} s\n", s.id(), s.bin,
                              summary.front().views, summary.front().objects,
                              summary.front().at_rest ? "" : ", pile not fully at rest",
-                             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+                             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count())
+              << std::flush;  // a long phase: the log shows each scene as it is done
   }
   if (reused > 0) std::cout << reused << " scenes reused from " << data.string() << "\n";
 }
