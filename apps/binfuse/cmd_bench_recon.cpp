@@ -36,12 +36,12 @@
 #include "binfuse/stereo/inlier_model.h"
 #include "binfuse/stereo/inlier_training.h"
 #include "binfuse/io/json_util.h"
+#include "binfuse/report/recon_table.h"
+#include "binfuse/report/results_report.h"
 #include "binfuse/sim/generator.h"
 #include "binfuse/sim/parts.h"
 #include "command.h"
 #include "fuse_config.h"
-#include "recon_table.h"
-#include "results_report.h"
 
 namespace binfuse::cli {
 namespace {
@@ -326,7 +326,7 @@ void phase_test(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
     nlohmann::json j = e.to_json();
     j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     io::write_json_file(work / "results" / (s.id() + ".json"), j, 2);
-    std::cout << format_scene_table(e) << std::flush;
+    std::cout << report::format_scene_table(e) << std::flush;
   });
   fail_on(errors, "test");
 }
@@ -347,7 +347,7 @@ void phase_report(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
   require(!results.empty(), "no per-scene results to merge", (work / "results").string(),
           "run the test phase first (all shards)");
   const auto params_path = work / "train" / "params.json";
-  ReconReport report;
+  report::ReconReport report;
   report.table1 = eval::make_table1(results);
   report.convergence = eval::make_convergence_table(results);
   report.train = std::filesystem::exists(params_path) ? io::read_json_file(params_path) : nlohmann::json::object();
@@ -364,11 +364,11 @@ void phase_report(const BenchArgs& a, const std::vector<SceneRef>& scenes) {
                      {"convergence_every", a.convergence_every},
                      {"truth_sample_spacing_mm", truth_config(a).sample_spacing_mm},
                      {"fusion", to_json(a.config)}};
-  report.commit = a.commit.empty() ? current_commit() : a.commit;
+  report.commit = a.commit.empty() ? report::current_commit() : a.commit;
   // Table 2 (bench-detect on the same data and fused meshes), when it has been run.
   const auto table2 = work / "detect" / "table2.json";
   if (std::filesystem::exists(table2)) report.detection = io::read_json_file(table2);
-  write_recon_report(a.out_dir, report);
+  report::write_recon_report(a.out_dir, report);
   if (!missing.empty())
     std::cerr << "warning: " << missing.size() << " test scenes have no results yet: " << fmt::format("{}", fmt::join(missing, ", "))
               << "\n";

@@ -13,9 +13,9 @@
 #include "binfuse/eval/scene_evaluation.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/ply.h"
+#include "binfuse/report/recon_table.h"
 #include "command.h"
 #include "fuse_config.h"
-#include "recon_table.h"
 #include "view_selection.h"
 
 namespace binfuse::cli {
@@ -76,7 +76,7 @@ void run_eval(EvalArgs& a) {
     }
     e = eval::evaluate_scene(scene, c);
   }
-  std::cout << format_scene_table(e);
+  std::cout << report::format_scene_table(e);
   for (const auto& r : e.methods)
     for (const auto& w : r.metrics.warnings) std::cerr << "warning: " << w << "\n";
   if (!a.json.empty()) {

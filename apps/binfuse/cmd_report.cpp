@@ -8,8 +8,8 @@
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
+#include "binfuse/report/report_html.h"
 #include "command.h"
-#include "report_html.h"
 
 namespace binfuse::cli {
 namespace {
@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 struct ReportArgs {
   std::string results, out, viewer_js;
   int threads = 0;
-  ReportConfig config;
+  report::ReportConfig config;
 };
 
 // <dir of the binfuse executable>/../share/binfuse/report_viewer.js (the build tree's layout).
@@ -42,8 +42,8 @@ void run(ReportArgs& a) {
   if (!a.viewer_js.empty())
     require(fs::is_regular_file(a.config.viewer_js), "no such file", "--viewer-js",
             "pass the bundle that the build writes to build/release/share/binfuse/report_viewer.js");
-  const ReportInputs inputs = discover_report_inputs(a.results);
-  const ReportSummary s = write_html_report(inputs, a.out, a.config);
+  const report::ReportInputs inputs = report::discover_report_inputs(a.results);
+  const report::ReportSummary s = report::write_html_report(inputs, a.out, a.config);
   std::cout << fmt::format("report: {} scenes ({} with pictures, {} with a 3D viewer), {:.1f} MB -> {}\n", s.scenes,
                            s.figure_scenes, s.viewers, static_cast<double>(s.bytes) / 1e6, a.out);
   if (!s.missing.empty()) {

@@ -6,7 +6,7 @@
 
 #include "binfuse/eval/scene_evaluation.h"
 
-namespace binfuse::cli {
+namespace binfuse::report {
 
 // The paper's Table 1 totals (TSDF, TSDF w/ W_thr, ours) for comparison lines.
 struct PaperFigures {
@@ -20,4 +20,4 @@ inline constexpr PaperFigures kPaperTable1[] = {
 // vertices, fusion time.
 std::string format_scene_table(const eval::SceneEvaluation& e);
 
-}  // namespace binfuse::cli
+}  // namespace binfuse::report

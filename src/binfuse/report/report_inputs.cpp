@@ -1,4 +1,4 @@
-#include "report_inputs.h"
+#include "binfuse/report/report_inputs.h"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -10,7 +10,7 @@
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/robi.h"
 
-namespace binfuse::cli {
+namespace binfuse::report {
 namespace fs = std::filesystem;
 
 namespace {
@@ -192,4 +192,4 @@ ReportInputs discover_report_inputs(const fs::path& root) {
   return in;
 }
 
-}  // namespace binfuse::cli
+}  // namespace binfuse::report

@@ -1,4 +1,4 @@
-#include "report_html.h"
+#include "binfuse/report/report_html.h"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -13,18 +13,13 @@
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/robi.h"
-#include "recon_table.h"
-#include "results_report.h"
+#include "binfuse/report/recon_table.h"
+#include "binfuse/report/results_report.h"
 #include "binfuse/report/base64.h"
 #include "binfuse/report/svg_plot.h"
 
-namespace binfuse::cli {
+namespace binfuse::report {
 namespace fs = std::filesystem;
-using report::base64_encode;
-using report::html_escape;
-using report::render_svg_plot;
-using report::SvgPlot;
-using report::SvgSeries;
 
 namespace {
 
@@ -470,4 +465,4 @@ ReportSummary write_html_report(const ReportInputs& inputs, const fs::path& out,
   return summary;
 }
 
-}  // namespace binfuse::cli
+}  // namespace binfuse::report

@@ -10,7 +10,7 @@
 
 #include "binfuse/io/robi.h"
 
-namespace binfuse::cli {
+namespace binfuse::report {
 
 struct FigureConfig {
   int max_width_px = 560;          // images wider than this are shrunk (area averaging)
@@ -38,4 +38,4 @@ SceneFigures make_scene_figures(const io::RobiScene& scene, size_t view, const F
 // finite or `valid` is 0. BGR.
 cv::Mat turbo_image(const cv::Mat_<float>& values, double lo, double hi, const cv::Mat_<uint8_t>& valid = {});
 
-}  // namespace binfuse::cli
+}  // namespace binfuse::report

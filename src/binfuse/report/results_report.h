@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace binfuse::cli {
+namespace binfuse::report {
 
 struct ReconReport {
   nlohmann::json table1, convergence, train, settings;
@@ -27,4 +27,4 @@ void write_recon_report(const std::filesystem::path& out, const ReconReport& rep
 // Rewrites <out>/results.md from <out>/results.json (also after bench-detect added table2).
 void write_results_markdown(const std::filesystem::path& out);
 
-}  // namespace binfuse::cli
+}  // namespace binfuse::report

@@ -1,4 +1,4 @@
-#include "results_report.h"
+#include "binfuse/report/results_report.h"
 
 #include <fmt/format.h>
 
@@ -10,9 +10,9 @@
 #include "binfuse/eval/line_plot.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
-#include "recon_table.h"
+#include "binfuse/report/recon_table.h"
 
-namespace binfuse::cli {
+namespace binfuse::report {
 namespace {
 
 const std::vector<std::string> kBins = {"full", "low", "total"};
@@ -261,4 +261,4 @@ void write_results_markdown(const std::filesystem::path& out) {
   io::write_bytes_atomically(out / "results.md", md);
 }
 
-}  // namespace binfuse::cli
+}  // namespace binfuse::report

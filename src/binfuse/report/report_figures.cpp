@@ -1,4 +1,4 @@
-#include "report_figures.h"
+#include "binfuse/report/report_figures.h"
 
 #include <fmt/format.h>
 
@@ -12,9 +12,9 @@
 #include "binfuse/stereo/confidence.h"
 #include "binfuse/stereo/confidence_figure.h"
 #include "binfuse/stereo/sparsification.h"
-#include "confidence_io.h"
+#include "binfuse/stereo/inlier_training.h"
 
-namespace binfuse::cli {
+namespace binfuse::report {
 
 cv::Mat turbo_image(const cv::Mat_<float>& values, double lo, double hi, const cv::Mat_<uint8_t>& valid) {
   cv::Mat_<uint8_t> scaled(values.size(), uint8_t{0});
@@ -98,7 +98,7 @@ SceneFigures make_scene_figures(const io::RobiScene& scene, size_t view, const F
   }
   DepthImage truth;
   try {
-    truth = load_truth_depth(scene, view, "auto");
+    truth = stereo::load_truth_depth(scene, view, stereo::TruthDepth::automatic);
   } catch (const std::exception& e) {
     note("truth depth", e);
   }
@@ -154,4 +154,4 @@ SceneFigures make_scene_figures(const io::RobiScene& scene, size_t view, const F
   return f;
 }
 
-}  // namespace binfuse::cli
+}  // namespace binfuse::report

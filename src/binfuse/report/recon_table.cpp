@@ -1,8 +1,8 @@
-#include "recon_table.h"
+#include "binfuse/report/recon_table.h"
 
 #include <fmt/format.h>
 
-namespace binfuse::cli {
+namespace binfuse::report {
 
 std::string format_scene_table(const eval::SceneEvaluation& e) {
   std::string s = fmt::format("{} ({} bin, {}), {} views; truth: {}, {} object samples seen ({} drawn)\n", e.scene,
@@ -22,4 +22,4 @@ std::string format_scene_table(const eval::SceneEvaluation& e) {
   return s;
 }
 
-}  // namespace binfuse::cli
+}  // namespace binfuse::report

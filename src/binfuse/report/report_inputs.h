@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-namespace binfuse::cli {
+namespace binfuse::report {
 
 struct ReportScene {
   std::string object, scene;                              // "Gear", "Scene_1"
@@ -39,4 +39,4 @@ struct ReportInputs {
 // Throws binfuse::Error when root is not a folder.
 ReportInputs discover_report_inputs(const std::filesystem::path& root);
 
-}  // namespace binfuse::cli
+}  // namespace binfuse::report

@@ -1,4 +1,4 @@
-#include "report_viewer.h"
+#include "binfuse/report/report_viewer.h"
 
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
@@ -15,11 +15,9 @@
 #include "binfuse/io/ply.h"
 #include "binfuse/report/base64.h"
 
-namespace binfuse::cli {
+namespace binfuse::report {
 
 namespace {
-
-using report::base64_encode;
 
 constexpr const char* kDistance = "distance_to_truth_mm";
 
@@ -212,4 +210,4 @@ ViewerPayload make_viewer_payload(const ReportScene& entry, const io::RobiScene*
   return out;
 }
 
-}  // namespace binfuse::cli
+}  // namespace binfuse::report

@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "report_figures.h"
-#include "report_inputs.h"
-#include "report_viewer.h"
+#include "binfuse/report/report_figures.h"
+#include "binfuse/report/report_inputs.h"
+#include "binfuse/report/report_viewer.h"
 
-namespace binfuse::cli {
+namespace binfuse::report {
 
 struct ReportConfig {
   size_t figure_scenes = 8;    // scenes with pictures (the first ones, in object / scene order)
@@ -35,4 +35,4 @@ struct ReportSummary {
 ReportSummary write_html_report(const ReportInputs& inputs, const std::filesystem::path& out,
                                 const ReportConfig& config);
 
-}  // namespace binfuse::cli
+}  // namespace binfuse::report

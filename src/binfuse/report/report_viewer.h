@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "binfuse/io/robi.h"
-#include "report_inputs.h"
+#include "binfuse/report/report_inputs.h"
 
-namespace binfuse::cli {
+namespace binfuse::report {
 
 struct ViewerConfig {
   size_t max_triangles = 120000;     // per panel; larger meshes are decimated (vertex clustering)
@@ -33,4 +33,4 @@ struct ViewerPayload {
 // scene may be null (no ROBI folder): no truth panel, no distances, no pose overlays.
 ViewerPayload make_viewer_payload(const ReportScene& entry, const io::RobiScene* scene, const ViewerConfig& config);
 
-}  // namespace binfuse::cli
+}  // namespace binfuse::report
