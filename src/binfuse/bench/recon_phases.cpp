@@ -1,0 +1,264 @@
+// The four phases of the reconstruction benchmark (recon_benchmark.h).
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <thread>
+
+#include "binfuse/bench/recon_benchmark.h"
+#include "binfuse/core/error.h"
+#include "binfuse/eval/gate_sweep.h"
+#include "binfuse/eval/scene_evaluation.h"
+#include "binfuse/eval/table1.h"
+#include "binfuse/io/json_util.h"
+#include "binfuse/io/robi.h"
+#include "binfuse/report/recon_table.h"
+#include "binfuse/report/results_report.h"
+#include "binfuse/sim/generator.h"
+#include "binfuse/stereo/inlier_training.h"
+
+namespace binfuse::bench {
+namespace {
+
+namespace fs = std::filesystem;
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// Runs fn over the scenes with `jobs` worker threads (each scene is parallel inside as well);
+// returns the errors (one line per failed scene) instead of stopping at the first.
+template <typename Fn>
+std::vector<std::string> run_jobs(const std::vector<BenchmarkScene>& items, int jobs, Fn fn) {
+  std::atomic<size_t> next{0};
+  std::mutex mutex;
+  std::vector<std::string> errors;
+  auto worker = [&] {
+    for (size_t i = next++; i < items.size(); i = next++) {
+      try {
+        fn(items[i]);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(mutex);
+        errors.push_back(items[i].id() + ": " + e.what());
+        spdlog::error("{}: {}", items[i].id(), e.what());
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 1; j < std::max(1, jobs); ++j) threads.emplace_back(worker);
+  worker();
+  for (auto& t : threads) t.join();
+  return errors;
+}
+
+void fail_on(const std::vector<std::string>& errors, const std::string& phase) {
+  if (errors.empty()) return;
+  throw Error(fmt::format("{} of the scenes failed in phase {}: {}", errors.size(), phase, fmt::join(errors, "; ")),
+              "bench-recon", "fix the cause and rerun the phase (finished scenes are kept)");
+}
+
+// A scene already simulated with this seed, bin, scale and view count.
+bool scene_matches(const fs::path& dir, const ReconBenchmarkConfig& c, uint64_t seed, const std::string& bin) {
+  if (!io::looks_like_robi_scene(dir) || !fs::exists(dir / "Sim" / "scene.json")) return false;
+  const nlohmann::json s = io::read_json_file(dir / "Sim" / "scene.json");
+  const size_t expected_views =
+      c.views_per_scene > 0 ? static_cast<size_t>(c.views_per_scene) : (bin == "full" ? 88u : 42u);
+  return s.value("seed", uint64_t{0}) == seed && s.value("bin", std::string()) == bin &&
+         s.value("scale", 0.0) == c.image_scale && s.value("views", nlohmann::json::array()).size() == expected_views;
+}
+
+// Ground-truth samples at half the voxel size (SPEC §9: 0.25 mm for the paper's 0.5 mm voxels),
+// so that the outlier % per truth sample means the same at every scale.
+eval::TruthConfig truth_config(const ReconBenchmarkConfig& c) {
+  eval::TruthConfig t;
+  t.sample_spacing_mm = c.fusion.grid.voxel_size_mm / 2.0;
+  return t;
+}
+
+}  // namespace
+
+void simulate_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
+  const fs::path data = c.work_dir / "data";
+  size_t reused = 0;
+  for (const auto& s : benchmark_scenes(c)) {
+    const uint64_t seed = c.seed + static_cast<uint64_t>(s.number);
+    if (scene_matches(s.dir(data), c, seed, s.bin)) {
+      ++reused;
+      continue;
+    }
+    sim::SimulationConfig sc;
+    sc.out_dir = data;
+    sc.object = s.part;
+    sc.bin = s.bin;
+    sc.first_scene = s.number;
+    sc.scenes = 1;
+    sc.views = c.views_per_scene;
+    sc.scale = c.image_scale;
+    sc.seed = seed;
+    sc.overwrite = true;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto summary = sim::simulate(sc);
+    log << fmt::format("simulated {} ({} bin, {} views, {} parts{}) in {:.1f} s\n", s.id(), s.bin,
+                       summary.front().views, summary.front().objects,
+                       summary.front().at_rest ? "" : ", pile not fully at rest", seconds_since(t0))
+        << std::flush;  // a long phase: the log shows each scene as it is done
+  }
+  if (reused > 0) log << reused << " scenes reused from " << data.string() << "\n";
+}
+
+void train_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
+  const fs::path data = c.work_dir / "data", train_dir = c.work_dir / "train";
+  fs::create_directories(train_dir);
+  std::vector<BenchmarkScene> train;
+  for (const auto& s : benchmark_scenes(c))
+    if (s.train) train.push_back(s);
+  require(!train.empty(), "the train split is empty", "train_per_bin", "use 1 or more");
+  for (const auto& s : train)
+    require(io::looks_like_robi_scene(s.dir(data)), "train scene " + s.id() + " is missing", s.dir(data).string(),
+            "run the simulate phase first");
+
+  // 1. The inlier model of the train split (stereo::train_inlier_model, the defaults of
+  //    train-inlier-model); kept when a killed run already wrote it (saved atomically, so it is whole).
+  const fs::path model = train_dir / "inlier_model.json";
+  if (!fs::exists(model)) {
+    stereo::InlierTrainingConfig training;
+    for (const auto& s : train) training.inputs.push_back(s.dir(data));
+    log << "training the inlier model on " << train.size() << " scenes\n" << std::flush;
+    const stereo::InlierTraining trained = stereo::train_inlier_model(training);
+    trained.model.save(model);
+    log << fmt::format("{} views, {} labelled pixels, inlier prior {:.4f} -> {}\n", trained.views,
+                       trained.labelled_pixels, trained.model.prior_inlier(), model.string());
+  }
+
+  // 2. The sweep (eval::sweep_scene): per-scene metrics go to train/sweep/<scene>.json, so a
+  //    killed run resumes at the next scene.
+  eval::GateSweepConfig sweep;
+  sweep.fusion = c.fusion;
+  sweep.fusion.inlier_model = model.string();
+  sweep.truth = truth_config(c);
+  if (!c.sweep) {
+    sweep.kappas = {c.fusion.psdf.kappa};
+    sweep.sigma_thresholds_mm = {c.fusion.sigma_threshold_mm};
+    sweep.inlier_thresholds = {c.fusion.inlier_threshold};
+  }
+  const fs::path sweep_dir = train_dir / "sweep";
+  fs::create_directories(sweep_dir);
+  const auto errors = run_jobs(train, c.jobs, [&](const BenchmarkScene& s) {
+    const fs::path done = sweep_dir / (s.id() + ".json");
+    if (fs::exists(done) && io::read_json_file(done).contains("reference_tsdf")) return;
+    const eval::SceneSweep r = eval::sweep_scene(io::read_robi_scene(s.dir(data)), s.id(), sweep);
+    io::write_json_file(done, r.to_json(), 2);
+    log << fmt::format("swept {} in {:.1f} s (observations {:.1f} s, integration into {} volumes {:.1f} s, "
+                       "{} gates meshed and evaluated {:.1f} s)\n",
+                       s.id(), r.seconds, r.observation_seconds, sweep.kappas.size() + 1, r.integrate_seconds,
+                       r.points.size() + 2, r.gates_seconds)
+        << std::flush;
+  });
+  fail_on(errors, "train");
+
+  // 3. The choice on the pooled train metrics (eval::choose_gate).
+  std::vector<eval::SceneSweep> swept;
+  for (const auto& s : train)
+    swept.push_back(eval::SceneSweep::from_json(io::read_json_file(sweep_dir / (s.id() + ".json"))));
+  const eval::GateChoice choice = eval::choose_gate(swept);
+  nlohmann::json params = choice.to_json();
+  params["inlier_model"] = fs::absolute(model).string();
+  params["train_scenes"] = nlohmann::json::array();
+  for (const auto& s : train) params["train_scenes"].push_back(s.id());
+  io::write_json_file(train_dir / "params.json", params, 2);
+  log << fmt::format("chosen on the train split: kappa {}, sigma_thr {} mm, pi_thr {} -> {}\n", choice.gate.kappa,
+                     choice.gate.sigma_threshold_mm, choice.gate.inlier_threshold,
+                     (train_dir / "params.json").string());
+}
+
+void test_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
+  const fs::path& work = c.work_dir;
+  const fs::path data = work / "data";
+  const auto params_path = work / "train" / "params.json";
+  require(fs::exists(params_path), "the train phase has not run", params_path.string(),
+          "run binfuse bench-recon --phase train first (or --phase all)");
+  const nlohmann::json params = io::read_json_file(params_path);
+  fusion::MethodConfig config = c.fusion;
+  config.psdf.kappa = params["kappa"].get<double>();
+  config.sigma_threshold_mm = params["sigma_threshold_mm"].get<double>();
+  config.inlier_threshold = params["inlier_threshold"].get<double>();
+  config.inlier_model = params["inlier_model"].get<std::string>();
+  std::vector<BenchmarkScene> mine;
+  size_t index = 0;
+  for (const auto& s : benchmark_scenes(c))
+    if (!s.train && index++ % static_cast<size_t>(c.shard_count) == static_cast<size_t>(c.shard_index))
+      mine.push_back(s);
+  fs::create_directories(work / "results");
+  size_t kept = 0;
+  for (const auto& s : mine) kept += fs::exists(work / "results" / (s.id() + ".json")) ? 1u : 0u;
+  if (kept > 0) log << kept << " test scenes already evaluated (kept; delete their results/*.json to redo)\n";
+  const auto errors = run_jobs(mine, c.jobs, [&](const BenchmarkScene& s) {
+    // The per-scene JSON is written last and atomically, after the meshes: when it exists the
+    // scene is complete, and a killed run never leaves a half-written one.
+    if (fs::exists(work / "results" / (s.id() + ".json"))) return;
+    const io::RobiScene scene = io::read_robi_scene(s.dir(data));
+    eval::SceneEvaluationConfig e_config;
+    e_config.methods = fusion::all_fusion_methods();
+    e_config.fusion = config;
+    e_config.convergence_every = c.convergence_every_views;
+    e_config.truth = truth_config(c);
+    e_config.mesh_dir = work / "fused" / s.part / ("Scene_" + std::to_string(s.number));
+    // The observation cache only pays when a scene is fused again (keep_observation_cache);
+    // writing it costs about 0.4 s per full-resolution view, so by default none is written.
+    if (c.keep_observation_cache) e_config.observation_cache = work / "cache" / s.id();
+    fs::create_directories(e_config.mesh_dir);
+    const auto t0 = std::chrono::steady_clock::now();
+    const eval::SceneEvaluation e = eval::evaluate_scene(scene, e_config);
+    nlohmann::json j = e.to_json();
+    j["seconds"] = seconds_since(t0);
+    io::write_json_file(work / "results" / (s.id() + ".json"), j, 2);
+    log << report::format_scene_table(e) << std::flush;
+  });
+  fail_on(errors, "test");
+}
+
+std::vector<std::string> report_benchmark(const ReconBenchmarkConfig& c) {
+  const fs::path& work = c.work_dir;
+  std::vector<nlohmann::json> results;
+  std::vector<std::string> missing;
+  for (const auto& s : benchmark_scenes(c)) {
+    if (s.train) continue;
+    const auto path = work / "results" / (s.id() + ".json");
+    if (fs::exists(path))
+      results.push_back(io::read_json_file(path));
+    else
+      missing.push_back(s.id());
+  }
+  require(!results.empty(), "no per-scene results to merge", (work / "results").string(),
+          "run the test phase first (all shards)");
+  const auto params_path = work / "train" / "params.json";
+  report::ReconReport r;
+  r.table1 = eval::make_table1(results);
+  r.convergence = eval::make_convergence_table(results);
+  r.train = fs::exists(params_path) ? io::read_json_file(params_path) : nlohmann::json::object();
+  r.scenes = results;
+  r.missing = missing;
+  r.settings = {{"preset", c.preset},
+                {"scale", c.image_scale},
+                {"full_bins", c.full_bins},
+                {"low_bins", c.low_bins},
+                {"train_per_bin", c.train_per_bin},
+                {"views", c.views_per_scene > 0 ? nlohmann::json(c.views_per_scene)
+                                                : nlohmann::json("all (88 full / 42 low)")},
+                {"seed", c.seed},
+                {"parts", c.parts},
+                {"convergence_every", c.convergence_every_views},
+                {"truth_sample_spacing_mm", truth_config(c).sample_spacing_mm},
+                {"fusion", c.fusion_settings}};
+  r.commit = c.commit.empty() ? report::current_commit() : c.commit;
+  // Table 2 (bench-detect on the same data and fused meshes), when it has been run.
+  const auto table2 = work / "detect" / "table2.json";
+  if (fs::exists(table2)) r.detection = io::read_json_file(table2);
+  report::write_recon_report(c.out_dir, r);
+  return missing;
+}
+
+}  // namespace binfuse::bench

@@ -1,0 +1,50 @@
+#include "binfuse/bench/recon_work_folder.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "binfuse/core/error.h"
+#include "binfuse/io/json_util.h"
+
+namespace binfuse::bench {
+
+nlohmann::json work_configuration(const ReconBenchmarkConfig& c) {
+  return {{"preset", c.preset},
+          {"scale", c.image_scale},
+          {"voxel_size_mm", c.fusion.grid.voxel_size_mm},
+          {"truncation_mm", c.fusion.integration.truncation_mm},
+          {"sdf_distance", fusion::to_string(c.fusion.integration.distance)},
+          {"parts", c.parts},
+          {"full_bins", c.full_bins},
+          {"low_bins", c.low_bins},
+          {"train_per_bin", c.train_per_bin},
+          {"views", c.views_per_scene},
+          {"seed", c.seed}};
+}
+
+void check_work_folder(const ReconBenchmarkConfig& c) {
+  const std::filesystem::path path = c.work_dir / "bench.json";
+  const nlohmann::json mine = work_configuration(c);
+  if (!std::filesystem::exists(path)) {
+    std::filesystem::create_directories(c.work_dir);
+    io::write_json_file(path, mine, 2);
+    return;
+  }
+  const nlohmann::json theirs = io::read_json_file(path);
+  std::vector<std::string> differ;
+  // The preset only fills defaults: what it set is compared field by field.
+  for (const auto& [key, value] : mine.items())
+    if (key != "preset" && (!theirs.contains(key) || theirs[key] != value))
+      differ.push_back(fmt::format("{} {} (this run: {})", key, theirs.contains(key) ? theirs[key].dump() : "unset",
+                                   value.dump()));
+  require(differ.empty(),
+          "the work folder was made with another configuration: " + fmt::format("{}", fmt::join(differ, ", ")),
+          path.string(),
+          "use another --work folder for this configuration, or delete " + c.work_dir.string() + " to start over");
+}
+
+}  // namespace binfuse::bench

@@ -1,0 +1,21 @@
+// The work folder of the reconstruction benchmark (recon_benchmark.h) keeps one configuration in
+// <work>/bench.json: everything that makes the results of two runs incomparable. Resuming a work
+// folder with another configuration would silently mix scales, voxel sizes or parts in one table,
+// so it is refused, naming what differs.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "binfuse/bench/recon_benchmark.h"
+
+namespace binfuse::bench {
+
+// {"preset", "scale", "voxel_size_mm", "truncation_mm", "sdf_distance", "parts", "full_bins",
+//  "low_bins", "train_per_bin", "views", "seed"}: the contents of bench.json.
+nlohmann::json work_configuration(const ReconBenchmarkConfig& config);
+
+// Creates the work folder and writes bench.json when there is none; otherwise throws
+// binfuse::Error when any key but "preset" differs from (or is missing in) the recorded one.
+void check_work_folder(const ReconBenchmarkConfig& config);
+
+}  // namespace binfuse::bench

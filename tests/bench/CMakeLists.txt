@@ -1,0 +1,1 @@
+binfuse_test_dir(MODULE bench LABEL unit DEPS binfuse::bench)

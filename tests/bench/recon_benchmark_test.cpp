@@ -1,0 +1,179 @@
+// The reconstruction benchmark's plan and work folder without running a phase: the scene list and
+// its train / test split written out by hand, the parsers of shards, phases and parts, the presets'
+// documented numbers, and the work folder's refusal, also of a bench.json as the program wrote it
+// before the protocol moved into the library (resuming such a folder must keep working).
+#include "binfuse/bench/recon_benchmark.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <tuple>
+
+#include "binfuse/bench/recon_work_folder.h"
+#include "binfuse/core/error.h"
+#include "binfuse/io/json_util.h"
+#include "test_support.h"
+
+namespace binfuse::bench {
+namespace {
+
+ReconBenchmarkConfig paper_config() {
+  ReconBenchmarkConfig c;
+  const ReconPreset p = recon_preset("paper", "preset");
+  c.image_scale = p.image_scale;
+  c.fusion.grid.voxel_size_mm = p.voxel_size_mm;
+  c.fusion.integration.truncation_mm = p.truncation_mm;
+  return c;
+}
+
+TEST(ReconBenchmark, ScenesAreFullBinsThenLowBinsAndTheFirstOfEachTypeTrain) {
+  ReconBenchmarkConfig c;
+  c.parts = {"Gear", "Zigzag"};
+  c.full_bins = 3;
+  c.low_bins = 2;
+  c.train_per_bin = 1;
+  const auto scenes = benchmark_scenes(c);
+  ASSERT_EQ(scenes.size(), 10u);
+  const std::vector<std::tuple<std::string, int, std::string, bool>> expected = {
+      {"Gear", 1, "full", true},    {"Gear", 2, "full", false},   {"Gear", 3, "full", false},
+      {"Gear", 4, "low", true},     {"Gear", 5, "low", false},    {"Zigzag", 1, "full", true},
+      {"Zigzag", 2, "full", false}, {"Zigzag", 3, "full", false}, {"Zigzag", 4, "low", true},
+      {"Zigzag", 5, "low", false}};
+  for (size_t i = 0; i < scenes.size(); ++i) {
+    EXPECT_EQ(scenes[i].part, std::get<0>(expected[i])) << i;
+    EXPECT_EQ(scenes[i].number, std::get<1>(expected[i])) << i;
+    EXPECT_EQ(scenes[i].bin, std::get<2>(expected[i])) << i;
+    EXPECT_EQ(scenes[i].train, std::get<3>(expected[i])) << i;
+  }
+  EXPECT_EQ(scenes[3].id(), "Gear_Scene_4");
+  EXPECT_EQ(scenes[3].dir("w/data"), std::filesystem::path("w/data/Gear/Scene_4"));
+}
+
+TEST(ReconBenchmark, DefaultsAreEveryPartAtThePapersScale) {
+  const ReconBenchmarkConfig c;
+  EXPECT_EQ(c.parts, sim::part_names());
+  EXPECT_EQ(c.full_bins, 3);
+  EXPECT_EQ(c.low_bins, 2);
+  EXPECT_EQ(benchmark_scenes(c).size(), 5 * sim::part_names().size());
+  const ReconPreset paper = recon_preset("paper", "preset"), quick = recon_preset("quick", "preset");
+  EXPECT_DOUBLE_EQ(paper.image_scale, 1.0);
+  EXPECT_DOUBLE_EQ(paper.voxel_size_mm, 0.5);
+  EXPECT_DOUBLE_EQ(paper.truncation_mm, 1.5);
+  EXPECT_DOUBLE_EQ(quick.image_scale, 0.25);
+  EXPECT_DOUBLE_EQ(quick.voxel_size_mm, 1.5);
+  EXPECT_DOUBLE_EQ(quick.truncation_mm, 4.5);
+  EXPECT_THROW(recon_preset("huge", "preset"), Error);
+}
+
+TEST(ReconBenchmark, ParsersAcceptTheirSyntaxAndNameTheirFlagOtherwise) {
+  EXPECT_EQ(shard_from_string("0/1", "--shard"), std::make_pair(0, 1));
+  EXPECT_EQ(shard_from_string("3/4", "--shard"), std::make_pair(3, 4));
+  for (const std::string bad : {"2/2", "1", "a/b", "0/0", "-1/2", "0/1x", "0 1"}) {
+    try {
+      shard_from_string(bad, "--shard");
+      ADD_FAILURE() << bad;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where(), "--shard") << bad;
+    }
+  }
+  EXPECT_EQ(recon_phases_from_string("all", "--phase"),
+            (std::vector<ReconPhase>{ReconPhase::simulate, ReconPhase::train, ReconPhase::test, ReconPhase::report}));
+  EXPECT_EQ(recon_phases_from_string("test", "--phase"), std::vector<ReconPhase>{ReconPhase::test});
+  EXPECT_THROW(recon_phases_from_string("tests", "--phase"), Error);
+  EXPECT_EQ(parts_from_string("all", "--parts"), sim::part_names());
+  EXPECT_EQ(parts_from_string("Gear,Zigzag", "--parts"), (std::vector<std::string>{"Gear", "Zigzag"}));
+  try {
+    parts_from_string("Gear,Cog", "--parts Gear,Cog");
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "--parts Gear,Cog");
+    EXPECT_NE(e.problem().find("'Cog'"), std::string::npos);
+  }
+}
+
+TEST(ReconBenchmark, ValidateNamesTheField) {
+  const auto where = [](auto change) {
+    ReconBenchmarkConfig c = paper_config();
+    change(c);
+    try {
+      c.validate();
+    } catch (const Error& e) {
+      return e.where();
+    }
+    return std::string("valid");
+  };
+  EXPECT_EQ(where([](ReconBenchmarkConfig&) {}), "valid");
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.full_bins = c.low_bins = 0; }), "full_bins / low_bins");
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.train_per_bin = 0; }), "train_per_bin");
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.jobs = 0; }), "jobs");
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.views_per_scene = -1; }), "views_per_scene");
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.shard_index = 2; c.shard_count = 2; }), "shard_index / shard_count");
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.parts = {"Cog"}; }), "parts");
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.fusion.grid.voxel_size_mm = 0; }), "voxel_size_mm");
+}
+
+// bench.json of the paper-scale defaults, byte for byte as `binfuse bench-recon` wrote it before
+// issue 14 (out/bench-recon of the long benchmark run).
+constexpr const char* kOldBenchJson = R"({
+  "full_bins": 3,
+  "low_bins": 2,
+  "parts": [
+    "Zigzag",
+    "Chrome_screw",
+    "Gear",
+    "Eye_bolt",
+    "Tube_fitting",
+    "DIN_connector",
+    "DSub_connector"
+  ],
+  "preset": "paper",
+  "scale": 1.0,
+  "sdf_distance": "projective",
+  "seed": 7000,
+  "train_per_bin": 1,
+  "truncation_mm": 1.5,
+  "views": 0,
+  "voxel_size_mm": 0.5
+})";
+
+TEST(ReconWorkFolder, AFolderOfTheOldProgramResumesAndAnotherConfigurationIsRefused) {
+  test::TempDir dir;
+  ReconBenchmarkConfig c = paper_config();
+  c.work_dir = dir.path() / "work";
+  std::filesystem::create_directories(c.work_dir);
+  { std::ofstream(c.work_dir / "bench.json") << kOldBenchJson; }
+  EXPECT_NO_THROW(check_work_folder(c));
+  c.preset = "quick";  // only the values it fills count
+  EXPECT_NO_THROW(check_work_folder(c));
+  c.fusion.grid.voxel_size_mm = 1.0;
+  c.seed = 1;
+  try {
+    check_work_folder(c);
+    ADD_FAILURE() << "another configuration was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(e.problem().find("another configuration"), std::string::npos) << e.what();
+    EXPECT_NE(e.problem().find("seed 7000 (this run: 1)"), std::string::npos) << e.what();
+    EXPECT_NE(e.problem().find("voxel_size_mm 0.5 (this run: 1.0)"), std::string::npos) << e.what();
+    EXPECT_EQ(e.where(), (c.work_dir / "bench.json").string());
+  }
+}
+
+TEST(ReconWorkFolder, ANewFolderRecordsTheConfiguration) {
+  test::TempDir dir;
+  ReconBenchmarkConfig c = paper_config();
+  c.work_dir = dir.path() / "new" / "work";
+  check_work_folder(c);
+  EXPECT_EQ(io::read_json_file(c.work_dir / "bench.json"), nlohmann::json::parse(kOldBenchJson));
+  nlohmann::json without_seed = nlohmann::json::parse(kOldBenchJson);
+  without_seed.erase("seed");
+  io::write_json_file(c.work_dir / "bench.json", without_seed, 2);
+  try {
+    check_work_folder(c);
+    ADD_FAILURE() << "a bench.json without the seed was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(e.problem().find("seed unset (this run: 7000)"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace binfuse::bench
