@@ -12,14 +12,18 @@
 #include "binfuse/core/parallel.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/depth_png.h"
+#include "binfuse/io/image_files.h"
+#include "binfuse/io/material_map.h"
+#include "binfuse/io/rig_files.h"
 #include "binfuse/io/robi.h"
 #include "binfuse/stereo/confidence.h"
 #include "binfuse/stereo/confidence_figure.h"
 #include "binfuse/stereo/inlier_model.h"
+#include "binfuse/stereo/inlier_training.h"
 #include "binfuse/stereo/sgbm_matcher.h"
 #include "binfuse/stereo/sparsification.h"
 #include "command.h"
-#include "confidence_io.h"
+#include "confidence_flags.h"
 
 namespace binfuse::cli {
 namespace {
@@ -86,14 +90,18 @@ void run_pair(ConfidenceArgs& a) {
   require(!a.out.empty(), "no output file given", "--out", "give --out conf.tiff");
   const GrayImage left = io::read_gray_image(a.left), right = io::read_gray_image(a.right);
   std::optional<StereoRig> rig;
-  if (!a.depth.empty() || !a.gt_depth.empty()) rig = read_rig(a.camera, a.right_camera);
+  if (!a.depth.empty() || !a.gt_depth.empty()) {
+    require(!a.camera.empty(), "a depth map needs the camera (focal length, baseline, principal points)", "--camera",
+            "give --camera <folder with Ensenso_*.yml> or --camera left.yml");
+    rig = io::read_rig(a.camera, a.right_camera);
+  }
   FloatImage shifts;
   std::optional<stereo::ShiftRange> range;
   if (a.min_opt->count() > 0) range = stereo::ShiftRange{a.min_shift, a.max_shift};
   if (!a.depth.empty()) {
-    shifts = stereo::shifts_from_depth(read_depth_any(a.depth, rig->depth_unit_mm), *rig);
+    shifts = stereo::shifts_from_depth(io::read_depth_any(a.depth, rig->depth_unit_mm), *rig);
   } else if (!a.disparity.empty()) {
-    const cv::Mat d = read_disparity(a.disparity);
+    const cv::Mat d = io::read_disparity(a.disparity);
     require(d.size() == left.size(),
             fmt::format("disparity map is {}x{} but the images are {}x{}", d.cols, d.rows, left.cols, left.rows),
             a.disparity, "pass the disparity map of this left image");
@@ -114,19 +122,19 @@ void run_pair(ConfidenceArgs& a) {
   if (maps.pixels_outside_range > 0)
     spdlog::warn("{} of {} pixels have their assigned shift outside [{}, {}]: confidence NaN",
                  maps.pixels_outside_range, maps.pixels_with_shift, range->min_shift, range->max_shift);
-  write_float_tiff(a.out, maps.confidence);
+  io::write_float_tiff(a.out, maps.confidence);
   std::cout << fmt::format("confidence of {} pixels over shifts [{}, {}] -> {}\n", maps.pixels_with_shift,
                            range->min_shift, range->max_shift, a.out);
   if (!a.model.empty()) {
     require(!a.out_probability.empty(), "--model needs --out-probability", "--out-probability",
             "give --out-probability pi.tiff");
     const auto model = a.model == "builtin" ? stereo::InlierModel::builtin_default() : stereo::InlierModel::load(a.model);
-    write_float_tiff(a.out_probability, model.probability_map(maps.confidence));
+    io::write_float_tiff(a.out_probability, model.probability_map(maps.confidence));
   }
   FloatImage truth;
-  if (!a.gt_depth.empty()) truth = stereo::shifts_from_depth(read_depth_any(a.gt_depth, rig->depth_unit_mm), *rig);
+  if (!a.gt_depth.empty()) truth = stereo::shifts_from_depth(io::read_depth_any(a.gt_depth, rig->depth_unit_mm), *rig);
   if (!a.gt_disparity.empty()) {
-    const cv::Mat d = read_disparity(a.gt_disparity);
+    const cv::Mat d = io::read_disparity(a.gt_disparity);
     require(d.size() == left.size(), "ground-truth disparity does not fit the images", a.gt_disparity,
             "pass the ground truth of this left image");
     truth = stereo::shifts_from_disparity(d, a.disparity_scale, a.shift_sign);
@@ -139,7 +147,7 @@ void run_pair(ConfidenceArgs& a) {
   }
   if (!a.figure.empty()) {
     const FloatImage error = truth.empty() ? FloatImage() : stereo::shift_error(shifts, truth);
-    write_png(a.figure, stereo::render_confidence_figure(shifts, maps.confidence, error));
+    io::write_png(a.figure, stereo::render_confidence_figure(shifts, maps.confidence, error));
   }
 }
 
@@ -158,7 +166,7 @@ struct Pooled {
 
 void run_scene(ConfidenceArgs& a) {
   require(!a.out.empty(), "no output folder given", "--out", "give --out <folder> for CONF_<view>.tiff");
-  check_truth_option(a.truth);
+  const stereo::TruthDepth truth_choice = stereo::truth_depth_from_string(a.truth, "--truth");
   io::RobiReadOptions options;
   if (!a.camera_dir.empty()) options.camera_dir = a.camera_dir;
   const io::RobiScene scene = io::read_robi_scene(a.scene, options);
@@ -190,12 +198,12 @@ void run_scene(ConfidenceArgs& a) {
       spdlog::warn("view {} has no valid depth: skipped", view.name);
       continue;
     }
-    const DepthImage truth_depth = load_truth_depth(scene, v, a.truth);
+    const DepthImage truth_depth = stereo::load_truth_depth(scene, v, truth_choice);
     stereo::ConfidenceConfig config = a.config;
     config.left_right_baseline = !truth_depth.empty();
     const auto maps = stereo::compute_confidence(left, right, shifts, range, config);
-    write_float_tiff(out / ("CONF_" + view.name + ".tiff"), maps.confidence);
-    if (model) write_float_tiff(out / ("PI_" + view.name + ".tiff"), model->probability_map(maps.confidence));
+    io::write_float_tiff(out / ("CONF_" + view.name + ".tiff"), maps.confidence);
+    if (model) io::write_float_tiff(out / ("PI_" + view.name + ".tiff"), model->probability_map(maps.confidence));
     nlohmann::json jv = {{"view", view.name}, {"min_shift", range.min_shift}, {"max_shift", range.max_shift},
                          {"pixels", maps.pixels_with_shift}};
     if (!truth_depth.empty()) {
@@ -203,7 +211,7 @@ void run_scene(ConfidenceArgs& a) {
       const auto e = stereo::evaluate_confidence_maps(maps, shifts, truth, {});
       jv["evaluation"] = nlohmann::json::parse(e.to_json());
       std::cout << view.name << ": " << summary(e) << "\n";
-      const MaterialMap materials = load_material_map(scene, v);
+      const io::MaterialMap materials = io::load_material_map(scene, v);
       if (!materials.ids.empty()) {
         material_names = materials.names;
         pooled.material.push_back(materials.ids);

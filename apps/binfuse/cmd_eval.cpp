@@ -13,10 +13,10 @@
 #include "binfuse/eval/scene_evaluation.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/ply.h"
+#include "binfuse/io/view_selection.h"
 #include "binfuse/report/recon_table.h"
 #include "command.h"
 #include "fuse_config.h"
-#include "view_selection.h"
 
 namespace binfuse::cli {
 namespace {
@@ -52,7 +52,7 @@ void run_eval(EvalArgs& a) {
   const io::RobiScene scene = io::read_robi_scene(a.scene, robi);
   std::vector<std::string> names;
   for (const auto& v : scene.views) names.push_back(v.name);
-  const std::vector<size_t> views = select_views(a.config.views, names);
+  const std::vector<size_t> views = io::select_views(a.config.views, names, "--views " + a.config.views);
   ThreadLimit threads(a.config.threads);
 
   eval::SceneEvaluation e;

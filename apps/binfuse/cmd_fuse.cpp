@@ -13,10 +13,10 @@
 #include "binfuse/fusion/scene_fusion.h"
 #include "binfuse/io/depth_sequence.h"
 #include "binfuse/io/ply.h"
+#include "binfuse/io/view_selection.h"
 #include "command.h"
 #include "fuse_config.h"
 #include "progress.h"
-#include "view_selection.h"
 
 namespace binfuse::cli {
 namespace {
@@ -114,7 +114,7 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
   const auto sequence = io::open_depth_sequence(args.input, robi, data_root);
   std::vector<std::string> names;
   for (size_t i = 0; i < sequence->size(); ++i) names.push_back(std::to_string(i));
-  const std::vector<size_t> views = select_views(config.views, names);
+  const std::vector<size_t> views = io::select_views(config.views, names, "--views " + config.views);
 
   ThreadLimit threads(config.threads);
   const auto start = std::chrono::steady_clock::now();

@@ -8,7 +8,7 @@
 #include "binfuse/core/parallel.h"
 #include "binfuse/stereo/inlier_training.h"
 #include "command.h"
-#include "confidence_io.h"
+#include "confidence_flags.h"
 
 namespace binfuse::cli {
 namespace {

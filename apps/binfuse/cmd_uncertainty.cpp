@@ -14,10 +14,10 @@
 #include "binfuse/core/parallel.h"
 #include "binfuse/geometry/geometric_uncertainty.h"
 #include "binfuse/io/atomic_file.h"
+#include "binfuse/io/image_files.h"
 #include "binfuse/io/robi.h"
+#include "binfuse/io/view_selection.h"
 #include "command.h"
-#include "confidence_io.h"
-#include "view_selection.h"
 
 namespace binfuse::cli {
 namespace {
@@ -62,7 +62,7 @@ void run(UncertaintyArgs& a) {
   const io::RobiScene scene = io::read_robi_scene(a.scene, options);
   std::vector<std::string> names;
   for (const auto& v : scene.views) names.push_back(v.name);
-  const std::vector<size_t> selected = select_views(a.views, names);
+  const std::vector<size_t> selected = io::select_views(a.views, names, "--views " + a.views);
   ThreadLimit threads(a.threads);
   const std::filesystem::path out(a.out);
   std::filesystem::create_directories(out);
@@ -79,8 +79,8 @@ void run(UncertaintyArgs& a) {
     const std::string& name = scene.views[v].name;
     const DepthImage depth = scene.load_depth(v);
     const auto result = geometry::geometric_uncertainty(depth, scene.rig.left, a.config);
-    write_float_tiff(out / ("SIGMA_" + name + ".tiff"), result.sigma_mm);
-    write_png(out / ("SIGMA_" + name + ".png"), colour_map(result.sigma_mm, a.png_max_mm));
+    io::write_float_tiff(out / ("SIGMA_" + name + ".tiff"), result.sigma_mm);
+    io::write_png(out / ("SIGMA_" + name + ".png"), colour_map(result.sigma_mm, a.png_max_mm));
     std::vector<float> valid;
     for (int y = 0; y < result.sigma_mm.rows; ++y)
       for (int x = 0; x < result.sigma_mm.cols; ++x)

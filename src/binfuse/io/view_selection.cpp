@@ -1,11 +1,11 @@
-#include "view_selection.h"
+#include "binfuse/io/view_selection.h"
 
 #include <algorithm>
 #include <charconv>
 
 #include "binfuse/core/error.h"
 
-namespace binfuse::cli {
+namespace binfuse::io {
 namespace {
 
 bool parse_size(const std::string& text, size_t& out) {
@@ -17,9 +17,9 @@ bool parse_size(const std::string& text, size_t& out) {
 
 }  // namespace
 
-std::vector<size_t> select_views(const std::string& spec, const std::vector<std::string>& names) {
+std::vector<size_t> select_views(const std::string& spec, const std::vector<std::string>& names,
+                                 const std::string& where) {
   const size_t n = names.size();
-  const std::string where = "--views " + spec;
   require(n > 0, "the input has no views", where, "check the input folder or manifest");
   if (spec == "all" || spec.empty()) {
     std::vector<size_t> all(n);
@@ -65,4 +65,4 @@ std::vector<size_t> select_views(const std::string& spec, const std::vector<std:
   return selected;
 }
 
-}  // namespace binfuse::cli
+}  // namespace binfuse::io

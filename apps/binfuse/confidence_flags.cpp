@@ -1,0 +1,12 @@
+#include "confidence_flags.h"
+
+namespace binfuse::cli {
+
+void add_confidence_flags(CLI::App& sub, stereo::ConfidenceConfig& config) {
+  sub.add_option("--window", config.window_size_px, "NCC window side, px (odd)")->capture_default_str();
+  sub.add_option("--sigma", config.mlm_sigma, "MLM sigma in cost units (c = 1 - NCC)")->capture_default_str();
+  sub.add_option("--shift-margin", config.shift_margin_px,
+                 "shifts searched beyond the assigned shifts' range, px")->capture_default_str();
+}
+
+}  // namespace binfuse::cli

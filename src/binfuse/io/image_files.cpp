@@ -1,0 +1,59 @@
+#include "binfuse/io/image_files.h"
+
+#include <cctype>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <vector>
+
+#include "binfuse/core/error.h"
+#include "binfuse/io/atomic_file.h"
+#include "binfuse/io/depth_png.h"
+
+namespace binfuse::io {
+namespace {
+
+std::string lower_extension(const std::filesystem::path& p) {
+  std::string e = p.extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+}  // namespace
+
+DepthImage read_depth_any(const std::filesystem::path& path, double depth_unit_mm) {
+  const std::string ext = lower_extension(path);
+  if (ext == ".png") return read_depth_png(path, depth_unit_mm);
+  require(std::filesystem::is_regular_file(path), "depth file not found", path.string(), "check the path");
+  cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  require(!m.empty(), "cannot decode the depth image", path.string(),
+          "pass a 16-bit PNG (ROBI) or a float TIFF in mm");
+  require(m.channels() == 1 && m.depth() == CV_32F, "a non-PNG depth map must be float32, one channel, mm",
+          path.string(), "pass a 16-bit PNG (ROBI) or a float TIFF in mm");
+  return DepthImage(m);
+}
+
+cv::Mat read_disparity(const std::filesystem::path& path) {
+  require(std::filesystem::is_regular_file(path), "disparity file not found", path.string(), "check the path");
+  cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  require(!m.empty(), "cannot decode the disparity image", path.string(), "pass an 8/16-bit PNG or a float TIFF");
+  require(m.channels() == 1, "the disparity image has " + std::to_string(m.channels()) + " channels",
+          path.string(), "pass a single-channel disparity map (not a colour-coded picture)");
+  return m;
+}
+
+void write_float_tiff(const std::filesystem::path& path, const FloatImage& image) {
+  const std::string ext = lower_extension(path);
+  require(ext == ".tif" || ext == ".tiff", "float maps are written as TIFF", path.string(), "name the output *.tiff");
+  std::vector<uint8_t> bytes;
+  require(cv::imencode(".tiff", image, bytes), "TIFF encoding failed", path.string(), "check OpenCV's TIFF support");
+  write_bytes_atomically(path, bytes);
+}
+
+void write_png(const std::filesystem::path& path, const cv::Mat& image) {
+  require(lower_extension(path) == ".png", "pictures are written as PNG", path.string(), "name the output *.png");
+  std::vector<uint8_t> bytes;
+  require(cv::imencode(".png", image, bytes), "PNG encoding failed", path.string(), "");
+  write_bytes_atomically(path, bytes);
+}
+
+}  // namespace binfuse::io

@@ -1,0 +1,15 @@
+// A selection of views by a spec: "all", a count "N" (the first N views), or a list of indices,
+// ranges and view names ("0,3,10-19,view_42"); the --views of fuse, eval and uncertainty.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace binfuse::io {
+
+// The indices of the selected views, in the order given. names: the views of the input in order.
+// Throws binfuse::Error naming `where` (the CLI: "--views <spec>") on nonsense.
+std::vector<size_t> select_views(const std::string& spec, const std::vector<std::string>& names,
+                                 const std::string& where);
+
+}  // namespace binfuse::io
