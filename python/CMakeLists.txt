@@ -15,14 +15,14 @@ file(GLOB binfuse_python_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*
 pybind11_add_module(binfuse_python MODULE NO_EXTRAS ${binfuse_python_sources})
 set_target_properties(binfuse_python PROPERTIES OUTPUT_NAME binfuse
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
-target_link_libraries(binfuse_python PRIVATE binfuse::eval binfuse::pose binfuse::sim binfuse::fusion binfuse::io
+target_link_libraries(binfuse_python PRIVATE binfuse::eval binfuse::nbv binfuse::pose binfuse::sim binfuse::fusion binfuse::io
                       binfuse::stereo binfuse::geometry binfuse::core)
 target_compile_definitions(binfuse_python PRIVATE BINFUSE_VERSION="${PROJECT_VERSION}")
 binfuse_set_compiler_options(binfuse_python)
 # The static libraries linked into a shared module must be position independent. -fPIC alone lets
 # GCC assume that any exported function may be interposed at run time and stops it inlining them
 # within their own file; binfuse never relies on interposition, so the CLI keeps -fPIE's code.
-foreach(lib binfuse_core binfuse_io binfuse_stereo binfuse_geometry binfuse_fusion binfuse_sim binfuse_pose binfuse_eval)
+foreach(lib binfuse_core binfuse_io binfuse_stereo binfuse_geometry binfuse_fusion binfuse_sim binfuse_pose binfuse_nbv binfuse_eval)
   if(TARGET ${lib})
     set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON)
     target_compile_options(${lib} PRIVATE -fno-semantic-interposition)

@@ -57,5 +57,6 @@ void bind_stereo(py::module_& m);  // confidence, geometric_sigma, Observation a
 void bind_fusion(py::module_& m);  // Mesh, TsdfVolume, PsdfVolume
 void bind_io(py::module_& m);      // read_robi_scene
 void bind_eval(py::module_& m);    // simulate, PpfModel, detect, evaluate_mesh
+void bind_nbv(py::module_& m);     // plan_views
 
 }  // namespace binfuse::python

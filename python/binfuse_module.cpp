@@ -11,4 +11,5 @@ PYBIND11_MODULE(binfuse, m) {
   binfuse::python::bind_fusion(m);
   binfuse::python::bind_io(m);
   binfuse::python::bind_eval(m);
+  binfuse::python::bind_nbv(m);
 }

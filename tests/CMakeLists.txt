@@ -9,7 +9,7 @@ target_compile_definitions(binfuse_test_support INTERFACE
   BINFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   BINFUSE_BINARY_PATH="$<TARGET_FILE:binfuse>")
 
-foreach(module core io stereo geometry fusion sim pose eval report bench)
+foreach(module core io stereo geometry fusion sim pose nbv eval report bench)
   if(TARGET binfuse_${module} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -1,7 +1,7 @@
 file(GLOB app_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 add_executable(binfuse ${app_sources})
 set(app_deps binfuse::core binfuse::io binfuse::fusion CLI11::CLI11 nlohmann_json::nlohmann_json)
-foreach(module sim stereo geometry pose eval report bench)
+foreach(module sim stereo geometry pose nbv eval report bench)
   if(TARGET binfuse_${module})
     list(APPEND app_deps binfuse::${module})
   endif()

@@ -1,5 +1,5 @@
 # Evaluation (SPEC §9, §10.2): surface metrics, convergence, detection protocol.
-set(eval_deps binfuse::core binfuse::io binfuse::fusion binfuse::sim binfuse::geometry TBB::tbb)
+set(eval_deps binfuse::core binfuse::io binfuse::fusion binfuse::sim binfuse::geometry binfuse::nbv TBB::tbb)
 if(TARGET binfuse_pose)
   list(APPEND eval_deps binfuse::pose)
 endif()

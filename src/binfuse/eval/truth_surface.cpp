@@ -82,11 +82,7 @@ Mesh load_object_model(const io::RobiScene& scene) {
 // Where the right camera and the projector sit relative to the left camera (see
 // TruthConfig::visibility). T_left_right is per view (from the view's right-image pose when it
 // has one).
-struct SensorPoses {
-  std::vector<Pose> T_left_right;  // per scene view
-  Pose T_left_projector = Pose::Identity();
-  std::string source;
-};
+}  // namespace
 
 SensorPoses sensor_poses(const io::RobiScene& scene, const nlohmann::json& sim) {
   SensorPoses s;
@@ -109,6 +105,8 @@ SensorPoses sensor_poses(const io::RobiScene& scene, const nlohmann::json& sim) 
   }
   return s;
 }
+
+namespace {
 
 // Marks the samples that the left camera sees in one view (see TruthConfig::seen_tolerance_mm):
 // seen[i] = 1 for the samples still pending (not yet observed in an earlier view) that pass.
@@ -231,14 +229,14 @@ double object_extent(const Mesh& mesh, const std::vector<int32_t>& labels) {
   return box.isEmpty() ? 0.0 : static_cast<double>(box.diagonal().norm());
 }
 
-TruthSurface truth_from_simulation(const io::RobiScene& scene, const std::vector<size_t>& views,
-                                   const TruthConfig& config) {
-  const nlohmann::json sim = io::read_json_file(scene.scene_dir / "Sim" / "scene.json");
+}  // namespace
+
+Mesh simulated_scene_mesh(const io::RobiScene& scene, std::vector<int32_t>& labels) {
   require(!scene.objects.empty(), "the scene has no ground-truth object poses",
           (scene.scene_dir / "GT_world2obj.json").string(), "regenerate the scene with binfuse simulate");
   const Mesh model = load_object_model(scene);
   Mesh all;
-  std::vector<int32_t> labels;
+  labels.clear();
   for (const auto& [name, T] : scene.objects) {
     const int32_t label = object_label(name);
     require(label > 0, "object name '" + name + "' is not of the form Object_<k>",
@@ -247,6 +245,18 @@ TruthSurface truth_from_simulation(const io::RobiScene& scene, const std::vector
   }
   const auto bin_path = scene.scene_dir / "Sim" / "bin.stl";
   if (std::filesystem::exists(bin_path)) append_mesh(all, labels, io::import_cad(bin_path), Pose::Identity(), 0);
+  return all;
+}
+
+namespace {
+
+TruthSurface truth_from_simulation(const io::RobiScene& scene, const std::vector<size_t>& views,
+                                   const TruthConfig& config) {
+  const nlohmann::json sim = io::read_json_file(scene.scene_dir / "Sim" / "scene.json");
+  require(!scene.objects.empty(), "the scene has no ground-truth object poses",
+          (scene.scene_dir / "GT_world2obj.json").string(), "regenerate the scene with binfuse simulate");
+  std::vector<int32_t> labels;
+  Mesh all = simulated_scene_mesh(scene, labels);
 
   TruthSurface truth;
   truth.source = config.visibility == TruthVisibility::sensor

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -83,6 +84,21 @@ struct TruthSurface {
 void sample_surface(const Mesh& mesh, const std::vector<int32_t>& labels, double spacing_mm, uint64_t seed,
                     std::vector<Eigen::Vector3f>& samples, std::vector<int32_t>& sample_labels,
                     std::vector<Eigen::Vector3f>* sample_normals = nullptr);
+
+// The exact meshes of a simulated scene: the object model at every GT_world2obj pose (labels[t] = k
+// for Object_k) and the bin (Sim/bin.stl, label 0). Throws binfuse::Error naming the file when the
+// poses or the object model are missing.
+Mesh simulated_scene_mesh(const io::RobiScene& scene, std::vector<int32_t>& labels);
+
+// Where the other two eyes of the sensor are in each view of a simulated scene (see
+// TruthConfig::visibility for the rules): T_left_right per view, T_left_projector, and which
+// sources gave them. `sim` is the scene's Sim/scene.json.
+struct SensorPoses {
+  std::vector<Pose> T_left_right;  // per scene view
+  Pose T_left_projector = Pose::Identity();
+  std::string source;
+};
+SensorPoses sensor_poses(const io::RobiScene& scene, const nlohmann::json& sim);
 
 // True when the scene folder has the simulator's extras (Sim/scene.json).
 bool is_simulated_scene(const io::RobiScene& scene);

@@ -1,0 +1,129 @@
+// Integration: binfuse train-match-model and binfuse nbv on a small simulated scene: the model file
+// is the library's (eval::train_match_model), the plan is the library's (nbv::plan_robi_scene), its
+// steps hold distinct views starting at the start view, and bad input is refused with the flag named
+// and nothing written.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <set>
+
+#include "binfuse/eval/match_model_training.h"
+#include "binfuse/io/atomic_file.h"
+#include "binfuse/io/json_util.h"
+#include "binfuse/nbv/scene_plan.h"
+#include "binfuse/sim/sim_writer.h"
+#include "cli_runner.h"
+#include "test_support.h"
+
+namespace binfuse {
+namespace {
+
+class CliNbv : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new test::TempDir();
+    const auto r = test::run_binfuse("simulate --out " + (dir_->path() / "sim").string() +
+                                     " --object Gear --bin full --views 6 --scale 0.25 --seed 8");
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static std::filesystem::path scene() { return dir_->path() / "sim" / "Gear" / "Scene_1"; }
+  static test::TempDir* dir_;
+};
+test::TempDir* CliNbv::dir_ = nullptr;
+
+constexpr const char* kQuick = " --voxel-mm 1.5 --truncation-mm 4.5 --ray-stride-px 4";
+
+TEST_F(CliNbv, TrainMatchModelWritesTheLibrarysModelAndCountsItsPixels) {
+  const auto file = dir_->path() / "match.json";
+  const auto r = test::run_binfuse("train-match-model " + scene().string() + " --pixel-stride 2 --out " + file.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  eval::MatchTrainingConfig c;
+  c.pixel_stride = 2;
+  const eval::MatchTraining t = eval::train_match_model({scene()}, c);
+  EXPECT_EQ(io::read_file_bytes(file, "model"), t.model.to_json().dump(1) + "\n");
+  EXPECT_EQ(t.model.samples(), t.stats.visible);
+  EXPECT_EQ(t.stats.views, 6u);
+  EXPECT_GT(t.stats.visible, t.stats.pixels / 2);  // most part points are seen by all three eyes
+  EXPECT_LE(t.stats.visible, t.stats.pixels);
+
+  // Independent count of the labels without the visibility filter: the same rule over the parts'
+  // pixels (Sim/Mask), edges skipped; the filter can only remove some.
+  const io::RobiScene s = io::read_robi_scene(scene());
+  size_t candidates = 0, good = 0;
+  for (size_t v = 0; v < s.views.size(); ++v) {
+    const DepthImage exact = sim::read_sim_exact_depth(s.scene_dir, s.views[v].name, s.rig.depth_unit_mm);
+    const DepthImage raw = s.load_depth(v);
+    const LabelImage mask = sim::read_sim_mask(s.scene_dir, s.views[v].name);
+    for (int y = 1; y + 1 < exact.rows; y += 2)
+      for (int x = 1; x + 1 < exact.cols; x += 2) {
+        const float z = exact(y, x);
+        if (mask(y, x) <= 0 || !is_valid_depth(z)) continue;
+        bool edge = false;
+        for (auto [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}})
+          edge = edge || !is_valid_depth(exact(y + dy, x + dx));
+        if (edge || std::abs(exact(y, x + 1) - exact(y, x - 1)) > 4.0f || std::abs(exact(y + 1, x) - exact(y - 1, x)) > 4.0f)
+          continue;
+        ++candidates;
+        good += (is_valid_depth(raw(y, x)) && std::abs(raw(y, x) - z) <= 1.0f) ? 1u : 0u;
+      }
+  }
+  EXPECT_EQ(candidates, t.stats.pixels);
+  EXPECT_LE(t.stats.good, good);
+  EXPECT_NEAR(static_cast<double>(t.stats.good) / static_cast<double>(t.stats.visible),
+              static_cast<double>(good) / static_cast<double>(candidates), 0.1);
+}
+
+TEST_F(CliNbv, PlansDistinctViewsFromTheStartViewAsTheLibraryDoes) {
+  const auto plan_file = dir_->path() / "plan.json";
+  const auto mesh_file = dir_->path() / "nbv.ply";
+  const auto r = test::run_binfuse("nbv " + scene().string() + " --budget 3 --start view_2 --out " + plan_file.string() +
+                                   " --mesh " + mesh_file.string() + kQuick);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json plan = io::read_json_file(plan_file);
+  ASSERT_EQ(plan["steps"].size(), 3u);
+  EXPECT_EQ(plan["steps"][0]["view"], "view_2");
+  std::set<std::string> views;
+  for (const auto& s : plan["steps"]) views.insert(s["view"].get<std::string>());
+  EXPECT_EQ(views.size(), 3u);
+  EXPECT_TRUE(std::filesystem::exists(mesh_file));
+
+  nbv::ScenePlanConfig c;
+  c.plan.budget_views = 3;
+  c.start_view = "view_2";
+  c.plan.utility.ray_stride_px = 4;
+  c.fusion.grid.voxel_size_mm = 1.5;
+  c.fusion.integration.truncation_mm = 4.5;
+  const nbv::ScenePlan lib = nbv::plan_robi_scene(io::read_robi_scene(scene()), c);
+  ASSERT_EQ(lib.plan.steps.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(plan["steps"][i]["view"], lib.plan.steps[i].name);
+    EXPECT_DOUBLE_EQ(plan["steps"][i]["predicted_bits"].get<double>(), lib.plan.steps[i].predicted_bits);
+  }
+  EXPECT_EQ(plan["mesh_vertices"].get<size_t>(), lib.mesh.vertices.size());
+}
+
+TEST_F(CliNbv, BadInputIsRefusedWithTheFlagNamedAndNothingWritten) {
+  const auto out = dir_->path() / "bad.json";
+  struct Case {
+    std::string args, flag;
+  };
+  for (const Case& c : {Case{"--budget 0", "--budget"}, Case{"--budget 99", "--budget"},
+                        Case{"--method tsdf", "--method"}, Case{"--start view_99", "--start"},
+                        Case{"--roi-mm 1,2,3", "--roi-mm"}, Case{"--min-baseline-mm -5", "--min-baseline-mm"}}) {
+    const auto r = test::run_binfuse("nbv " + scene().string() + " --out " + out.string() + " " + c.args + kQuick);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.flag), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_EQ(r.output.find("terminate"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << c.args;
+  }
+  const auto r = test::run_binfuse("nbv " + (dir_->path() / "missing").string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+}  // namespace
+}  // namespace binfuse

@@ -1,0 +1,1 @@
+binfuse_test_dir(MODULE nbv LABEL unit DEPS binfuse::nbv)
