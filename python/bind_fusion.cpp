@@ -66,6 +66,10 @@ IntegrationConfig integration_config(double truncation_mm, double depth_min_mm, 
   return c;
 }
 
+// A voxel some view has updated (what observed_voxels and voxels report).
+bool observed(const TsdfVoxel& v) { return v.weight > 0.0f; }
+bool observed(const PsdfVoxel& v) { return v.count > 0; }
+
 // The grid, its integration settings and a lock (integrate / extract run without the GIL, so two
 // Python threads may call into one volume at once).
 template <typename Voxel>
@@ -89,25 +93,22 @@ class Volume {
     std::lock_guard lock(mutex_);
     return grid_->memory_bytes();
   }
+  size_t observed_voxels() const {
+    std::lock_guard lock(mutex_);
+    size_t n = 0;
+    for_each_observed([&](uint32_t, uint32_t, const Eigen::Vector3f&, const Voxel&) { ++n; });
+    return n;
+  }
   double voxel_mm() const { return grid_->config().voxel_size_mm; }
   int block_size() const { return grid_->block_size(); }
   double truncation_mm() const { return integration_.truncation_mm; }
 
  protected:
-  // Calls fn(centre, voxel) for every voxel with observed(voxel), in block slot order.
-  template <typename Observed, typename Fn>
-  void for_each_observed(Observed observed, Fn fn) const {
-    const int bs = grid_->block_size();
-    for (size_t slot = 0; slot < grid_->num_blocks(); ++slot) {
-      const Voxel* block = grid_->block(slot);
-      const BlockIndex b = grid_->block_indices()[slot];
-      for (int z = 0; z < bs; ++z)
-        for (int y = 0; y < bs; ++y)
-          for (int x = 0; x < bs; ++x) {
-            const Voxel& v = block[grid_->local_index(x, y, z)];
-            if (observed(v)) fn(grid_->voxel_centre(b * bs + VoxelIndex(x, y, z)), v);
-          }
-    }
+  // Calls fn(slot, local, centre, voxel) for every observed voxel, in block slot order (the caller
+  // holds the lock).
+  template <typename Fn>
+  void for_each_observed(Fn&& fn) const {
+    for_each_voxel(*grid_, [](const Voxel& v) { return observed(v); }, fn);
   }
   void save(const fs::path& path, const std::string& method) const {
     py::gil_scoped_release nogil;
@@ -178,23 +179,16 @@ class TsdfVolume : public Volume<TsdfVoxel> {
     }
     return make_mesh(std::move(mesh));
   }
-  size_t observed_voxels() const {
-    std::lock_guard lock(mutex_);
-    size_t n = 0;
-    for_each_observed([](const TsdfVoxel& v) { return v.weight > 0.0f; }, [&](const Eigen::Vector3f&, const TsdfVoxel&) { ++n; });
-    return n;
-  }
   py::dict voxels() const {
     std::vector<float> centres, sdf, weight;
     {
       py::gil_scoped_release nogil;
       std::lock_guard lock(mutex_);
-      for_each_observed([](const TsdfVoxel& v) { return v.weight > 0.0f; },
-                        [&](const Eigen::Vector3f& c, const TsdfVoxel& v) {
-                          centres.insert(centres.end(), {c.x(), c.y(), c.z()});
-                          sdf.push_back(v.sdf);
-                          weight.push_back(v.weight);
-                        });
+      for_each_observed([&](uint32_t, uint32_t, const Eigen::Vector3f& c, const TsdfVoxel& v) {
+        centres.insert(centres.end(), {c.x(), c.y(), c.z()});
+        sdf.push_back(v.sdf);
+        weight.push_back(v.weight);
+      });
     }
     const auto n = static_cast<py::ssize_t>(sdf.size());
     py::dict d;
@@ -206,6 +200,7 @@ class TsdfVolume : public Volume<TsdfVoxel> {
   void save(const fs::path& path) const { Volume::save(path, "tsdf"); }
 
  private:
+
   TsdfConfig tsdf_;
   TsdfPolicy policy_;
   double min_weight_ = 1.0;
@@ -288,26 +283,19 @@ class PsdfVolume : public Volume<PsdfVoxel> {
     }
     return make_mesh(std::move(mesh));
   }
-  size_t observed_voxels() const {
-    std::lock_guard lock(mutex_);
-    size_t n = 0;
-    for_each_observed([](const PsdfVoxel& v) { return v.count > 0; }, [&](const Eigen::Vector3f&, const PsdfVoxel&) { ++n; });
-    return n;
-  }
   py::dict voxels() const {
     std::vector<float> centres, mu, sigma, pi;
     std::vector<uint32_t> count;
     {
       py::gil_scoped_release nogil;
       std::lock_guard lock(mutex_);
-      for_each_observed([](const PsdfVoxel& v) { return v.count > 0; },
-                        [&](const Eigen::Vector3f& c, const PsdfVoxel& v) {
-                          centres.insert(centres.end(), {c.x(), c.y(), c.z()});
-                          mu.push_back(v.mu);
-                          sigma.push_back(std::sqrt(v.sigma2));
-                          pi.push_back(v.a / (v.a + v.b));
-                          count.push_back(v.count);
-                        });
+      for_each_observed([&](uint32_t, uint32_t, const Eigen::Vector3f& c, const PsdfVoxel& v) {
+        centres.insert(centres.end(), {c.x(), c.y(), c.z()});
+        mu.push_back(v.mu);
+        sigma.push_back(std::sqrt(v.sigma2));
+        pi.push_back(v.a / (v.a + v.b));
+        count.push_back(v.count);
+      });
     }
     const auto n = static_cast<py::ssize_t>(mu.size());
     py::dict d;

@@ -71,20 +71,11 @@ class GridFusion : public SceneFusion {
     fusion::save_volume(path, *grid_, to_string(config_.volume_method()), config_.integration.truncation_mm);
   }
   void visit_observed(const std::function<void(uint32_t, uint32_t, const Eigen::Vector3f&, float)>& fn) const override {
-    const int bs = grid_->block_size();
-    for (size_t slot = 0; slot < grid_->num_blocks(); ++slot) {
-      const Voxel* block = grid_->block(slot);
-      const BlockIndex b = grid_->block_indices()[slot];
-      for (int z = 0; z < bs; ++z)
-        for (int y = 0; y < bs; ++y)
-          for (int x = 0; x < bs; ++x) {
-            const size_t local = grid_->local_index(x, y, z);
-            if (!surface_.usable(block[local])) continue;
-            const VoxelIndex v = b * bs + VoxelIndex(x, y, z);
-            fn(static_cast<uint32_t>(slot), static_cast<uint32_t>(local), grid_->voxel_centre(v),
-               surface_.sdf(block[local]));
-          }
-    }
+    for_each_voxel(
+        *grid_, [this](const Voxel& v) { return surface_.usable(v); },
+        [&](uint32_t slot, uint32_t local, const Eigen::Vector3f& centre, const Voxel& v) {
+          fn(slot, local, centre, surface_.sdf(v));
+        });
   }
 
  protected:

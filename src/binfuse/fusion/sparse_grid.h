@@ -143,4 +143,26 @@ class SparseGrid {
   std::vector<std::unique_ptr<Voxel[]>> blocks_;
 };
 
+// The one walk over a grid's voxels: calls fn(slot, local, centre, voxel) for every voxel with
+// keep(voxel) (e.g. observed, or usable by a surface), in block slot order and, inside a block, in
+// local index order (x fastest); centre is the voxel's centre in world mm. Slots are stable:
+// blocks are only ever appended.
+template <typename Voxel, typename Keep, typename Fn>
+void for_each_voxel(const SparseGrid<Voxel>& grid, Keep&& keep, Fn&& fn) {
+  const int bs = grid.block_size();
+  for (size_t slot = 0; slot < grid.num_blocks(); ++slot) {
+    const Voxel* block = grid.block(slot);
+    const BlockIndex b = grid.block_indices()[slot];
+    for (int z = 0; z < bs; ++z)
+      for (int y = 0; y < bs; ++y)
+        for (int x = 0; x < bs; ++x) {
+          const size_t local = grid.local_index(x, y, z);
+          const Voxel& v = block[local];
+          if (!keep(v)) continue;
+          fn(static_cast<uint32_t>(slot), static_cast<uint32_t>(local), grid.voxel_centre(b * bs + VoxelIndex(x, y, z)),
+             v);
+        }
+  }
+}
+
 }  // namespace binfuse::fusion
