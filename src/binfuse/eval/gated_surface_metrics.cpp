@@ -5,24 +5,12 @@
 #include <tbb/parallel_reduce.h>
 
 #include <chrono>
-#include <cmath>
-#include <limits>
 
 #include "binfuse/core/error.h"
+#include "binfuse/eval/surface_sums.h"
 #include "binfuse/geometry/knn.h"
 
 namespace binfuse::eval {
-
-namespace {
-
-// Per gate: evaluated, bin, inlier, outlier vertices and the inliers' distance sum.
-struct GateSums {
-  std::vector<size_t> evaluated, bin, inliers, outliers;
-  std::vector<double> distance_sum;
-  explicit GateSums(size_t n = 0) : evaluated(n), bin(n), inliers(n), outliers(n), distance_sum(n) {}
-};
-
-}  // namespace
 
 std::vector<SurfaceMetrics> evaluate_gated_surface(const fusion::GatedMesh& gated, const TruthSurface& truth,
                                                    const SurfaceMetricsConfig& config, const std::string& where) {
@@ -45,20 +33,11 @@ std::vector<SurfaceMetrics> evaluate_gated_surface(const fusion::GatedMesh& gate
       distance[i] = c.distance;
     }
   });
-  GateSums sums(ng);
+  std::vector<SurfaceSums> sums(ng);
   for (size_t i = 0; i < mesh.vertices.size(); ++i) {
     const uint64_t gates = gated.vertex_gates[i];
-    for (size_t g = 0; g < ng; ++g) {
-      if ((gates >> g & 1u) == 0) continue;
-      if (!on_object[i]) {
-        ++sums.bin[g];
-      } else if (++sums.evaluated[g], distance[i] <= inlier) {
-        ++sums.inliers[g];
-        sums.distance_sum[g] += distance[i];
-      } else {
-        ++sums.outliers[g];
-      }
-    }
+    for (size_t g = 0; g < ng; ++g)
+      if ((gates >> g & 1u) != 0) sums[g].add_vertex(on_object[i] != 0, distance[i], inlier);
   }
 
   // Completeness: per truth sample, the gates of the vertices within the inlier distance.
@@ -89,26 +68,12 @@ std::vector<SurfaceMetrics> evaluate_gated_surface(const fusion::GatedMesh& gate
       });
 
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::vector<SurfaceMetrics> out(ng);
+  std::vector<SurfaceMetrics> out;
+  out.reserve(ng);
   for (size_t g = 0; g < ng; ++g) {
-    SurfaceMetrics& m = out[g];
-    m.warnings = warnings;
-    m.truth_samples = truth.samples.size();
-    m.evaluated_vertices = sums.evaluated[g];
-    m.bin_vertices = sums.bin[g];
-    m.reconstructed_vertices = m.evaluated_vertices + m.bin_vertices;
-    m.inliers = sums.inliers[g];
-    m.outliers = sums.outliers[g];
-    m.mean_distance_mm = m.inliers > 0 ? sums.distance_sum[g] / static_cast<double>(m.inliers)
-                                       : std::numeric_limits<double>::quiet_NaN();
-    m.outlier_pct = 100.0 * static_cast<double>(m.outliers) / static_cast<double>(m.truth_samples);
-    m.outlier_pct_of_vertices = m.evaluated_vertices > 0
-                                    ? 100.0 * static_cast<double>(m.outliers) / static_cast<double>(m.evaluated_vertices)
-                                    : 0.0;
-    m.truth_samples_reached = reached[g];
-    m.completeness_pct = 100.0 * static_cast<double>(m.truth_samples_reached) / static_cast<double>(m.truth_samples);
-    m.seconds = seconds;
-    if (m.reconstructed_vertices == 0) m.warnings.push_back(where + ": gate " + std::to_string(g) + " keeps no vertex");
+    out.push_back(sums[g].metrics(truth.samples.size(), reached[g], warnings, seconds));
+    if (out.back().reconstructed_vertices == 0)
+      out.back().warnings.push_back(where + ": gate " + std::to_string(g) + " keeps no vertex");
   }
   return out;
 }

@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "binfuse/core/error.h"
+#include "binfuse/eval/surface_sums.h"
 #include "binfuse/geometry/knn.h"
 
 namespace binfuse::eval {
@@ -68,15 +69,6 @@ SurfaceMetrics SurfaceMetrics::from_json(const nlohmann::json& j) {
 
 namespace {
 
-struct VertexSums {
-  size_t evaluated = 0, bin = 0, inliers = 0, outliers = 0;
-  double distance_sum = 0.0;
-  void add(const VertexSums& o) {
-    evaluated += o.evaluated, bin += o.bin, inliers += o.inliers, outliers += o.outliers;
-    distance_sum += o.distance_sum;
-  }
-};
-
 double extent(const std::vector<Eigen::Vector3f>& points) {
   Eigen::AlignedBox3f box;
   for (const auto& p : points) box.extend(p);
@@ -114,50 +106,28 @@ std::vector<std::string> check_surface_input(const Mesh& reconstruction, const T
 SurfaceMetrics evaluate_surface(const Mesh& reconstruction, const TruthSurface& truth,
                                 const SurfaceMetricsConfig& config, const std::string& where) {
   const auto start = std::chrono::steady_clock::now();
-  SurfaceMetrics m;
-  m.warnings = check_surface_input(reconstruction, truth, config, where);
-  m.reconstructed_vertices = reconstruction.vertices.size();
-  m.truth_samples = truth.samples.size();
+  std::vector<std::string> warnings = check_surface_input(reconstruction, truth, config, where);
 
   const float inlier = static_cast<float>(config.inlier_distance_mm);
   const ClosestPointSurface& surface = *truth.surface;
-  const VertexSums sums = tbb::parallel_reduce(
-      tbb::blocked_range<size_t>(0, reconstruction.vertices.size(), 1024), VertexSums{},
-      [&](const tbb::blocked_range<size_t>& r, VertexSums s) {
+  const SurfaceSums sums = tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, reconstruction.vertices.size(), 1024), SurfaceSums{},
+      [&](const tbb::blocked_range<size_t>& r, SurfaceSums s) {
         for (size_t i = r.begin(); i != r.end(); ++i) {
           const ClosestPoint c = surface.closest(reconstruction.vertices[i]);
-          if (!c.found || c.label <= 0) {
-            ++s.bin;
-            continue;
-          }
-          ++s.evaluated;
-          if (c.distance <= inlier) {
-            ++s.inliers;
-            s.distance_sum += c.distance;
-          } else {
-            ++s.outliers;
-          }
+          s.add_vertex(c.found && c.label > 0, c.distance, inlier);
         }
         return s;
       },
-      [](VertexSums a, const VertexSums& b) {
+      [](SurfaceSums a, const SurfaceSums& b) {
         a.add(b);
         return a;
       });
-  m.evaluated_vertices = sums.evaluated;
-  m.bin_vertices = sums.bin;
-  m.inliers = sums.inliers;
-  m.outliers = sums.outliers;
-  m.mean_distance_mm = m.inliers > 0 ? sums.distance_sum / static_cast<double>(m.inliers)
-                                     : std::numeric_limits<double>::quiet_NaN();
-  m.outlier_pct = 100.0 * static_cast<double>(m.outliers) / static_cast<double>(m.truth_samples);
-  m.outlier_pct_of_vertices =
-      m.evaluated_vertices > 0 ? 100.0 * static_cast<double>(m.outliers) / static_cast<double>(m.evaluated_vertices) : 0.0;
 
   // Completeness: nearest reconstructed vertex of every truth sample (k-d tree, exact).
   const geometry::KdTree tree(reconstruction.vertices);
   const float inlier_sq = inlier * inlier;
-  m.truth_samples_reached = tbb::parallel_reduce(
+  const size_t reached = tbb::parallel_reduce(
       tbb::blocked_range<size_t>(0, truth.samples.size(), 4096), size_t{0},
       [&](const tbb::blocked_range<size_t>& r, size_t count) {
         std::vector<geometry::Neighbour> nn;
@@ -168,9 +138,8 @@ SurfaceMetrics evaluate_surface(const Mesh& reconstruction, const TruthSurface& 
         return count;
       },
       [](size_t a, size_t b) { return a + b; });
-  m.completeness_pct = 100.0 * static_cast<double>(m.truth_samples_reached) / static_cast<double>(m.truth_samples);
-  m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return m;
+  return sums.metrics(truth.samples.size(), reached, std::move(warnings),
+                      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
 
 }  // namespace binfuse::eval
