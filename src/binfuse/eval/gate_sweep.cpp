@@ -123,14 +123,7 @@ SceneSweep sweep_scene(const io::RobiScene& scene, const std::string& id, const 
   const auto t_gates = std::chrono::steady_clock::now();
   auto tsdf_metrics = [&](const std::string& what) {
     const Mesh mesh = volumes[0]->extract_mesh();
-    SurfaceMetrics m;
-    if (!mesh.empty()) {
-      m = evaluate_surface(mesh, truth, config.metrics, id + " " + what);
-    } else {
-      m.truth_samples = truth.samples.size();
-      m.mean_distance_mm = std::numeric_limits<double>::quiet_NaN();
-    }
-    return m;
+    return mesh.empty() ? empty_surface_metrics(truth) : evaluate_surface(mesh, truth, config.metrics, id + " " + what);
   };
   out.reference_tsdf_wthr = tsdf_metrics("tsdf-wthr");
   volumes[0]->set_weight_gate(1.0);  // the same volume meshed as plain TSDF
@@ -140,12 +133,9 @@ SceneSweep sweep_scene(const io::RobiScene& scene, const std::string& id, const 
     for (double p : config.inlier_thresholds) gates.push_back({s, p});
   for (size_t ki = 0; ki < config.kappas.size(); ++ki) {
     const fusion::GatedMesh gated = volumes[ki + 1]->extract_gated_mesh(gates);
-    std::vector<SurfaceMetrics> m(gates.size());
-    if (!gated.mesh.empty()) {
-      m = evaluate_gated_surface(gated, truth, config.metrics, id + " psdf");
-    } else {
-      for (auto& x : m) x.truth_samples = truth.samples.size(), x.mean_distance_mm = std::nan("");
-    }
+    const std::vector<SurfaceMetrics> m = gated.mesh.empty()
+                                              ? std::vector<SurfaceMetrics>(gates.size(), empty_surface_metrics(truth))
+                                              : evaluate_gated_surface(gated, truth, config.metrics, id + " psdf");
     for (size_t g = 0; g < gates.size(); ++g)
       out.points.push_back({config.kappas[ki], gates[g].sigma_threshold_mm, gates[g].inlier_threshold, m[g]});
   }

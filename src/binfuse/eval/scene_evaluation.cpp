@@ -4,7 +4,6 @@
 #include <cctype>
 #include <map>
 #include <chrono>
-#include <limits>
 #include <numeric>
 #include <optional>
 
@@ -197,8 +196,7 @@ SceneEvaluation evaluate_scene(const io::RobiScene& scene, const SceneEvaluation
     if (run.tracker) r.convergence = run.tracker->curve();
     if (!config.mesh_dir.empty()) io::write_ply(config.mesh_dir / (r.method + ".ply"), mesh);
     if (mesh.empty()) {
-      r.metrics.truth_samples = truth.samples.size();
-      r.metrics.mean_distance_mm = std::numeric_limits<double>::quiet_NaN();
+      r.metrics = empty_surface_metrics(truth);
       r.metrics.warnings.push_back(r.method + " gave an empty mesh");
     } else {
       r.metrics = evaluate_surface(mesh, truth, config.metrics, r.method);

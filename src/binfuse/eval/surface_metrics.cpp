@@ -142,4 +142,11 @@ SurfaceMetrics evaluate_surface(const Mesh& reconstruction, const TruthSurface& 
                       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
 
+SurfaceMetrics empty_surface_metrics(const TruthSurface& truth) {
+  SurfaceMetrics m;
+  m.truth_samples = truth.samples.size();
+  m.mean_distance_mm = std::numeric_limits<double>::quiet_NaN();
+  return m;
+}
+
 }  // namespace binfuse::eval

@@ -56,4 +56,8 @@ std::vector<std::string> check_surface_input(const Mesh& reconstruction, const T
 SurfaceMetrics evaluate_surface(const Mesh& reconstruction, const TruthSurface& truth,
                                 const SurfaceMetricsConfig& config = {}, const std::string& where = "mesh");
 
+// What a fusion that gave no surface scores (evaluate_surface refuses an empty mesh): no vertices,
+// none of the truth's samples reached, mean distance NaN, 0 % outliers and completeness.
+SurfaceMetrics empty_surface_metrics(const TruthSurface& truth);
+
 }  // namespace binfuse::eval
