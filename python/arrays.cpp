@@ -15,27 +15,42 @@ std::string shape_of(const py::array& a) {
   return s + (a.ndim() == 1 ? ",)" : ")");
 }
 
+// obj as a numpy array; else an Error naming `name`: "got a <type>, not a numpy array<needs>".
+py::array require_array(const py::handle& obj, const std::string& name, const std::string& needs,
+                        const std::string& fix) {
+  if (!py::isinstance<py::array>(obj))
+    throw Error("got a " + python_type_name(obj) + ", not a numpy array" + needs, name, fix);
+  return py::reinterpret_borrow<py::array>(obj);
+}
+
+// The array's dtype is T in native byte order; else an Error "... binfuse needs <needs>".
+template <typename T>
+void require_dtype(const py::array& a, const std::string& name, const std::string& needs, const std::string& fix) {
+  if (!py::array_t<T>::check_(a))
+    throw Error("the array has dtype " + std::string(py::str(a.dtype())) + "; binfuse needs " + needs, name, fix);
+}
+
+// The array is C-contiguous and aligned for T (what a view without a copy needs).
+template <typename T>
+void require_c_contiguous(const py::array& a, const std::string& name, const std::string& needs,
+                          const std::string& fix) {
+  if (!(a.flags() & py::array::c_style) || reinterpret_cast<std::uintptr_t>(a.data()) % alignof(T) != 0)
+    throw Error("the array is not C-contiguous (a slice, a transpose or a Fortran-order array)" + needs, name, fix);
+}
+
 // The checks shared by float32 and uint8 images; returns the array.
 template <typename T>
 py::array checked_image(const py::handle& obj, const std::string& name, const char* dtype, int rows, int cols) {
   const std::string fix = "convert it once with np.ascontiguousarray(" + name + ", dtype=np." + dtype +
                           "); binfuse never copies an image silently";
-  if (!py::isinstance<py::array>(obj))
-    throw Error("got a " + std::string(py::str(py::type::handle_of(obj).attr("__name__"))) +
-                    ", not a numpy array (binfuse needs a " + dtype + " C-contiguous 2-D array)",
-                name, fix);
-  const auto a = py::reinterpret_borrow<py::array>(obj);
-  if (!py::array_t<T>::check_(a))
-    throw Error("the array has dtype " + std::string(py::str(a.dtype())) + "; binfuse needs " + dtype +
-                    " (native byte order), C-contiguous, 2-D",
-                name, fix);
+  const py::array a =
+      require_array(obj, name, std::string(" (binfuse needs a ") + dtype + " C-contiguous 2-D array)", fix);
+  require_dtype<T>(a, name, std::string(dtype) + " (native byte order), C-contiguous, 2-D", fix);
   if (a.ndim() != 2)
     throw Error("the array has shape " + shape_of(a) + "; binfuse needs a 2-D image of shape (height, width)", name,
                 "pass one single-channel image (for a colour image take one channel, then np.ascontiguousarray)");
-  if (!(a.flags() & py::array::c_style) || reinterpret_cast<std::uintptr_t>(a.data()) % alignof(T) != 0)
-    throw Error(std::string("the array is not C-contiguous (a slice, a transpose or a Fortran-order array); binfuse needs a ") +
-                    dtype + " C-contiguous array and does not copy it",
-                name, fix);
+  require_c_contiguous<T>(a, name, std::string("; binfuse needs a ") + dtype + " C-contiguous array and does not copy it",
+                          fix);
   if (a.shape(0) == 0 || a.shape(1) == 0 || a.shape(0) > INT_MAX || a.shape(1) > INT_MAX)
     throw Error("the array has shape " + shape_of(a) + ", which is empty or too large", name,
                 "pass an image with at least one pixel");
@@ -47,6 +62,10 @@ py::array checked_image(const py::handle& obj, const std::string& name, const ch
 }
 
 }  // namespace
+
+std::string python_type_name(const py::handle& obj) {
+  return std::string(py::str(py::type::handle_of(obj).attr("__name__")));
+}
 
 FloatImage float_image_view(const py::handle& obj, const std::string& name, int rows, int cols) {
   const py::array a = checked_image<float>(obj, name, "float32", rows, cols);
@@ -60,14 +79,37 @@ GrayImage gray_image_view(const py::handle& obj, const std::string& name, int ro
                    const_cast<uint8_t*>(static_cast<const uint8_t*>(a.data())));
 }
 
+FloatImage optional_float_image_view(const py::object& obj, const std::string& name, int rows, int cols) {
+  return obj.is_none() ? FloatImage() : float_image_view(obj, name, rows, cols);
+}
+
+FrameViews frame_views(const py::object& depth_mm, const Camera& camera, const py::object& T_world_camera,
+                       const py::object& sigma_mm, const py::object& inlier_probability) {
+  const int h = camera.height, w = camera.width;
+  FrameViews f;
+  f.depth_mm = float_image_view(depth_mm, "depth_mm", h, w);
+  f.T_world_camera = pose_from_array(T_world_camera, "T_world_camera");
+  f.sigma_mm = optional_float_image_view(sigma_mm, "sigma_mm", h, w);
+  f.inlier_probability = optional_float_image_view(inlier_probability, "inlier_probability", h, w);
+  return f;
+}
+
+fusion::StereoFrame stereo_frame_view(const py::object& depth_mm, const py::object& left, const py::object& right,
+                                      const StereoRig& rig, const py::object& T_world_camera, const std::string& name) {
+  const int h = rig.left.height, w = rig.left.width;
+  fusion::StereoFrame frame;
+  frame.name = name;
+  frame.depth_mm = float_image_view(depth_mm, "depth_mm", h, w);
+  frame.left = gray_image_view(left, "left", h, w);
+  frame.right = gray_image_view(right, "right", h, w);
+  frame.T_world_camera = pose_from_array(T_world_camera, "T_world_camera");
+  return frame;
+}
+
 Pose pose_from_array(const py::handle& obj, const std::string& name) {
   const std::string fix = "pass a 4x4 rigid transform (numpy array, rotation orthonormal with det +1, translation "
                           "in mm, last row 0 0 0 1)";
-  if (!py::isinstance<py::array>(obj))
-    throw Error("got a " + std::string(py::str(py::type::handle_of(obj).attr("__name__"))) +
-                    ", not a numpy array",
-                name, fix);
-  const auto raw = py::reinterpret_borrow<py::array>(obj);
+  const py::array raw = require_array(obj, name, "", fix);
   if (raw.ndim() != 2 || raw.shape(0) != 4 || raw.shape(1) != 4)
     throw Error("the pose has shape " + shape_of(raw) + ", not (4, 4)", name, fix);
   const char kind = raw.dtype().kind();
@@ -91,19 +133,11 @@ std::vector<Eigen::Vector3f> points_from_array(const py::handle& obj, const std:
   static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "points are read as (n, 3) float32");
   const std::string fix = "pass an (n, 3) float32 C-contiguous array in mm (np.ascontiguousarray(" + name +
                           ", dtype=np.float32)); binfuse never converts an array silently";
-  if (!py::isinstance<py::array>(obj))
-    throw Error("got a " + std::string(py::str(py::type::handle_of(obj).attr("__name__"))) +
-                    ", not a numpy array (binfuse needs an (n, 3) float32 C-contiguous array)",
-                name, fix);
-  const auto a = py::reinterpret_borrow<py::array>(obj);
-  if (!py::array_t<float>::check_(a))
-    throw Error("the array has dtype " + std::string(py::str(a.dtype())) +
-                    "; binfuse needs float32 (native byte order), C-contiguous, shape (n, 3)",
-                name, fix);
+  const py::array a = require_array(obj, name, " (binfuse needs an (n, 3) float32 C-contiguous array)", fix);
+  require_dtype<float>(a, name, "float32 (native byte order), C-contiguous, shape (n, 3)", fix);
   if (a.ndim() != 2 || a.shape(1) != 3)
     throw Error("the array has shape " + shape_of(a) + "; binfuse needs (n, 3): one x, y, z row per point", name, fix);
-  if (!(a.flags() & py::array::c_style) || reinterpret_cast<std::uintptr_t>(a.data()) % alignof(float) != 0)
-    throw Error("the array is not C-contiguous (a slice, a transpose or a Fortran-order array)", name, fix);
+  require_c_contiguous<float>(a, name, "", fix);
   if (a.shape(0) == 0) throw Error("the array has no points (shape " + shape_of(a) + ")", name, "pass at least one point");
   if (rows >= 0 && a.shape(0) != rows)
     throw Error("the array has " + std::to_string(a.shape(0)) + " rows but the points have " + std::to_string(rows),

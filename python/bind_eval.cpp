@@ -48,10 +48,6 @@ bool is_path(const py::handle& obj) {
   return py::isinstance<py::str>(obj) || py::hasattr(obj, "__fspath__");
 }
 
-std::string type_name(const py::handle& obj) {
-  return std::string(py::str(py::type::handle_of(obj).attr("__name__")));
-}
-
 // A 3-vector of finite numbers (a viewpoint, a crop corner).
 Eigen::Vector3d vector3(const py::handle& obj, const std::string& name) {
   const std::string fix = "pass three numbers x, y, z in mm (a tuple, a list or a numpy array)";
@@ -59,7 +55,7 @@ Eigen::Vector3d vector3(const py::handle& obj, const std::string& name) {
   try {
     v = obj.cast<std::vector<double>>();
   } catch (const py::cast_error&) {
-    throw Error("got a " + type_name(obj) + ", not three numbers", name, fix);
+    throw Error("got a " + python_type_name(obj) + ", not three numbers", name, fix);
   }
   require(v.size() == 3, "got " + std::to_string(v.size()) + " numbers, not 3", name, fix);
   const Eigen::Vector3d out(v[0], v[1], v[2]);
@@ -302,7 +298,7 @@ void bind_eval(py::module_& m) {
           read = io::read_robi_scene(dir);
           s = &*read;
         } else {
-          throw Error("got a " + type_name(scene) + ", not a scene", "scene",
+          throw Error("got a " + python_type_name(scene) + ", not a scene", "scene",
                       "pass binfuse.read_robi_scene(path) or the scene folder's path");
         }
         std::shared_ptr<const Mesh> reconstruction;
@@ -315,7 +311,7 @@ void bind_eval(py::module_& m) {
           py::gil_scoped_release nogil;
           reconstruction = std::make_shared<const Mesh>(io::read_ply_mesh(file));
         } else {
-          throw Error("got a " + type_name(mesh) + ", not a mesh", "mesh",
+          throw Error("got a " + python_type_name(mesh) + ", not a mesh", "mesh",
                       "pass a binfuse.Mesh (extract_mesh(), Mesh.load_ply) or the path of a PLY file");
         }
         std::vector<size_t> selected;

@@ -226,13 +226,8 @@ class PsdfVolume : public Volume<PsdfVoxel> {
 
   py::dict integrate(const py::object& depth_mm, const Camera& camera, const py::object& T_world_camera,
                      const py::object& sigma_mm, const py::object& inlier_probability, const std::string& name) {
-    const int h = camera.height, w = camera.width;
-    const FloatImage depth = float_image_view(depth_mm, "depth_mm", h, w);
-    const Pose pose = pose_from_array(T_world_camera, "T_world_camera");
-    const FloatImage sigma = sigma_mm.is_none() ? FloatImage() : float_image_view(sigma_mm, "sigma_mm", h, w);
-    const FloatImage pi =
-        inlier_probability.is_none() ? FloatImage() : float_image_view(inlier_probability, "inlier_probability", h, w);
-    require(!pi.empty() || psdf_.variant == PsdfVariant::ConstantPi,
+    const FrameViews f = frame_views(depth_mm, camera, T_world_camera, sigma_mm, inlier_probability);
+    require(!f.inlier_probability.empty() || psdf_.variant == PsdfVariant::ConstantPi,
             "inlier_probability is None, but the " + method_ + " method weighs every pixel by its pi",
             "PsdfVolume.integrate",
             "pass pi (binfuse.confidence(left, right, depth_mm, rig)[1]), call integrate_stereo with the pattern "
@@ -240,20 +235,15 @@ class PsdfVolume : public Volume<PsdfVoxel> {
     IntegrationStats s;
     {
       py::gil_scoped_release nogil;
-      const Observation obs = build_observation(name, depth, camera, pose, sigma, pi);
+      const Observation obs =
+          build_observation(name, f.depth_mm, camera, f.T_world_camera, f.sigma_mm, f.inlier_probability);
       s = integrate_locked(obs);
     }
     return stats_dict(s);
   }
   py::dict integrate_stereo(const py::object& depth_mm, const py::object& left, const py::object& right,
                             const StereoRig& rig, const py::object& T_world_camera, const std::string& name) {
-    const int h = rig.left.height, w = rig.left.width;
-    StereoFrame frame;
-    frame.name = name;
-    frame.depth_mm = float_image_view(depth_mm, "depth_mm", h, w);
-    frame.left = gray_image_view(left, "left", h, w);
-    frame.right = gray_image_view(right, "right", h, w);
-    frame.T_world_camera = pose_from_array(T_world_camera, "T_world_camera");
+    const StereoFrame frame = stereo_frame_view(depth_mm, left, right, rig, T_world_camera, name);
     IntegrationStats s;
     {
       py::gil_scoped_release nogil;

@@ -83,18 +83,13 @@ void bind_stereo(py::module_& m) {
       "observe",
       [](const py::object& depth_mm, const Camera& camera, const py::object& T_world_camera, const py::object& sigma_mm,
          const py::object& inlier_probability, const std::string& name) {
-        const int h = camera.height, w = camera.width;
         PyObservation o;
-        const FloatImage depth = float_image_view(depth_mm, "depth_mm", h, w);
-        const Pose pose = pose_from_array(T_world_camera, "T_world_camera");
-        const FloatImage sigma = sigma_mm.is_none() ? FloatImage() : float_image_view(sigma_mm, "sigma_mm", h, w);
-        const FloatImage pi = inlier_probability.is_none()
-                                  ? FloatImage()
-                                  : float_image_view(inlier_probability, "inlier_probability", h, w);
+        const FrameViews f = frame_views(depth_mm, camera, T_world_camera, sigma_mm, inlier_probability);
         o.depth_owner = depth_mm;
         {
           py::gil_scoped_release nogil;
-          o.obs = fusion::build_observation(name, depth, camera, pose, sigma, pi);
+          o.obs = fusion::build_observation(name, f.depth_mm, camera, f.T_world_camera, f.sigma_mm,
+                                            f.inlier_probability);
         }
         // Given maps stay views of the caller's arrays, kept alive by the observation.
         if (!sigma_mm.is_none()) o.sigma_owner = sigma_mm;
@@ -110,13 +105,7 @@ void bind_stereo(py::module_& m) {
       "observe_stereo",
       [](const py::object& depth_mm, const py::object& left, const py::object& right, const StereoRig& rig,
          const py::object& T_world_camera, const std::string& name, const std::string& model_path) {
-        const int h = rig.left.height, w = rig.left.width;
-        fusion::StereoFrame frame;
-        frame.name = name;
-        frame.depth_mm = float_image_view(depth_mm, "depth_mm", h, w);
-        frame.left = gray_image_view(left, "left", h, w);
-        frame.right = gray_image_view(right, "right", h, w);
-        frame.T_world_camera = pose_from_array(T_world_camera, "T_world_camera");
+        const fusion::StereoFrame frame = stereo_frame_view(depth_mm, left, right, rig, T_world_camera, name);
         PyObservation o;
         o.depth_owner = depth_mm;
         {

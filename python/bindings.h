@@ -25,6 +25,23 @@ namespace py = pybind11;
 FloatImage float_image_view(const py::handle& obj, const std::string& name, int rows = -1, int cols = -1);
 // The same for uint8 images (stereo pattern pairs).
 GrayImage gray_image_view(const py::handle& obj, const std::string& name, int rows = -1, int cols = -1);
+// None: an empty image (the map is left out); else float_image_view(obj, name, rows, cols).
+FloatImage optional_float_image_view(const py::object& obj, const std::string& name, int rows, int cols);
+// The arrays of one depth frame, views checked against the camera's size (float_image_view,
+// pose_from_array): depth_mm, T_world_camera, and the optional sigma_mm / inlier_probability maps
+// (None: empty), each error naming its argument.
+struct FrameViews {
+  FloatImage depth_mm, sigma_mm, inlier_probability;
+  Pose T_world_camera = Pose::Identity();
+};
+FrameViews frame_views(const py::object& depth_mm, const Camera& camera, const py::object& T_world_camera,
+                       const py::object& sigma_mm, const py::object& inlier_probability);
+// An active stereo frame of views (no copy) checked against the rig's left camera: float32 depth_mm,
+// uint8 left / right, T_world_camera.
+fusion::StereoFrame stereo_frame_view(const py::object& depth_mm, const py::object& left, const py::object& right,
+                                      const StereoRig& rig, const py::object& T_world_camera, const std::string& name);
+// The Python type name of obj ("list", "ndarray"), for error messages.
+std::string python_type_name(const py::handle& obj);
 // A 4x4 rigid transform (any numeric dtype; 16 numbers, so this one is copied). Throws
 // binfuse::Error naming `name` for another shape, a non-finite entry or a non-rigid matrix. The
 // matrix is used as given (no re-orthonormalisation), so poses round-trip bit for bit.
