@@ -2,8 +2,9 @@
 // LLVMFuzzerTestOneInput: it hands the input to one reader of binfuse and accepts only one outcome
 // besides success, a binfuse::Error (the clear what / where / fix message every bad input must
 // get). Anything else (another exception, a crash, a sanitizer report, a hang) is a bug. The same
-// harness is built twice: with libFuzzer (make fuzz, clang) and with replay_main.cpp as a ctest
-// that runs it over its corpus in fuzz/corpus/<name>/ (make test).
+// harness is built twice: with libFuzzer (make fuzz, clang), and into fuzz_replay (replay_main.cpp,
+// the entry point renamed binfuse_fuzz_<name>) whose ctest runs it over its corpus in
+// fuzz/corpus/<name>/ (make test).
 #pragma once
 
 #include <unistd.h>

@@ -3,7 +3,7 @@
 # each from its seed corpus (fuzz/corpus/<name>, kept in the repository) plus what earlier runs
 # found (out/fuzz/corpus/<name>), for FUZZ_RUNS executions or FUZZ_SECONDS seconds, whichever comes
 # first. Crash / leak / timeout inputs go to out/fuzz/crashes/<name>-*; replay one with
-# build/release/fuzz/fuzz_replay_<name> <file>. Writes out/fuzz/summary.md (executions, coverage,
+# build/release/fuzz/fuzz_replay <name> <file>. Writes out/fuzz/summary.md (executions, coverage,
 # corpus, findings per harness). FUZZ_ONLY=name1,name2 runs only those.
 set -euo pipefail
 cd "$(dirname "$0")/.."
