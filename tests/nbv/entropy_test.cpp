@@ -49,6 +49,11 @@ TEST(Entropy, InformationGainsFollowTheirDefinitions) {
                            (1 - pi) * beta_entropy_numeric(a, b + 1)) / std::log(2.0);
   EXPECT_NEAR(beta_information_gain(a, b, pi), expected, 1e-5);
   EXPECT_GT(beta_information_gain(a, b, pi), 0.0);
+  // At the Beta's own predictive probability the gain is a mutual information: never negative,
+  // even where another pi gives a negative one (a voxel sure of inliers, told to expect outliers).
+  EXPECT_LT(beta_information_gain(30.0, 1.0, 0.5), 0.0);
+  for (auto [aa, bb] : {std::pair{30.0, 1.0}, {1.0, 30.0}, {0.3, 0.2}, {5.0, 5.0}, {900.0, 40.0}})
+    EXPECT_GE(beta_information_gain(aa, bb, aa / (aa + bb)), 0.0) << aa << " " << bb;
   // More evidence, less to learn.
   EXPECT_LT(beta_information_gain(40.0, 20.0, pi), beta_information_gain(4.0, 2.0, pi));
   // Gaussian: a variance of 3 observed with variance 1 falls to 3/4: 0.5 log2(4) = 1 bit.
@@ -56,11 +61,11 @@ TEST(Entropy, InformationGainsFollowTheirDefinitions) {
 }
 
 TEST(Entropy, TabulatedBetaGainIsWithinOnePercentOfTheExactOne) {
-  const BetaGainTable table(0.85);
+  const BetaGainTable table;
   double worst = 0.0;
   for (double s : {0.2, 0.9, 3.0, 10.0, 17.3, 55.0, 300.0, 2000.0})
     for (double m : {0.02, 0.1, 0.33, 0.5, 0.71, 0.9, 0.97}) {
-      const double exact = beta_information_gain(m * s, (1 - m) * s, 0.85);
+      const double exact = beta_information_gain(m * s, (1 - m) * s, m);
       if (exact < 1e-4) continue;
       const double got = table(static_cast<float>(m * s), static_cast<float>((1 - m) * s));
       worst = std::max(worst, std::abs(got - exact) / exact);

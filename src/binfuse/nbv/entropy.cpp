@@ -35,14 +35,14 @@ constexpr double kLog2SizeMin = -4.0;
 constexpr double kNodesPerOctave = 8.0;
 }  // namespace
 
-BetaGainTable::BetaGainTable(double pi) : pi_(pi), table_(static_cast<size_t>(kSizeNodes) * kMeanNodes) {
+BetaGainTable::BetaGainTable() : table_(static_cast<size_t>(kSizeNodes) * kMeanNodes) {
   for (int i = 0; i < kSizeNodes; ++i) {
     const double s = std::exp2(kLog2SizeMin + i / kNodesPerOctave);
     for (int j = 0; j < kMeanNodes; ++j) {
       // Means at the ends are clamped inside (0, 1): a Beta has a, b > 0.
       const double m = std::clamp(j / double(kMeanNodes - 1), 1e-4, 1.0 - 1e-4);
       table_[static_cast<size_t>(i) * kMeanNodes + static_cast<size_t>(j)] =
-          static_cast<float>(beta_information_gain(m * s, (1.0 - m) * s, pi));
+          static_cast<float>(beta_information_gain(m * s, (1.0 - m) * s, m));
     }
   }
 }

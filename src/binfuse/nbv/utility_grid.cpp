@@ -41,7 +41,7 @@ SensorPose sensor_pose(const Pose& T_world_left, double baseline_mm, const Pose*
 
 UtilityGrid::UtilityGrid(const Eigen::AlignedBox3d& roi_mm, const fusion::GridConfig& grid, double truncation_mm,
                          double kappa, double pi0, const UtilityConfig& config)
-    : config_(config), beta_gain_(std::clamp(pi0, 1e-4, 1.0 - 1e-4)) {
+    : config_(config) {
   config_.validate();
   grid.validate();
   require(std::isfinite(truncation_mm) && truncation_mm > 0.0, "the truncation must be > 0 mm", "truncation_mm",
@@ -54,7 +54,7 @@ UtilityGrid::UtilityGrid(const Eigen::AlignedBox3d& roi_mm, const fusion::GridCo
   cell_mm_ = voxel_mm_ * block_size_;
   truncation_mm_ = truncation_mm;
   kappa_ = kappa;
-  pi0_ = beta_gain_.pi();
+  pi0_ = std::clamp(pi0, 1e-4, 1.0 - 1e-4);
   for (int k = 0; k < 3; ++k) {
     origin_[k] = static_cast<int>(std::floor(roi_mm.min()[k] / cell_mm_));
     dims_[k] = static_cast<int>(std::floor(roi_mm.max()[k] / cell_mm_)) - origin_[k] + 1;

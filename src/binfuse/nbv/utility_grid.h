@@ -63,8 +63,8 @@ class UtilityGrid {
   };
 
   // roi_mm: the region planned for (world mm). grid: the PSDF grid's voxel and block size;
-  // truncation_mm and kappa: the fusion's (they set the unknown block's gain). pi0: the predicted
-  // inlier probability of a new observation (the match model's overall rate). Throws binfuse::Error
+  // truncation_mm and kappa: the fusion's (they set the unknown block's gain). pi0: the inlier
+  // probability of a first observation (the match model's overall rate). Throws binfuse::Error
   // naming the field for an empty ROI or one over 2^24 cells, or unusable values.
   UtilityGrid(const Eigen::AlignedBox3d& roi_mm, const fusion::GridConfig& grid, double truncation_mm, double kappa,
               double pi0, const UtilityConfig& config = {});
