@@ -11,7 +11,7 @@ set(binfuse_pytest_env
     "BINFUSE_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
     "BINFUSE_SHARED_DATA=${BINFUSE_SHARED_DIR}/data")
 add_test(NAME PythonBindings
-         COMMAND ${binfuse_pytest} test_bad_inputs.py test_fusion.py test_eval.py
+         COMMAND ${binfuse_pytest} test_bad_inputs.py test_fusion.py test_eval.py test_nbv.py
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(PythonBindings PROPERTIES LABELS unit ENVIRONMENT "${binfuse_pytest_env}")
 add_test(NAME PythonRealdata
