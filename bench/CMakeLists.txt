@@ -4,6 +4,14 @@ find_package(benchmark REQUIRED)
 # so `make test` does not spend time compiling them.
 add_custom_target(benchmarks)
 
+# next-best-view (issue 15): choosing among the 88 dome candidates with a 0.5 mm full-bin PSDF.
+if(TARGET binfuse_nbv)
+  add_executable(bench_nbv EXCLUDE_FROM_ALL nbv_bench.cpp)
+  target_link_libraries(bench_nbv PRIVATE binfuse::nbv binfuse::sim benchmark::benchmark)
+  binfuse_set_compiler_options(bench_nbv)
+  add_dependencies(benchmarks bench_nbv)
+endif()
+
 # fusion (issue 2): binfuse TSDF vs Open3D VoxelBlockGrid / ScalableTSDFVolume.
 if(TARGET binfuse_peer_open3d)
   add_executable(bench_fusion EXCLUDE_FROM_ALL fusion_bench.cpp)

@@ -267,6 +267,30 @@ def observation_rows(runs):
             "| what | budget | wall ms | process CPU ms | shifts |", "|---|---|---|---|---|"] + rows + [""]
 
 
+def nbv_rows(runs):
+    """Issue 15's budget: choosing the next view among the 88 dome candidates with a 0.5 mm PSDF of a
+    full bin in at most 0.5 s on 2 cores, with the time per candidate; and the planner's per-step update."""
+    by = {b["name"].split("/min_time")[0].split("/real_time")[0]: b for b in runs}
+    rows = []
+    b = by.get("BM_ChooseNextViewOf88")
+    if b:
+        t = ms(b)
+        n = b.get("candidates", 88)
+        rows.append(f"| choose the next view among {int(n)} candidates ({int(b.get('rays_per_candidate', 0))} rays each, "
+                    f"{int(b.get('blocks', 0))} blocks) | <= 500 ms | {t:.0f} ({'met' if t <= 500 else 'over'}) | "
+                    f"{t / n:.2f} ms |")
+    b = by.get("BM_UtilityUpdateAfterOneView")
+    if b:
+        rows.append(f"| update after fusing one view: carve its free space, refresh its {int(b.get('touched_blocks', 0))} "
+                    f"blocks |  | {ms(b):.0f} |  |")
+    if not rows:
+        return []
+    return ["### issue 15: next-best-view (2 threads)\n",
+            "The analytic demo bin imaged at 1280x1024 from the simulator's full-bin dome; 12 views fused into a "
+            "0.5 mm PSDF first (docs/nbv.md). Wall times on a shared machine include waiting (see the load above).\n",
+            "| what | budget | wall ms | per candidate |", "|---|---|---|---|"] + rows + [""]
+
+
 def peer_rows(name, runs):
     out = []
     for f, ours_prefix, peer_prefix, what in PEER_PAIRS:
@@ -394,6 +418,8 @@ def main(paths):
             lines += sim_rows(rs, c)
         if name == "bench_stereo":
             lines += observation_rows(rs)
+        if name == "bench_nbv":
+            lines += nbv_rows(rs)
         lines += generic_table(rs, "all runs")
     for p in whole:
         lines += whole_run_section(p)
