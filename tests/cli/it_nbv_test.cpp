@@ -106,6 +106,40 @@ TEST_F(CliNbv, PlansDistinctViewsFromTheStartViewAsTheLibraryDoes) {
   EXPECT_EQ(plan["mesh_vertices"].get<size_t>(), lib.mesh.vertices.size());
 }
 
+TEST_F(CliNbv, BenchNbvCurvesStartAtTheTopViewAndTheDomeCurveIsTheFusionOfItsFirstViews) {
+  const auto out = dir_->path() / "bench_nbv.json";
+  const auto r = test::run_binfuse("bench-nbv --data " + (dir_->path() / "sim").string() + " --work " +
+                                   (dir_->path() / "bench_nbv_work").string() + " --out-json " + out.string() +
+                                   " --checkpoints 1,3 --voxel-mm 1.5 --truncation-mm 4.5 --ray-stride-px 4");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json j = io::read_json_file(out);
+  const auto& row = j["scenes"][0];
+  ASSERT_EQ(row["curves"].size(), 9u);  // nbv, dome, 5 random, coverage, oracle
+  for (const auto& c : row["curves"]) {
+    EXPECT_EQ(c["order"][0], 0) << c["strategy"];
+    ASSERT_EQ(c["points"].size(), 2u);
+    // One view fused: every order has the same mesh.
+    EXPECT_DOUBLE_EQ(c["points"][0]["completeness_pct"].get<double>(),
+                     row["curves"][0]["points"][0]["completeness_pct"].get<double>());
+  }
+  // The dome curve at 3 views is `binfuse fuse --views 0-2` evaluated against all views' truth.
+  const auto mesh = dir_->path() / "dome3.ply";
+  ASSERT_EQ(test::run_binfuse("fuse " + scene().string() + " --method psdf --views 0-2 --voxel-mm 1.5 --truncation-mm 4.5 --out " +
+                              mesh.string()).status, 0);
+  const auto ej = dir_->path() / "dome3.json";
+  ASSERT_EQ(test::run_binfuse("eval " + scene().string() + " --mesh " + mesh.string() + " --json " + ej.string()).status, 0);
+  const nlohmann::json e = io::read_json_file(ej);
+  const auto& dome = row["curves"][1];
+  ASSERT_EQ(dome["strategy"], "dome");
+  EXPECT_NEAR(dome["points"][1]["completeness_pct"].get<double>(), e["methods"].begin().value()["completeness_pct"].get<double>(), 1e-9);
+  EXPECT_NEAR(dome["points"][1]["mean_distance_mm"].get<double>(), e["methods"].begin().value()["mean_distance_mm"].get<double>(), 1e-9);
+  // A second run reuses the per-scene file.
+  const auto again = test::run_binfuse("bench-nbv --data " + (dir_->path() / "sim").string() + " --work " +
+                                       (dir_->path() / "bench_nbv_work").string() + " --out-json " + out.string() +
+                                       " --checkpoints 1,3 --voxel-mm 1.5 --truncation-mm 4.5");
+  EXPECT_NE(again.output.find("reused"), std::string::npos) << again.output;
+}
+
 TEST_F(CliNbv, BadInputIsRefusedWithTheFlagNamedAndNothingWritten) {
   const auto out = dir_->path() / "bad.json";
   struct Case {

@@ -1,0 +1,83 @@
+// binfuse bench-nbv: the proof of next-best-view planning (issue 15 item 3, docs/nbv.md): curves of
+// completeness, mean distance and outliers against the number of fused views for next-best-view,
+// the dome's order, random orders, the farthest-viewpoint heuristic and the truth oracle, per scene
+// (kept in the work folder, so a killed run resumes) and pooled per bin type into one JSON.
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "binfuse/core/error.h"
+#include "binfuse/core/parallel.h"
+#include "binfuse/eval/detection_benchmark.h"
+#include "binfuse/eval/nbv_benchmark.h"
+#include "binfuse/io/json_util.h"
+#include "command.h"
+#include "fuse_config.h"
+
+namespace binfuse::cli {
+namespace {
+
+struct BenchNbvArgs {
+  std::string data, scenes = "all", work = "out/bench-nbv", out_json, checkpoints;
+  FuseConfig config;
+  eval::NbvBenchmarkConfig bench;
+};
+
+void run(BenchNbvArgs& a) {
+  a.config.method = fusion::FusionMethod::Psdf;
+  a.config.validate();
+  ThreadLimit threads(a.config.threads);
+  a.bench.fusion = a.config;
+  if (!a.checkpoints.empty()) {
+    a.bench.checkpoints.clear();
+    std::stringstream ss(a.checkpoints);
+    for (std::string item; std::getline(ss, item, ',');) {
+      require(!item.empty() && item.find_first_not_of("0123456789") == std::string::npos, "'" + item + "' is not a view count",
+              "--checkpoints " + a.checkpoints, "give increasing counts such as 1,2,4,8,12");
+      a.bench.checkpoints.push_back(std::stoul(item));
+    }
+  }
+  a.bench.validate();
+  const auto scenes = eval::detection_scenes(a.data, {}, a.scenes);
+  std::filesystem::create_directories(a.work);
+  std::vector<eval::SceneNbvCurves> done;
+  for (const auto& s : scenes) {
+    const auto file = std::filesystem::path(a.work) / (s.part + "_Scene_" + std::to_string(s.number) + ".json");
+    if (std::filesystem::exists(file)) {
+      done.push_back(eval::scene_nbv_curves_from_json(io::read_json_file(file), file.string()));
+      std::cout << s.id() << ": reused " << file.string() << "\n";
+      continue;
+    }
+    const io::RobiScene scene = io::read_robi_scene(std::filesystem::path(a.data) / s.part / ("Scene_" + std::to_string(s.number)));
+    done.push_back(eval::nbv_curves(scene, a.bench));
+    io::write_json_file(file, eval::to_json(done.back()), 1);
+    std::cout << fmt::format("{}: {} views, {:.0f} s -> {}\n", s.id(), done.back().views, done.back().seconds, file.string())
+              << std::flush;
+  }
+  const nlohmann::json j = eval::nbv_results_json(done, a.bench);
+  io::write_json_file(a.out_json, j, 1);
+  std::cout << "-> " << a.out_json << "\n";
+}
+
+const RegisterCommand reg("bench-nbv", [](CLI::App& app) {
+  auto a = std::make_shared<BenchNbvArgs>();
+  a->config.method = fusion::FusionMethod::Psdf;
+  CLI::App* sub = app.add_subcommand("bench-nbv", "next-best-view against dome, random, coverage and oracle view orders");
+  sub->add_option("--data", a->data, "ROBI data root (bench-recon's <work>/data)")->required();
+  sub->add_option("--scenes", a->scenes, "all, or a list such as Zigzag/Scene_2,Gear/Scene_3")->capture_default_str();
+  sub->add_option("--work", a->work, "per-scene results (reused when present)")->capture_default_str();
+  sub->add_option("--out-json", a->out_json, "the pooled curves (results.json's nbv section)")->required();
+  sub->add_option("--checkpoints", a->checkpoints, "view counts to evaluate, e.g. 1,2,4,8,12,20,30 (default 1-4,6,8,10,12,15,20,25,30)");
+  sub->add_option("--oracle-tolerance-mm", a->bench.oracle_tolerance_mm, "oracle: a sample is measured within this")
+      ->capture_default_str();
+  sub->add_option("--ray-stride-px", a->bench.utility.ray_stride_px, "nbv: candidate rays every Nth pixel")->capture_default_str();
+  add_fuse_flags(*sub, a->config);
+  sub->remove_option(sub->get_option("--views"));
+  sub->remove_option(sub->get_option("--method"));
+  sub->callback([a] { run(*a); });
+});
+
+}  // namespace
+}  // namespace binfuse::cli

@@ -1,0 +1,86 @@
+// The proof of next-best-view planning (issue 15 item 3, the library behind `binfuse bench-nbv`):
+// on a ROBI scene, the curves of completeness, mean distance and outliers of the PSDF against the
+// number of fused views for five view orders, each starting at the top-centre view 0:
+//   nbv       nbv::plan_views (the PSDF's expected information gain x the match model)
+//   dome      the capture order (list.txt)
+//   random    view 0, then a random permutation of the others (one curve per seed; the report
+//             gives the mean and spread)
+//   coverage  the farthest next viewpoint: the candidate whose camera centre is farthest from every
+//             chosen one (a pure coverage heuristic, blind to the volume)
+//   oracle    the view that measures the most truth samples not yet measured (a sample is measured
+//             by a view when its raw depth at the sample's pixel lies within oracle_tolerance_mm of
+//             the sample's depth: the true completeness gain of a view, before fusion; the upper
+//             bound a planner without the truth can approach)
+// Every order is fused the same way (PSDF, the method's gate) and evaluated at each checkpoint
+// against the truth seen in all of the scene's views, so completeness is relative to the whole dome.
+// Observations are computed once per view and shared by the orders.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "binfuse/eval/surface_metrics.h"
+#include "binfuse/eval/truth_surface.h"
+#include "binfuse/fusion/scene_fusion.h"
+#include "binfuse/io/robi.h"
+#include "binfuse/nbv/planner.h"
+
+namespace binfuse::eval {
+
+struct NbvBenchmarkConfig {
+  std::vector<size_t> checkpoints = {1, 2, 3, 4, 6, 8, 10, 12, 15, 20, 25, 30};  // views fused
+  std::vector<uint64_t> random_seeds = {1, 2, 3, 4, 5};
+  fusion::MethodConfig fusion = [] {
+    fusion::MethodConfig m;
+    m.method = fusion::FusionMethod::Psdf;
+    return m;
+  }();
+  nbv::UtilityConfig utility;
+  std::string match_model;            // empty: nbv::MatchModel::built_in()
+  double oracle_tolerance_mm = 1.0;
+  TruthConfig truth;
+  SurfaceMetricsConfig metrics;
+  void validate() const;  // Error naming the field
+};
+
+struct CurvePoint {
+  size_t views = 0;
+  SurfaceMetrics metrics;
+};
+
+struct OrderCurve {
+  std::string strategy;  // nbv, dome, random, coverage, oracle
+  uint64_t seed = 0;     // random only
+  std::vector<size_t> order;  // the views in fusion order (up to the last checkpoint)
+  std::vector<CurvePoint> points;
+};
+
+struct SceneNbvCurves {
+  std::string scene, bin;
+  size_t views = 0;
+  std::vector<OrderCurve> curves;
+  CurvePoint all_views;
+  double seconds = 0.0;
+};
+
+// Throws binfuse::Error naming the scene when it has fewer than 2 views or no truth.
+SceneNbvCurves nbv_curves(const io::RobiScene& scene, const NbvBenchmarkConfig& config);
+
+// The orders on their own (exposed for tests): farthest next viewpoint, and the oracle's greedy
+// cover of measured truth samples (measured[v] = the sample indices view v measures).
+std::vector<size_t> coverage_order(const std::vector<Eigen::Vector3d>& centres, size_t start, size_t count);
+std::vector<size_t> oracle_order(const std::vector<std::vector<uint32_t>>& measured, size_t samples, size_t start,
+                                 size_t count);
+
+// One scene's curves as JSON (the per-scene file of bench-nbv's work folder) and back: completeness,
+// mean distance, outliers and the counts behind them per point, the orders. from_json throws
+// binfuse::Error naming `where` for a malformed file.
+nlohmann::json to_json(const SceneNbvCurves& scene);
+SceneNbvCurves scene_nbv_curves_from_json(const nlohmann::json& j, const std::string& where);
+
+// results.json's "nbv" section: curves[strategy][bin] = [{views, completeness_pct, mean_distance_mm,
+// outlier_pct, detection_pct (null: not measured)}] (random: mean over seeds, with "_sd" spreads),
+// all_views[bin], per-scene rows; bins full, low, total (means over the scenes of the bin).
+nlohmann::json nbv_results_json(const std::vector<SceneNbvCurves>& scenes, const NbvBenchmarkConfig& config);
+
+}  // namespace binfuse::eval
