@@ -87,6 +87,17 @@ UtilityGrid make_utility_grid(const Volume& v, double pi0) {
   return UtilityGrid(kRoi, v.grid.config(), v.integration.truncation_mm, v.psdf.kappa, pi0, c);
 }
 
+// Fuses `times` views of the scene from T with a wide camera (it sees the whole ROI from 350-400 mm)
+// and brings the utility grid up to date: carve, then refresh every block.
+void observe(const AnalyticScene& scene, const Pose& T, double sigma_mm, double pi, int times, Volume& v, UtilityGrid& u) {
+  Camera wide = narrow_camera();
+  wide.fx = wide.fy = 60.0;
+  const fusion::Observation o = analytic_view(scene, wide, T, sigma_mm, pi);
+  for (int k = 0; k < times; ++k) v.fuse(o);
+  u.carve(o.depth_mm, o.camera, T);
+  u.refresh(v.grid);
+}
+
 TEST(UtilityGrid, CarvesFreeSpaceAndMarksConvergedSurfaces) {
   const AnalyticScene scene = floor_and_box();
   Volume v;
@@ -95,14 +106,7 @@ TEST(UtilityGrid, CarvesFreeSpaceAndMarksConvergedSurfaces) {
   EXPECT_NEAR(empty, u.unknown_block_gain() * u.dims().prod(), 1e-6 * empty);
   // The unknown block: every voxel of the band at the prior, 2 t / cell of the block.
   EXPECT_NEAR(u.unknown_block_gain(), u.unknown_voxel_gain() * 512 * (6.0 / 8.0), 1e-9);
-  const Camera cam = narrow_camera();
-  Camera wide = cam;
-  wide.fx = wide.fy = 60.0;  // the top view sees the whole floor of the ROI from 400 mm
-  const Pose top = look_at({0, 0, 400}, {0, 0, 0}, {0, 1, 0});
-  const fusion::Observation o = analytic_view(scene, wide, top, 0.3, 0.9);
-  for (int k = 0; k < 4; ++k) v.fuse(o);
-  u.carve(o.depth_mm, o.camera, top);
-  u.refresh(v.grid);
+  observe(scene, look_at({0, 0, 400}, {0, 0, 0}, {0, 1, 0}), 0.3, 0.9, 4, v, u);
   // Free air above the floor, converged floor and box top, unknown space behind the box's sides.
   const auto& air = u.cell(u.cell_of({60, 60, 40}));
   EXPECT_TRUE(air.flags & UtilityGrid::kSeenFree);
@@ -127,13 +131,7 @@ TEST(ViewUtility, AnUnobservedBoxSideIsPreferredToAConvergedFloor) {
   const AnalyticScene scene = floor_and_box();
   Volume v;
   UtilityGrid u = make_utility_grid(v, 0.9);
-  Camera wide = narrow_camera();
-  wide.fx = wide.fy = 60.0;
-  const Pose top = look_at({0, 0, 400}, {0, 0, 0}, {0, 1, 0});
-  const fusion::Observation o = analytic_view(scene, wide, top, 0.3, 0.9);
-  for (int k = 0; k < 4; ++k) v.fuse(o);
-  u.carve(o.depth_mm, o.camera, top);
-  u.refresh(v.grid);
+  observe(scene, look_at({0, 0, 400}, {0, 0, 0}, {0, 1, 0}), 0.3, 0.9, 4, v, u);
   const MatchModel model;  // no angle preference: this test is about gain
   const Camera cam = narrow_camera();
   // Looking at the box's +x side (vertical: the top view never saw it) from 130 mm ...
@@ -154,13 +152,7 @@ TEST(ViewUtility, AViewIntoTheSpecularLobeScoresLowerThanAnObliqueOne) {
   scene.add_plane({0, 0, 0}, {0, 0, 1});
   Volume v;
   UtilityGrid u = make_utility_grid(v, 0.7);
-  Camera wide = narrow_camera();
-  wide.fx = wide.fy = 60.0;
-  const Pose far = look_at({0, -150, 350}, {0, 0, 0}, {0, 1, 0});
-  const fusion::Observation o = analytic_view(scene, wide, far, 1.0, 0.6);
-  v.fuse(o);
-  u.carve(o.depth_mm, o.camera, far);
-  u.refresh(v.grid);
+  observe(scene, look_at({0, -150, 350}, {0, 0, 0}, {0, 1, 0}), 1.0, 0.6, 1, v, u);
   MatchModel model;
   for (int inc = 0; inc < 90; inc += 5)
     for (int spec = 0; spec < 180; spec += 5)
@@ -181,19 +173,13 @@ TEST(ViewUtility, AViewIntoTheSpecularLobeScoresLowerThanAnObliqueOne) {
 }
 
 TEST(ViewUtility, OccludedEndsGetNoWeight) {
-  // A tall wall between the left camera's target and the projector: the right camera and the
-  // projector cannot see what the left camera looks at.
+  // A floor seen once; then the same candidate with its right camera and projector moved where the
+  // floor hides every end of its rays from them.
   AnalyticScene scene;
   scene.add_plane({0, 0, 0}, {0, 0, 1});
   Volume v;
   UtilityGrid u = make_utility_grid(v, 0.9);
-  Camera wide = narrow_camera();
-  wide.fx = wide.fy = 60.0;
-  const Pose top = look_at({0, 0, 400}, {0, 0, 0}, {0, 1, 0});
-  const fusion::Observation o = analytic_view(scene, wide, top, 1.0, 0.6);
-  v.fuse(o);
-  u.carve(o.depth_mm, o.camera, top);
-  u.refresh(v.grid);
+  observe(scene, look_at({0, 0, 400}, {0, 0, 0}, {0, 1, 0}), 1.0, 0.6, 1, v, u);
   const MatchModel model;
   SensorPose s = sensor_pose(look_at({0, 0, 150}, {0, 0, 0}, {0, 1, 0}), kBaselineMm);
   const ViewUtility open = view_utility(u, model, narrow_camera(), s);
