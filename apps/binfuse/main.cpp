@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <exception>
+#include <csignal>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -78,6 +79,9 @@ std::string check_subcommand(int argc, char** argv, const std::vector<Command>& 
 }  // namespace binfuse::cli
 
 int main(int argc, char** argv) {
+  // A write past a file-size limit (ulimit -f) fails with EFBIG and is reported with the file's
+  // name, instead of the default SIGXFSZ killing the process (issue 16 item 2).
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"binfuse: probabilistic multi-view fusion of active stereo depth maps for bin-picking"};
   app.require_subcommand(1);
   bool verbose = false;

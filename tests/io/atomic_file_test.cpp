@@ -1,6 +1,8 @@
 #include "binfuse/io/atomic_file.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <fstream>
 
@@ -52,6 +54,24 @@ TEST(AtomicFile, FailingWriterLeavesTargetUntouchedAndNoTemporary) {
   EXPECT_FALSE(fs::exists(seen_tmp));
   EXPECT_NE(seen_tmp.filename().string().find("out.txt.tmp-"), std::string::npos);
   EXPECT_EQ(files_in(tmp.path()), 1u);
+}
+
+TEST(AtomicFile, TemporariesOfDeadProcessesAreRemovedOthersKept) {
+  test::TempDir dir;
+  const auto target = dir / "mesh.ply";
+  // A pid that has exited (a reaped child) and one that runs (init, pid 1).
+  const pid_t child = fork();
+  if (child == 0) _exit(0);
+  waitpid(child, nullptr, 0);
+  const auto dead = dir / ("mesh.ply.tmp-" + std::to_string(child));
+  const auto live = dir / "mesh.ply.tmp-1";
+  for (const auto& p : {dead, live}) io::write_bytes_atomically(p, std::string("partial"));
+  io::write_bytes_atomically(dir / "other.ply.tmp-999999999", std::string("not ours"));
+  io::write_bytes_atomically(target, std::string("complete"));
+  EXPECT_FALSE(std::filesystem::exists(dead));
+  EXPECT_TRUE(std::filesystem::exists(live));
+  EXPECT_TRUE(std::filesystem::exists(dir / "other.ply.tmp-999999999"));
+  EXPECT_EQ(io::read_file_bytes(target, "test"), "complete");
 }
 
 TEST(AtomicFile, WriterThatWritesNothingIsAnError) {

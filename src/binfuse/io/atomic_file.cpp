@@ -1,7 +1,9 @@
 #include "binfuse/io/atomic_file.h"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <fstream>
 #include <system_error>
 
@@ -14,6 +16,22 @@ std::filesystem::path temporary_path_for(const std::filesystem::path& target) {
   std::filesystem::path tmp = target;
   tmp += ".tmp-" + std::to_string(::getpid());
   return tmp;
+}
+
+// Removes "<target>.tmp-<pid>" files left by processes that no longer run (a run killed while
+// writing); a live process's file, or anything else, is left alone.
+void remove_stale_temporaries(const std::filesystem::path& target) {
+  std::error_code ec;
+  const std::filesystem::path folder = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
+  const std::string prefix = target.filename().string() + ".tmp-";
+  for (std::filesystem::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const auto pid = static_cast<pid_t>(std::stol(digits));
+    if (pid != ::getpid() && ::kill(pid, 0) == -1 && errno == ESRCH) std::filesystem::remove(it->path(), ec);
+  }
 }
 
 void write_all(const std::filesystem::path& path, const char* data, size_t size) {
@@ -41,6 +59,7 @@ void write_file_atomically(const std::filesystem::path& target,
   }
   require(!std::filesystem::is_directory(target), "the output path is a folder", target.string(),
           "give a file name");
+  remove_stale_temporaries(target);
   const std::filesystem::path tmp = temporary_path_for(target);
   try {
     writer(tmp);

@@ -13,7 +13,8 @@ namespace binfuse::io {
 
 // Calls writer(tmp) with tmp = target's folder / (target's file name + ".tmp-<pid>"), then renames
 // tmp onto target. Creates the target's parent folders when missing. When writer throws, tmp is
-// removed and the exception is rethrown; the target is left as it was. Throws binfuse::Error naming
+// removed and the exception is rethrown; the target is left as it was. Temporary files of the same
+// target left by processes that no longer run (killed mid-write) are removed first. Throws binfuse::Error naming
 // the target when the folder cannot be created, the writer left no file, or the rename fails.
 void write_file_atomically(const std::filesystem::path& target,
                            const std::function<void(const std::filesystem::path& tmp)>& writer);
