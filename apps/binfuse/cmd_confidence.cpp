@@ -4,23 +4,20 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include <cmath>
+#include <algorithm>
 #include <iostream>
-#include <nlohmann/json.hpp>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/depth_png.h"
 #include "binfuse/io/image_files.h"
-#include "binfuse/io/material_map.h"
 #include "binfuse/io/rig_files.h"
-#include "binfuse/io/robi.h"
 #include "binfuse/stereo/confidence.h"
 #include "binfuse/stereo/confidence_figure.h"
 #include "binfuse/stereo/inlier_model.h"
-#include "binfuse/stereo/inlier_training.h"
 #include "binfuse/stereo/sgbm_matcher.h"
+#include "binfuse/stereo/scene_confidence.h"
 #include "binfuse/stereo/sparsification.h"
 #include "command.h"
 #include "confidence_flags.h"
@@ -43,11 +40,8 @@ struct ConfidenceArgs {
   CLI::Option* max_opt = nullptr;
 };
 
-std::string summary(const stereo::ConfidenceEvaluation& e) {
-  std::string s = fmt::format("{} pixels, error rate (random AUC) {:.4f}, optimal AUC {:.4f}", e.pixels,
-                              e.error_rate, e.optimal_auc);
-  for (const auto& m : e.measures) s += fmt::format(", {} AUC {:.4f}", m.name, m.sparsification.curve.auc);
-  return s;
+stereo::InlierModel load_model(const std::string& spec) {
+  return spec == "builtin" ? stereo::InlierModel::builtin_default() : stereo::InlierModel::load(spec);
 }
 
 void print_cost_curve(const GrayImage& left, const GrayImage& right, const FloatImage& shifts,
@@ -58,22 +52,16 @@ void print_cost_curve(const GrayImage& left, const GrayImage& right, const Float
   std::istringstream in(spec);
   require(static_cast<bool>(in >> x >> comma >> y) && comma == ',', "cannot read the pixel '" + spec + "'",
           "--cost-curve", "give the pixel as x,y (column, row), e.g. --cost-curve 200,150");
-  const auto curve = stereo::cost_curve(left, right, x, y, range, {config.window_size_px});
-  const float s = shifts(y, x);
-  std::vector<float> costs;
-  for (const auto& p : curve) costs.push_back(p.cost);
+  const auto c = stereo::pixel_cost_curve(left, right, shifts, range, x, y, config);
   std::cout << "shift,cost,local_minimum,assigned\n";
-  const int s1 = std::isfinite(s) ? static_cast<int>(std::lround(s)) : INT32_MIN;
-  std::vector<int> minima;
-  if (range.contains(s1)) minima = stereo::confidence_of_curve(costs, range.min_shift, s1, config.mlm_sigma).local_minima;
-  for (const auto& p : curve) {
-    const bool is_min = std::find(minima.begin(), minima.end(), p.shift) != minima.end();
-    std::cout << fmt::format("{},{:.6f},{},{}\n", p.shift, p.cost, is_min ? 1 : 0, p.shift == s1 ? 1 : 0);
+  for (const auto& p : c.curve) {
+    const bool is_min = c.confidence && std::ranges::count(c.confidence->local_minima, p.shift) > 0;
+    std::cout << fmt::format("{},{:.6f},{},{}\n", p.shift, p.cost, is_min ? 1 : 0, p.shift == c.s1 ? 1 : 0);
   }
-  if (range.contains(s1)) {
-    const auto c = stereo::confidence_of_curve(costs, range.min_shift, s1, config.mlm_sigma);
-    std::cerr << fmt::format("pixel ({}, {}): assigned shift {:.2f} -> {}, {} local minima, C_MLM {:.4f}, C {:.4f}\n",
-                             x, y, s, s1, c.local_minima.size(), c.mlm, c.confidence);
+  if (c.confidence) {
+    std::cerr << fmt::format("pixel ({}, {}): assigned shift {:.2f} -> {}, {} local minima, C_MLM {:.4f}, C {:.4f}\n", x,
+                             y, c.assigned_shift, c.s1, c.confidence->local_minima.size(), c.confidence->mlm,
+                             c.confidence->confidence);
   } else {
     std::cerr << fmt::format("pixel ({}, {}): no assigned shift in the range\n", x, y);
   }
@@ -128,8 +116,7 @@ void run_pair(ConfidenceArgs& a) {
   if (!a.model.empty()) {
     require(!a.out_probability.empty(), "--model needs --out-probability", "--out-probability",
             "give --out-probability pi.tiff");
-    const auto model = a.model == "builtin" ? stereo::InlierModel::builtin_default() : stereo::InlierModel::load(a.model);
-    io::write_float_tiff(a.out_probability, model.probability_map(maps.confidence));
+    io::write_float_tiff(a.out_probability, load_model(a.model).probability_map(maps.confidence));
   }
   FloatImage truth;
   if (!a.gt_depth.empty()) truth = stereo::shifts_from_depth(io::read_depth_any(a.gt_depth, rig->depth_unit_mm), *rig);
@@ -143,7 +130,7 @@ void run_pair(ConfidenceArgs& a) {
     require(!truth.empty(), "--report needs ground truth", "--report", "give --gt-disparity or --gt-depth");
     const auto e = stereo::evaluate_confidence_maps(maps, shifts, truth, {});
     io::write_bytes_atomically(a.report, e.to_json());
-    std::cout << summary(e) << " -> " << a.report << "\n";
+    std::cout << stereo::summary(e) << " -> " << a.report << "\n";
   }
   if (!a.figure.empty()) {
     const FloatImage error = truth.empty() ? FloatImage() : stereo::shift_error(shifts, truth);
@@ -151,113 +138,26 @@ void run_pair(ConfidenceArgs& a) {
   }
 }
 
-// Maps of all views stacked vertically, so that one evaluation pools the pixels of a scene.
-struct Pooled {
-  std::vector<cv::Mat> confidence, mlm, ncc, left_right, shifts, truth, material;
-  stereo::ConfidenceMaps maps() const {
-    stereo::ConfidenceMaps m;
-    cv::vconcat(confidence, m.confidence);
-    cv::vconcat(mlm, m.mlm);
-    cv::vconcat(ncc, m.ncc);
-    cv::vconcat(left_right, m.left_right);
-    return m;
-  }
-};
-
 void run_scene(ConfidenceArgs& a) {
   require(!a.out.empty(), "no output folder given", "--out", "give --out <folder> for CONF_<view>.tiff");
-  const stereo::TruthDepth truth_choice = stereo::truth_depth_from_string(a.truth, "--truth");
+  stereo::SceneConfidenceConfig config{a.config, stereo::truth_depth_from_string(a.truth, "--truth"), {}};
   io::RobiReadOptions options;
   if (!a.camera_dir.empty()) options.camera_dir = a.camera_dir;
   const io::RobiScene scene = io::read_robi_scene(a.scene, options);
   std::optional<stereo::InlierModel> model;
-  if (!a.model.empty())
-    model = a.model == "builtin" ? stereo::InlierModel::builtin_default() : stereo::InlierModel::load(a.model);
+  if (!a.model.empty()) model = load_model(a.model);
   ThreadLimit threads(a.threads);
   const std::filesystem::path out(a.out);
   std::filesystem::create_directories(out);
-  nlohmann::json report;
-  report["scene"] = scene.scene_dir.string();
-  report["window_size_px"] = a.config.window_size_px;
-  report["mlm_sigma"] = a.config.mlm_sigma;
-  report["shift_margin_px"] = a.config.shift_margin_px;
-  report["truth"] = a.truth;
-  size_t done = 0;
-  Pooled pooled;
-  std::vector<std::string> material_names;
-  for (size_t v = 0; v < scene.views.size(); ++v) {
-    const auto& view = scene.views[v];
-    if (!view.has_pattern) {
-      spdlog::warn("view {} has no StereoPattern pair: skipped", view.name);
-      continue;
-    }
-    const auto [left, right] = scene.load_pattern_pair(v);
-    const FloatImage shifts = stereo::shifts_from_depth(scene.load_depth(v), scene.rig);
-    const stereo::ShiftRange range = stereo::shift_range_of(shifts, a.config.shift_margin_px);
-    if (range.empty()) {
-      spdlog::warn("view {} has no valid depth: skipped", view.name);
-      continue;
-    }
-    const DepthImage truth_depth = stereo::load_truth_depth(scene, v, truth_choice);
-    stereo::ConfidenceConfig config = a.config;
-    config.left_right_baseline = !truth_depth.empty();
-    const auto maps = stereo::compute_confidence(left, right, shifts, range, config);
+  const auto result = stereo::scene_confidence(scene, config, [&](const auto& view, const auto& maps) {
     io::write_float_tiff(out / ("CONF_" + view.name + ".tiff"), maps.confidence);
     if (model) io::write_float_tiff(out / ("PI_" + view.name + ".tiff"), model->probability_map(maps.confidence));
-    nlohmann::json jv = {{"view", view.name}, {"min_shift", range.min_shift}, {"max_shift", range.max_shift},
-                         {"pixels", maps.pixels_with_shift}};
-    if (!truth_depth.empty()) {
-      const FloatImage truth = stereo::shifts_from_depth(truth_depth, scene.rig);
-      const auto e = stereo::evaluate_confidence_maps(maps, shifts, truth, {});
-      jv["evaluation"] = nlohmann::json::parse(e.to_json());
-      std::cout << view.name << ": " << summary(e) << "\n";
-      const io::MaterialMap materials = io::load_material_map(scene, v);
-      if (!materials.ids.empty()) {
-        material_names = materials.names;
-        pooled.material.push_back(materials.ids);
-      }
-      pooled.confidence.push_back(maps.confidence);
-      pooled.mlm.push_back(maps.mlm);
-      pooled.ncc.push_back(maps.ncc);
-      pooled.left_right.push_back(maps.left_right);
-      pooled.shifts.push_back(shifts);
-      pooled.truth.push_back(truth);
-    }
-    report["views"].push_back(jv);
-    ++done;
-  }
-  if (!pooled.confidence.empty()) {
-    // All views of the scene pooled, and per material when the simulator says which is which.
-    const auto maps = pooled.maps();
-    cv::Mat shifts, truth;
-    cv::vconcat(pooled.shifts, shifts);
-    cv::vconcat(pooled.truth, truth);
-    const auto all = stereo::evaluate_confidence_maps(maps, shifts, truth, {});
-    report["pooled"]["all"] = nlohmann::json::parse(all.to_json());
-    std::cout << "all views: " << summary(all) << "\n";
-    if (pooled.material.size() == pooled.confidence.size()) {
-      cv::Mat ids;
-      cv::vconcat(pooled.material, ids);
-      for (size_t m = 0; m < material_names.size(); ++m) {
-        const cv::Mat mask_expr = ids == static_cast<int>(m + 1);
-        const cv::Mat_<uint8_t> mask(mask_expr);
-        if (cv::countNonZero(mask) == 0) continue;
-        try {
-          const auto e = stereo::evaluate_confidence_maps(maps, shifts, truth, {}, mask);
-          report["pooled"]["materials"][material_names[m]] = nlohmann::json::parse(e.to_json());
-          std::cout << material_names[m] << ": " << summary(e) << "\n";
-        } catch (const Error&) {
-          // No pixel of this material with depth and ground truth: nothing to report.
-        }
-      }
-    }
-  }
-  require(done > 0, "none of the scene's " + std::to_string(scene.views.size()) +
-                       " views has a stereo pattern pair with valid depth: no confidence was computed",
-          a.scene, "give a scene with Ensenso/StereoPattern images (binfuse simulate writes them; binfuse "
-                   "analytic-scene does not)");
-  io::write_bytes_atomically(out / "confidence_report.json", report.dump(2) + "\n");
-  std::cout << fmt::format("{} of {} views -> {}\n", done, scene.views.size(), out.string());
+    if (view.evaluation) std::cout << view.name << ": " << stereo::summary(*view.evaluation) << "\n";
+  });
+  if (result.pooled) std::cout << "all views: " << stereo::summary(*result.pooled) << "\n";
+  for (const auto& m : result.materials) std::cout << m.material << ": " << stereo::summary(m.evaluation) << "\n";
+  io::write_bytes_atomically(out / "confidence_report.json", stereo::to_json(result, config));
+  std::cout << fmt::format("{} of {} views -> {}\n", result.views.size(), scene.views.size(), out.string());
 }
 
 const RegisterCommand reg("confidence", [](CLI::App& app) {

@@ -286,4 +286,18 @@ CurveConfidence confidence_of_curve(const std::vector<float>& costs, int min_shi
   return out;
 }
 
+PixelCostCurve pixel_cost_curve(const GrayImage& left, const GrayImage& right, const FloatImage& assigned_shifts,
+                                const ShiftRange& range, int x, int y, const ConfidenceConfig& config) {
+  PixelCostCurve out;
+  out.curve = cost_curve(left, right, x, y, range, {config.window_size_px});
+  out.assigned_shift = assigned_shifts(y, x);
+  out.s1 = std::isfinite(out.assigned_shift) ? static_cast<int>(std::lround(out.assigned_shift)) : INT32_MIN;
+  if (range.contains(out.s1)) {
+    std::vector<float> costs;
+    for (const auto& p : out.curve) costs.push_back(p.cost);
+    out.confidence = confidence_of_curve(costs, range.min_shift, out.s1, config.mlm_sigma);
+  }
+  return out;
+}
+
 }  // namespace binfuse::stereo

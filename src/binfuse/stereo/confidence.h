@@ -18,6 +18,7 @@
 // blocks of rows (oneTBB); results are identical for any thread count.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "binfuse/core/image.h"
@@ -83,5 +84,17 @@ struct CurveConfidence {
 };
 CurveConfidence confidence_of_curve(const std::vector<float>& costs, int min_shift,
                                     int assigned_shift, double mlm_sigma);
+
+// One pixel's cost curve over `range` (ncc_cost.h's cost_curve, config's window) with its assigned
+// shift s1 = round(assigned_shifts(y, x)) (INT32_MIN when not finite) and, when s1 is in the range,
+// confidence_of_curve at s1 (for `binfuse confidence --cost-curve`).
+struct PixelCostCurve {
+  std::vector<CostCurvePoint> curve;
+  float assigned_shift = 0.0f;  // sub-pixel
+  int s1 = 0;
+  std::optional<CurveConfidence> confidence;  // empty when s1 is outside the range
+};
+PixelCostCurve pixel_cost_curve(const GrayImage& left, const GrayImage& right, const FloatImage& assigned_shifts,
+                                const ShiftRange& range, int x, int y, const ConfidenceConfig& config);
 
 }  // namespace binfuse::stereo
