@@ -6,13 +6,13 @@
 
 #include <filesystem>
 #include <iostream>
-#include <sstream>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/eval/detection_benchmark.h"
 #include "binfuse/eval/nbv_benchmark.h"
 #include "binfuse/io/json_util.h"
+#include "binfuse/io/number_list.h"
 #include "command.h"
 #include "fuse_config.h"
 
@@ -30,15 +30,8 @@ void run(BenchNbvArgs& a) {
   a.config.validate();
   ThreadLimit threads(a.config.threads);
   a.bench.fusion = a.config;
-  if (!a.checkpoints.empty()) {
-    a.bench.checkpoints.clear();
-    std::stringstream ss(a.checkpoints);
-    for (std::string item; std::getline(ss, item, ',');) {
-      require(!item.empty() && item.find_first_not_of("0123456789") == std::string::npos, "'" + item + "' is not a view count",
-              "--checkpoints " + a.checkpoints, "give increasing counts such as 1,2,4,8,12");
-      a.bench.checkpoints.push_back(std::stoul(item));
-    }
-  }
+  if (!a.checkpoints.empty())
+    a.bench.checkpoints = io::parse_counts(a.checkpoints, false, "--checkpoints", "give increasing counts such as 1,2,4,8,12");
   a.bench.validate();
   const auto scenes = eval::detection_scenes(a.data, {}, a.scenes);
   std::filesystem::create_directories(a.work);

@@ -9,12 +9,12 @@
 
 #include <chrono>
 #include <iostream>
-#include <sstream>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/eval/detection.h"
 #include "binfuse/io/json_util.h"
+#include "binfuse/io/number_list.h"
 #include "binfuse/pose/ppf_detector.h"
 #include "command.h"
 #include "binfuse/eval/detection_inputs.h"
@@ -40,22 +40,6 @@ struct DetectArgs {
   pose::PpfConfig config;
 };
 
-std::vector<double> parse_numbers(const std::string& s, size_t n, const std::string& flag, const std::string& fix) {
-  std::vector<double> v;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');) {
-    try {
-      size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      require(used == item.size(), "not a number: '" + item + "'", flag, fix);
-    } catch (const std::logic_error&) {
-      throw Error("not a number: '" + item + "'", flag, fix);
-    }
-  }
-  require(v.size() == n, "expected " + std::to_string(n) + " comma-separated numbers", flag, fix);
-  return v;
-}
-
 void run_detect(DetectArgs& a) {
   require(a.top >= 1, "--top must be at least 1 (got " + std::to_string(a.top) + ")", "--top",
           "ask for 1 or more hypotheses");
@@ -64,7 +48,7 @@ void run_detect(DetectArgs& a) {
   config.max_hypotheses = a.top;
   config.refine_icp = !a.no_icp;
   if (!a.crop.empty()) {
-    const auto c = parse_numbers(a.crop, 6, "--crop", "give xmin,ymin,zmin,xmax,ymax,zmax in mm (scene frame)");
+    const auto c = io::parse_numbers(a.crop, 6, "--crop", "give xmin,ymin,zmin,xmax,ymax,zmax in mm (scene frame)");
     config.crop_box = Eigen::AlignedBox3f(Eigen::Vector3f(static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2])),
                                           Eigen::Vector3f(static_cast<float>(c[3]), static_cast<float>(c[4]), static_cast<float>(c[5])));
   }
@@ -98,7 +82,7 @@ void run_detect(DetectArgs& a) {
     scene = cloud_from_ply(scene_path);
     input = scene_path.filename().string();
     if (!a.viewpoint.empty()) {
-      const auto v = parse_numbers(a.viewpoint, 3, "--viewpoint", "give x,y,z in mm (scene frame)");
+      const auto v = io::parse_numbers(a.viewpoint, 3, "--viewpoint", "give x,y,z in mm (scene frame)");
       config.viewpoint = Eigen::Vector3d(v[0], v[1], v[2]);
     }
   }

@@ -2,7 +2,6 @@
 // (SPEC §6) or, on ROBI scenes with stereo pattern pairs, with the PSDF of the paper (SPEC §7),
 // then meshes the volume with the method's surface gate (SPEC §8).
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <fmt/format.h>
 #include <iostream>
@@ -12,6 +11,7 @@
 #include "binfuse/core/parallel.h"
 #include "binfuse/fusion/scene_fusion.h"
 #include "binfuse/io/depth_sequence.h"
+#include "binfuse/io/number_list.h"
 #include "binfuse/io/ply.h"
 #include "binfuse/io/view_selection.h"
 #include "command.h"
@@ -72,23 +72,6 @@ void write_coloured(const std::filesystem::path& out, const Mesh& mesh, const st
   std::cout << fmt::format("coloured by {} over [{}, {}] -> {}\n", attribute, lo, hi, path.string());
 }
 
-// "--snapshots 10,30,88": view counts after which a mesh is written.
-std::vector<size_t> parse_snapshots(const std::string& spec) {
-  std::vector<size_t> counts;
-  size_t start = 0;
-  while (start < spec.size()) {
-    const size_t comma = std::min(spec.find(',', start), spec.size());
-    const std::string item = spec.substr(start, comma - start);
-    start = comma + 1;
-    size_t value = 0;
-    const auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), value);
-    require(ec == std::errc() && ptr == item.data() + item.size() && value > 0,
-            "'" + item + "' is not a positive view count", "--snapshots " + spec, "write counts such as 10,30,88");
-    counts.push_back(value);
-  }
-  return counts;
-}
-
 void run_fuse(const CLI::App& sub, FuseArgs& args) {
   if (!args.config_file.empty()) apply_config_file(args.config_file, sub, args.config);
   const FuseConfig& config = args.config;
@@ -118,7 +101,7 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
 
   ThreadLimit threads(config.threads);
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<size_t> snapshots = parse_snapshots(args.snapshots);
+  const std::vector<size_t> snapshots = io::parse_counts(args.snapshots, true, "--snapshots", "write counts such as 10,30,88");
   std::optional<io::RobiScene> scene;
   if (config.is_psdf()) {
     require(io::looks_like_robi_scene(args.input), "the PSDF needs a ROBI scene with stereo pattern pairs", args.input,

@@ -5,11 +5,11 @@
 
 #include <iostream>
 #include <map>
-#include <sstream>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/io/json_util.h"
+#include "binfuse/io/number_list.h"
 #include "binfuse/io/ply.h"
 #include "binfuse/nbv/scene_plan.h"
 #include "command.h"
@@ -25,29 +25,15 @@ struct NbvArgs {
   nbv::ScenePlanConfig plan;
 };
 
-Eigen::AlignedBox3d parse_roi(const std::string& spec) {
-  std::vector<double> v;
-  std::stringstream ss(spec);
-  for (std::string item; std::getline(ss, item, ',');) {
-    try {
-      size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      require(used == item.size(), "'" + item + "' is not a number", "--roi-mm " + spec, "give x0,y0,z0,x1,y1,z1 in mm");
-    } catch (const std::logic_error&) {
-      throw Error("'" + item + "' is not a number", "--roi-mm " + spec, "give x0,y0,z0,x1,y1,z1 in mm");
-    }
-  }
-  require(v.size() == 6, "the region needs 6 numbers, got " + std::to_string(v.size()), "--roi-mm " + spec,
-          "give x0,y0,z0,x1,y1,z1 in mm (world frame)");
-  return Eigen::AlignedBox3d(Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Vector3d(v[3], v[4], v[5]));
-}
-
 void run_nbv(NbvArgs& a) {
   a.config.validate();
   ThreadLimit threads(a.config.threads);
   a.plan.fusion = a.config;
   a.plan.plan.budget_views = a.budget;
-  if (!a.roi.empty()) a.plan.plan.roi_mm = parse_roi(a.roi);
+  if (!a.roi.empty()) {
+    const auto v = io::parse_numbers(a.roi, 6, "--roi-mm", "give x0,y0,z0,x1,y1,z1 in mm (world frame)");
+    a.plan.plan.roi_mm = Eigen::AlignedBox3d(Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Vector3d(v[3], v[4], v[5]));
+  }
   io::RobiReadOptions robi;
   if (!a.camera_dir.empty()) robi.camera_dir = a.camera_dir;
   const io::RobiScene scene = io::read_robi_scene(a.scene, robi);
