@@ -41,10 +41,11 @@ TEST_F(CliNewUser, UnknownSubcommandNamesTheWordAndTheClosestSubcommand) {
   r = run_binfuse("-v evl " + scene());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("did you mean 'binfuse eval'?"), std::string::npos) << r.output;
-  // A prefix of two subcommands names both.
+  // A prefix of several subcommands names them all.
   r = run_binfuse("bench");
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("did you mean 'binfuse bench-detect' or 'binfuse bench-recon'?"), std::string::npos)
+  EXPECT_NE(r.output.find("did you mean 'binfuse bench-detect', 'binfuse bench-nbv' or 'binfuse bench-recon'?"),
+            std::string::npos)
       << r.output;
   // No subcommand at all lists them; --help and a known subcommand after -v still work.
   r = run_binfuse("");
