@@ -39,6 +39,13 @@ if(BINFUSE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 add_subdirectory(fuzz)  # replay tests (with the tests) or, in the fuzz preset, the libFuzzer harnesses
+if(BINFUSE_BUILD_TESTS)
+  # `cmake --build ... --target unit_tests`: only the executables of the tests labelled unit (the
+  # sanitizer job of make test; ctest's label filter leaves out the integration tests not built).
+  get_property(unit_test_targets GLOBAL PROPERTY BINFUSE_UNIT_TEST_TARGETS)
+  add_custom_target(unit_tests)
+  add_dependencies(unit_tests ${unit_test_targets})
+endif()
 if(BINFUSE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -19,14 +19,15 @@ demo: build
 	bash scripts/demo.sh $(RELEASE)/bin/binfuse out/demo
 
 # All tests (unit, integration, realdata) on the release build, then the unit tests again under
-# AddressSanitizer + UndefinedBehaviorSanitizer (about 15 min in all on 2 cores).
+# AddressSanitizer + UndefinedBehaviorSanitizer (the asan build compiles only the unit tests and
+# what they link: target unit_tests).
 test: build
 	ctest --preset release -j $(JOBS)
 	$(MAKE) --no-print-directory sanitize
 
 sanitize:
 	cmake --preset asan
-	cmake --build --preset asan -j $(JOBS)
+	cmake --build --preset asan -j $(JOBS) --target unit_tests
 	ctest --preset asan -j $(JOBS)
 
 bench: configure

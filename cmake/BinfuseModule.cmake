@@ -37,5 +37,9 @@ function(binfuse_test_dir)
     endif()
     gtest_discover_tests(${exe} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60
                          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    # The unit tests alone are the target unit_tests (the sanitizer job builds only those).
+    if(label STREQUAL "unit")
+      set_property(GLOBAL APPEND PROPERTY BINFUSE_UNIT_TEST_TARGETS ${exe})
+    endif()
   endforeach()
 endfunction()

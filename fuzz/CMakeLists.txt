@@ -38,3 +38,6 @@ add_executable(fuzz_replay replay_main.cpp ${harnesses})
 target_include_directories(fuzz_replay PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(fuzz_replay PRIVATE ${fuzz_deps})
 binfuse_set_compiler_options(fuzz_replay)
+if(BINFUSE_BUILD_TESTS)
+  set_property(GLOBAL APPEND PROPERTY BINFUSE_UNIT_TEST_TARGETS fuzz_replay)  # its replays are unit tests
+endif()
