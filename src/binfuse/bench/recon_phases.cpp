@@ -15,6 +15,7 @@
 #include "binfuse/eval/table1.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/robi.h"
+#include "binfuse/io/task_claim.h"
 #include "binfuse/report/recon_table.h"
 #include "binfuse/report/results_report.h"
 #include "binfuse/sim/generator.h"
@@ -54,6 +55,51 @@ std::vector<std::string> run_jobs(const std::vector<BenchmarkScene>& items, int 
   return errors;
 }
 
+// Runs fn on the scenes for which done(scene) is false, each under the claim "<phase>-<scene id>" in
+// <work>/claims (io::TaskClaim; issue 16 item 4). A scene that another process holds is left to it;
+// once this process has run what it could, it waits for those scenes and runs any whose holder
+// stopped without finishing it (killed, or failed). So two processes on one work folder, shards or
+// the same run started twice, share the scenes and never write one scene at the same time.
+template <typename Done, typename Fn>
+std::vector<std::string> run_claimed(const ReconBenchmarkConfig& c, const std::string& phase,
+                                     const std::vector<BenchmarkScene>& items, Done done, Fn fn, std::ostream& log) {
+  const fs::path claims = c.work_dir / "claims";
+  std::vector<BenchmarkScene> pending;
+  for (const auto& s : items)
+    if (!done(s)) pending.push_back(s);
+  std::vector<std::string> errors;
+  bool told = false;
+  while (!pending.empty()) {
+    std::mutex mutex;
+    std::vector<size_t> held;
+    const auto failed = run_jobs(pending, c.jobs, [&](const BenchmarkScene& s) {
+      const auto claim = io::TaskClaim::try_claim(claims, phase + "-" + s.id());
+      if (!claim) {
+        std::lock_guard<std::mutex> lock(mutex);
+        held.push_back(static_cast<size_t>(&s - pending.data()));
+        return;
+      }
+      if (!done(s)) fn(s);
+    });
+    errors.insert(errors.end(), failed.begin(), failed.end());
+    if (held.empty()) break;
+    std::sort(held.begin(), held.end());
+    if (!told) {
+      const std::string who = io::claim_holder(claims, phase + "-" + pending[held.front()].id());
+      log << fmt::format("{}: waiting for {} scenes that another process is running ({}{})\n", phase, held.size(),
+                         pending[held.front()].id(), who.empty() ? "" : " by " + who)
+          << std::flush;
+      told = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    std::vector<BenchmarkScene> next;
+    for (size_t i : held)
+      if (!done(pending[i])) next.push_back(pending[i]);
+    pending = std::move(next);
+  }
+  return errors;
+}
+
 void fail_on(const std::vector<std::string>& errors, const std::string& phase) {
   if (errors.empty()) return;
   throw Error(fmt::format("{} of the scenes failed in phase {}: {}", errors.size(), phase, fmt::join(errors, "; ")),
@@ -82,13 +128,14 @@ eval::TruthConfig truth_config(const ReconBenchmarkConfig& c) {
 
 void simulate_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
   const fs::path data = c.work_dir / "data";
+  const auto scenes = benchmark_scenes(c);
+  auto done = [&](const BenchmarkScene& s) {
+    return scene_matches(s.dir(data), c, c.seed + static_cast<uint64_t>(s.number), s.bin);
+  };
   size_t reused = 0;
-  for (const auto& s : benchmark_scenes(c)) {
+  for (const auto& s : scenes) reused += done(s) ? 1u : 0u;
+  const auto errors = run_claimed(c, "simulate", scenes, done, [&](const BenchmarkScene& s) {
     const uint64_t seed = c.seed + static_cast<uint64_t>(s.number);
-    if (scene_matches(s.dir(data), c, seed, s.bin)) {
-      ++reused;
-      continue;
-    }
     sim::SimulationConfig sc;
     sc.out_dir = data;
     sc.object = s.part;
@@ -105,8 +152,9 @@ void simulate_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
                        summary.front().views, summary.front().objects,
                        summary.front().at_rest ? "" : ", pile not fully at rest", seconds_since(t0))
         << std::flush;  // a long phase: the log shows each scene as it is done
-  }
+  }, log);
   if (reused > 0) log << reused << " scenes reused from " << data.string() << "\n";
+  fail_on(errors, "simulate");
 }
 
 void train_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
@@ -123,7 +171,7 @@ void train_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
   // 1. The inlier model of the train split (stereo::train_inlier_model, the defaults of
   //    train-inlier-model); kept when a killed run already wrote it (saved atomically, so it is whole).
   const fs::path model = train_dir / "inlier_model.json";
-  if (!fs::exists(model)) {
+  if (io::TaskClaim claim = io::TaskClaim::wait_for(c.work_dir / "claims", "train-inlier-model"); !fs::exists(model)) {
     stereo::InlierTrainingConfig training;
     for (const auto& s : train) training.inputs.push_back(s.dir(data));
     log << "training the inlier model on " << train.size() << " scenes\n" << std::flush;
@@ -146,9 +194,12 @@ void train_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
   }
   const fs::path sweep_dir = train_dir / "sweep";
   fs::create_directories(sweep_dir);
-  const auto errors = run_jobs(train, c.jobs, [&](const BenchmarkScene& s) {
+  auto swept = [&](const BenchmarkScene& s) {
     const fs::path done = sweep_dir / (s.id() + ".json");
-    if (fs::exists(done) && io::read_json_file(done).contains("reference_tsdf")) return;
+    return fs::exists(done) && io::read_json_file(done).contains("reference_tsdf");
+  };
+  const auto errors = run_claimed(c, "train", train, swept, [&](const BenchmarkScene& s) {
+    const fs::path done = sweep_dir / (s.id() + ".json");
     const eval::SceneSweep r = eval::sweep_scene(io::read_robi_scene(s.dir(data)), s.id(), sweep);
     io::write_json_file(done, r.to_json(), 2);
     log << fmt::format("swept {} in {:.1f} s (observations {:.1f} s, integration into {} volumes {:.1f} s, "
@@ -156,14 +207,14 @@ void train_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
                        s.id(), r.seconds, r.observation_seconds, sweep.kappas.size() + 1, r.integrate_seconds,
                        r.points.size() + 2, r.gates_seconds)
         << std::flush;
-  });
+  }, log);
   fail_on(errors, "train");
 
   // 3. The choice on the pooled train metrics (eval::choose_gate).
-  std::vector<eval::SceneSweep> swept;
+  std::vector<eval::SceneSweep> sweeps;
   for (const auto& s : train)
-    swept.push_back(eval::SceneSweep::from_json(io::read_json_file(sweep_dir / (s.id() + ".json"))));
-  const eval::GateChoice choice = eval::choose_gate(swept);
+    sweeps.push_back(eval::SceneSweep::from_json(io::read_json_file(sweep_dir / (s.id() + ".json"))));
+  const eval::GateChoice choice = eval::choose_gate(sweeps);
   nlohmann::json params = choice.to_json();
   params["inlier_model"] = fs::absolute(model).string();
   params["train_scenes"] = nlohmann::json::array();
@@ -195,10 +246,10 @@ void test_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
   size_t kept = 0;
   for (const auto& s : mine) kept += fs::exists(work / "results" / (s.id() + ".json")) ? 1u : 0u;
   if (kept > 0) log << kept << " test scenes already evaluated (kept; delete their results/*.json to redo)\n";
-  const auto errors = run_jobs(mine, c.jobs, [&](const BenchmarkScene& s) {
-    // The per-scene JSON is written last and atomically, after the meshes: when it exists the
-    // scene is complete, and a killed run never leaves a half-written one.
-    if (fs::exists(work / "results" / (s.id() + ".json"))) return;
+  // The per-scene JSON is written last and atomically, after the meshes: when it exists the
+  // scene is complete, and a killed run never leaves a half-written one.
+  auto evaluated = [&](const BenchmarkScene& s) { return fs::exists(work / "results" / (s.id() + ".json")); };
+  const auto errors = run_claimed(c, "test", mine, evaluated, [&](const BenchmarkScene& s) {
     const io::RobiScene scene = io::read_robi_scene(s.dir(data));
     eval::SceneEvaluationConfig e_config;
     e_config.methods = fusion::all_fusion_methods();
@@ -216,7 +267,7 @@ void test_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
     j["seconds"] = seconds_since(t0);
     io::write_json_file(work / "results" / (s.id() + ".json"), j, 2);
     log << report::format_scene_table(e) << std::flush;
-  });
+  }, log);
   fail_on(errors, "test");
 }
 

@@ -9,6 +9,7 @@
 
 #include "binfuse/core/error.h"
 #include "binfuse/io/json_util.h"
+#include "binfuse/io/task_claim.h"
 
 namespace binfuse::bench {
 
@@ -29,6 +30,9 @@ nlohmann::json work_configuration(const ReconBenchmarkConfig& c) {
 void check_work_folder(const ReconBenchmarkConfig& c) {
   const std::filesystem::path path = c.work_dir / "bench.json";
   const nlohmann::json mine = work_configuration(c);
+  // Under a claim: of two processes starting at once on a new folder, one records and the other
+  // compares.
+  const io::TaskClaim claim = io::TaskClaim::wait_for(c.work_dir / "claims", "bench-json");
   if (!std::filesystem::exists(path)) {
     std::filesystem::create_directories(c.work_dir);
     io::write_json_file(path, mine, 2);

@@ -14,7 +14,8 @@ namespace binfuse::bench {
 //  "low_bins", "train_per_bin", "views", "seed"}: the contents of bench.json.
 nlohmann::json work_configuration(const ReconBenchmarkConfig& config);
 
-// Creates the work folder and writes bench.json when there is none; otherwise throws
+// Creates the work folder and writes bench.json when there is none (under the claim "bench-json",
+// io::TaskClaim, so that two processes starting at once agree); otherwise throws
 // binfuse::Error when any key but "preset" differs from (or is missing in) the recorded one.
 void check_work_folder(const ReconBenchmarkConfig& config);
 
