@@ -1,6 +1,8 @@
 #include "binfuse/io/robi.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <fstream>
 
@@ -178,16 +180,64 @@ TEST(Robi, WriterChecksSizesAndRefusesToClobber) {
     w.finish();
   }
   EXPECT_THROW(RobiWriter(tmp.path(), "Gear", 1, false), Error);
-  // overwrite replaces a ROBI scene (stale files do not survive) ...
+  // overwrite replaces a ROBI scene (stale files do not survive), but only at finish(): until
+  // then, and when the writer stops unfinished, the old scene is there whole ...
   std::ofstream(tmp / "Gear/Scene_1/Ensenso/Depth/DEPTH_stale.png") << "x";
-  RobiWriter again(tmp.path(), "Gear", 1, true);
+  auto entries = [&] {
+    size_t n = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator(tmp / "Gear")) ++n;
+    return n;
+  };
+  {
+    RobiWriter unfinished(tmp.path(), "Gear", 1, true);
+    unfinished.write_view("view_9", view_pose(0), view_pose(0), DepthImage(rig.left.height, rig.left.width, 400.0f),
+                          {}, {}, {}, {});
+    EXPECT_NE(unfinished.scene_dir(), tmp / "Gear/Scene_1");  // a staging folder beside it
+    EXPECT_EQ(entries(), 2u);
+  }
+  EXPECT_EQ(entries(), 1u);  // the staging folder is gone
+  EXPECT_TRUE(fs::exists(tmp / "Gear/Scene_1/Ensenso/Depth/DEPTH_stale.png"));
+  EXPECT_FALSE(fs::exists(tmp / "Gear/Scene_1/Ensenso/Depth/DEPTH_view_9.png"));
+  {
+    RobiWriter again(tmp.path(), "Gear", 1, true);
+    again.write_view("view_1", view_pose(0), view_pose(0), DepthImage(rig.left.height, rig.left.width, 400.0f), {},
+                     {}, {}, {});
+    EXPECT_TRUE(fs::exists(tmp / "Gear/Scene_1/Ensenso/Depth/DEPTH_stale.png"));
+    again.finish();
+    EXPECT_EQ(again.scene_dir(), tmp / "Gear/Scene_1");
+  }
   EXPECT_FALSE(fs::exists(tmp / "Gear/Scene_1/Ensenso/Depth/DEPTH_stale.png"));
+  EXPECT_TRUE(fs::exists(tmp / "Gear/Scene_1/Ensenso/Depth/DEPTH_view_1.png"));
+  EXPECT_EQ(entries(), 1u);  // nothing set aside is left
   // ... but never an unrelated folder.
   fs::create_directories(tmp / "Gear/Scene_2");
   std::ofstream(tmp / "Gear/Scene_2/precious.txt") << "keep";
   EXPECT_THROW(RobiWriter(tmp.path(), "Gear", 2, true), Error);
   EXPECT_TRUE(fs::exists(tmp / "Gear/Scene_2/precious.txt"));
   EXPECT_THROW(RobiWriter(tmp.path(), "a/b", 1, false), Error);
+}
+
+TEST(Robi, TheNextWriterCleansUpAfterAKilledOneAndPutsBackASceneItHadSetAside) {
+  test::TempDir tmp;
+  const StereoRig rig = small_rig();
+  {
+    RobiWriter w(tmp.path(), "Gear", 1, false);
+    w.write_view("view_0", view_pose(0), view_pose(0), DepthImage(rig.left.height, rig.left.width, 400.0f), {}, {}, {},
+                 {});
+    w.finish();
+  }
+  // A pid that no longer runs: a child that has exited.
+  const pid_t dead = ::fork();
+  if (dead == 0) ::_exit(0);
+  ::waitpid(dead, nullptr, 0);
+  // Killed between finish()'s two renames: the old scene set aside, no Scene_1, a staging folder.
+  fs::rename(tmp / "Gear/Scene_1", tmp / ("Gear/.Scene_1.old-" + std::to_string(dead)));
+  fs::create_directories(tmp / ("Gear/.Scene_1.partial-" + std::to_string(dead)) / "Ensenso");
+  RobiWriter next(tmp.path(), "Gear", 1, true);
+  EXPECT_TRUE(fs::exists(tmp / "Gear/Scene_1/Ensenso/Depth/DEPTH_view_0.png"));  // put back
+  EXPECT_FALSE(fs::exists(tmp / ("Gear/.Scene_1.old-" + std::to_string(dead))));
+  EXPECT_FALSE(fs::exists(tmp / ("Gear/.Scene_1.partial-" + std::to_string(dead))));
+  EXPECT_EQ(read_robi_scene(tmp / "Gear/Scene_1").views.size(), 1u);
 }
 
 TEST(Robi, BuiltInRigIsUsedAndScaledWhenThereAreNoCameraFiles) {

@@ -1,6 +1,10 @@
 #include "binfuse/io/robi.h"
 
+#include <signal.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <cerrno>
 
 #include <algorithm>
 #include <fstream>
@@ -360,6 +364,45 @@ RobiScene read_robi_scene(const fs::path& scene_dir_in, const RobiReadOptions& o
 
 // ---------------------------------------------------------------- writing
 
+namespace {
+
+// "<prefix><pid>" -> pid, or 0 when the name does not have that form.
+pid_t pid_suffix(const std::string& name, const std::string& prefix) {
+  if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) return 0;
+  const std::string digits = name.substr(prefix.size());
+  if (digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9) return 0;
+  return static_cast<pid_t>(std::stol(digits));
+}
+
+bool process_gone(pid_t pid) { return pid != ::getpid() && ::kill(pid, 0) == -1 && errno == ESRCH; }
+
+// What killed writers of <parent>/<scene> left: staging folders are removed; a scene set aside by
+// finish() but not replaced (killed between its renames) is put back, or removed when the scene
+// folder is there again.
+void recover_killed_writers(const fs::path& parent, const std::string& scene) {
+  std::error_code ec;
+  if (!fs::is_directory(parent, ec)) return;
+  std::vector<fs::path> staging, old;
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string name = e.path().filename().string();
+    if (const pid_t pid = pid_suffix(name, "." + scene + ".partial-"); pid > 0 && process_gone(pid))
+      staging.push_back(e.path());
+    if (const pid_t pid = pid_suffix(name, "." + scene + ".old-"); pid > 0 && process_gone(pid))
+      old.push_back(e.path());
+  }
+  for (const auto& p : staging) fs::remove_all(p, ec);
+  for (const auto& p : old) {
+    if (!fs::exists(parent / scene)) {
+      fs::rename(p, parent / scene, ec);
+      spdlog::warn("put back {} (a killed run had set it aside to replace it)", (parent / scene).string());
+    } else {
+      fs::remove_all(p, ec);
+    }
+  }
+}
+
+}  // namespace
+
 RobiWriter::RobiWriter(fs::path dataset_root, std::string object_name, int scene_number,
                        bool overwrite)
     : root_(std::move(dataset_root)), object_name_(std::move(object_name)) {
@@ -367,26 +410,33 @@ RobiWriter::RobiWriter(fs::path dataset_root, std::string object_name, int scene
           "object name must be a plain folder name", object_name_, "for example Zigzag");
   require(scene_number >= 0, "scene number must not be negative", std::to_string(scene_number),
           "use 1, 2, ...");
-  scene_dir_ = root_ / object_name_ / ("Scene_" + std::to_string(scene_number));
+  const std::string scene = "Scene_" + std::to_string(scene_number);
+  final_dir_ = root_ / object_name_ / scene;
+  recover_killed_writers(root_ / object_name_, scene);
   std::error_code ec;
-  if (fs::exists(scene_dir_)) {
-    const bool empty = fs::is_directory(scene_dir_) && fs::is_empty(scene_dir_);
+  if (fs::exists(final_dir_)) {
+    const bool empty = fs::is_directory(final_dir_) && fs::is_empty(final_dir_);
     if (!empty) {
-      require(overwrite, "scene folder already exists", scene_dir_.string(),
+      require(overwrite, "scene folder already exists", final_dir_.string(),
               "pass overwrite (--overwrite) or choose another scene number");
-      require(looks_like_robi_scene(scene_dir_) || fs::exists(scene_dir_ / kEnsenso),
-              "refusing to overwrite a folder that is not a ROBI scene", scene_dir_.string(),
+      require(looks_like_robi_scene(final_dir_) || fs::exists(final_dir_ / kEnsenso),
+              "refusing to overwrite a folder that is not a ROBI scene", final_dir_.string(),
               "remove it yourself or choose another scene number");
-      fs::remove_all(scene_dir_, ec);
-      require(!ec, "cannot remove the old scene folder: " + ec.message(), scene_dir_.string(),
-              "check permissions");
     }
   }
+  scene_dir_ = root_ / object_name_ / ("." + scene + ".partial-" + std::to_string(::getpid()));
+  fs::remove_all(scene_dir_, ec);  // this process's own leftover (a writer of the same scene before)
   for (const char* sub : {"Depth", "StereoPattern", "Stereo"}) {
     fs::create_directories(scene_dir_ / kEnsenso / sub, ec);
     require(!ec, "cannot create folder: " + ec.message(), (scene_dir_ / kEnsenso / sub).string(),
             "check the path and its permissions");
   }
+}
+
+RobiWriter::~RobiWriter() {
+  if (finished_) return;
+  std::error_code ec;
+  fs::remove_all(scene_dir_, ec);
 }
 
 fs::path RobiWriter::scene_dir() const { return scene_dir_; }
@@ -461,6 +511,27 @@ void RobiWriter::finish() {
   std::string text;
   for (const std::string& v : views_) text += v + "\n";
   write_bytes_atomically(scene_dir_ / kEnsenso / "list.txt", text);
+  // Publish: the old scene aside, the new one in, the old one removed. A kill between the renames
+  // leaves the old scene under .Scene_<n>.old-<pid>, which the next writer puts back.
+  std::error_code ec;
+  const fs::path aside = final_dir_.parent_path() /
+                         ("." + final_dir_.filename().string() + ".old-" + std::to_string(::getpid()));
+  if (fs::exists(final_dir_)) {
+    fs::remove_all(aside, ec);
+    fs::rename(final_dir_, aside, ec);
+    require(!ec, "cannot move the old scene aside: " + ec.message(), final_dir_.string(),
+            "check the folder's permissions; the new scene is in " + scene_dir_.string());
+  }
+  fs::rename(scene_dir_, final_dir_, ec);
+  if (ec) {
+    std::error_code undo;
+    if (fs::exists(aside)) fs::rename(aside, final_dir_, undo);
+    throw Error("cannot move the new scene into place: " + ec.message(), final_dir_.string(),
+                "check the folder's permissions and free space");
+  }
+  fs::remove_all(aside, ec);
+  scene_dir_ = final_dir_;
+  finished_ = true;
 }
 
 }  // namespace binfuse::io

@@ -80,9 +80,14 @@ StereoRig read_rig_from_camera_dir(const std::filesystem::path& dir);
 
 // A writer for the simulator: creates the layout; each write_* call writes one file atomically.
 // With overwrite = false an existing non-empty scene folder is an Error; with overwrite = true an
-// existing scene folder is removed first, but only when it looks like a ROBI scene or is empty
-// (an unrelated folder is never deleted). list.txt is written last (finish()), so an interrupted
-// run leaves a folder that looks_like_robi_scene() rejects.
+// existing scene folder may be replaced, but only when it looks like a ROBI scene or is empty (an
+// unrelated folder is never deleted). The scene is written into a staging folder beside it,
+// <object>/.Scene_<n>.partial-<pid>, and finish() publishes it: list.txt, then two renames (the
+// old scene aside to .Scene_<n>.old-<pid>, the new one in) and the old one removed. So the folder
+// Scene_<n> is always the old scene or the new one, complete (issue 16 item 2): a writer that
+// throws or is destroyed unfinished removes its staging folder, and the next writer of the scene
+// removes what a killed process left (its staging folder; an old scene set aside but not yet
+// replaced is put back).
 class RobiWriter {
  public:
   RobiWriter(std::filesystem::path dataset_root, std::string object_name, int scene_number,
@@ -96,13 +101,19 @@ class RobiWriter {
                   const GrayImage& stereo_l, const GrayImage& stereo_r);
   void write_gt_depth(const std::string& name, const Pose& T_world_left, const DepthImage& depth_mm);
   void write_objects(const std::map<std::string, Pose>&);                   // GT_world2obj.json
-  void finish();  // writes list.txt (views in write order)
+  ~RobiWriter();  // unfinished: removes the staging folder (the old scene stays)
+  RobiWriter(const RobiWriter&) = delete;
+  RobiWriter& operator=(const RobiWriter&) = delete;
+  void finish();  // writes list.txt (views in write order), then publishes the scene (above)
+  // Where the scene's files go: the staging folder until finish(), Scene_<n> after it.
   std::filesystem::path scene_dir() const;
 
  private:
   std::filesystem::path root_;
   std::string object_name_;
-  std::filesystem::path scene_dir_;
+  std::filesystem::path final_dir_;
+  std::filesystem::path scene_dir_;  // staging, then final_dir_
+  bool finished_ = false;
   std::optional<StereoRig> rig_;
   std::vector<std::string> views_;
 };

@@ -106,14 +106,12 @@ SceneSummary simulate_scene(const SimulationConfig& c, const PartModel& part, in
       {"pose_noise", c.pose_noise},
       {"mask_encoding", "MASK png: k = Object_k, 0 = bin / table / nothing"},
       {"material_encoding", "MATERIAL png: 0 = nothing, 1 + index into materials"}};
+  write_sim_json(writer.scene_dir(), "scene.json", scene_json);
   write_sim_json(writer.scene_dir(), "visibility.json", visibility);
   SceneSummary s;
   s.realism = realism.to_json();
   write_sim_json(writer.scene_dir(), "realism.json", s.realism);
-  writer.finish();
-  // Sim/scene.json last (atomically): a scene killed mid-simulation has none, so a resumed
-  // benchmark (bench::simulate_benchmark) simulates it again instead of reading half a scene.
-  write_sim_json(writer.scene_dir(), "scene.json", scene_json);
+  writer.finish();  // publishes the scene folder whole (io::RobiWriter): a killed run leaves the old one
 
   s.scene = scene_number;
   s.scene_dir = writer.scene_dir();
