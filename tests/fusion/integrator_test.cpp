@@ -260,6 +260,13 @@ void check_touched_blocks(const DepthImage& depth, const Camera& camera, const P
   EXPECT_EQ(valid, segments.size());
   const std::set<uint64_t> reference = reference_traversal(segments);
   EXPECT_EQ(std::vector<uint64_t>(reference.begin(), reference.end()), found);
+  // integrate() hands the same keys to its caller (IntegrationStats::touched_block_keys).
+  if (block_mm == 8.0) {
+    SparseGrid<TsdfVoxel> grid(GridConfig{1.0, 8});
+    const IntegrationStats stats = integrate(grid, depth, camera, pose, config, TsdfPolicy{});
+    EXPECT_EQ(stats.touched_block_keys, found);
+    EXPECT_EQ(stats.touched_blocks, found.size());
+  }
 
   std::set<uint64_t> surely, possibly;
   const double eps = 1e-9;

@@ -55,6 +55,9 @@ struct IntegrationStats {
   size_t allocated_blocks = 0;   // of those, newly allocated
   size_t updated_voxels = 0;     // voxels whose policy update ran
   bool skipped_over_budget = false;  // GridConfig::skip_views_over_budget left this view out
+  // The keys (pack_block_index) of those blocks, sorted: what a caller that keeps a summary per
+  // block (nbv::UtilityGrid::refresh) must look at again, without tracing the rays a second time.
+  std::vector<uint64_t> touched_block_keys;
 };
 
 namespace detail {
@@ -100,7 +103,7 @@ IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const Depth
   IntegrationStats stats;
   const int bs = grid.block_size();
   const float vs = grid.voxel_size();
-  const std::vector<uint64_t> keys = detail::touched_block_keys(
+  std::vector<uint64_t> keys = detail::touched_block_keys(
       depth_mm, camera, T_world_camera, config, static_cast<double>(vs) * bs, stats.valid_pixels);
   stats.touched_blocks = keys.size();
   if (grid.config().max_memory_mb > 0.0 && !detail::within_budget(grid, keys)) {
@@ -189,6 +192,7 @@ IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const Depth
     }
   });
   for (size_t c : updated) stats.updated_voxels += c;
+  stats.touched_block_keys = std::move(keys);
   return stats;
 }
 

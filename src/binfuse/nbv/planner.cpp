@@ -67,12 +67,10 @@ Plan plan_views(ViewSource& source, PlanVolume volume, const MatchModel& model, 
   auto fuse = [&](size_t view, PlanStep& step) {
     const auto t = std::chrono::steady_clock::now();
     const fusion::PsdfPolicy policy(volume.psdf, obs.sigma_mm, obs.inlier_probability);
-    fusion::integrate(volume.grid, obs.depth_mm, obs.camera, obs.T_world_camera, volume.integration, policy);
+    const fusion::IntegrationStats stats =
+        fusion::integrate(volume.grid, obs.depth_mm, obs.camera, obs.T_world_camera, volume.integration, policy);
     ugrid.carve(obs.depth_mm, obs.camera, obs.T_world_camera, obs.sigma_mm);
-    size_t valid = 0;
-    const auto keys = fusion::detail::touched_block_keys(obs.depth_mm, obs.camera, obs.T_world_camera, volume.integration,
-                                                         static_cast<double>(volume.grid.voxel_size()) * volume.grid.block_size(), valid);
-    ugrid.refresh(volume.grid, keys);
+    ugrid.refresh(volume.grid, stats.touched_block_keys);
     const double after = ugrid.uncertainty_bits();
     step.view = view;
     step.name = source.name(view);
