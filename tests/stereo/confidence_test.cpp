@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <sstream>
 #include <vector>
 
 #include "binfuse/core/error.h"
@@ -310,6 +311,37 @@ TEST(Confidence, BadInputIsAClearError) {
   config.window_size_px = 7;
   config.mlm_sigma = 0.0;
   EXPECT_THROW(compute_confidence(a, a, FloatImage(20, 30, 1.0f), {0, 4}, config), Error);
+}
+
+// F9 (docs/reliability.md): the fix texts quote the real defaults, not a number written beside them.
+TEST(Confidence, ValidationFixTextsQuoteTheDefaults) {
+  const ConfidenceConfig defaults;
+  auto fix_of = [](const ConfidenceConfig& c) {
+    try {
+      validate(c);
+    } catch (const Error& e) {
+      return e.fix();
+    }
+    return std::string("(no error)");
+  };
+  ConfidenceConfig c;
+  c.mlm_sigma = 0.0;
+  std::ostringstream sigma;
+  sigma << "e.g. " << defaults.mlm_sigma << " (the default)";
+  EXPECT_NE(fix_of(c).find(sigma.str()), std::string::npos) << fix_of(c);
+  c = ConfidenceConfig{};
+  c.shift_margin_px = -5;
+  EXPECT_NE(fix_of(c).find("e.g. " + std::to_string(defaults.shift_margin_px) + " (the default)"), std::string::npos)
+      << fix_of(c);
+  c = ConfidenceConfig{};
+  c.window_size_px = 6;
+  try {
+    compute_confidence(random_image(30, 20, 1), random_image(30, 20, 1), FloatImage(20, 30, 1.0f), {0, 4}, c);
+    ADD_FAILURE() << "window 6 was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(e.fix().find("such as " + std::to_string(defaults.window_size_px) + " (the default)"), std::string::npos)
+        << e.fix();
+  }
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "binfuse/stereo/confidence.h"
 
+#include <fmt/format.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -71,13 +72,16 @@ void update_row(const float* __restrict costs, float* __restrict prev, float* __
 }  // namespace
 
 void validate(const ConfidenceConfig& config) {
+  // The fix texts quote the defaults from the struct itself, so they cannot drift from it (F9).
+  const ConfidenceConfig defaults;
   require(std::isfinite(config.mlm_sigma) && config.mlm_sigma >= 0.01 && config.mlm_sigma <= 100.0,
           "MLM sigma " + std::to_string(config.mlm_sigma) + " is outside 0.01..100", "mlm_sigma",
-          "use a sigma in cost units, e.g. 0.3 (the default)");
+          fmt::format("use a sigma in cost units, e.g. {} (the default)", defaults.mlm_sigma));
   require(config.shift_margin_px >= 0 && config.shift_margin_px <= 1024,
-          "shift margin must be in 0..1024 px", "shift_margin_px", "use e.g. 16 (the default)");
+          "shift margin must be in 0..1024 px", "shift_margin_px",
+          fmt::format("use e.g. {} (the default)", defaults.shift_margin_px));
   require(config.tile_range_width_px >= 0, "tile range width must be >= 0 px (0 = the view's range)",
-          "tile_range_width_px", "use 0 (exact, the default) or e.g. 64");
+          "tile_range_width_px", fmt::format("use {} (exact, the default) or e.g. 64", defaults.tile_range_width_px));
 }
 
 FloatImage shifts_from_depth(const DepthImage& depth_mm, const StereoRig& rig) {

@@ -68,7 +68,7 @@ void validate_ncc_inputs(const GrayImage& left, const GrayImage& right, const Sh
   const int w = config.window_size_px;
   require(w % 2 == 1 && w >= 3 && w <= 101,
           "window size " + std::to_string(w) + " px is not an odd number in 3..101",
-          "window_size_px", "use an odd window such as 7 (the default)");
+          "window_size_px", "use an odd window such as " + std::to_string(NccConfig{}.window_size_px) + " (the default)");
   require(w <= left.cols && w <= left.rows,
           "window size " + std::to_string(w) + " px is larger than the image (" +
               std::to_string(left.cols) + "x" + std::to_string(left.rows) + ")",
