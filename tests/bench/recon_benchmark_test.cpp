@@ -175,5 +175,19 @@ TEST(ReconWorkFolder, ANewFolderRecordsTheConfiguration) {
   }
 }
 
+TEST(ReconWorkFolder, PhaseSecondsAddUpOverResumedRuns) {
+  test::TempDir tmp;
+  ReconBenchmarkConfig c;
+  c.work_dir = tmp / "work";
+  record_phase_seconds(c, "simulate", 1.5);
+  record_phase_seconds(c, "test", 10.0);
+  record_phase_seconds(c, "simulate", 2.25);  // resumed after a kill
+  const nlohmann::json j = io::read_json_file(tmp / "work" / "phase_seconds.json");
+  EXPECT_DOUBLE_EQ(j["simulate"]["seconds"].get<double>(), 3.75);
+  EXPECT_EQ(j["simulate"]["runs"], 2);
+  EXPECT_DOUBLE_EQ(j["test"]["seconds"].get<double>(), 10.0);
+  EXPECT_FALSE(j.contains("train"));
+}
+
 }  // namespace
 }  // namespace binfuse::bench

@@ -116,6 +116,13 @@ TEST(CliBenchRecon, TinyBenchmarkRunsEndToEnd) {
   EXPECT_EQ(io::read_file_bytes(dir.path() / "work" / "train" / "inlier_model.json", "model"),
             stereo::train_inlier_model(training).model.to_json());
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "docs" / "results.md"));
+  // The run time of every phase, as the phases measured it.
+  const std::string md = io::read_file_bytes(dir.path() / "docs" / "results.md", "results.md");
+  EXPECT_NE(md.find("## Run time per phase"), std::string::npos);
+  for (const std::string phase : {"simulate", "train", "test"}) {
+    EXPECT_NE(md.find("| " + phase + " | 1 | "), std::string::npos) << phase;
+    EXPECT_GT(j["recon_phase_seconds"][phase]["seconds"].get<double>(), 0.0) << phase;
+  }
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "docs" / "img" / "results_convergence_full.png"));
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "work" / "fused" / "Gear" / "Scene_2" / "psdf.ply"));
   // A second run reuses the data set, and report alone re-merges.

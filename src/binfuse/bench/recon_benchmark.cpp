@@ -122,7 +122,9 @@ void run_recon_benchmark(const ReconBenchmarkConfig& c, const std::vector<ReconP
         break;
       }
     }
-    log << fmt::format("== {} done in {:.1f} s\n", to_string(phase), seconds_since(t));
+    const double seconds = seconds_since(t);
+    if (phase != ReconPhase::report) record_phase_seconds(c, to_string(phase), seconds);
+    log << fmt::format("== {} done in {:.1f} s\n", to_string(phase), seconds);
   }
   log << fmt::format("bench-recon: {:.1f} s in all\n", seconds_since(t0));
 }

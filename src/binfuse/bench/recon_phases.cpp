@@ -304,6 +304,7 @@ std::vector<std::string> report_benchmark(const ReconBenchmarkConfig& c) {
                 {"convergence_every", c.convergence_every_views},
                 {"truth_sample_spacing_mm", truth_config(c).sample_spacing_mm},
                 {"fusion", c.fusion_settings}};
+  if (fs::exists(work / "phase_seconds.json")) r.phase_seconds = io::read_json_file(work / "phase_seconds.json");
   r.commit = c.commit.empty() ? report::current_commit() : c.commit;
   // Table 2 (bench-detect on the same data and fused meshes), when it has been run.
   const auto table2 = work / "detect" / "table2.json";

@@ -51,4 +51,13 @@ void check_work_folder(const ReconBenchmarkConfig& c) {
           "use another --work folder for this configuration, or delete " + c.work_dir.string() + " to start over");
 }
 
+void record_phase_seconds(const ReconBenchmarkConfig& c, const std::string& phase, double seconds) {
+  const std::filesystem::path path = c.work_dir / "phase_seconds.json";
+  const io::TaskClaim claim = io::TaskClaim::wait_for(c.work_dir / "claims", "phase-seconds");
+  nlohmann::json j = std::filesystem::exists(path) ? io::read_json_file(path) : nlohmann::json::object();
+  const nlohmann::json before = j.contains(phase) && j[phase].is_object() ? j[phase] : nlohmann::json::object();
+  j[phase] = {{"seconds", before.value("seconds", 0.0) + seconds}, {"runs", before.value("runs", 0) + 1}};
+  io::write_json_file(path, j, 2);
+}
+
 }  // namespace binfuse::bench

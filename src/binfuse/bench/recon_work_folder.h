@@ -19,4 +19,9 @@ nlohmann::json work_configuration(const ReconBenchmarkConfig& config);
 // binfuse::Error when any key but "preset" differs from (or is missing in) the recorded one.
 void check_work_folder(const ReconBenchmarkConfig& config);
 
+// Adds `seconds` to the phase's total in <work>/phase_seconds.json ({"<phase>": {"seconds": total,
+// "runs": n}}; a resumed phase adds the time of each run), under the claim "phase-seconds". The
+// report shows the totals as the run time of every phase.
+void record_phase_seconds(const ReconBenchmarkConfig& config, const std::string& phase, double seconds);
+
 }  // namespace binfuse::bench

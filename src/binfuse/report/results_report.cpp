@@ -204,6 +204,7 @@ void write_recon_report(const std::filesystem::path& out, const ReconReport& r) 
   j["recon_commit"] = r.commit;
   j["recon_scenes"] = r.scenes;
   j["recon_missing"] = r.missing;
+  if (r.phase_seconds.is_object()) j["recon_phase_seconds"] = r.phase_seconds;
   if (r.detection.is_object() && r.detection.contains("table2")) {
     j["table2"] = r.detection["table2"];
     j["detection"] = r.detection;
@@ -254,6 +255,22 @@ void write_results_markdown(const std::filesystem::path& out) {
     md += "## Table 2: detection rate (%) with point pair features\n\n";
     if (j.contains("table2_note")) md += j["table2_note"].get<std::string>() + "\n\n";
     md += table2_markdown(j["table2"]) + "\n";
+  }
+  if (j.contains("recon_phase_seconds") || (j.contains("detection") && j["detection"].contains("run_seconds"))) {
+    md += "## Run time per phase\n\nWall time of each phase as the programs measured it (a phase resumed after a kill "
+          "adds the time of each run).\n\n| phase | runs | seconds | hours |\n|---|---|---|---|\n";
+    double total = 0.0;
+    auto row = [&](const std::string& phase, double seconds, int runs) {
+      md += fmt::format("| {} | {} | {:.0f} | {:.2f} |\n", phase, runs, seconds, seconds / 3600.0);
+      total += seconds;
+    };
+    const auto phases = j.value("recon_phase_seconds", nlohmann::json::object());
+    for (const char* phase : {"simulate", "train", "test"})
+      if (phases.contains(phase))
+        row(phase, phases[phase].value("seconds", 0.0), phases[phase].value("runs", 0));
+    if (j.contains("detection") && j["detection"].contains("run_seconds"))
+      row("detect (bench-detect)", j["detection"]["run_seconds"].get<double>(), 1);
+    md += fmt::format("| **total** | | {:.0f} | {:.2f} |\n\n", total, total / 3600.0);
   }
   if (j.contains("recon_scenes")) {
     md += "## Per scene (mean distance mm / outliers % / completeness %)\n\n" + scenes_markdown(j["recon_scenes"]) + "\n";

@@ -14,6 +14,7 @@ struct ReconReport {
   nlohmann::json detection;  // bench-detect's JSON (its "table2" and the rest), or null
   std::vector<nlohmann::json> scenes;
   std::vector<std::string> missing;  // test scenes without results
+  nlohmann::json phase_seconds;      // <work>/phase_seconds.json (bench::record_phase_seconds), or null
   std::string commit;
 };
 
