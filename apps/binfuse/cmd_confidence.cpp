@@ -67,6 +67,10 @@ void print_cost_curve(const GrayImage& left, const GrayImage& right, const Float
   }
 }
 
+// Validate everything, then compute everything, then write (docs/reliability.md F1): every option
+// combination and output path is checked before any input is read, every input (the model and the
+// ground truth included) is read and every result (probability map, evaluation, figure) computed
+// before the first output is written, so an error never leaves an existing --out replaced.
 void run_pair(ConfidenceArgs& a) {
   require(!a.left.empty() && !a.right.empty(), "a pair needs --left and --right", "binfuse confidence",
           "give --left L.bmp --right R.bmp, or a ROBI scene folder");
@@ -76,13 +80,26 @@ void run_pair(ConfidenceArgs& a) {
   require((a.min_opt->count() > 0) == (a.max_opt->count() > 0), "give both --min-shift and --max-shift or neither",
           "--min-shift/--max-shift", "e.g. --min-shift 0 --max-shift 63");
   require(!a.out.empty(), "no output file given", "--out", "give --out conf.tiff");
+  require(a.model.empty() || !a.out_probability.empty(), "--model needs --out-probability", "--out-probability",
+          "give --out-probability pi.tiff");
+  require(a.out_probability.empty() || !a.model.empty(), "--out-probability needs --model", "--model",
+          "give --model builtin (the shipped model) or --model inlier_model.json");
+  require(a.report.empty() || !a.gt_depth.empty() || !a.gt_disparity.empty(), "--report needs ground truth",
+          "--report", "give --gt-disparity or --gt-depth");
+  require(!a.match_sgbm || a.min_opt->count() > 0, "--match-sgbm needs the search range", "--min-shift/--max-shift",
+          "e.g. --min-shift 0 --max-shift 63 for Middlebury 2003");
+  require((a.depth.empty() && a.gt_depth.empty()) || !a.camera.empty(),
+          "a depth map needs the camera (focal length, baseline, principal points)", "--camera",
+          "give --camera <folder with Ensenso_*.yml> or --camera left.yml");
+  io::check_output_file(a.out, "--out", {".tif", ".tiff"});
+  if (!a.out_probability.empty()) io::check_output_file(a.out_probability, "--out-probability", {".tif", ".tiff"});
+  if (!a.report.empty()) io::check_output_file(a.report, "--report");
+  if (!a.figure.empty()) io::check_output_file(a.figure, "--figure", {".png"});
+
+  // Read every input.
   const GrayImage left = io::read_gray_image(a.left), right = io::read_gray_image(a.right);
   std::optional<StereoRig> rig;
-  if (!a.depth.empty() || !a.gt_depth.empty()) {
-    require(!a.camera.empty(), "a depth map needs the camera (focal length, baseline, principal points)", "--camera",
-            "give --camera <folder with Ensenso_*.yml> or --camera left.yml");
-    rig = io::read_rig(a.camera, a.right_camera);
-  }
+  if (!a.camera.empty() && (!a.depth.empty() || !a.gt_depth.empty())) rig = io::read_rig(a.camera, a.right_camera);
   FloatImage shifts;
   std::optional<stereo::ShiftRange> range;
   if (a.min_opt->count() > 0) range = stereo::ShiftRange{a.min_shift, a.max_shift};
@@ -95,29 +112,13 @@ void run_pair(ConfidenceArgs& a) {
             a.disparity, "pass the disparity map of this left image");
     shifts = stereo::shifts_from_disparity(d, a.disparity_scale, a.shift_sign);
   } else {
-    require(range.has_value(), "--match-sgbm needs the search range", "--min-shift/--max-shift",
-            "e.g. --min-shift 0 --max-shift 63 for Middlebury 2003");
     shifts = stereo::sgbm_shifts(left, right, *range);
   }
   if (!range) range = stereo::shift_range_of(shifts, a.config.shift_margin_px);
   require(!range->empty(), "the depth/disparity map has no valid pixel, so the shift range is empty",
           a.depth.empty() ? a.disparity : a.depth, "check the file, or give --min-shift and --max-shift");
-  if (!a.cost_curve.empty()) print_cost_curve(left, right, shifts, *range, a.cost_curve, a.config);
-
-  ThreadLimit threads(a.threads);
-  a.config.left_right_baseline = !a.report.empty();
-  const auto maps = stereo::compute_confidence(left, right, shifts, *range, a.config);
-  if (maps.pixels_outside_range > 0)
-    spdlog::warn("{} of {} pixels have their assigned shift outside [{}, {}]: confidence NaN",
-                 maps.pixels_outside_range, maps.pixels_with_shift, range->min_shift, range->max_shift);
-  io::write_float_tiff(a.out, maps.confidence);
-  std::cout << fmt::format("confidence of {} pixels over shifts [{}, {}] -> {}\n", maps.pixels_with_shift,
-                           range->min_shift, range->max_shift, a.out);
-  if (!a.model.empty()) {
-    require(!a.out_probability.empty(), "--model needs --out-probability", "--out-probability",
-            "give --out-probability pi.tiff");
-    io::write_float_tiff(a.out_probability, load_model(a.model).probability_map(maps.confidence));
-  }
+  std::optional<stereo::InlierModel> model;
+  if (!a.model.empty()) model = load_model(a.model);
   FloatImage truth;
   if (!a.gt_depth.empty()) truth = stereo::shifts_from_depth(io::read_depth_any(a.gt_depth, rig->depth_unit_mm), *rig);
   if (!a.gt_disparity.empty()) {
@@ -126,16 +127,34 @@ void run_pair(ConfidenceArgs& a) {
             "pass the ground truth of this left image");
     truth = stereo::shifts_from_disparity(d, a.disparity_scale, a.shift_sign);
   }
-  if (!a.report.empty()) {
-    require(!truth.empty(), "--report needs ground truth", "--report", "give --gt-disparity or --gt-depth");
-    const auto e = stereo::evaluate_confidence_maps(maps, shifts, truth, {});
-    io::write_bytes_atomically(a.report, e.to_json());
-    std::cout << stereo::summary(e) << " -> " << a.report << "\n";
-  }
+  if (!a.cost_curve.empty()) print_cost_curve(left, right, shifts, *range, a.cost_curve, a.config);
+
+  // Compute every result.
+  ThreadLimit threads(a.threads);
+  a.config.left_right_baseline = !a.report.empty();
+  const auto maps = stereo::compute_confidence(left, right, shifts, *range, a.config);
+  if (maps.pixels_outside_range > 0)
+    spdlog::warn("{} of {} pixels have their assigned shift outside [{}, {}]: confidence NaN",
+                 maps.pixels_outside_range, maps.pixels_with_shift, range->min_shift, range->max_shift);
+  const FloatImage probability = model ? model->probability_map(maps.confidence) : FloatImage();
+  std::optional<stereo::ConfidenceEvaluation> evaluation;
+  if (!a.report.empty()) evaluation = stereo::evaluate_confidence_maps(maps, shifts, truth, {});
+  cv::Mat figure;
   if (!a.figure.empty()) {
     const FloatImage error = truth.empty() ? FloatImage() : stereo::shift_error(shifts, truth);
-    io::write_png(a.figure, stereo::render_confidence_figure(shifts, maps.confidence, error));
+    figure = stereo::render_confidence_figure(shifts, maps.confidence, error);
   }
+
+  // Write.
+  io::write_float_tiff(a.out, maps.confidence);
+  std::cout << fmt::format("confidence of {} pixels over shifts [{}, {}] -> {}\n", maps.pixels_with_shift,
+                           range->min_shift, range->max_shift, a.out);
+  if (model) io::write_float_tiff(a.out_probability, probability);
+  if (evaluation) {
+    io::write_bytes_atomically(a.report, evaluation->to_json());
+    std::cout << stereo::summary(*evaluation) << " -> " << a.report << "\n";
+  }
+  if (!a.figure.empty()) io::write_png(a.figure, figure);
 }
 
 void run_scene(ConfidenceArgs& a) {

@@ -93,6 +93,41 @@ TEST_F(ConfidenceCli, BadInputExitsWithStatus2AndSaysWhy) {
   EXPECT_NE(r.output.find("--camera"), std::string::npos) << r.output;
 }
 
+// F1 (docs/reliability.md): pair mode checks every option and output path, reads every input and
+// computes every result before it writes the first file, so an error leaves an existing --out as it
+// was (it used to be replaced before --model, --report, the ground truth or --figure were looked at).
+TEST_F(ConfidenceCli, AnErrorLeavesAnExistingOutputAsItWas) {
+  const std::string good = pair() + " --disparity " + path("D.png") + " --disparity-scale 0.25 --out " + path("old.tiff");
+  std::ofstream(path("file")) << "a file, not a folder";
+  std::ofstream(path("truncated.json")) << "{\"kind\": ";
+  auto content = [](const std::string& file) {
+    std::ifstream in(file, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const std::string pi = " --out-probability " + path("pi.tiff");
+  for (const std::string& bad :
+       {std::string(" --model builtin"), pi, " --model " + path("missing.json") + pi, " --model " + path("truncated.json") + pi,
+        " --model builtin --out-probability " + path("pi.png"), " --model builtin --out-probability " + path("file/pi.tiff"),
+        " --report " + path("r.json"), " --report " + path("r.json") + " --gt-disparity " + path("Dsmall.png"),
+        " --report " + path("r.json") + " --gt-disparity " + path("missing.png"),
+        " --report " + path("r.json") + " --gt-disparity " + path("Dzero.png"),  // no pixel to evaluate
+        " --report " + path("file/r.json") + " --gt-disparity " + path("D.png"), " --figure " + path("file/f.png"),
+        " --figure " + path("f.jpg"), " --gt-depth " + path("D.png")}) {
+    std::ofstream(path("old.tiff"), std::ios::trunc) << "OLD";
+    const Result r = run(good + bad);
+    EXPECT_EQ(r.status, 2) << bad << "\n" << r.output;
+    EXPECT_NE(r.output.find("error: "), std::string::npos) << bad << "\n" << r.output;
+    EXPECT_EQ(content(path("old.tiff")), "OLD") << "--out was replaced by: " << bad << "\n" << r.output;
+    for (const char* other : {"pi.tiff", "r.json", "f.png", "f.jpg"})
+      EXPECT_FALSE(std::filesystem::exists(path(other))) << other << " written by: " << bad;
+  }
+  const Result r = run(good + pi + " --model builtin --report " + path("r.json") + " --gt-disparity " + path("D.png") +
+                       " --figure " + path("f.png"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(cv::imread(path("old.tiff"), cv::IMREAD_UNCHANGED).type(), CV_32F);
+  for (const char* written : {"pi.tiff", "r.json", "f.png"}) EXPECT_TRUE(std::filesystem::exists(path(written))) << written;
+}
+
 TEST_F(ConfidenceCli, TrainInlierModelRejectsUnknownFolders) {
   const Result r = run("train-inlier-model " + dir_.path().string() + " --out " + path("m.json"));
   EXPECT_EQ(r.status, 2);

@@ -86,6 +86,36 @@ TEST(AtomicFile, TargetThatIsAFolderIsAnError) {
   EXPECT_THROW(write_bytes_atomically(tmp / "dir", std::string("x")), Error);
 }
 
+// check_output_file refuses up front what write_file_atomically would refuse only after the work
+// (docs/reliability.md F1, F3), names the flag, and creates nothing.
+TEST(AtomicFile, CheckOutputFileRefusesBadPathsBeforeTheWork) {
+  test::TempDir tmp;
+  std::ofstream(tmp / "file.json") << "a file";
+  fs::create_directories(tmp / "folder");
+  EXPECT_NO_THROW(check_output_file(tmp / "new.ply", "--mesh", {".ply"}));
+  EXPECT_NO_THROW(check_output_file(tmp / "a/b/c/new.PLY", "--mesh", {".ply"}));  // folders to be created
+  EXPECT_NO_THROW(check_output_file(tmp / "file.json", "--out"));                 // an existing file is replaced later
+  EXPECT_NO_THROW(check_output_file("relative.tiff", "--out", {".tif", ".tiff"}));
+  auto message = [](const fs::path& target, const std::vector<std::string>& extensions) {
+    try {
+      check_output_file(target, "--mesh", extensions);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  for (const fs::path& bad : {tmp / "file.json/m.ply", tmp / "file.json/deeper/m.ply", tmp / "folder", tmp / "m.txt",
+                              fs::path()}) {
+    const std::string m = message(bad, {".ply"});
+    EXPECT_NE(m.find("--mesh"), std::string::npos) << bad << ": " << m;
+    EXPECT_EQ(m.find("(accepted)"), std::string::npos) << bad;
+  }
+  EXPECT_NE(message(tmp / "file.json/m.ply", {}).find("is a file, not a folder"), std::string::npos);
+  EXPECT_NE(message(tmp / "m.txt", {".ply"}).find("must be a .ply file"), std::string::npos);
+  EXPECT_FALSE(fs::exists(tmp / "a"));  // nothing was created
+  EXPECT_EQ(files_in(tmp.path()), 2u);
+}
+
 TEST(AtomicFile, ReadErrorsNameTheFile) {
   test::TempDir tmp;
   try {

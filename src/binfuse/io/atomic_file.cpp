@@ -3,6 +3,8 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <fstream>
 #include <system_error>
@@ -72,6 +74,33 @@ void write_file_atomically(const std::filesystem::path& target,
     std::filesystem::remove(tmp, ec);
     throw;
   }
+}
+
+void check_output_file(const std::filesystem::path& target, const std::string& flag,
+                       const std::vector<std::string>& extensions) {
+  const std::string where = flag.empty() ? target.string() : flag + " " + target.string();
+  require(!target.empty() && target.has_filename(), "output file name is empty", where, "give a file name");
+  if (!extensions.empty()) {
+    std::string ext = target.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    std::string allowed;
+    for (const auto& e : extensions) allowed += (allowed.empty() ? "" : " or ") + e;
+    require(std::find(extensions.begin(), extensions.end(), ext) != extensions.end(),
+            "the output must be a " + allowed + " file", where, "name it *" + extensions.front());
+  }
+  std::error_code ec;
+  require(!std::filesystem::is_directory(target, ec), "the output path is a folder", where, "give a file name");
+  // The nearest folder on the path that exists: the target's folder, or where it would be created.
+  std::filesystem::path existing = target.parent_path();
+  while (!existing.empty() && !std::filesystem::exists(existing, ec)) existing = existing.parent_path();
+  if (existing.empty()) existing = ".";
+  require(std::filesystem::is_directory(existing, ec),
+          "cannot create the output folder: " + existing.string() + " is a file, not a folder", where,
+          "give a path whose folders are folders (or do not exist yet)");
+  const bool writable = ::access(existing.c_str(), W_OK | X_OK) == 0;
+  const int error = errno;
+  require(writable, "cannot write into the folder " + existing.string() + ": " + std::generic_category().message(error),
+          where, "check the folder's permissions or choose another path");
 }
 
 void write_bytes_atomically(const std::filesystem::path& target, const std::string& bytes) {

@@ -19,6 +19,15 @@ namespace binfuse::io {
 void write_file_atomically(const std::filesystem::path& target,
                            const std::function<void(const std::filesystem::path& tmp)>& writer);
 
+// Checks, before any work, that write_file_atomically(target, ...) can succeed later, so that a
+// command refuses a bad output path before it computes or writes anything (docs/reliability.md,
+// F1, F3): target names a file (not a folder) whose lower-case extension is one of `extensions`
+// (with the dot, e.g. ".ply"; empty: any), and its folder exists or can be created (the nearest
+// existing ancestor is a writable folder, not a file). Creates and writes nothing. Throws
+// binfuse::Error naming `flag` and the path ("--mesh out/m.ply").
+void check_output_file(const std::filesystem::path& target, const std::string& flag,
+                       const std::vector<std::string>& extensions = {});
+
 // Writes bytes to target atomically (via write_file_atomically); Error naming the file on failure.
 void write_bytes_atomically(const std::filesystem::path& target, const std::string& bytes);
 void write_bytes_atomically(const std::filesystem::path& target, const std::vector<uint8_t>& bytes);
