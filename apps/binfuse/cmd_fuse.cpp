@@ -3,6 +3,7 @@
 // then meshes the volume with the method's surface gate (SPEC §8).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fmt/format.h>
 #include <iostream>
 #include <optional>
@@ -60,16 +61,26 @@ void write_coloured(const std::filesystem::path& out, const Mesh& mesh, const st
   float lo = 0.0f, hi = 1.0f;
   if (attribute == "sigma") hi = static_cast<float>(config.sigma_threshold_mm);
   if (attribute == "weight") hi = *std::max_element(it->second.begin(), it->second.end());
-  if (!range.empty()) {
-    require(range.size() == 2, "give the colour range as lo,hi", "--colour-range", "e.g. --colour-range 0,0.5");
-    lo = range[0], hi = range[1];
-  }
+  if (!range.empty()) lo = range[0], hi = range[1];  // checked by check_colour_range before the work
   const std::vector<io::Rgb> colours = io::turbo_colours(it->second, lo, hi > lo ? hi : lo + 1.0f);
   io::PlyWriteOptions options;
   options.vertex_colours = &colours;
   const auto path = out.parent_path() / (out.stem().string() + "_" + attribute + ".ply");
   io::write_ply(path, mesh, options);
   std::cout << fmt::format("coloured by {} over [{}, {}] -> {}\n", attribute, lo, hi, path.string());
+}
+
+// --colour-range: two finite numbers lo < hi, and only with --colour-by (docs/reliability.md F2: it
+// used to be checked after the mesh was written, and 1,0 was taken for [1, 2]).
+void check_colour_range(const std::vector<float>& range, const std::string& colour_by) {
+  if (range.empty()) return;
+  require(!colour_by.empty(), "--colour-range needs --colour-by", "--colour-range",
+          "add --colour-by sigma, inlier_probability (psdf) or weight (tsdf), or leave --colour-range out");
+  require(range.size() == 2, fmt::format("give the colour range as lo,hi ({} numbers given)", range.size()),
+          "--colour-range", "e.g. --colour-range 0,0.5");
+  require(std::isfinite(range[0]) && std::isfinite(range[1]) && range[0] < range[1],
+          fmt::format("the colour range must be two finite numbers lo < hi, got {},{}", range[0], range[1]),
+          "--colour-range", "e.g. --colour-range 0,0.5");
 }
 
 void run_fuse(const CLI::App& sub, FuseArgs& args) {
@@ -90,6 +101,7 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
             "method " + fusion::to_string(config.method) + " gives no vertex attribute '" + args.colour_by + "'", "--colour-by",
             "use " + fmt::format("{}", fmt::join(attributes, " or ")));
   }
+  check_colour_range(args.colour_range, args.colour_by);
   io::RobiReadOptions robi;
   if (!args.camera_dir.empty()) robi.camera_dir = args.camera_dir;
   std::optional<std::filesystem::path> data_root;

@@ -144,6 +144,12 @@ TEST_F(CliFuse, BadInputGivesClearErrorsAndKeepsExistingOutput) {
   expect_error("fuse " + scene() + " --max-memory-mb 0.01 --out " + out.string(), "--max-memory-mb");
   expect_error("fuse " + scene() + " --max-memory-mb 0.01 --out " + out.string(), "0.5 mm voxels");
   expect_error("fuse " + scene() + " --max-memory-mb -5 --out " + out.string(), "--max-memory-mb");
+  // F2 (docs/reliability.md): --colour-range is checked before the work, not after the mesh is written.
+  for (const char* range : {"1", "nan,1", "1,0", "0.5,0.5", "0,inf", "0,1,2"})
+    expect_error("fuse " + scene() + " --colour-by weight --colour-range " + range + " --out " + out.string(),
+                 "--colour-range");
+  expect_error("fuse " + scene() + " --colour-range 0,1 --out " + out.string(), "--colour-by");
+  EXPECT_FALSE(std::filesystem::exists(dir_->path() / "keep_weight.ply"));
 
   // A corrupt depth PNG in a copy of the scene: the error names the file.
   const auto broken = dir_->path() / "broken";
