@@ -8,6 +8,7 @@
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
+#include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/number_list.h"
 #include "binfuse/io/ply.h"
@@ -27,6 +28,10 @@ struct NbvArgs {
 
 void run_nbv(NbvArgs& a) {
   a.config.validate();
+  // The outputs are checked before the planning (docs/reliability.md F3: a bad --mesh used to fail
+  // after the plan had been written over an existing one).
+  io::check_output_file(a.out, "--out", {".json"});
+  if (!a.mesh.empty()) io::check_output_file(a.mesh, "--mesh", {".ply"});
   ThreadLimit threads(a.config.threads);
   a.plan.fusion = a.config;
   a.plan.plan.budget_views = a.budget;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <set>
 
 #include "binfuse/eval/match_model_training.h"
@@ -157,6 +158,29 @@ TEST_F(CliNbv, BadInputIsRefusedWithTheFlagNamedAndNothingWritten) {
   const auto r = test::run_binfuse("nbv " + (dir_->path() / "missing").string() + " --out " + out.string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+// F3 (docs/reliability.md): the output paths are checked before the planning, so a --mesh that
+// cannot be written no longer fails after the plan was written over an existing one.
+TEST_F(CliNbv, BadOutputPathsAreRefusedBeforeThePlanIsWritten) {
+  const auto plan = dir_->path() / "keep_plan.json";
+  const auto file = dir_->path() / "a_file.json";
+  std::ofstream(file) << "a file, not a folder";
+  struct Case {
+    std::string args, flag;
+  };
+  for (const Case& c : {Case{"--out " + plan.string() + " --mesh " + (file / "m.ply").string(), "--mesh"},
+                        Case{"--out " + plan.string() + " --mesh " + (dir_->path() / "m.txt").string(), "--mesh"},
+                        Case{"--out " + (file / "plan.json").string(), "--out"},
+                        Case{"--out " + (dir_->path() / "plan.txt").string(), "--out"}}) {
+    std::ofstream(plan, std::ios::trunc) << "precious";
+    const auto r = test::run_binfuse("nbv " + scene().string() + " --budget 2 " + c.args + kQuick);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.flag), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_EQ(io::read_file_bytes(plan, "plan"), "precious") << c.args << "\n" << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir_->path() / "m.txt"));
+    EXPECT_FALSE(std::filesystem::exists(dir_->path() / "plan.txt"));
+  }
 }
 
 }  // namespace
