@@ -13,6 +13,7 @@
 #include "binfuse/eval/nbv_benchmark.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/number_list.h"
+#include "binfuse/report/results_report.h"
 #include "command.h"
 #include "fuse_config.h"
 
@@ -20,7 +21,7 @@ namespace binfuse::cli {
 namespace {
 
 struct BenchNbvArgs {
-  std::string data, scenes = "all", work = "out/bench-nbv", out_json, checkpoints;
+  std::string data, scenes = "all", work = "out/bench-nbv", out_json, checkpoints, results;
   FuseConfig config;
   eval::NbvBenchmarkConfig bench;
 };
@@ -52,6 +53,10 @@ void run(BenchNbvArgs& a) {
   const nlohmann::json j = eval::nbv_results_json(done, a.bench);
   io::write_json_file(a.out_json, j, 1);
   std::cout << "-> " << a.out_json << "\n";
+  if (!a.results.empty()) {
+    report::merge_results_section(a.results, "nbv", j);
+    std::cout << "-> " << a.results << " (nbv)\n";
+  }
 }
 
 const RegisterCommand reg("bench-nbv", [](CLI::App& app) {
@@ -62,6 +67,7 @@ const RegisterCommand reg("bench-nbv", [](CLI::App& app) {
   sub->add_option("--scenes", a->scenes, "all, or a list such as Zigzag/Scene_2,Gear/Scene_3")->capture_default_str();
   sub->add_option("--work", a->work, "per-scene results (reused when present)")->capture_default_str();
   sub->add_option("--out-json", a->out_json, "the pooled curves (results.json's nbv section)")->required();
+  sub->add_option("--results", a->results, "also store the curves as the nbv section of this results.json (docs/)");
   sub->add_option("--checkpoints", a->checkpoints, "view counts to evaluate, e.g. 1,2,4,8,12,20,30 (default 1-4,6,8,10,12,15,20,25,30)");
   sub->add_option("--oracle-tolerance-mm", a->bench.oracle_tolerance_mm, "oracle: a sample is measured within this")
       ->capture_default_str();

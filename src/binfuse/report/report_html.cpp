@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "binfuse/fusion/method.h"
 #include "binfuse/eval/table1.h"
@@ -173,6 +174,51 @@ std::string convergence_html(const nlohmann::json& conv) {
       p.series.push_back(s);
     }
     h += render_svg_plot(p);
+  }
+  return h;
+}
+
+// results.json's nbv section (bench-nbv, docs/nbv.md): per bin type, completeness against the
+// number of views for every strategy (random: mean over seeds) with the all-view value as a flat
+// line; for all bins together also mean distance and outliers.
+std::string nbv_html(const nlohmann::json& nbv) {
+  if (!nbv.is_object() || !nbv.contains("curves") || !nbv["curves"].is_object()) return {};
+  const std::vector<std::pair<std::string, std::string>> strategies = {
+      {"nbv", "next-best-view"}, {"dome", "dome order"}, {"random", "random (mean of seeds)"},
+      {"coverage", "farthest viewpoint"}, {"oracle", "oracle (truth)"}};
+  const std::vector<std::string> colours = {"#d62728", "#7f7f7f", "#1f77b4", "#2ca02c", "#000000"};
+  const std::vector<std::tuple<std::string, std::string, bool>> metrics = {
+      {"completeness_pct", "completeness (%)", true}, {"mean_distance_mm", "mean distance (mm)", false},
+      {"outlier_pct", "outliers (% of truth)", false}};
+  std::string h;
+  for (const std::string bin : {"full", "low", "total"}) {
+    for (const auto& [metric, label, always] : metrics) {
+      if (!always && bin != "total") continue;
+      SvgPlot p;
+      p.title = fmt::format("{}, {} bins", label, bin == "total" ? "all" : bin);
+      p.x_label = "views fused";
+      p.y_label = label;
+      p.y_from_zero = metric != "completeness_pct";
+      p.legend_width_px = 190;
+      double x_max = 0.0;
+      for (size_t k = 0; k < strategies.size(); ++k) {
+        const auto& c = nbv["curves"];
+        if (!c.contains(strategies[k].first) || !c[strategies[k].first].contains(bin)) continue;
+        SvgSeries series{strategies[k].second, {}, {}, colours[k], strategies[k].first == "oracle"};
+        for (const auto& pt : c[strategies[k].first][bin]) {
+          const auto& y = pt.contains(metric) ? pt[metric] : nlohmann::json();
+          series.x.push_back(pt.value("views", 0.0));
+          series.y.push_back(y.is_number() ? y.get<double>() : std::nan(""));
+          x_max = std::max(x_max, series.x.back());
+        }
+        if (!series.x.empty()) p.series.push_back(series);
+      }
+      if (p.series.empty()) continue;
+      const auto& all = nbv.contains("all_views") && nbv["all_views"].contains(bin) ? nbv["all_views"][bin] : nlohmann::json();
+      if (all.is_object() && all.contains(metric) && all[metric].is_number())
+        p.series.push_back({"all views", {1.0, x_max}, {all[metric].get<double>(), all[metric].get<double>()}, "#9467bd", true});
+      h += render_svg_plot(p);
+    }
   }
   return h;
 }
@@ -350,6 +396,13 @@ ReportSummary write_html_report(const ReportInputs& inputs, const fs::path& out,
               "</div><p class=\"caption\">Mean absolute signed-distance error of the voxels in a one-voxel band "
               "around the truth after each number of views (docs/evaluation.md).</p>\n";
   }
+  if (inputs.results.is_object() && inputs.results.contains("nbv")) {
+    const std::string plots = nbv_html(inputs.results["nbv"]);
+    if (!plots.empty())
+      body += "<h2 id=\"nbv\">Next-best-view (bench-nbv)</h2>\n<div class=\"plots\">" + plots +
+              "</div><p class=\"caption\">Metrics of the PSDF fused from the first N views of each order, pooled over "
+              "the test scenes (docs/nbv.md); the dashed purple line is every view fused.</p>\n";
+  }
   const nlohmann::json& detection =
       inputs.detection.is_object() || !inputs.results.is_object() || !inputs.results.contains("detection")
           ? inputs.detection
@@ -449,6 +502,7 @@ ReportSummary write_html_report(const ReportInputs& inputs, const fs::path& out,
                       html_escape(config.title), html_escape(inputs.root.string()), inputs.scenes.size(),
                       html_escape(current_commit()));
   html += "<nav><a href=\"#table1\">Table 1</a><a href=\"#convergence\">Fig. 8</a><a href=\"#table2\">Table 2</a>" +
+          std::string(inputs.results.is_object() && inputs.results.contains("nbv") ? "<a href=\"#nbv\">NBV</a>" : "") +
           std::string(inputs.benchmarks.empty() ? "" : "<a href=\"#speed\">Speed</a>") + nav_scenes + "</nav>\n";
   if (!missing.empty()) {
     html += "<div class=\"missing\" id=\"missing\"><b>Missing from this report</b><ul>";

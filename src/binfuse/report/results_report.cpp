@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "binfuse/core/error.h"
 #include "binfuse/fusion/method.h"
 #include "binfuse/eval/line_plot.h"
 #include "binfuse/io/atomic_file.h"
@@ -212,6 +213,14 @@ void write_recon_report(const std::filesystem::path& out, const ReconReport& r) 
   io::write_json_file(json_path, j, 1);
   write_plots(out, r.convergence);
   write_results_markdown(out);
+}
+
+void merge_results_section(const std::filesystem::path& path, const std::string& key, const nlohmann::json& value) {
+  nlohmann::json j = std::filesystem::exists(path) ? io::read_json_file(path) : nlohmann::json::object();
+  require(j.is_object(), "not a results.json object", path.string(),
+          "pass bench-recon's results.json (or a new file name)");
+  j[key] = value;
+  io::write_json_file(path, j, 1);
 }
 
 void write_results_markdown(const std::filesystem::path& out) {

@@ -25,6 +25,11 @@ std::string current_commit();
 // kept) and rewrites <out>/results.md from it; the plots go to <out>/img/results_*.png.
 void write_recon_report(const std::filesystem::path& out, const ReconReport& report);
 
+// Sets results[key] = value in the results.json at `path` (created when missing; other keys kept),
+// atomically; bench-nbv's --results writes its "nbv" section this way. Error naming the file when
+// it exists but is not a JSON object.
+void merge_results_section(const std::filesystem::path& path, const std::string& key, const nlohmann::json& value);
+
 // Rewrites <out>/results.md from <out>/results.json (also after bench-detect added table2).
 void write_results_markdown(const std::filesystem::path& out);
 
