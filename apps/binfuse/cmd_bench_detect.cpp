@@ -9,6 +9,13 @@
 // that knows its bin's pose does) and its normals are estimated the same way (PCA on the tau_d
 // cloud, oriented to the top-centre camera). Writes table2[bin][part][input] in percent, and with
 // --poses-dir every run's hypotheses in detect's schema, labelled against the scene's ground truth.
+// Errors (docs/reliability.md F4): the settings (--inputs, --floor-margin-mm, --reference-step),
+// --out-json and every scene listed in --scenes are checked before anything is loaded. A run whose
+// detector fails on its input (e.g. no point inside the crop box) counts as no detection, as a
+// detector that finds nothing would; it is marked "FAILED" on stdout, listed in the notes, counted
+// in failed_runs[bin][part][input] of the JSON, and the run ends with a warning. When no run took
+// place (every scene or input skipped) or every run failed, the table would say nothing (or 0 %
+// throughout): that is an error, exit status 2, and --out-json is not written.
 #include <fmt/format.h>
 
 #include <iostream>
@@ -18,6 +25,7 @@
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/eval/detection_benchmark.h"
+#include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
 #include "command.h"
 
@@ -45,22 +53,52 @@ void run_bench_detect(BenchDetectArgs& a) {
   c.model_cache_dir = a.cache_dir;
   c.poses_dir = a.poses_dir;
   c.icp = !a.no_icp;
-  c.validate();
   require(a.scenes != "test" || !a.fused.empty(), "--scenes test needs --fused", "--scenes",
           "pass --fused <dir> or list the scenes");
+  std::vector<eval::SceneRef> scenes;
+  try {
+    c.validate();
+    scenes = eval::detection_scenes(a.data, a.fused, a.scenes);
+  } catch (const Error& e) {
+    // The library names its fields; the command line names the flags.
+    static const std::map<std::string, std::string> flags = {
+        {"DetectionBenchmarkConfig::inputs", "--inputs"},
+        {"DetectionBenchmarkConfig::floor_margin_mm", "--floor-margin-mm"},
+        {"DetectionBenchmarkConfig::ppf.reference_point_step", "--reference-step"},
+        {"scenes", "--scenes"}};
+    if (const auto it = flags.find(e.where()); it != flags.end()) throw Error(e.problem(), it->second, e.fix());
+    throw;
+  }
+  io::check_output_file(a.out_json, "--out-json");
   std::map<std::string, eval::LoadedModel> models;
   std::vector<eval::SceneDetection> done;
-  for (const eval::SceneRef& s : eval::detection_scenes(a.data, a.fused, a.scenes)) {
+  size_t runs = 0, failed = 0;
+  std::string first_failure;
+  for (const eval::SceneRef& s : scenes) {
     done.push_back(eval::detect_scene(a.data, s, c, models));
     for (const auto& n : done.back().notes) std::cerr << "note: " << n << "\n";
-    for (const auto& r : done.back().runs)
-      std::cout << fmt::format("{} {} {}: {}/{} (visib >= 0.5), {}/{} (>= 0.1), {:.1f} s\n", s.id(), done.back().bin,
+    for (const auto& r : done.back().runs) {
+      ++runs;
+      if (!r.failure.empty() && failed++ == 0) first_failure = s.id() + " " + r.input + ": " + r.failure;
+      std::cout << fmt::format("{} {} {}: {}/{} (visib >= 0.5), {}/{} (>= 0.1), {:.1f} s{}\n", s.id(), done.back().bin,
                                r.input, r.visib_05.matched, r.visib_05.counted, r.visib_01.matched,
-                               r.visib_01.counted, r.seconds)
+                               r.visib_01.counted, r.seconds, r.failure.empty() ? "" : "  FAILED (counted as no detection)")
                 << std::flush;
+    }
   }
+  require(runs > 0, "no detection ran: every scene or input was skipped (see the notes above)", "--scenes " + a.scenes,
+          "give scenes simulated by binfuse simulate (with Sim/ ground truth) and, for tsdf / tsdf-wthr / psdf, "
+          "--fused with bench-recon's meshes");
+  require(failed < runs,
+          fmt::format("every detection run failed ({} of {}), so Table 2 would be 0 % throughout; the first: {}", failed,
+                      runs, first_failure),
+          "binfuse bench-detect", "fix the cause named above (the notes list every run); --out-json was not written");
   io::write_json_file(a.out_json, eval::make_table2(done, c, {}), 2);
   std::cout << "-> " << a.out_json << "\n";
+  if (failed > 0)
+    std::cerr << fmt::format("warning: {} of {} detection runs failed and count as no detection (the notes above, "
+                             "failed_runs in {})\n",
+                             failed, runs, a.out_json);
 }
 
 const RegisterCommand reg("bench-detect", [](CLI::App& app) {

@@ -284,6 +284,25 @@ TEST(CliBenchDetect, TableFromASimulatedScene) {
     EXPECT_EQ(h["correct"].get<bool>(), h["error_mm"].get<double>() < poses["correct_below_mm"].get<double>());
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "poses" / "Gear_Scene_1_psdf.json"));  // skipped input
+  // F4 (docs/reliability.md): nonsense settings and missing scenes are refused before any work,
+  // and a run in which no detection took place or every one failed is an error instead of a Table 2
+  // of 0 % (or an empty one) with exit status 0; --out-json is not written.
+  const auto refused = dir / "t2_refused.json";
+  struct Case {
+    std::string args, named;
+  };
+  for (const Case& c : {Case{"--scenes Gear/Scene_1 --reference-step 0", "--reference-step"},
+                        Case{"--scenes Gear/Scene_1,Gear/Scene_9", "'Gear/Scene_9' does not exist"},
+                        Case{"--scenes Gear/Scene_1 --inputs single-view,mesh", "--inputs"},
+                        Case{"--scenes Analytic/Scene_1", "no detection ran"},
+                        Case{"--scenes Gear/Scene_1 --inputs single-view --floor-margin-mm 1000",
+                             "every detection run failed (1 of 1)"}}) {
+    r = test::run_binfuse("bench-detect --data " + data.string() + " --cache-dir " + (dir / "models").string() +
+                          " --out-json " + refused.string() + " " + c.args);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.named), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_FALSE(std::filesystem::exists(refused)) << c.args;
+  }
   // detect on the ROBI folder itself labels against its own GT_world2obj.json.
   const auto scene_dir = data / "Gear" / "Scene_1";
   r = test::run_binfuse("detect --model " + (dir / "models" / "Gear.ppf").string() + " --scene " + scene_dir.string() +

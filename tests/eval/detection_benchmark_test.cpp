@@ -29,6 +29,14 @@ TEST(DetectionBenchmark, ScenesFromFoldersAndLists) {
   EXPECT_THROW(detection_scenes(dir / "data", {}, "Gear/3"), Error);
   EXPECT_THROW(detection_scenes(dir / "data", {}, "test"), Error);  // no fused folder
   EXPECT_THROW(detection_scenes(dir / "nowhere", {}, "all"), Error);
+  // F4: a listed scene that does not exist is an error naming it, not a scene skipped with a note.
+  try {
+    detection_scenes(dir / "data", {}, "Gear/Scene_3,Gear/Scene_9");
+    ADD_FAILURE() << "Gear/Scene_9 was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "scenes");
+    EXPECT_NE(e.problem().find("'Gear/Scene_9' does not exist"), std::string::npos) << e.what();
+  }
 }
 
 SceneDetection scene(const std::string& part, int number, const std::string& bin, int matched_psdf, int k) {
@@ -74,6 +82,28 @@ TEST(DetectionBenchmark, ConfigRefusesUnknownInputsAndNegativeMargins) {
   c = DetectionBenchmarkConfig{};
   c.floor_margin_mm = -1.0;
   EXPECT_THROW(c.validate(), Error);
+  // F4: the detector's settings are checked with the benchmark's, before anything is loaded.
+  c = DetectionBenchmarkConfig{};
+  c.ppf.reference_point_step = 0;
+  try {
+    c.validate();
+    ADD_FAILURE() << "reference_point_step 0 was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "DetectionBenchmarkConfig::ppf.reference_point_step");
+  }
+}
+
+// F4: a run whose detector failed still counts as no detection, but the table marks it.
+TEST(DetectionBenchmark, FailedRunsAreMarkedInTheTable) {
+  SceneDetection ok = scene("Gear", 1, "full", 3, 10), failed = scene("Gear", 2, "full", 0, 10);
+  failed.runs[0].failure = "no scene point lies inside the crop box";
+  const nlohmann::json t = make_table2({ok, failed}, DetectionBenchmarkConfig{}, {});
+  EXPECT_DOUBLE_EQ(t["table2"]["full"]["Gear"]["psdf"].get<double>(), 15.0);  // 3 of 20
+  EXPECT_EQ(t["failed_runs"]["full"]["Gear"]["psdf"].get<int>(), 1);
+  EXPECT_EQ(t["failed_runs"]["total"]["total"]["psdf"].get<int>(), 1);
+  EXPECT_FALSE(t["scenes"][0]["psdf"].contains("failure"));
+  EXPECT_EQ(t["scenes"][1]["psdf"]["failure"], "no scene point lies inside the crop box");
+  EXPECT_TRUE(make_table2({ok}, DetectionBenchmarkConfig{}, {})["failed_runs"].empty());
 }
 
 }  // namespace

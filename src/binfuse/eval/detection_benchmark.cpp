@@ -76,6 +76,9 @@ void DetectionBenchmarkConfig::validate() const {
             "use some of single-view, tsdf, tsdf-wthr, psdf, gt-mesh");
   require(std::isfinite(floor_margin_mm) && floor_margin_mm >= 0.0, "the floor margin must be >= 0 mm",
           "DetectionBenchmarkConfig::floor_margin_mm", "use 1.5");
+  // The detector's own settings, before any scene or model is loaded (F4: --reference-step 0 used
+  // to fail every run, each counted as no detection, and give a Table 2 of 0 %).
+  ppf.validate("DetectionBenchmarkConfig::ppf");
 }
 
 std::vector<SceneRef> detection_scenes(const std::filesystem::path& data, const std::filesystem::path& fused,
@@ -98,6 +101,11 @@ std::vector<SceneRef> detection_scenes(const std::filesystem::path& data, const 
       require(number >= 0, "'" + item + "' is not <Object>/Scene_<n>", "scenes",
               "use test, all or a comma-separated list like Gear/Scene_2,Zigzag/Scene_3");
       out.push_back({item.substr(0, slash), number});
+      // A listed scene that is not there is a mistake, not a scene to skip (F4).
+      const auto dir = data / out.back().part / ("Scene_" + std::to_string(number));
+      require(std::filesystem::is_directory(dir), "the listed scene '" + item + "' does not exist (no folder " +
+                                                      dir.string() + ")",
+              "scenes", "list scenes that are under the dataset root, or use all");
     }
   }
   std::sort(out.begin(), out.end(), [](const SceneRef& x, const SceneRef& y) {
@@ -203,6 +211,7 @@ nlohmann::json make_table2(const std::vector<SceneDetection>& scenes, const Dete
   std::map<std::string, std::map<std::string, std::map<std::string, std::map<std::string, DetectionTally>>>> tally;
   std::map<std::string, double> seconds, runs;
   nlohmann::json scene_rows = nlohmann::json::array(), notes = nlohmann::json::array();
+  nlohmann::json failed_runs = nlohmann::json::object();  // [bin][part][input]: runs the detector failed
   for (const auto& n : extra_notes) notes.push_back(n);
   for (const SceneDetection& s : scenes) {
     for (const auto& n : s.notes) notes.push_back(n);
@@ -214,6 +223,14 @@ nlohmann::json make_table2(const std::vector<SceneDetection>& scenes, const Dete
       runs[r.input] += 1;
       row[r.input] = {{"matched_0.5", r.visib_05.matched}, {"matched_0.1", r.visib_01.matched}, {"seconds", r.seconds},
                       {"points", r.points}, {"best_error_mm_0.1", r.visib_01.best_error_mm}};
+      if (!r.failure.empty()) {
+        row[r.input]["failure"] = r.failure;
+        for (const std::string& b : {s.bin, std::string("total")})
+          for (const std::string& part : {s.scene.part, std::string("total")}) {
+            nlohmann::json& cell = failed_runs[b][part][r.input];
+            cell = cell.is_null() ? 1 : cell.get<int>() + 1;
+          }
+      }
       for (const auto& [thr, m] : {std::pair{"0.5", &r.visib_05}, std::pair{"0.1", &r.visib_01}})
         for (const std::string& b : {s.bin, std::string("total")})
           for (const std::string& part : {s.scene.part, std::string("total")}) tally[thr][b][part][r.input].add(*m);
@@ -242,6 +259,7 @@ nlohmann::json make_table2(const std::vector<SceneDetection>& scenes, const Dete
       {"counts", table("0.5", true)},
       {"counts_visib_0.1", table("0.1", true)},
       {"paper_total_percent", {{"single-view", 14.9}, {"tsdf", 58.1}, {"tsdf-wthr", 54.9}, {"psdf", 64.2}, {"gt-mesh", 85.9}}},
+      {"failed_runs", failed_runs},
       {"mean_detect_seconds", timing},
       {"scenes", scene_rows},
       {"notes", notes},

@@ -33,7 +33,8 @@ struct DetectionBenchmarkConfig {
   double floor_margin_mm = 1.5;           // crop: cut this much off the bin floor and walls
   bool icp = true;
   pose::PpfConfig ppf;
-  // Throws binfuse::Error naming the field (unknown input, negative margin).
+  // Throws binfuse::Error naming the field (unknown input, negative margin, or a PPF setting:
+  // DetectionBenchmarkConfig::ppf.<field>, e.g. ppf.reference_point_step).
   void validate() const;
 };
 
@@ -45,7 +46,8 @@ struct SceneRef {
 
 // The scenes: "test" (the scenes with a folder under `fused`), "all" (every <Object>/Scene_<n>
 // under `data`) or a list "Gear/Scene_2,Zigzag/Scene_3"; sorted by part, then number. Throws
-// binfuse::Error naming `data` / the spec when there is nothing to run.
+// binfuse::Error naming `data` / the spec when there is nothing to run, and naming "scenes" for a
+// listed scene that has no folder under `data`.
 std::vector<SceneRef> detection_scenes(const std::filesystem::path& data, const std::filesystem::path& fused,
                                        const std::string& spec);
 
@@ -54,7 +56,10 @@ struct DetectionRun {
   SceneMatch visib_05, visib_01;  // matched among the instances with visib_fract >= 0.5 / 0.1
   double seconds = 0.0;           // detection (with ICP), not loading
   size_t points = 0;              // of the input cloud before the crop
-  std::string failure;            // the detector's error (counted as no detection)
+  // The detector's error (e.g. no scene point inside the crop box). Such a run counts as no
+  // detection in the rates (the input gave the detector nothing to find a part in), and
+  // make_table2 marks it: failed_runs[bin][part][input] and the scene row's "failure".
+  std::string failure;
 };
 
 struct SceneDetection {
@@ -71,8 +76,9 @@ SceneDetection detect_scene(const std::filesystem::path& data, const SceneRef& s
                             const DetectionBenchmarkConfig& config, std::map<std::string, LoadedModel>& models);
 
 // Table 2 and everything bench-detect writes: table2[bin][part][input] (percent, visib >= 0.5),
-// table2_visib_0.1, counts, the paper's totals, mean detection seconds per input, per-scene rows,
-// notes and the settings.
+// table2_visib_0.1, counts, failed_runs[bin][part][input] (runs whose detector failed, counted as
+// no detection in the rates; only cells with failures), the paper's totals, mean detection seconds
+// per input, per-scene rows, notes and the settings.
 nlohmann::json make_table2(const std::vector<SceneDetection>& scenes, const DetectionBenchmarkConfig& config,
                            const std::vector<std::string>& notes);
 
