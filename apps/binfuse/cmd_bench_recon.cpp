@@ -22,7 +22,7 @@ struct BenchArgs {
 std::string flag_of_bench_field(const std::string& where) {
   static const std::pair<const char*, const char*> flags[] = {
       {"full_bins / low_bins", "--full-bins / --low-bins"}, {"train_per_bin", "--train-per-bin"},
-      {"jobs", "--jobs"}, {"views_per_scene", "--scene-views"}, {"parts", "--parts"}};
+      {"jobs", "--jobs"}, {"views_per_scene", "--scene-views"}, {"parts", "--parts"}, {"image_scale", "--scale"}};
   for (const auto& [field, flag] : flags)
     if (where == field) return flag;
   return where;

@@ -6,8 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <functional>
+#include <sstream>
 #include <tuple>
+#include <vector>
 
 #include "binfuse/bench/recon_work_folder.h"
 #include "binfuse/core/error.h"
@@ -110,6 +114,40 @@ TEST(ReconBenchmark, ValidateNamesTheField) {
   EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.shard_index = 2; c.shard_count = 2; }), "shard_index / shard_count");
   EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.parts = {"Cog"}; }), "parts");
   EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.fusion.grid.voxel_size_mm = 0; }), "voxel_size_mm");
+  // F5 (docs/reliability.md): the image scale and a train split larger than a bin type.
+  for (const double scale : {0.0, -0.5, 3.0, std::nan("")})
+    EXPECT_EQ(where([scale](ReconBenchmarkConfig& c) { c.image_scale = scale; }), "image_scale") << scale;
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.image_scale = 0.25; }), "valid");
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.train_per_bin = 5; }), "train_per_bin");  // 3 full, 2 low
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.train_per_bin = 3; }), "train_per_bin");  // more than the 2 low
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.train_per_bin = 2; }), "valid");
+  // A bin type that is not simulated does not bound the split.
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.low_bins = 0, c.train_per_bin = 3; }), "valid");
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.full_bins = 0, c.train_per_bin = 2; }), "valid");
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.full_bins = 0, c.train_per_bin = 3; }), "train_per_bin");
+}
+
+// F5: an invalid configuration is refused before the work folder is touched; it used to be recorded
+// in <work>/bench.json, which then refused the good configuration.
+TEST(ReconBenchmark, AnInvalidConfigurationLeavesTheWorkFolderAlone) {
+  test::TempDir tmp;
+  for (const auto& change : std::vector<std::function<void(ReconBenchmarkConfig&)>>{
+           [](ReconBenchmarkConfig& c) { c.image_scale = 0.0; }, [](ReconBenchmarkConfig& c) { c.image_scale = 3.0; },
+           [](ReconBenchmarkConfig& c) { c.train_per_bin = 5; }}) {
+    ReconBenchmarkConfig c = paper_config();
+    c.work_dir = tmp / "work";
+    c.out_dir = tmp / "out";
+    change(c);
+    std::ostringstream log, warnings;
+    EXPECT_THROW(run_recon_benchmark(c, {ReconPhase::report}, log, warnings), Error);
+    EXPECT_FALSE(std::filesystem::exists(tmp / "work"));
+    EXPECT_FALSE(std::filesystem::exists(tmp / "out"));
+  }
+  // The good configuration is then recorded in that folder and accepted.
+  ReconBenchmarkConfig c = paper_config();
+  c.work_dir = tmp / "work";
+  EXPECT_NO_THROW(check_work_folder(c));
+  EXPECT_EQ(io::read_json_file(tmp / "work" / "bench.json")["scale"].get<double>(), 1.0);
 }
 
 // bench.json of the paper-scale defaults, byte for byte as `binfuse bench-recon` wrote it before

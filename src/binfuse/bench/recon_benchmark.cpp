@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <sstream>
 
 #include "binfuse/bench/recon_work_folder.h"
@@ -19,6 +20,18 @@ void ReconBenchmarkConfig::validate() const {
   require(full_bins >= 0 && low_bins >= 0 && full_bins + low_bins >= 1, "no bins to simulate",
           "full_bins / low_bins", "use e.g. 3 and 2");
   require(train_per_bin >= 1, "the train split needs at least one scene per bin type", "train_per_bin", "use 1");
+  // benchmark_scenes takes the first train_per_bin scenes of each bin type for training, so a bin
+  // type that is simulated needs at least that many bins (F5: checked before bench.json is written).
+  const int most_train = full_bins > 0 && low_bins > 0 ? std::min(full_bins, low_bins) : std::max(full_bins, low_bins);
+  require(train_per_bin <= most_train,
+          fmt::format("the train split takes the first {} scenes of each bin type, but there are {} full and {} low "
+                      "bins per part",
+                      train_per_bin, full_bins, low_bins),
+          "train_per_bin",
+          fmt::format("use at most {} (the fewest bins of a simulated bin type), or more bins", most_train));
+  require(std::isfinite(image_scale) && image_scale > 0.0 && image_scale <= 1.0,
+          fmt::format("image scale must be in (0, 1], got {}", image_scale), "image_scale",
+          "use 1 (the full 1280x1024 images, the paper's) or e.g. 0.25 (--preset quick)");
   require(jobs >= 1, "jobs must be at least 1", "jobs", "use 1 or the number of scenes to run at once");
   require(views_per_scene >= 0, "views_per_scene must be >= 0 (0 = the whole dome)", "views_per_scene", "use 0");
   require(shard_count >= 1 && shard_index >= 0 && shard_index < shard_count,

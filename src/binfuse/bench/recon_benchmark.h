@@ -48,8 +48,9 @@ struct ReconBenchmarkConfig {
   fusion::MethodConfig fusion;            // grid, truncation, kappa, gate; `method` is unused (all run)
   nlohmann::json fusion_settings = nlohmann::json::object();  // recorded as the report's settings.fusion
 
-  // Throws binfuse::Error naming the field (full_bins / low_bins, train_per_bin, jobs,
-  // views_per_scene, shard_index / shard_count, parts, or the fusion field).
+  // Throws binfuse::Error naming the field (full_bins / low_bins, train_per_bin (>= 1 and no more
+  // than the bins of each simulated bin type), image_scale (in (0, 1]), jobs, views_per_scene,
+  // shard_index / shard_count, parts, or the fusion field).
   void validate() const;
 };
 
