@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <exception>
+#include <new>
 #include <csignal>
 #include <iostream>
 #include <string>
@@ -74,6 +75,45 @@ std::string check_subcommand(int argc, char** argv, const std::vector<Command>& 
   throw Error("no subcommand given", "binfuse", "give one of: " + all + " (binfuse --help describes them)");
 }
 
+// The subcommand's CLI::App, or nullptr ("" or an unknown name).
+CLI::App* find_subcommand(CLI::App& app, const std::string& name) {
+  if (name.empty()) return nullptr;
+  for (CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    if (sub->get_name() == name) return sub;
+  return nullptr;
+}
+
+// The flag of a library field: a fuse field (flag_of_field), else the subcommand's option named
+// like the field (sample_spacing_mm -> --sample-spacing-mm) when it has one, else the field.
+std::string flag_of_error_field(const std::string& field, const CLI::App* sub) {
+  const std::string flag = flag_of_field(field);
+  if (flag != field || sub == nullptr || field.empty() ||
+      field.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos)
+    return flag;
+  std::string option = "--" + field;
+  std::replace(option.begin(), option.end(), '_', '-');
+  return sub->get_option_no_throw(option) != nullptr ? option : field;
+}
+
+// std::bad_alloc in subcommand `sub`: what ran out, and the flags of `sub` that need less memory.
+Error out_of_memory_error(const CLI::App* sub) {
+  const std::string name = sub == nullptr ? "binfuse" : "binfuse " + sub->get_name();
+  std::vector<std::string> coarser, other;
+  const auto has = [&](const char* flag) { return sub != nullptr && sub->get_option_no_throw(flag) != nullptr; };
+  for (const char* flag : {"--voxel-mm", "--sample-spacing-mm"})
+    if (has(flag)) coarser.push_back(flag);
+  if (has("--scale")) other.push_back("a smaller --scale");
+  if (has("--views")) other.push_back("fewer --views");
+  if (has("--max-memory-mb")) other.push_back("--max-memory-mb to bound the volume's memory");
+  std::string fix;
+  for (size_t k = 0; k < coarser.size(); ++k) fix += (k == 0 ? "use a coarser " : " or ") + coarser[k];
+  for (const auto& o : other) fix += (fix.empty() ? "use " : ", ") + o;
+  if (fix.empty()) fix = "give smaller inputs, or run on a machine with more memory";
+  return Error("out of memory while running it (std::bad_alloc): an input or a parameter needs more memory than "
+               "this machine gives",
+               name, fix + "; " + name + " --help lists the options");
+}
+
 }  // namespace
 
 }  // namespace binfuse::cli
@@ -115,8 +155,13 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const binfuse::Error& e) {
     // An error the library raised while running names its field; the user typed the flag.
-    const std::string flag = binfuse::cli::flag_of_field(e.where());
+    const std::string flag = binfuse::cli::flag_of_error_field(e.where(), binfuse::cli::find_subcommand(app, subcommand));
     std::cerr << "error: " << (flag == e.where() ? e.what() : binfuse::Error(e.problem(), flag, e.fix()).what()) << "\n";
+    return 2;
+  } catch (const std::bad_alloc&) {
+    // A parameter or an input asked for more memory than the machine gives (F6): say so and name the
+    // flags of this subcommand that bound the memory, instead of a bare "std::bad_alloc".
+    std::cerr << "error: " << binfuse::cli::out_of_memory_error(binfuse::cli::find_subcommand(app, subcommand)).what() << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";

@@ -1,6 +1,10 @@
 // Integration: binfuse eval on a small simulated scene (fuse + evaluate, a given mesh, bad input)
 // and the tiny reconstruction benchmark end to end (2 scenes, few views, 0.25 scale).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
 
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
@@ -90,6 +94,35 @@ TEST(CliEval, RealLayoutSceneIsEvaluatedAgainstTheTsdfOfItsGtDepth) {
   EXPECT_LT(m["mean_distance_mm"].get<double>(), 0.5);
   EXPECT_GT(m["completeness_pct"].get<double>(), 95.0);
   EXPECT_LT(m["outlier_pct_of_vertices"].get<double>(), 5.0);
+
+  // F6 (docs/reliability.md): a truth sample spacing that would need far more samples than is sane
+  // is refused naming the flag and a spacing that fits (it used to end in "error: std::bad_alloc").
+  const std::string refused = (dir.path() / "refused.json").string();
+  r = run_binfuse("eval " + scene + " --mesh " + mesh + " --sample-spacing-mm 1e-5 --json " + refused);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: --sample-spacing-mm: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("use the default 0.25 mm"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("bad_alloc"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(refused));
+  // And std::bad_alloc itself: under a 600 MB address-space limit the finest spacing the check lets
+  // through (about 5e7 samples, 800 MB) cannot be allocated; main says that memory ran out and which
+  // flags need less, instead of a bare "error: std::bad_alloc".
+  const auto at = r.output.find("no less than ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const std::string finest = r.output.substr(at + 13, r.output.find(" mm", at) - at - 13);
+  const std::string command = "ulimit -v 600000; " + std::string(BINFUSE_BINARY_PATH) + " eval " + scene + " --mesh " +
+                              mesh + " --sample-spacing-mm " + finest + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string output;
+  std::array<char, 4096> buffer{};
+  for (size_t n = 0; (n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0;) output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  ASSERT_TRUE(WIFEXITED(status)) << output;
+  EXPECT_EQ(WEXITSTATUS(status), 2) << output;
+  EXPECT_NE(output.find("error: binfuse eval: out of memory"), std::string::npos) << output;
+  EXPECT_NE(output.find("use a coarser --voxel-mm or --sample-spacing-mm"), std::string::npos) << output;
+  EXPECT_NE(output.find("--max-memory-mb"), std::string::npos) << output;
 }
 
 TEST(CliBenchRecon, TinyBenchmarkRunsEndToEnd) {

@@ -285,5 +285,37 @@ TEST(TruthSensorVisibility, ConfigNamesTheRule) {
   EXPECT_THROW(c.validate(), Error);
 }
 
+// F6 (docs/reliability.md): a spacing that would draw more than kMaxTruthSamples is refused from the
+// labelled area, before anything is allocated (--sample-spacing-mm 1e-5 used to end in
+// std::bad_alloc); the fix names a spacing that fits.
+TEST(TruthSampling, ASpacingThatWouldDrawTooManySamplesIsRefusedBeforeAllocating) {
+  Mesh square;  // 100 x 100 mm: 1e4 mm^2, plus an unlabelled triangle of 1e6 mm^2 that is not sampled
+  square.vertices = {{0, 0, 0}, {100, 0, 0}, {100, 100, 0}, {0, 100, 0}, {0, 0, 1}, {2000, 0, 1}, {0, 1000, 1}};
+  square.triangles = {{0, 1, 2}, {0, 2, 3}, {4, 5, 6}};
+  const std::vector<int32_t> labels = {1, 1, 0};
+  std::vector<Eigen::Vector3f> samples;
+  std::vector<int32_t> sample_labels;
+  // The limit is reached at sqrt(1e4 / kMaxTruthSamples) = 0.0141 mm.
+  const double finest = std::sqrt(1e4 / static_cast<double>(kMaxTruthSamples));
+  for (const double spacing : {1e-5, 1e-300, 0.99 * finest}) {
+    try {
+      sample_surface(square, labels, spacing, 1, samples, sample_labels);
+      ADD_FAILURE() << "spacing " << spacing << " mm was accepted: " << samples.size() << " samples";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where(), "sample_spacing_mm");
+      EXPECT_NE(e.problem().find("10000 mm^2"), std::string::npos) << e.what();
+      EXPECT_NE(e.fix().find("0.25 mm"), std::string::npos) << e.what();
+      EXPECT_NE(e.fix().find("no less than 0.015 mm"), std::string::npos) << e.what();  // rounded up: it fits
+    }
+    EXPECT_TRUE(samples.empty());
+    EXPECT_EQ(samples.capacity(), 0u);  // nothing was allocated
+  }
+  sample_surface(square, labels, 0.1, 1, samples, sample_labels);  // 100 per mm^2: well inside the limit
+  EXPECT_NEAR(static_cast<double>(samples.size()), 1e6, 2.0);
+  sample_surface(square, labels, 0.25, 1, samples, sample_labels);  // 16 per mm^2
+  EXPECT_NEAR(static_cast<double>(samples.size()), 160000.0, 2.0);
+  EXPECT_EQ(sample_labels.size(), samples.size());
+}
+
 }  // namespace
 }  // namespace binfuse::eval

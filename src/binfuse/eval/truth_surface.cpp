@@ -1,11 +1,13 @@
 #include "binfuse/eval/truth_surface.h"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/hash.h"
@@ -325,6 +327,39 @@ void sample_surface(const Mesh& mesh, const std::vector<int32_t>& labels, double
   sample_labels.clear();
   if (sample_normals) sample_normals->clear();
   const double per_area = 1.0 / (spacing_mm * spacing_mm);
+  // How many samples this spacing draws, from the labelled area, before anything is allocated: a
+  // tiny spacing used to end in std::bad_alloc (F6). Each triangle draws at most area / s^2 + 1.
+  double area_mm2 = 0.0;
+  size_t labelled = 0;
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    if (labels[t] <= 0) continue;
+    const auto& tri = mesh.triangles[t];
+    const Eigen::Vector3d a = mesh.vertices[tri[0]].cast<double>();
+    area_mm2 += 0.5 * (mesh.vertices[tri[1]].cast<double>() - a).cross(mesh.vertices[tri[2]].cast<double>() - a).norm();
+    ++labelled;
+  }
+  const double most = area_mm2 * per_area + static_cast<double>(labelled);
+  if (!(most <= static_cast<double>(kMaxTruthSamples))) {
+    const double room = static_cast<double>(kMaxTruthSamples) - static_cast<double>(labelled);
+    const double finest = room > 0.0 ? std::sqrt(area_mm2 / room) : std::numeric_limits<double>::infinity();
+    // The finest spacing that fits, rounded up to two significant digits (so that it fits too).
+    const double step = std::isfinite(finest) && finest > 0.0 ? std::pow(10.0, std::floor(std::log10(finest)) - 1.0) : 1.0;
+    const double suggested = std::isfinite(finest) ? std::ceil(1.001 * finest / step) * step : finest;
+    const double spacing_default = TruthConfig{}.sample_spacing_mm;
+    throw Error(fmt::format("a truth sample every {:g} mm would draw about {:.3g} samples over {:.0f} mm^2 of object "
+                            "surface, more than the {} one evaluation may hold",
+                            spacing_mm, area_mm2 * per_area, area_mm2, kMaxTruthSamples),
+                "sample_spacing_mm",
+                suggested <= spacing_default
+                    ? fmt::format("use the default {:g} mm (SPEC §9), or no less than {:g} mm", spacing_default, suggested)
+                    : fmt::format("use a spacing of at least {:g} mm (the default {:g} mm is too fine for this "
+                                  "surface)",
+                                  suggested, spacing_default));
+  }
+  const auto expected = static_cast<size_t>(area_mm2 * per_area + 0.5 * static_cast<double>(labelled));
+  samples.reserve(expected);
+  sample_labels.reserve(expected);
+  if (sample_normals) sample_normals->reserve(expected);
   for (size_t t = 0; t < mesh.triangles.size(); ++t) {
     if (labels[t] <= 0) continue;
     const auto& tri = mesh.triangles[t];

@@ -78,9 +78,16 @@ struct TruthSurface {
   double object_extent_mm = 0.0;
 };
 
+// The most truth samples one evaluation may draw: about 2 GB with the visibility test's
+// per-sample state (point, label, normal, flags). The default 0.25 mm spacing draws 16 per mm^2 of
+// object surface, so this allows 3 m^2, far more than a bin of parts.
+constexpr size_t kMaxTruthSamples = 50'000'000;
+
 // Uniform samples of the triangles whose label is > 0: each triangle gets floor(area / s^2 + u)
 // samples (u uniform in [0,1) from the seed), at uniform barycentric positions. Deterministic.
 // `sample_normals`, when given, receives each sample's unit face normal (as the triangle winds).
+// Throws binfuse::Error naming sample_spacing_mm, before allocating anything, when the labelled
+// area would need more than kMaxTruthSamples samples at this spacing (docs/reliability.md F6).
 void sample_surface(const Mesh& mesh, const std::vector<int32_t>& labels, double spacing_mm, uint64_t seed,
                     std::vector<Eigen::Vector3f>& samples, std::vector<int32_t>& sample_labels,
                     std::vector<Eigen::Vector3f>* sample_normals = nullptr);
