@@ -27,7 +27,8 @@ namespace {
 
 struct ConfidenceArgs {
   std::string scene;
-  std::string left, right, depth, disparity, camera, right_camera, camera_dir;
+  std::string left, right, depth, disparity, camera, right_camera;
+  io::RobiReadOptions robi;
   double disparity_scale = 1.0;
   int shift_sign = 1;
   int min_shift = 0, max_shift = 0;
@@ -160,9 +161,7 @@ void run_pair(ConfidenceArgs& a) {
 void run_scene(ConfidenceArgs& a) {
   require(!a.out.empty(), "no output folder given", "--out", "give --out <folder> for CONF_<view>.tiff");
   stereo::SceneConfidenceConfig config{a.config, stereo::truth_depth_from_string(a.truth, "--truth"), {}};
-  io::RobiReadOptions options;
-  if (!a.camera_dir.empty()) options.camera_dir = a.camera_dir;
-  const io::RobiScene scene = io::read_robi_scene(a.scene, options);
+  const io::RobiScene scene = io::read_robi_scene(a.scene, a.robi);
   std::optional<stereo::InlierModel> model;
   if (!a.model.empty()) model = load_model(a.model);
   ThreadLimit threads(a.threads);
@@ -195,7 +194,7 @@ const RegisterCommand reg("confidence", [](CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--camera", a->camera, "camera folder (Ensenso_{LEFT,RIGHT,DEPTH}.yml) or the left camera's YAML");
   sub->add_option("--right-camera", a->right_camera, "right camera YAML when --camera is a file (default: the left)");
-  sub->add_option("--camera-dir", a->camera_dir, "scene mode: camera folder when <root>/cam has none");
+  sub->add_option("--camera-dir", a->robi.camera_dir, "scene mode: camera folder when <root>/cam has none");
   a->min_opt = sub->add_option("--min-shift", a->min_shift, "smallest shift x_l - x_r searched (default: from the map)");
   a->max_opt = sub->add_option("--max-shift", a->max_shift, "largest shift searched");
   sub->add_option("--out", a->out, "confidence TIFF (pair) or output folder (scene)")->required();

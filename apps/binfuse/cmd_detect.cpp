@@ -12,23 +12,14 @@
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
-#include "binfuse/eval/detection.h"
+#include "binfuse/eval/detection_inputs.h"
+#include "binfuse/eval/detection_scene.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/number_list.h"
 #include "binfuse/pose/ppf_detector.h"
 #include "command.h"
-#include "binfuse/eval/detection_inputs.h"
 
 namespace binfuse::cli {
-using eval::LoadedModel;
-using eval::load_model;
-using eval::cloud_from_ply;
-using eval::cloud_from_view;
-using eval::warn_on_unit_mismatch;
-using eval::DetectionTruth;
-using eval::read_detection_truth;
-using eval::hypotheses_json;
-using eval::add_truth_labels;
 namespace {
 
 struct DetectArgs {
@@ -52,77 +43,33 @@ void run_detect(DetectArgs& a) {
     config.crop_box = Eigen::AlignedBox3f(Eigen::Vector3f(static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2])),
                                           Eigen::Vector3f(static_cast<float>(c[3]), static_cast<float>(c[4]), static_cast<float>(c[5])));
   }
-  // Scene.
-  PointCloud scene;
-  Pose T_world_camera = Pose::Identity();
-  std::string input;
-  std::optional<size_t> scene_view;  // the ROBI view the scene came from
-  std::optional<io::RobiScene> scene_robi;
-  const std::filesystem::path scene_path(a.scene);
-  if (std::filesystem::is_directory(scene_path)) {
-    require(io::looks_like_robi_scene(scene_path), "not a ROBI scene folder (no Ensenso/list.txt)", a.scene,
-            "pass a PLY cloud / mesh or a ROBI scene folder");
-    const io::RobiScene robi = io::read_robi_scene(scene_path);
-    size_t view = 0;
-    if (a.view.empty()) {
-      view = eval::top_centre_view_index(robi);
-    } else {
-      bool found = false;
-      for (size_t i = 0; i < robi.views.size(); ++i)
-        if (robi.views[i].name == a.view || std::to_string(i) == a.view) view = i, found = true;
-      require(found, "no view '" + a.view + "' in the scene", "--view", "use a name from Ensenso/list.txt or an index");
-    }
-    scene = cloud_from_view(robi, view, a.gt_depth);
-    T_world_camera = robi.views[view].T_world_camera;
-    input = robi.views[view].name + (a.gt_depth ? " GT depth" : " raw depth");
-    config.viewpoint = T_world_camera.translation();
-    scene_view = view;
-    scene_robi = robi;
-  } else {
-    scene = cloud_from_ply(scene_path);
-    input = scene_path.filename().string();
-    if (!a.viewpoint.empty()) {
-      const auto v = io::parse_numbers(a.viewpoint, 3, "--viewpoint", "give x,y,z in mm (scene frame)");
-      config.viewpoint = Eigen::Vector3d(v[0], v[1], v[2]);
-    }
+  const eval::DetectionScene scene = eval::load_detection_scene(a.scene, a.view, a.gt_depth);
+  if (scene.viewpoint) config.viewpoint = *scene.viewpoint;
+  if (!scene.robi && !a.viewpoint.empty()) {
+    const auto v = io::parse_numbers(a.viewpoint, 3, "--viewpoint", "give x,y,z in mm (scene frame)");
+    config.viewpoint = Eigen::Vector3d(v[0], v[1], v[2]);
   }
-  require(!scene.empty(), "the scene has no points", a.scene, "pass a cloud with vertices or a view with depth");
-  // Ground truth: --truth, else the scene folder's own when it has GT_world2obj.json.
-  std::optional<DetectionTruth> truth;
-  if (!a.truth.empty()) {
-    require(io::looks_like_robi_scene(a.truth), "not a ROBI scene folder (no Ensenso/list.txt)", "--truth " + a.truth,
-            "pass the ROBI scene folder whose GT_world2obj.json holds the true poses");
-    const bool same = scene_robi && std::filesystem::equivalent(a.truth, scene_path);
-    truth = read_detection_truth(io::read_robi_scene(a.truth), same ? scene_view : std::nullopt);
-  } else if (scene_robi && std::filesystem::exists(scene_path / "GT_world2obj.json")) {
-    truth = read_detection_truth(*scene_robi, scene_view);
-  }
-  // Model.
-  const LoadedModel model = load_model(a.model, a.model_scale, config.model, a.model_cache);
-  warn_on_unit_mismatch(model.ppf.diameter_mm, scene, a.model);
+  const std::optional<eval::DetectionTruth> truth = eval::detection_truth(scene, a.truth);
+  const eval::LoadedModel model = eval::load_model(a.model, a.model_scale, config.model, a.model_cache);
+  eval::warn_on_unit_mismatch(model.ppf.diameter_mm, scene.cloud, a.model);
   const auto t0 = std::chrono::steady_clock::now();
-  const pose::PpfDetection det = pose::detect(model.ppf, scene, config, a.scene);
+  const pose::PpfDetection det = pose::detect(model.ppf, scene.cloud, config, a.scene);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  const nlohmann::json hyps = hypotheses_json(det.hypotheses, T_world_camera);
-  const auto& s = det.stats;
+  const nlohmann::json hyps = eval::hypotheses_json(det.hypotheses, scene.T_world_camera);
   nlohmann::json out = {
-      {"model", a.model}, {"scene", a.scene}, {"input", input}, {"diameter_mm", model.ppf.diameter_mm},
+      {"model", a.model}, {"scene", a.scene}, {"input", scene.input}, {"diameter_mm", model.ppf.diameter_mm},
       {"model_samples", model.ppf.points.size()}, {"model_pairs", model.ppf.pair_count()},
       {"model_from_cache", model.from_cache}, {"train_seconds", model.train_seconds}, {"detect_seconds", seconds},
-      {"T_world_camera", io::pose_to_json(T_world_camera)},
+      {"T_world_camera", io::pose_to_json(scene.T_world_camera)},
       {"frames", "T_world_object: scene frame (the world for a ROBI view, the PLY's own frame otherwise); "
                  "T_camera_object = T_world_camera^-1 T_world_object"},
-      {"stats", {{"input_points", s.input_points}, {"cropped_points", s.cropped_points}, {"scene_points", s.scene_points},
-                 {"reference_points", s.reference_points}, {"pairs", s.pairs}, {"voted_poses", s.voted_poses},
-                 {"clusters", s.clusters}, {"normals_estimated", s.normals_estimated},
-                 {"preprocess_s", s.preprocess_s}, {"voting_s", s.voting_s}, {"clustering_s", s.clustering_s},
-                 {"icp_s", s.icp_s}}},
+      {"stats", eval::stats_json(det.stats)},
       {"hypotheses", hyps}};
-  if (truth) add_truth_labels(out, *truth, pose::PoseErrorMetric(model.vertices), model.ppf.diameter_mm);
+  if (truth) eval::add_truth_labels(out, *truth, pose::PoseErrorMetric(model.vertices), model.ppf.diameter_mm);
   io::write_json_file(a.out, out, 2);
-  std::cout << fmt::format("{}: {} hypotheses from {} ({} scene points, {:.2f} s) -> {}\n", a.model, hyps.size(), input,
-                           s.scene_points, seconds, a.out);
+  std::cout << fmt::format("{}: {} hypotheses from {} ({} scene points, {:.2f} s) -> {}\n", a.model, hyps.size(),
+                           scene.input, det.stats.scene_points, seconds, a.out);
   for (size_t k = 0; k < std::min<size_t>(3, det.hypotheses.size()); ++k) {
     const auto t = det.hypotheses[k].T_scene_model.translation();
     std::cout << fmt::format("  #{} score {:.0f} at ({:.1f}, {:.1f}, {:.1f}) mm", k + 1, det.hypotheses[k].score, t.x(),

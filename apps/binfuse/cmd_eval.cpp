@@ -22,7 +22,8 @@ namespace binfuse::cli {
 namespace {
 
 struct EvalArgs {
-  std::string scene, mesh, methods, json, mesh_dir, observation_cache, camera_dir, truth_visibility = "sensor";
+  std::string scene, mesh, methods, json, mesh_dir, observation_cache, truth_visibility = "sensor";
+  io::RobiReadOptions robi;
   size_t convergence_every = 0;
   FuseConfig config;
   eval::TruthConfig truth;
@@ -47,12 +48,8 @@ void run_eval(EvalArgs& a) {
           "--mesh m.ply evaluates a mesh; --methods tsdf,psdf fuses and evaluates");
   a.config.validate();
   a.truth.visibility = eval::truth_visibility_from_string(a.truth_visibility, "--truth-visibility");
-  io::RobiReadOptions robi;
-  if (!a.camera_dir.empty()) robi.camera_dir = a.camera_dir;
-  const io::RobiScene scene = io::read_robi_scene(a.scene, robi);
-  std::vector<std::string> names;
-  for (const auto& v : scene.views) names.push_back(v.name);
-  const std::vector<size_t> views = io::select_views(a.config.views, names, "--views " + a.config.views);
+  const io::RobiScene scene = io::read_robi_scene(a.scene, a.robi);
+  const std::vector<size_t> views = io::select_views(a.config.views, scene, "--views " + a.config.views);
   ThreadLimit threads(a.config.threads);
 
   eval::SceneEvaluation e;
@@ -99,7 +96,7 @@ const RegisterCommand reg("eval", [](CLI::App& app) {
                   "--methods: SDF error of the observed band voxels after every N views (Fig. 8); 0 = off")
       ->capture_default_str();
   sub->add_option("--observation-cache", a->observation_cache, "PSDF: per-view cache folder");
-  sub->add_option("--camera-dir", a->camera_dir, "folder with Ensenso_{LEFT,RIGHT,DEPTH}.yml when <root>/cam has none");
+  sub->add_option("--camera-dir", a->robi.camera_dir, "folder with Ensenso_{LEFT,RIGHT,DEPTH}.yml when <root>/cam has none");
   sub->add_option("--inlier-distance-mm", a->metrics.inlier_distance_mm, "inlier / outlier distance")
       ->capture_default_str();
   sub->add_option("--sample-spacing-mm", a->truth.sample_spacing_mm, "ground-truth sample spacing")->capture_default_str();

@@ -26,8 +26,8 @@ struct FuseArgs {
   std::string input;
   std::string out;
   std::string config_file;
-  std::string camera_dir;
-  std::string data_root;
+  io::RobiReadOptions robi;
+  std::optional<std::filesystem::path> data_root;
   std::string snapshots;
   std::string save_volume;
   std::string load_volume;
@@ -102,14 +102,8 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
             "use " + fmt::format("{}", fmt::join(attributes, " or ")));
   }
   check_colour_range(args.colour_range, args.colour_by);
-  io::RobiReadOptions robi;
-  if (!args.camera_dir.empty()) robi.camera_dir = args.camera_dir;
-  std::optional<std::filesystem::path> data_root;
-  if (!args.data_root.empty()) data_root = args.data_root;
-  const auto sequence = io::open_depth_sequence(args.input, robi, data_root);
-  std::vector<std::string> names;
-  for (size_t i = 0; i < sequence->size(); ++i) names.push_back(std::to_string(i));
-  const std::vector<size_t> views = io::select_views(config.views, names, "--views " + config.views);
+  const auto sequence = io::open_depth_sequence(args.input, args.robi, args.data_root);
+  const std::vector<size_t> views = io::select_views(config.views, sequence->size(), "--views " + config.views);
 
   ThreadLimit threads(config.threads);
   const auto start = std::chrono::steady_clock::now();
@@ -118,7 +112,7 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
   if (config.is_psdf()) {
     require(io::looks_like_robi_scene(args.input), "the PSDF needs a ROBI scene with stereo pattern pairs", args.input,
             "give a ROBI scene folder (.../<Object>/Scene_<n>) or use --method tsdf for depth-only input");
-    scene = io::read_robi_scene(args.input, robi);
+    scene = io::read_robi_scene(args.input, args.robi);
   }
   fusion::SceneFusionInputs inputs;
   inputs.sequence = sequence.get();
@@ -174,7 +168,7 @@ const RegisterCommand reg("fuse", [](CLI::App& app) {
   sub->add_option("input", args->input, "ROBI scene folder (.../<Object>/Scene_<n>) or frame manifest .json")->required();
   sub->add_option("--out", args->out, "output mesh (.ply, binary)")->required();
   sub->add_option("--config", args->config_file, "JSON file with the same keys as the flags (flags win)");
-  sub->add_option("--camera-dir", args->camera_dir, "folder with Ensenso_{LEFT,RIGHT,DEPTH}.yml when <root>/cam has none");
+  sub->add_option("--camera-dir", args->robi.camera_dir, "folder with Ensenso_{LEFT,RIGHT,DEPTH}.yml when <root>/cam has none");
   sub->add_option("--data-root", args->data_root, "root folder for a manifest's relative paths");
   sub->add_option("--snapshots", args->snapshots, "also mesh after these view counts, e.g. 10,30,88 (mesh_views10.ply ...)");
   sub->add_option("--save-volume", args->save_volume, "also save the fused volume (versioned, checksummed)");

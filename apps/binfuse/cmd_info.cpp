@@ -83,16 +83,13 @@ void print_robi(const io::RobiScene& scene) {
   }
 }
 
-void run_info(const std::string& input, const std::string& camera_dir, const std::string& data_root) {
-  io::RobiReadOptions options;
-  if (!camera_dir.empty()) options.camera_dir = camera_dir;
+void run_info(const std::string& input, const io::RobiReadOptions& options,
+              const std::optional<std::filesystem::path>& data_root) {
   if (io::looks_like_robi_scene(input)) {
     print_robi(io::read_robi_scene(input, options));
     return;
   }
-  std::optional<std::filesystem::path> root;
-  if (!data_root.empty()) root = data_root;
-  const auto sequence = io::open_depth_sequence(input, options, root);
+  const auto sequence = io::open_depth_sequence(input, options, data_root);
   const Camera& c = sequence->camera();
   std::cout << fmt::format("input         {}\n", sequence->description());
   std::cout << fmt::format("frames        {}\n", sequence->size());
@@ -105,13 +102,13 @@ void run_info(const std::string& input, const std::string& camera_dir, const std
 
 const RegisterCommand reg("info", [](CLI::App& app) {
   auto input = std::make_shared<std::string>();
-  auto camera_dir = std::make_shared<std::string>();
-  auto data_root = std::make_shared<std::string>();
+  auto options = std::make_shared<io::RobiReadOptions>();
+  auto data_root = std::make_shared<std::optional<std::filesystem::path>>();
   CLI::App* sub = app.add_subcommand("info", "print views, resolution, depth range and objects of a scene");
   sub->add_option("input", *input, "ROBI scene folder or frame manifest .json")->required();
-  sub->add_option("--camera-dir", *camera_dir, "folder with Ensenso_{LEFT,RIGHT,DEPTH}.yml");
+  sub->add_option("--camera-dir", options->camera_dir, "folder with Ensenso_{LEFT,RIGHT,DEPTH}.yml");
   sub->add_option("--data-root", *data_root, "root folder for a manifest's relative paths");
-  sub->callback([input, camera_dir, data_root] { run_info(*input, *camera_dir, *data_root); });
+  sub->callback([input, options, data_root] { run_info(*input, *options, *data_root); });
 });
 
 }  // namespace

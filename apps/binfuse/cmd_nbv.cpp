@@ -20,7 +20,8 @@ namespace binfuse::cli {
 namespace {
 
 struct NbvArgs {
-  std::string scene, out, mesh, camera_dir, roi;
+  std::string scene, out, mesh, roi;
+  io::RobiReadOptions robi;
   size_t budget = 12;
   FuseConfig config;
   nbv::ScenePlanConfig plan;
@@ -39,9 +40,7 @@ void run_nbv(NbvArgs& a) {
     const auto v = io::parse_numbers(a.roi, 6, "--roi-mm", "give x0,y0,z0,x1,y1,z1 in mm (world frame)");
     a.plan.plan.roi_mm = Eigen::AlignedBox3d(Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Vector3d(v[3], v[4], v[5]));
   }
-  io::RobiReadOptions robi;
-  if (!a.camera_dir.empty()) robi.camera_dir = a.camera_dir;
-  const io::RobiScene scene = io::read_robi_scene(a.scene, robi);
+  const io::RobiScene scene = io::read_robi_scene(a.scene, a.robi);
   nbv::ScenePlan p;
   try {
     p = nbv::plan_robi_scene(scene, a.plan, [](const nbv::PlanStep& s) {
@@ -85,7 +84,7 @@ const RegisterCommand reg("nbv", [](CLI::App& app) {
   sub->add_option("--ray-stride-px", a->plan.plan.utility.ray_stride_px, "candidate rays: every Nth pixel")
       ->capture_default_str();
   sub->add_option("--match-model", a->plan.match_model, "match model JSON (default: built-in)");
-  sub->add_option("--camera-dir", a->camera_dir, "folder with Ensenso_{LEFT,RIGHT,DEPTH}.yml when <root>/cam has none");
+  sub->add_option("--camera-dir", a->robi.camera_dir, "folder with Ensenso_{LEFT,RIGHT,DEPTH}.yml when <root>/cam has none");
   add_fuse_flags(*sub, a->config);
   sub->remove_option(sub->get_option("--views"));  // the planner chooses them
   sub->callback([a] { run_nbv(*a); });

@@ -15,7 +15,7 @@ namespace {
 
 struct TrainArgs {
   std::vector<std::string> inputs;
-  std::string out, camera_dir, truth = "auto";
+  std::string out, truth = "auto";
   int threads = 0;
   stereo::InlierTrainingConfig config;
 };
@@ -23,7 +23,6 @@ struct TrainArgs {
 void run_train(TrainArgs& a) {
   a.config.truth = stereo::truth_depth_from_string(a.truth, "--truth");
   a.config.inputs.assign(a.inputs.begin(), a.inputs.end());
-  if (!a.camera_dir.empty()) a.config.camera_dir = a.camera_dir;
   ThreadLimit threads(a.threads);
   const stereo::InlierTraining t = stereo::train_inlier_model(a.config);
   t.model.save(a.out);
@@ -41,7 +40,7 @@ const RegisterCommand reg("train-inlier-model", [](CLI::App& app) {
   sub->add_option("--bins", a->config.model.bins, "histogram bins over [0, 1]")->capture_default_str();
   sub->add_option("--inlier-threshold-px", a->config.model.inlier_threshold_px, "inlier when |shift error| <= this")
       ->capture_default_str();
-  sub->add_option("--camera-dir", a->camera_dir, "camera folder when <root>/cam has none");
+  sub->add_option("--camera-dir", a->config.camera_dir, "camera folder when <root>/cam has none");
   sub->add_option("--truth", a->truth, "ROBI scenes: auto, exact (Sim/Exact_Depth) or sprayed (GT_Depth_Raw)")
       ->capture_default_str();
   sub->add_option("--middlebury-max-shift", a->config.middlebury_max_shift,

@@ -8,61 +8,36 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/geometry/geometric_uncertainty.h"
+#include "binfuse/geometry/sigma_statistics.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/image_files.h"
 #include "binfuse/io/robi.h"
 #include "binfuse/io/view_selection.h"
+#include "binfuse/report/report_figures.h"
 #include "command.h"
 
 namespace binfuse::cli {
 namespace {
 
 struct UncertaintyArgs {
-  std::string scene, views = "all", out, form = "centered", direction = "normal", camera_dir;
+  std::string scene, views = "all", out, form = "centered", direction = "normal";
+  io::RobiReadOptions robi;
   double png_max_mm = 1.0;
   int threads = 0;
   geometry::GeometricUncertaintyConfig config;
 };
-
-// Turbo colour map of sigma over [0, max_mm] (saturating), black where sigma is 0 (no estimate).
-cv::Mat colour_map(const FloatImage& sigma_mm, double max_mm) {
-  cv::Mat_<uint8_t> scaled(sigma_mm.size());
-  for (int y = 0; y < sigma_mm.rows; ++y)
-    for (int x = 0; x < sigma_mm.cols; ++x)
-      scaled(y, x) = cv::saturate_cast<uint8_t>(sigma_mm(y, x) / max_mm * 255.0);
-  cv::Mat colour;
-  cv::applyColorMap(scaled, colour, cv::COLORMAP_TURBO);
-  colour.setTo(cv::Scalar(0, 0, 0), sigma_mm <= 0.0f);
-  return colour;
-}
-
-nlohmann::json stats_json(const geometry::GeometricUncertaintyStats& s) {
-  return {{"points", s.points},
-          {"estimated", s.estimated},
-          {"too_few_neighbours", s.too_few_neighbours},
-          {"degenerate", s.degenerate},
-          {"ill_conditioned", s.ill_conditioned},
-          {"window_limited", s.window_limited},
-          {"negative_clamped", s.negative_clamped},
-          {"floored", s.floored}};
-}
 
 void run(UncertaintyArgs& a) {
   a.config.form = geometry::sigma_form_from_string(a.form, "--form");
   a.config.direction = geometry::sigma_direction_from_string(a.direction, "--direction");
   a.config.validate("binfuse uncertainty");
   require(a.png_max_mm > 0.0, "the colour scale's top must be positive", "--png-max-mm", "use e.g. 1.0");
-  io::RobiReadOptions options;
-  if (!a.camera_dir.empty()) options.camera_dir = a.camera_dir;
-  const io::RobiScene scene = io::read_robi_scene(a.scene, options);
-  std::vector<std::string> names;
-  for (const auto& v : scene.views) names.push_back(v.name);
-  const std::vector<size_t> selected = io::select_views(a.views, names, "--views " + a.views);
+  const io::RobiScene scene = io::read_robi_scene(a.scene, a.robi);
+  const std::vector<size_t> selected = io::select_views(a.views, scene, "--views " + a.views);
   ThreadLimit threads(a.threads);
   const std::filesystem::path out(a.out);
   std::filesystem::create_directories(out);
@@ -80,17 +55,10 @@ void run(UncertaintyArgs& a) {
     const DepthImage depth = scene.load_depth(v);
     const auto result = geometry::geometric_uncertainty(depth, scene.rig.left, a.config);
     io::write_float_tiff(out / ("SIGMA_" + name + ".tiff"), result.sigma_mm);
-    io::write_png(out / ("SIGMA_" + name + ".png"), colour_map(result.sigma_mm, a.png_max_mm));
-    std::vector<float> valid;
-    for (int y = 0; y < result.sigma_mm.rows; ++y)
-      for (int x = 0; x < result.sigma_mm.cols; ++x)
-        if (result.sigma_mm(y, x) > 0.0f) valid.push_back(result.sigma_mm(y, x));
-    double median = 0.0;
-    if (!valid.empty()) {
-      std::nth_element(valid.begin(), valid.begin() + static_cast<std::ptrdiff_t>(valid.size() / 2), valid.end());
-      median = valid[valid.size() / 2];
-    }
-    nlohmann::json jv = {{"view", name}, {"median_sigma_mm", median}, {"stats", stats_json(result.stats)}};
+    io::write_png(out / ("SIGMA_" + name + ".png"),
+                  report::turbo_image(result.sigma_mm, 0.0, a.png_max_mm, cv::Mat_<uint8_t>(result.sigma_mm > 0.0f)));
+    const double median = geometry::median_sigma_mm(result.sigma_mm);
+    nlohmann::json jv = {{"view", name}, {"median_sigma_mm", median}, {"stats", geometry::to_json(result.stats)}};
     report["views"].push_back(jv);
     std::cout << fmt::format("{}: sigma for {} of {} points (median {:.3f} mm; {} too few neighbours, {} degenerate, "
                              "{} window-limited{}) -> SIGMA_{}.tiff/.png\n",
@@ -126,7 +94,7 @@ const RegisterCommand reg("uncertainty", [](CLI::App& app) {
                   "largest image window of the kNN search (half-size, pixels)")
       ->capture_default_str();
   sub->add_option("--png-max-mm", a->png_max_mm, "sigma at the top of the PNG colour scale, mm")->capture_default_str();
-  sub->add_option("--camera-dir", a->camera_dir, "camera folder when <root>/cam has none");
+  sub->add_option("--camera-dir", a->robi.camera_dir, "camera folder when <root>/cam has none");
   sub->add_option("--threads", a->threads, "worker threads (0 = all)")->capture_default_str();
   sub->callback([a] { run(*a); });
 });

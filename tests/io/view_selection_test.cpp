@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "binfuse/core/error.h"
+#include "binfuse/io/robi.h"
 
 namespace binfuse::io {
 namespace {
@@ -33,6 +34,34 @@ TEST(ViewSelection, NonsenseIsAnErrorNamingWhere) {
     }
   }
   EXPECT_THROW(select_views("all", {}, "here"), Error);
+}
+
+TEST(ViewSelection, SceneViewsByTheirNames) {
+  RobiScene scene;
+  for (const auto& name : kNames) {
+    RobiView view;
+    view.name = name;
+    scene.views.push_back(view);
+  }
+  EXPECT_EQ(select_views("4,1-3,top", scene, "here"), (std::vector<size_t>{4, 1, 2, 3, 5}));
+  EXPECT_EQ(select_views("2", scene, "here"), (std::vector<size_t>{0, 1}));
+  EXPECT_THROW(select_views("nope", scene, "here"), Error);
+  EXPECT_THROW(select_views("all", RobiScene{}, "here"), Error);
+}
+
+TEST(ViewSelection, UnnamedViewsByCountIndexAndRange) {
+  EXPECT_EQ(select_views("all", 3, "here"), (std::vector<size_t>{0, 1, 2}));
+  EXPECT_EQ(select_views("2", 3, "here"), (std::vector<size_t>{0, 1}));
+  EXPECT_EQ(select_views("2,0-1,,1", 3, "here"), (std::vector<size_t>{2, 0, 1, 1}));
+  for (const std::string spec : {"3-3", "view_0", "4"}) {
+    try {
+      select_views(spec, 3, "--views " + spec);
+      ADD_FAILURE() << spec;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where(), "--views " + spec);
+    }
+  }
+  EXPECT_THROW(select_views("all", size_t{0}, "here"), Error);
 }
 
 }  // namespace

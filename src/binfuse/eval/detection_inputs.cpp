@@ -139,6 +139,14 @@ DetectionTruth read_detection_truth(const io::RobiScene& scene, std::optional<si
   return t;
 }
 
+nlohmann::json stats_json(const pose::PpfStats& s) {
+  return {{"input_points", s.input_points}, {"cropped_points", s.cropped_points}, {"scene_points", s.scene_points},
+          {"reference_points", s.reference_points}, {"pairs", s.pairs}, {"voted_poses", s.voted_poses},
+          {"clusters", s.clusters}, {"normals_estimated", s.normals_estimated},
+          {"preprocess_s", s.preprocess_s}, {"voting_s", s.voting_s}, {"clustering_s", s.clustering_s},
+          {"icp_s", s.icp_s}};
+}
+
 nlohmann::json hypotheses_json(const std::vector<pose::PoseHypothesis>& hypotheses, const Pose& T_world_camera) {
   nlohmann::json hyps = nlohmann::json::array();
   const Pose T_camera_world = T_world_camera.inverse();

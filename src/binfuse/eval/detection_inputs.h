@@ -56,6 +56,10 @@ struct DetectionTruth {
 // binfuse::Error naming the folder when it has no GT_world2obj.json.
 DetectionTruth read_detection_truth(const io::RobiScene& scene, std::optional<size_t> view = std::nullopt);
 
+// The "stats" object of detect's JSON: the PpfStats counts and the seconds of each stage (all but
+// `votes`, the voting's unit of work).
+nlohmann::json stats_json(const pose::PpfStats& stats);
+
 // The "hypotheses" array of detect's JSON: rank, score, votes, cluster size, T_world_object,
 // T_camera_object (= T_world_camera^-1 T_world_object), T_world_object_unrefined, icp.
 nlohmann::json hypotheses_json(const std::vector<pose::PoseHypothesis>& hypotheses, const Pose& T_world_camera);

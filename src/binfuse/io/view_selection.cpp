@@ -4,6 +4,7 @@
 #include <charconv>
 
 #include "binfuse/core/error.h"
+#include "binfuse/io/robi.h"
 
 namespace binfuse::io {
 namespace {
@@ -63,6 +64,18 @@ std::vector<size_t> select_views(const std::string& spec, const std::vector<std:
   }
   require(!selected.empty(), "no view selected", where, "use all, a count or a list");
   return selected;
+}
+
+std::vector<size_t> select_views(const std::string& spec, const RobiScene& scene, const std::string& where) {
+  std::vector<std::string> names;
+  names.reserve(scene.views.size());
+  for (const auto& v : scene.views) names.push_back(v.name);
+  return select_views(spec, names, where);
+}
+
+std::vector<size_t> select_views(const std::string& spec, size_t view_count, const std::string& where) {
+  // Empty names match no item: an empty item is skipped before the name lookup.
+  return select_views(spec, std::vector<std::string>(view_count), where);
 }
 
 }  // namespace binfuse::io

@@ -7,9 +7,15 @@
 
 namespace binfuse::io {
 
+struct RobiScene;
+
 // The indices of the selected views, in the order given. names: the views of the input in order.
 // Throws binfuse::Error naming `where` (the CLI: "--views <spec>") on nonsense.
 std::vector<size_t> select_views(const std::string& spec, const std::vector<std::string>& names,
                                  const std::string& where);
+// The same over a ROBI scene's views (names as in Ensenso/list.txt).
+std::vector<size_t> select_views(const std::string& spec, const RobiScene& scene, const std::string& where);
+// The same over view_count unnamed views (a frame sequence): all, a count, indices and ranges.
+std::vector<size_t> select_views(const std::string& spec, size_t view_count, const std::string& where);
 
 }  // namespace binfuse::io
