@@ -18,6 +18,7 @@
 // throughout): that is an error, exit status 2, and --out-json is not written.
 #include <fmt/format.h>
 
+#include <chrono>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -41,6 +42,7 @@ struct BenchDetectArgs {
 };
 
 void run_bench_detect(BenchDetectArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
   require(!a.out_json.empty(), "no output file", "--out-json", "pass --out-json results.json");
   ThreadLimit threads(a.threads);
   eval::DetectionBenchmarkConfig& c = a.config;
@@ -93,7 +95,9 @@ void run_bench_detect(BenchDetectArgs& a) {
           fmt::format("every detection run failed ({} of {}), so Table 2 would be 0 % throughout; the first: {}", failed,
                       runs, first_failure),
           "binfuse bench-detect", "fix the cause named above (the notes list every run); --out-json was not written");
-  io::write_json_file(a.out_json, eval::make_table2(done, c, {}), 2);
+  nlohmann::json table = eval::make_table2(done, c, {});
+  table["run_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();  // results.md
+  io::write_json_file(a.out_json, table, 2);
   std::cout << "-> " << a.out_json << "\n";
   if (failed > 0)
     std::cerr << fmt::format("warning: {} of {} detection runs failed and count as no detection (the notes above, "

@@ -255,6 +255,7 @@ TEST(CliBenchDetect, TableFromASimulatedScene) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("no Sim/"), std::string::npos) << r.output;
   const nlohmann::json j = io::read_json_file(dir / "t2.json");
+  EXPECT_GT(j.value("run_seconds", 0.0), 0.0);  // the whole run's wall time (results.md's phase table)
   ASSERT_TRUE(j["table2"]["low"]["Gear"].contains("single-view")) << j.dump(1);
   ASSERT_TRUE(j["table2"]["total"]["total"].contains("single-view"));
   EXPECT_FALSE(j["table2"]["low"]["Gear"].contains("psdf"));
