@@ -1,4 +1,5 @@
 // binfuse command-line program: one file per subcommand (cmd_*.cpp), this one wires them together.
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -144,6 +145,9 @@ int main(int argc, char** argv) {
   app.parse_complete_callback([&] {
     spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::warn);
   });
+  // Log lines (warnings, --verbose) go to stderr: stdout carries the results (CSV, tables).
+  spdlog::default_logger()->sinks().clear();
+  spdlog::default_logger()->sinks().push_back(std::make_shared<spdlog::sinks::stderr_color_sink_mt>());
   try {
     subcommand = binfuse::cli::check_subcommand(argc, argv, registry);
     app.parse(argc, argv);

@@ -205,8 +205,10 @@ def test_long_calls_release_the_gil(simulated, tmp_path):
     while time.perf_counter() - start < 0.2:
         ticks += 1
     rate = ticks / (time.perf_counter() - start)
-    for call in (lambda: binfuse.simulate(tmp_path / "again", **SIM),
-                 lambda: binfuse.evaluate_mesh(scene, tmp_path / "exact.ply")):
+    # Each call repeated so that it lasts well over 0.2 s also on a fast, idle machine (one
+    # evaluate_mesh of this scene takes about 0.15 s there).
+    for call in (lambda: [binfuse.simulate(tmp_path / f"again{i}", **SIM) for i in range(3)],
+                 lambda: [binfuse.evaluate_mesh(scene, tmp_path / "exact.ply") for _ in range(6)]):
         worker = threading.Thread(target=call)
         ticks, start = 0, time.perf_counter()
         worker.start()
@@ -216,7 +218,7 @@ def test_long_calls_release_the_gil(simulated, tmp_path):
         seconds = time.perf_counter() - start
         assert seconds > 0.2, "the call is too short to tell"
         assert ticks > 0.05 * rate * seconds, f"{ticks} loop iterations in {seconds:.2f} s (free: {rate:.0f}/s)"
-    assert (tmp_path / "again" / "Zigzag" / "Scene_1" / "GT_world2obj.json").read_bytes() == \
+    assert (tmp_path / "again0" / "Zigzag" / "Scene_1" / "GT_world2obj.json").read_bytes() == \
         (dirs[0] / "GT_world2obj.json").read_bytes()
 
 
