@@ -273,8 +273,9 @@ def test_long_calls_release_the_gil():
     while time.perf_counter() - start < 0.2:
         ticks += 1
     rate = ticks / (time.perf_counter() - start)  # loop iterations per second, free running
-    for call in (lambda: volume.integrate(depth, cam, np.eye(4), inlier_probability=pi),
-                 lambda: volume.extract_mesh()):
+    # Each call repeated so that it lasts well over 0.2 s also on a fast, idle machine.
+    for call in (lambda: [volume.integrate(depth, cam, np.eye(4), inlier_probability=pi) for _ in range(3)],
+                 lambda: [volume.extract_mesh() for _ in range(3)]):
         worker = threading.Thread(target=call)
         ticks = 0
         start = time.perf_counter()
