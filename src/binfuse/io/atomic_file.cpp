@@ -26,14 +26,8 @@ void remove_stale_temporaries(const std::filesystem::path& target) {
   std::error_code ec;
   const std::filesystem::path folder = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
   const std::string prefix = target.filename().string() + ".tmp-";
-  for (std::filesystem::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
-    const std::string digits = name.substr(prefix.size());
-    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
-    const auto pid = static_cast<pid_t>(std::stol(digits));
-    if (pid != ::getpid() && ::kill(pid, 0) == -1 && errno == ESRCH) std::filesystem::remove(it->path(), ec);
-  }
+  for (std::filesystem::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec))
+    if (dead_writer_pid(it->path().filename().string(), prefix) > 0) std::filesystem::remove(it->path(), ec);
 }
 
 void write_all(const std::filesystem::path& path, const char* data, size_t size) {
@@ -47,6 +41,14 @@ void write_all(const std::filesystem::path& path, const char* data, size_t size)
 }
 
 }  // namespace
+
+long dead_writer_pid(const std::string& name, const std::string& prefix) {
+  if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) return 0;
+  const std::string digits = name.substr(prefix.size());
+  if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) return 0;
+  const auto pid = static_cast<pid_t>(std::stol(digits));
+  return pid != ::getpid() && ::kill(pid, 0) == -1 && errno == ESRCH ? static_cast<long>(pid) : 0;
+}
 
 void write_file_atomically(const std::filesystem::path& target,
                            const std::function<void(const std::filesystem::path& tmp)>& writer) {

@@ -28,6 +28,11 @@ void write_file_atomically(const std::filesystem::path& target,
 void check_output_file(const std::filesystem::path& target, const std::string& flag,
                        const std::vector<std::string>& extensions = {});
 
+// For a file or folder name "<prefix><pid>" left by a writer that no longer runs (killed mid-write):
+// that pid; 0 when the name has another form, or the pid is this process's or still runs. The one
+// rule for leftovers of killed writers (temporary files here, staging scene folders in robi.h).
+long dead_writer_pid(const std::string& name, const std::string& prefix);
+
 // Writes bytes to target atomically (via write_file_atomically); Error naming the file on failure.
 void write_bytes_atomically(const std::filesystem::path& target, const std::string& bytes);
 void write_bytes_atomically(const std::filesystem::path& target, const std::vector<uint8_t>& bytes);

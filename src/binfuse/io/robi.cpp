@@ -1,10 +1,8 @@
 #include "binfuse/io/robi.h"
 
-#include <signal.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
-#include <cerrno>
 
 #include <algorithm>
 #include <fstream>
@@ -366,16 +364,6 @@ RobiScene read_robi_scene(const fs::path& scene_dir_in, const RobiReadOptions& o
 
 namespace {
 
-// "<prefix><pid>" -> pid, or 0 when the name does not have that form.
-pid_t pid_suffix(const std::string& name, const std::string& prefix) {
-  if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) return 0;
-  const std::string digits = name.substr(prefix.size());
-  if (digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9) return 0;
-  return static_cast<pid_t>(std::stol(digits));
-}
-
-bool process_gone(pid_t pid) { return pid != ::getpid() && ::kill(pid, 0) == -1 && errno == ESRCH; }
-
 // What killed writers of <parent>/<scene> left: staging folders are removed; a scene set aside by
 // finish() but not replaced (killed between its renames) is put back, or removed when the scene
 // folder is there again.
@@ -385,10 +373,8 @@ void recover_killed_writers(const fs::path& parent, const std::string& scene) {
   std::vector<fs::path> staging, old;
   for (const auto& e : fs::directory_iterator(parent, ec)) {
     const std::string name = e.path().filename().string();
-    if (const pid_t pid = pid_suffix(name, "." + scene + ".partial-"); pid > 0 && process_gone(pid))
-      staging.push_back(e.path());
-    if (const pid_t pid = pid_suffix(name, "." + scene + ".old-"); pid > 0 && process_gone(pid))
-      old.push_back(e.path());
+    if (dead_writer_pid(name, "." + scene + ".partial-") > 0) staging.push_back(e.path());
+    if (dead_writer_pid(name, "." + scene + ".old-") > 0) old.push_back(e.path());
   }
   for (const auto& p : staging) fs::remove_all(p, ec);
   for (const auto& p : old) {
