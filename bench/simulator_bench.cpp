@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <memory>
 
@@ -24,6 +25,14 @@
 
 namespace binfuse::sim {
 namespace {
+
+// CPU seconds of the whole process (every thread), so that a loaded machine's wall time can be
+// told apart from the work itself.
+double process_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 int bench_threads() {
   const char* t = std::getenv("BINFUSE_THREADS");
@@ -134,6 +143,7 @@ void BM_GeneratorViewComplete(benchmark::State& state) {
   const StereoRig rig = StereoRig::ensenso_default().scaled(scale);
   const Pose pose = s.views[static_cast<size_t>(state.range(1))].T_world_camera;
   uint64_t rays = 0;
+  const double cpu0 = process_cpu_s();
   for (auto _ : state) {
     const SimulatedView v = simulate_view(*s.rays, rig, pose, s.scene.bin, RenderConfig{}, MatcherConfig{}, 1);
     RealismReport realism;
@@ -143,24 +153,29 @@ void BM_GeneratorViewComplete(benchmark::State& state) {
     rays += v.images.rays_cast;
   }
   state.counters["rays_per_s"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+  state.counters["process_cpu_s"] = (process_cpu_s() - cpu0) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_GeneratorViewComplete)->Args({100, 40})->Args({100, 0})->Args({50, 40})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 
 // Where the generator's full-scale view spends its time: each stage on its own, one after the
-// other (counters in seconds of wall time per stage; the stages of simulate_view overlap).
+// other (counters in seconds of wall time per stage, *_cpu_s in CPU seconds of the whole process;
+// the stages of simulate_view overlap).
 void BM_GeneratorViewStages(benchmark::State& state) {
   const ThreadLimit limit(bench_threads());
   BenchScene& s = bench_scene();
   const StereoRig rig = StereoRig::ensenso_default();
   const Pose pose = s.views[40].T_world_camera;
   double t_render = 0, t_match = 0, t_two = 0, t_match_1thread = 0, t_vis = 0, t_mask = 0, t_realism = 0;
+  double cpu_render = 0, cpu_match_1thread = 0, cpu_two = 0;  // process CPU seconds
   using clock = std::chrono::steady_clock;
   const auto since = [](clock::time_point t0) { return std::chrono::duration<double>(clock::now() - t0).count(); };
   for (auto _ : state) {
     auto t0 = clock::now();
+    double c0 = process_cpu_s();
     const ViewImages v = render_view(*s.rays, rig, pose, RenderConfig{}, 1);
     t_render += since(t0);
+    cpu_render += process_cpu_s() - c0;
     const ShiftRange range = shift_range_for_bin(rig, pose, s.scene.bin);
     t0 = clock::now();
     const DepthImage raw = match_depth(v.pattern_left, v.pattern_right, rig, range, MatcherConfig{});
@@ -168,10 +183,13 @@ void BM_GeneratorViewStages(benchmark::State& state) {
     {
       const ThreadLimit one(1);
       t0 = clock::now();
+      c0 = process_cpu_s();
       const DepthImage again = match_depth(v.sprayed_left, v.sprayed_right, rig, range, MatcherConfig{});
       t_match_1thread += since(t0);
+      cpu_match_1thread += process_cpu_s() - c0;
     }
     t0 = clock::now();
+    c0 = process_cpu_s();
     {
       DepthImage a, b;
       tbb::task_group both;
@@ -180,6 +198,7 @@ void BM_GeneratorViewStages(benchmark::State& state) {
       both.wait();
     }
     t_two += since(t0);
+    cpu_two += process_cpu_s() - c0;
     t0 = clock::now();
     const Visibility vis = compute_visibility(*s.rays, rig.left, pose, v.labels);
     t_vis += since(t0);
@@ -199,6 +218,9 @@ void BM_GeneratorViewStages(benchmark::State& state) {
   state.counters["visibility_s"] = t_vis / n;
   state.counters["mask_s"] = t_mask / n;
   state.counters["realism_s"] = t_realism / n;
+  state.counters["render_cpu_s"] = cpu_render / n;
+  state.counters["matcher_1thread_cpu_s"] = cpu_match_1thread / n;
+  state.counters["two_matchers_cpu_s"] = cpu_two / n;
 }
 BENCHMARK(BM_GeneratorViewStages)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 

@@ -1,21 +1,10 @@
-// binfuse bench-detect: the paper's Table 2 (SPEC §10.2; the protocol is eval::detect_scene and
-// eval::make_table2): detection rates of the PPF detector per bin type, part and input on simulated
-// ROBI-like scenes. Inputs per scene <Object>/Scene_<n>:
-//   single-view  the top-centre view's raw depth, back-projected
-//   tsdf, tsdf-wthr, psdf   <fused>/<Object>/Scene_<n>/<method>.ply (written by bench-recon)
-//   gt-mesh      the true part meshes at their GT poses plus the bin (Sim/bin.stl), sampled at
-//                tau_d / 4, the samples facing the top-centre camera
-// Every input is cropped to the bin interior (walls and floor cut by --floor-margin-mm, as a cell
-// that knows its bin's pose does) and its normals are estimated the same way (PCA on the tau_d
-// cloud, oriented to the top-centre camera). Writes table2[bin][part][input] in percent, and with
-// --poses-dir every run's hypotheses in detect's schema, labelled against the scene's ground truth.
-// Errors (docs/reliability.md F4): the settings (--inputs, --floor-margin-mm, --reference-step),
-// --out-json and every scene listed in --scenes are checked before anything is loaded. A run whose
-// detector fails on its input (e.g. no point inside the crop box) counts as no detection, as a
-// detector that finds nothing would; it is marked "FAILED" on stdout, listed in the notes, counted
-// in failed_runs[bin][part][input] of the JSON, and the run ends with a warning. When no run took
-// place (every scene or input skipped) or every run failed, the table would say nothing (or 0 %
-// throughout): that is an error, exit status 2, and --out-json is not written.
+// binfuse bench-detect: the paper's Table 2 (SPEC §10.2): detection rates of the PPF detector per
+// bin type, part and input on simulated ROBI-like scenes. The inputs, the crop and the protocol are
+// eval::detect_scene's, the table eval::make_table2's (src/binfuse/eval/detection_benchmark.h).
+// Errors (docs/reliability.md F4): the settings, --out-json and the scenes are checked before
+// anything is loaded; a failed run counts as no detection ("FAILED" on stdout, failed_runs in the
+// JSON, a warning at the end); when no run took place or every one failed (eval::check_table2_runs)
+// the run is an error and --out-json is not written.
 #include <fmt/format.h>
 
 #include <chrono>
@@ -57,52 +46,34 @@ void run_bench_detect(BenchDetectArgs& a) {
   c.icp = !a.no_icp;
   require(a.scenes != "test" || !a.fused.empty(), "--scenes test needs --fused", "--scenes",
           "pass --fused <dir> or list the scenes");
-  std::vector<eval::SceneRef> scenes;
-  try {
-    c.validate();
-    scenes = eval::detection_scenes(a.data, a.fused, a.scenes);
-  } catch (const Error& e) {
-    // The library names its fields; the command line names the flags.
-    static const std::map<std::string, std::string> flags = {
-        {"DetectionBenchmarkConfig::inputs", "--inputs"},
-        {"DetectionBenchmarkConfig::floor_margin_mm", "--floor-margin-mm"},
-        {"DetectionBenchmarkConfig::ppf.reference_point_step", "--reference-step"},
-        {"scenes", "--scenes"}};
-    if (const auto it = flags.find(e.where()); it != flags.end()) throw Error(e.problem(), it->second, e.fix());
-    throw;
-  }
+  c.validate();
+  // Every output path before the scenes are looked at (F14).
   io::check_output_file(a.out_json, "--out-json");
+  if (!a.cache_dir.empty()) io::check_output_folder(a.cache_dir, "--cache-dir");
+  if (!a.poses_dir.empty()) io::check_output_folder(a.poses_dir, "--poses-dir");
+  const std::vector<eval::SceneRef> scenes = eval::detection_scenes(a.data, a.fused, a.scenes);
   std::map<std::string, eval::LoadedModel> models;
   std::vector<eval::SceneDetection> done;
-  size_t runs = 0, failed = 0;
-  std::string first_failure;
   for (const eval::SceneRef& s : scenes) {
     done.push_back(eval::detect_scene(a.data, s, c, models));
     for (const auto& n : done.back().notes) std::cerr << "note: " << n << "\n";
     for (const auto& r : done.back().runs) {
-      ++runs;
-      if (!r.failure.empty() && failed++ == 0) first_failure = s.id() + " " + r.input + ": " + r.failure;
       std::cout << fmt::format("{} {} {}: {}/{} (visib >= 0.5), {}/{} (>= 0.1), {:.1f} s{}\n", s.id(), done.back().bin,
                                r.input, r.visib_05.matched, r.visib_05.counted, r.visib_01.matched,
                                r.visib_01.counted, r.seconds, r.failure.empty() ? "" : "  FAILED (counted as no detection)")
                 << std::flush;
     }
   }
-  require(runs > 0, "no detection ran: every scene or input was skipped (see the notes above)", "--scenes " + a.scenes,
-          "give scenes simulated by binfuse simulate (with Sim/ ground truth) and, for tsdf / tsdf-wthr / psdf, "
-          "--fused with bench-recon's meshes");
-  require(failed < runs,
-          fmt::format("every detection run failed ({} of {}), so Table 2 would be 0 % throughout; the first: {}", failed,
-                      runs, first_failure),
-          "binfuse bench-detect", "fix the cause named above (the notes list every run); --out-json was not written");
+  const eval::DetectionRunCount count = eval::count_runs(done);
+  eval::check_table2_runs(count, a.scenes);  // --out-json is not written when Table 2 would say nothing
   nlohmann::json table = eval::make_table2(done, c, {});
   table["run_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();  // results.md
   io::write_json_file(a.out_json, table, 2);
   std::cout << "-> " << a.out_json << "\n";
-  if (failed > 0)
+  if (count.failed > 0)
     std::cerr << fmt::format("warning: {} of {} detection runs failed and count as no detection (the notes above, "
                              "failed_runs in {})\n",
-                             failed, runs, a.out_json);
+                             count.failed, count.runs, a.out_json);
 }
 
 const RegisterCommand reg("bench-detect", [](CLI::App& app) {
@@ -124,7 +95,10 @@ const RegisterCommand reg("bench-detect", [](CLI::App& app) {
   sub->add_flag("--no-icp", a->no_icp, "skip the ICP refinement");
   sub->add_option("--threads", a->threads, "worker threads (0 = all)")->capture_default_str();
   sub->callback([a] { run_bench_detect(*a); });
-});
+}, {{"DetectionBenchmarkConfig::inputs", "--inputs"},
+    {"DetectionBenchmarkConfig::floor_margin_mm", "--floor-margin-mm"},
+    {"DetectionBenchmarkConfig::ppf.reference_point_step", "--reference-step"},
+    {"table2", "binfuse bench-detect"}});
 
 }  // namespace
 }  // namespace binfuse::cli

@@ -4,12 +4,10 @@
 // (kept in the work folder, so a killed run resumes) and pooled per bin type into one JSON.
 #include <fmt/format.h>
 
-#include <filesystem>
 #include <iostream>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
-#include "binfuse/eval/detection_benchmark.h"
 #include "binfuse/eval/nbv_benchmark.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/number_list.h"
@@ -33,23 +31,13 @@ void run(BenchNbvArgs& a) {
   a.bench.fusion = a.config;
   if (!a.checkpoints.empty())
     a.bench.checkpoints = io::parse_counts(a.checkpoints, false, "--checkpoints", "give increasing counts such as 1,2,4,8,12");
-  a.bench.validate();
-  const auto scenes = eval::detection_scenes(a.data, {}, a.scenes);
-  std::filesystem::create_directories(a.work);
+  const auto runs = eval::run_nbv_benchmark(a.data, a.scenes, a.work, a.bench, [](const eval::NbvSceneRun& r) {
+    if (r.reused) std::cout << r.id << ": reused " << r.file.string() << "\n";
+    else std::cout << fmt::format("{}: {} views, {:.0f} s -> {}\n", r.id, r.curves.views, r.curves.seconds, r.file.string())
+                   << std::flush;
+  });
   std::vector<eval::SceneNbvCurves> done;
-  for (const auto& s : scenes) {
-    const auto file = std::filesystem::path(a.work) / (s.part + "_Scene_" + std::to_string(s.number) + ".json");
-    if (std::filesystem::exists(file)) {
-      done.push_back(eval::scene_nbv_curves_from_json(io::read_json_file(file), file.string()));
-      std::cout << s.id() << ": reused " << file.string() << "\n";
-      continue;
-    }
-    const io::RobiScene scene = io::read_robi_scene(std::filesystem::path(a.data) / s.part / ("Scene_" + std::to_string(s.number)));
-    done.push_back(eval::nbv_curves(scene, a.bench));
-    io::write_json_file(file, eval::to_json(done.back()), 1);
-    std::cout << fmt::format("{}: {} views, {:.0f} s -> {}\n", s.id(), done.back().views, done.back().seconds, file.string())
-              << std::flush;
-  }
+  for (const auto& r : runs) done.push_back(r.curves);
   const nlohmann::json j = eval::nbv_results_json(done, a.bench);
   io::write_json_file(a.out_json, j, 1);
   std::cout << "-> " << a.out_json << "\n";

@@ -6,6 +6,7 @@
 
 #include "binfuse/bench/recon_benchmark.h"
 #include "binfuse/core/error.h"
+#include "binfuse/io/atomic_file.h"
 #include "command.h"
 #include "fuse_config.h"
 
@@ -18,16 +19,6 @@ struct BenchArgs {
   FuseConfig config;
 };
 
-// The library names its fields (train_per_bin); the command line names the flags.
-std::string flag_of_bench_field(const std::string& where) {
-  static const std::pair<const char*, const char*> flags[] = {
-      {"full_bins / low_bins", "--full-bins / --low-bins"}, {"train_per_bin", "--train-per-bin"},
-      {"jobs", "--jobs"}, {"views_per_scene", "--scene-views"}, {"parts", "--parts"}, {"image_scale", "--scale"}};
-  for (const auto& [field, flag] : flags)
-    if (where == field) return flag;
-  return where;
-}
-
 void run(BenchArgs& a) {
   a.config.validate();
   const std::vector<bench::ReconPhase> phases = bench::recon_phases_from_string(a.phase, "--phase");
@@ -38,11 +29,8 @@ void run(BenchArgs& a) {
   a.bench.fusion = a.config;
   a.bench.threads = a.config.threads;
   a.bench.fusion_settings = to_json(a.config);
-  try {
-    a.bench.validate();
-  } catch (const Error& e) {
-    throw Error(e.problem(), flag_of_bench_field(e.where()), e.fix());
-  }
+  a.bench.validate();
+  io::check_output_folder(a.work, "--work");  // a file given as --work is named with the flag (F7)
   bench::run_recon_benchmark(a.bench, phases, std::cout, std::cerr);
 }
 
@@ -87,7 +75,7 @@ const RegisterCommand reg("bench-recon", [](CLI::App& app) {
     if (sub->count("--truncation-mm") == 0) a->config.integration.truncation_mm = preset.truncation_mm;
     run(*a);
   });
-});
+}, {{"full_bins / low_bins", "--full-bins / --low-bins"}, {"views_per_scene", "--scene-views"}, {"image_scale", "--scale"}});
 
 }  // namespace
 }  // namespace binfuse::cli

@@ -16,7 +16,7 @@
 #include "binfuse/stereo/confidence.h"
 #include "binfuse/stereo/confidence_figure.h"
 #include "binfuse/stereo/inlier_model.h"
-#include "binfuse/stereo/sgbm_matcher.h"
+#include "binfuse/stereo/pair_shifts.h"
 #include "binfuse/stereo/scene_confidence.h"
 #include "binfuse/stereo/sparsification.h"
 #include "command.h"
@@ -99,57 +99,34 @@ void run_pair(ConfidenceArgs& a) {
 
   // Read every input.
   const GrayImage left = io::read_gray_image(a.left), right = io::read_gray_image(a.right);
-  std::optional<StereoRig> rig;
-  if (!a.camera.empty() && (!a.depth.empty() || !a.gt_depth.empty())) rig = io::read_rig(a.camera, a.right_camera);
-  FloatImage shifts;
-  std::optional<stereo::ShiftRange> range;
-  if (a.min_opt->count() > 0) range = stereo::ShiftRange{a.min_shift, a.max_shift};
-  if (!a.depth.empty()) {
-    shifts = stereo::shifts_from_depth(io::read_depth_any(a.depth, rig->depth_unit_mm), *rig);
-  } else if (!a.disparity.empty()) {
-    const cv::Mat d = io::read_disparity(a.disparity);
-    require(d.size() == left.size(),
-            fmt::format("disparity map is {}x{} but the images are {}x{}", d.cols, d.rows, left.cols, left.rows),
-            a.disparity, "pass the disparity map of this left image");
-    shifts = stereo::shifts_from_disparity(d, a.disparity_scale, a.shift_sign);
-  } else {
-    shifts = stereo::sgbm_shifts(left, right, *range);
-  }
-  if (!range) range = stereo::shift_range_of(shifts, a.config.shift_margin_px);
-  require(!range->empty(), "the depth/disparity map has no valid pixel, so the shift range is empty",
-          a.depth.empty() ? a.disparity : a.depth, "check the file, or give --min-shift and --max-shift");
+  stereo::PairShiftFiles files{a.depth, a.disparity, a.gt_depth, a.gt_disparity, {}, a.disparity_scale, a.shift_sign, {}};
+  if (!a.camera.empty() && (!a.depth.empty() || !a.gt_depth.empty())) files.rig = io::read_rig(a.camera, a.right_camera);
+  if (a.min_opt->count() > 0) files.range = stereo::ShiftRange{a.min_shift, a.max_shift};
+  const stereo::PairShifts shifts = stereo::read_pair_shifts(left, right, files, a.config.shift_margin_px);
   std::optional<stereo::InlierModel> model;
   if (!a.model.empty()) model = load_model(a.model);
-  FloatImage truth;
-  if (!a.gt_depth.empty()) truth = stereo::shifts_from_depth(io::read_depth_any(a.gt_depth, rig->depth_unit_mm), *rig);
-  if (!a.gt_disparity.empty()) {
-    const cv::Mat d = io::read_disparity(a.gt_disparity);
-    require(d.size() == left.size(), "ground-truth disparity does not fit the images", a.gt_disparity,
-            "pass the ground truth of this left image");
-    truth = stereo::shifts_from_disparity(d, a.disparity_scale, a.shift_sign);
-  }
-  if (!a.cost_curve.empty()) print_cost_curve(left, right, shifts, *range, a.cost_curve, a.config);
+  if (!a.cost_curve.empty()) print_cost_curve(left, right, shifts.assigned, shifts.range, a.cost_curve, a.config);
 
   // Compute every result.
   ThreadLimit threads(a.threads);
   a.config.left_right_baseline = !a.report.empty();
-  const auto maps = stereo::compute_confidence(left, right, shifts, *range, a.config);
+  const auto maps = stereo::compute_confidence(left, right, shifts.assigned, shifts.range, a.config);
   if (maps.pixels_outside_range > 0)
     spdlog::warn("{} of {} pixels have their assigned shift outside [{}, {}]: confidence NaN",
-                 maps.pixels_outside_range, maps.pixels_with_shift, range->min_shift, range->max_shift);
+                 maps.pixels_outside_range, maps.pixels_with_shift, shifts.range.min_shift, shifts.range.max_shift);
   const FloatImage probability = model ? model->probability_map(maps.confidence) : FloatImage();
   std::optional<stereo::ConfidenceEvaluation> evaluation;
-  if (!a.report.empty()) evaluation = stereo::evaluate_confidence_maps(maps, shifts, truth, {});
+  if (!a.report.empty()) evaluation = stereo::evaluate_confidence_maps(maps, shifts.assigned, shifts.truth, {});
   cv::Mat figure;
   if (!a.figure.empty()) {
-    const FloatImage error = truth.empty() ? FloatImage() : stereo::shift_error(shifts, truth);
-    figure = stereo::render_confidence_figure(shifts, maps.confidence, error);
+    const FloatImage error = shifts.truth.empty() ? FloatImage() : stereo::shift_error(shifts.assigned, shifts.truth);
+    figure = stereo::render_confidence_figure(shifts.assigned, maps.confidence, error);
   }
 
   // Write.
   io::write_float_tiff(a.out, maps.confidence);
   std::cout << fmt::format("confidence of {} pixels over shifts [{}, {}] -> {}\n", maps.pixels_with_shift,
-                           range->min_shift, range->max_shift, a.out);
+                           shifts.range.min_shift, shifts.range.max_shift, a.out);
   if (model) io::write_float_tiff(a.out_probability, probability);
   if (evaluation) {
     io::write_bytes_atomically(a.report, evaluation->to_json());
@@ -161,12 +138,13 @@ void run_pair(ConfidenceArgs& a) {
 void run_scene(ConfidenceArgs& a) {
   require(!a.out.empty(), "no output folder given", "--out", "give --out <folder> for CONF_<view>.tiff");
   stereo::SceneConfidenceConfig config{a.config, stereo::truth_depth_from_string(a.truth, "--truth"), {}};
+  io::check_output_folder(a.out, "--out");  // before the scene is read (F7)
   const io::RobiScene scene = io::read_robi_scene(a.scene, a.robi);
   std::optional<stereo::InlierModel> model;
   if (!a.model.empty()) model = load_model(a.model);
   ThreadLimit threads(a.threads);
   const std::filesystem::path out(a.out);
-  std::filesystem::create_directories(out);
+  io::create_output_folder(out, "--out");
   const auto result = stereo::scene_confidence(scene, config, [&](const auto& view, const auto& maps) {
     io::write_float_tiff(out / ("CONF_" + view.name + ".tiff"), maps.confidence);
     if (model) io::write_float_tiff(out / ("PI_" + view.name + ".tiff"), model->probability_map(maps.confidence));

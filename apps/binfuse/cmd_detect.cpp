@@ -5,15 +5,11 @@
 // with ground truth (--truth, or the scene folder's own GT_world2obj.json) each hypothesis is
 // labelled correct or not under SPEC §10.2 and the true poses are written beside them.
 #include <fmt/format.h>
-#include <spdlog/spdlog.h>
-
-#include <chrono>
 #include <iostream>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
-#include "binfuse/eval/detection_inputs.h"
-#include "binfuse/eval/detection_scene.h"
+#include "binfuse/eval/detection_report.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/number_list.h"
 #include "binfuse/pose/ppf_detector.h"
@@ -35,58 +31,42 @@ void run_detect(DetectArgs& a) {
   require(a.top >= 1, "--top must be at least 1 (got " + std::to_string(a.top) + ")", "--top",
           "ask for 1 or more hypotheses");
   ThreadLimit threads(a.threads);
-  pose::PpfConfig config = a.config;
-  config.max_hypotheses = a.top;
-  config.refine_icp = !a.no_icp;
+  eval::DetectionRequest r;
+  r.model = a.model;
+  r.scene = a.scene;
+  r.view = a.view;
+  r.gt_depth = a.gt_depth;
+  r.truth = a.truth;
+  r.model_cache = a.model_cache;
+  r.model_scale = a.model_scale;
+  r.ppf = a.config;
+  r.ppf.max_hypotheses = a.top;
+  r.ppf.refine_icp = !a.no_icp;
   if (!a.crop.empty()) {
     const auto c = io::parse_numbers(a.crop, 6, "--crop", "give xmin,ymin,zmin,xmax,ymax,zmax in mm (scene frame)");
-    config.crop_box = Eigen::AlignedBox3f(Eigen::Vector3f(static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2])),
-                                          Eigen::Vector3f(static_cast<float>(c[3]), static_cast<float>(c[4]), static_cast<float>(c[5])));
+    r.ppf.crop_box = Eigen::AlignedBox3f(Eigen::Vector3d(c[0], c[1], c[2]).cast<float>(),
+                                         Eigen::Vector3d(c[3], c[4], c[5]).cast<float>());
   }
-  const eval::DetectionScene scene = eval::load_detection_scene(a.scene, a.view, a.gt_depth);
-  if (scene.viewpoint) config.viewpoint = *scene.viewpoint;
-  if (!scene.robi && !a.viewpoint.empty()) {
+  if (!a.viewpoint.empty()) {
     const auto v = io::parse_numbers(a.viewpoint, 3, "--viewpoint", "give x,y,z in mm (scene frame)");
-    config.viewpoint = Eigen::Vector3d(v[0], v[1], v[2]);
+    r.viewpoint = Eigen::Vector3d(v[0], v[1], v[2]);
   }
-  const std::optional<eval::DetectionTruth> truth = eval::detection_truth(scene, a.truth);
-  const eval::LoadedModel model = eval::load_model(a.model, a.model_scale, config.model, a.model_cache);
-  eval::warn_on_unit_mismatch(model.ppf.diameter_mm, scene.cloud, a.model);
-  const auto t0 = std::chrono::steady_clock::now();
-  const pose::PpfDetection det = pose::detect(model.ppf, scene.cloud, config, a.scene);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-  const nlohmann::json hyps = eval::hypotheses_json(det.hypotheses, scene.T_world_camera);
-  nlohmann::json out = {
-      {"model", a.model}, {"scene", a.scene}, {"input", scene.input}, {"diameter_mm", model.ppf.diameter_mm},
-      {"model_samples", model.ppf.points.size()}, {"model_pairs", model.ppf.pair_count()},
-      {"model_from_cache", model.from_cache}, {"train_seconds", model.train_seconds}, {"detect_seconds", seconds},
-      {"T_world_camera", io::pose_to_json(scene.T_world_camera)},
-      {"frames", "T_world_object: scene frame (the world for a ROBI view, the PLY's own frame otherwise); "
-                 "T_camera_object = T_world_camera^-1 T_world_object"},
-      {"stats", eval::stats_json(det.stats)},
-      {"hypotheses", hyps}};
-  if (truth) eval::add_truth_labels(out, *truth, pose::PoseErrorMetric(model.vertices), model.ppf.diameter_mm);
-  io::write_json_file(a.out, out, 2);
-  std::cout << fmt::format("{}: {} hypotheses from {} ({} scene points, {:.2f} s) -> {}\n", a.model, hyps.size(),
-                           scene.input, det.stats.scene_points, seconds, a.out);
+  const eval::DetectionReport det = eval::run_detection(r);
+  io::write_json_file(a.out, det.to_json(), 2);
+  std::cout << fmt::format("{}: {} hypotheses from {} ({} scene points, {:.2f} s) -> {}\n", a.model, det.hypotheses.size(),
+                           det.input, det.stats.scene_points, det.detect_seconds, a.out);
   for (size_t k = 0; k < std::min<size_t>(3, det.hypotheses.size()); ++k) {
     const auto t = det.hypotheses[k].T_scene_model.translation();
     std::cout << fmt::format("  #{} score {:.0f} at ({:.1f}, {:.1f}, {:.1f}) mm", k + 1, det.hypotheses[k].score, t.x(),
                              t.y(), t.z());
-    if (truth) {
-      const auto& h = out["hypotheses"][k];
-      std::cout << fmt::format(", {} ({} {:.2f} mm)", h["correct"].get<bool>() ? "correct" : "wrong",
-                               out["error_metric"].get<std::string>(), h["error_mm"].get<double>());
-    }
+    if (det.truth)
+      std::cout << fmt::format(", {} ({} {:.2f} mm)", det.labels[k].correct ? "correct" : "wrong",
+                               eval::error_metric_name(det.truth->kind), det.labels[k].error_mm);
     std::cout << "\n";
   }
-  if (truth) {
-    int correct = 0;
-    for (const auto& h : out["hypotheses"]) correct += h["correct"].get<bool>();
-    std::cout << fmt::format("  {} of {} hypotheses correct against {} ground-truth instances in {}\n", correct,
-                             hyps.size(), truth->instances.size(), truth->source.string());
-  }
+  if (det.truth)
+    std::cout << fmt::format("  {} of {} hypotheses correct against {} ground-truth instances in {}\n", det.correct_count(),
+                             det.hypotheses.size(), det.truth->instances.size(), det.truth->source.string());
 }
 
 const RegisterCommand reg("detect", [](CLI::App& app) {

@@ -11,6 +11,7 @@
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/eval/scene_evaluation.h"
+#include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/ply.h"
 #include "binfuse/io/view_selection.h"
@@ -47,6 +48,9 @@ void run_eval(EvalArgs& a) {
   require(a.mesh.empty() != a.methods.empty(), "give exactly one of --mesh and --methods", "binfuse eval",
           "--mesh m.ply evaluates a mesh; --methods tsdf,psdf fuses and evaluates");
   a.config.validate();
+  // Output paths before any work (F14): a bad --json or --mesh-dir fails now, not after the evaluation.
+  if (!a.json.empty()) io::check_output_file(a.json, "--json");
+  if (!a.mesh_dir.empty()) io::check_output_folder(a.mesh_dir, "--mesh-dir");
   a.truth.visibility = eval::truth_visibility_from_string(a.truth_visibility, "--truth-visibility");
   const io::RobiScene scene = io::read_robi_scene(a.scene, a.robi);
   const std::vector<size_t> views = io::select_views(a.config.views, scene, "--views " + a.config.views);
@@ -66,11 +70,7 @@ void run_eval(EvalArgs& a) {
     c.convergence_every = a.convergence_every;
     c.mesh_dir = a.mesh_dir;
     c.observation_cache = a.observation_cache;
-    if (!c.mesh_dir.empty()) {
-      require(!std::filesystem::exists(c.mesh_dir) || std::filesystem::is_directory(c.mesh_dir),
-              "the mesh folder is a file", "--mesh-dir " + a.mesh_dir, "give a folder for <method>.ply");
-      std::filesystem::create_directories(c.mesh_dir);
-    }
+    if (!c.mesh_dir.empty()) io::create_output_folder(c.mesh_dir, "--mesh-dir");
     e = eval::evaluate_scene(scene, c);
   }
   std::cout << report::format_scene_table(e);

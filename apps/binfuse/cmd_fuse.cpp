@@ -10,7 +10,9 @@
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
+#include "binfuse/fusion/fuse_views.h"
 #include "binfuse/fusion/scene_fusion.h"
+#include "binfuse/fusion/vertex_colours.h"
 #include "binfuse/io/depth_sequence.h"
 #include "binfuse/io/number_list.h"
 #include "binfuse/io/ply.h"
@@ -53,21 +55,15 @@ void check_resumed(const CLI::App& sub, const std::string& flag, T asked, T load
 // --colour-by ATTR: <out stem>_<ATTR>.ply with the attribute as turbo vertex colours (Fig. 10).
 void write_coloured(const std::filesystem::path& out, const Mesh& mesh, const std::string& attribute,
                     const std::vector<float>& range, const FuseConfig& config) {
-  const auto it = mesh.vertex_attributes.find(attribute);
-  std::string available;
-  for (const auto& [name, values] : mesh.vertex_attributes) available += (available.empty() ? "" : ", ") + name;
-  require(it != mesh.vertex_attributes.end(), "the mesh has no vertex attribute '" + attribute + "'",
-          "--colour-by " + attribute, "use one of: " + available);
-  float lo = 0.0f, hi = 1.0f;
-  if (attribute == "sigma") hi = static_cast<float>(config.sigma_threshold_mm);
-  if (attribute == "weight") hi = *std::max_element(it->second.begin(), it->second.end());
-  if (!range.empty()) lo = range[0], hi = range[1];  // checked by check_colour_range before the work
-  const std::vector<io::Rgb> colours = io::turbo_colours(it->second, lo, hi > lo ? hi : lo + 1.0f);
+  std::optional<std::pair<float, float>> lo_hi;
+  if (!range.empty()) lo_hi = std::pair(range[0], range[1]);  // checked by check_colour_range before the work
+  const fusion::AttributeColours c =
+      fusion::colour_by_attribute(mesh, attribute, config.sigma_threshold_mm, lo_hi, "--colour-by " + attribute);
   io::PlyWriteOptions options;
-  options.vertex_colours = &colours;
+  options.vertex_colours = &c.colours;
   const auto path = out.parent_path() / (out.stem().string() + "_" + attribute + ".ply");
   io::write_ply(path, mesh, options);
-  std::cout << fmt::format("coloured by {} over [{}, {}] -> {}\n", attribute, lo, hi, path.string());
+  std::cout << fmt::format("coloured by {} over [{}, {}] -> {}\n", attribute, c.lo, c.hi, path.string());
 }
 
 // --colour-range: two finite numbers lo < hi, and only with --colour-by (docs/reliability.md F2: it
@@ -95,8 +91,7 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
           "the output's folder is a file", "--out " + args.out, "give a path such as out/mesh.ply");
 
   if (!args.colour_by.empty()) {
-    const std::vector<std::string> attributes =
-        config.is_psdf() ? std::vector<std::string>{"sigma", "inlier_probability"} : std::vector<std::string>{"weight"};
+    const std::vector<std::string> attributes = fusion::vertex_attribute_names(config.method);
     require(std::find(attributes.begin(), attributes.end(), args.colour_by) != attributes.end(),
             "method " + fusion::to_string(config.method) + " gives no vertex attribute '" + args.colour_by + "'", "--colour-by",
             "use " + fmt::format("{}", fmt::join(attributes, " or ")));
@@ -126,28 +121,26 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
     check_resumed(sub, "--truncation-mm", config.integration.truncation_mm,
                   fusion->config().integration.truncation_mm, args.load_volume);
   }
-  size_t empty_views = 0;
-  std::vector<std::filesystem::path> written_snapshots;
   // The output folder is created (like every output path) once the input is known to be good.
   if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
   Progress progress("fusing", views.size());
-  for (size_t k = 0; k < views.size(); ++k) {
-    const auto [name, valid_pixels] = fusion->integrate(views[k]);
-    if (valid_pixels == 0) ++empty_views;
-    progress.step(name);
-    if (std::find(snapshots.begin(), snapshots.end(), k + 1) != snapshots.end() && k + 1 < views.size()) {
-      written_snapshots.push_back(snapshot_path(out, k + 1));
-      io::write_ply(written_snapshots.back(), fusion->extract_mesh());
-    }
-  }
+  std::vector<std::filesystem::path> written_snapshots;
+  fusion::FuseViewsOptions loop;
+  loop.snapshots = snapshots;
+  loop.progress = [&](size_t, size_t, const std::string& name) { progress.step(name); };
+  loop.snapshot = [&](size_t count, const Mesh& mesh) {
+    written_snapshots.push_back(snapshot_path(out, count));
+    io::write_ply(written_snapshots.back(), mesh);
+  };
+  const fusion::FuseViewsSummary summary = fusion::fuse_views(*fusion, views, loop);
   progress.done();
   const Mesh mesh = fusion->extract_mesh();
   if (!args.save_volume.empty()) fusion->save_volume(args.save_volume);
   io::write_ply(out, mesh);
   if (!args.colour_by.empty()) write_coloured(out, mesh, args.colour_by, args.colour_range, config);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (empty_views > 0)
-    std::cerr << "warning: " << empty_views << " of " << views.size() << " views had no valid depth\n";
+  if (summary.empty_views > 0)
+    std::cerr << "warning: " << summary.empty_views << " of " << views.size() << " views had no valid depth\n";
   if (mesh.num_vertices() == 0)
     std::cerr << "warning: the mesh is empty: no voxel passed the " << fusion::to_string(config.method)
               << " surface gate"

@@ -4,7 +4,6 @@
 #include <fmt/format.h>
 
 #include <iostream>
-#include <map>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
@@ -41,24 +40,12 @@ void run_nbv(NbvArgs& a) {
     a.plan.plan.roi_mm = Eigen::AlignedBox3d(Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Vector3d(v[3], v[4], v[5]));
   }
   const io::RobiScene scene = io::read_robi_scene(a.scene, a.robi);
-  nbv::ScenePlan p;
-  try {
-    p = nbv::plan_robi_scene(scene, a.plan, [](const nbv::PlanStep& s) {
+  const nbv::ScenePlan p = nbv::plan_robi_scene(scene, a.plan, [](const nbv::PlanStep& s) {
     std::cout << fmt::format("{:>10}  predicted {:>12.0f} bits  realised {:>12.0f} bits  choose {:.2f} s  observe {:.2f} s  fuse {:.2f} s\n",
                              s.name, s.predicted_bits, s.realised_bits, s.choose_seconds, s.observe_seconds,
                              s.integrate_seconds)
               << std::flush;
-    });
-  } catch (const Error& e) {
-    // The library names its fields; the command line names the flags.
-    static const std::map<std::string, std::string> flags = {{"budget_views", "--budget"},
-                                                             {"start_view", "--start"},
-                                                             {"min_baseline_mm", "--min-baseline-mm"},
-                                                             {"ray_stride_px", "--ray-stride-px"},
-                                                             {"roi_mm", "--roi-mm"}};
-    if (const auto it = flags.find(e.where()); it != flags.end()) throw Error(e.problem(), it->second, e.fix());
-    throw;
-  }
+  });
   for (const auto& w : p.plan.warnings) std::cerr << "warning: " << w << "\n";
   io::write_json_file(a.out, nbv::plan_to_json(p, scene.scene_dir.string(), a.budget), 2);
   std::cout << "-> " << a.out << "\n";
@@ -88,7 +75,7 @@ const RegisterCommand reg("nbv", [](CLI::App& app) {
   add_fuse_flags(*sub, a->config);
   sub->remove_option(sub->get_option("--views"));  // the planner chooses them
   sub->callback([a] { run_nbv(*a); });
-});
+}, {{"budget_views", "--budget"}, {"start_view", "--start"}});
 
 }  // namespace
 }  // namespace binfuse::cli

@@ -8,6 +8,7 @@
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
+#include "binfuse/io/atomic_file.h"
 #include "binfuse/report/report_html.h"
 #include "command.h"
 
@@ -34,6 +35,7 @@ void run(ReportArgs& a) {
   require(!a.out.empty(), "no output file given", "--out", "give --out report.html");
   require(fs::path(a.out).extension() == ".html", "the report must be an .html file", "--out",
           "give a name ending in .html");
+  io::check_output_file(a.out, "--out");  // folder and path before the report is built (F14)
   require(a.config.view >= 0, "the view index must be 0 or more", "--view", "use 0 for the top-centre view");
   require(a.config.viewer.max_triangles >= 1000, "too few triangles for a useful viewer", "--max-triangles",
           "use 1000 or more (default 120000)");

@@ -3,11 +3,14 @@
 // with Sim/ extras; prints a per-scene summary with the realism figures.
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <climits>
 #include <iostream>
 #include <memory>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
+#include "binfuse/io/view_selection.h"
 #include "binfuse/sim/generator.h"
 #include "command.h"
 #include "progress.h"
@@ -21,23 +24,9 @@ struct SimulateArgs {
   int threads = 0;
 };
 
-int parse_views(const std::string& text) {
-  if (text == "all") return 0;
-  int n = 0;
-  try {
-    size_t used = 0;
-    n = std::stoi(text, &used);
-    if (used != text.size()) n = -1;
-  } catch (const std::exception&) {
-    n = -1;
-  }
-  require(n >= 1, "--views must be 'all' or a positive number, got '" + text + "'", "--views",
-          "use all or for example 12");
-  return n;
-}
-
 void run(SimulateArgs a) {
-  a.config.views = parse_views(a.views);
+  // More views than the dome has are all of them (sim::select_views).
+  a.config.views = static_cast<int>(std::min<size_t>(io::parse_view_count(a.views, "--views"), INT_MAX));
   const ThreadLimit limit(a.threads);
   std::unique_ptr<Progress> bar;
   const auto summaries = sim::simulate(a.config, [&](int done, int total, const std::string& what) {

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "binfuse/core/parallel.h"
+#include "binfuse/io/atomic_file.h"
 #include "binfuse/stereo/inlier_training.h"
 #include "command.h"
 #include "confidence_flags.h"
@@ -23,6 +24,8 @@ struct TrainArgs {
 void run_train(TrainArgs& a) {
   a.config.truth = stereo::truth_depth_from_string(a.truth, "--truth");
   a.config.inputs.assign(a.inputs.begin(), a.inputs.end());
+  // Before the training (F12): a folder, or a path under a file, is named as such.
+  io::check_output_file(a.out, "--out");
   ThreadLimit threads(a.threads);
   const stereo::InlierTraining t = stereo::train_inlier_model(a.config);
   t.model.save(a.out);

@@ -3,7 +3,6 @@
 // SIGMA_<view>.png (colour-mapped: turbo from 0 to --png-max-mm, black = no estimate), and
 // uncertainty_report.json with the counts of each view.
 #include <fmt/format.h>
-#include <spdlog/spdlog.h>
 
 #include <filesystem>
 #include <iostream>
@@ -11,8 +10,7 @@
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
-#include "binfuse/geometry/geometric_uncertainty.h"
-#include "binfuse/geometry/sigma_statistics.h"
+#include "binfuse/geometry/scene_uncertainty.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/image_files.h"
 #include "binfuse/io/robi.h"
@@ -41,35 +39,21 @@ void run(UncertaintyArgs& a) {
   ThreadLimit threads(a.threads);
   const std::filesystem::path out(a.out);
   std::filesystem::create_directories(out);
-  nlohmann::json report = {{"scene", scene.scene_dir.string()},
-                           {"camera", scene.rig_source},
-                           {"neighbours", a.config.neighbours},
-                           {"form", geometry::to_string(a.config.form)},
-                           {"direction", geometry::to_string(a.config.direction)},
-                           {"sigma_min_mm", a.config.sigma_min_mm},
-                           {"max_window_radius_px", a.config.max_window_radius_px},
-                           {"png_max_mm", a.png_max_mm},
-                           {"views", nlohmann::json::array()}};
-  for (const size_t v : selected) {
-    const std::string& name = scene.views[v].name;
-    const DepthImage depth = scene.load_depth(v);
-    const auto result = geometry::geometric_uncertainty(depth, scene.rig.left, a.config);
-    io::write_float_tiff(out / ("SIGMA_" + name + ".tiff"), result.sigma_mm);
-    io::write_png(out / ("SIGMA_" + name + ".png"),
-                  report::turbo_image(result.sigma_mm, 0.0, a.png_max_mm, cv::Mat_<uint8_t>(result.sigma_mm > 0.0f)));
-    const double median = geometry::median_sigma_mm(result.sigma_mm);
-    nlohmann::json jv = {{"view", name}, {"median_sigma_mm", median}, {"stats", geometry::to_json(result.stats)}};
-    report["views"].push_back(jv);
+  const auto write_view = [&](const geometry::ViewUncertainty& v, const geometry::GeometricUncertaintyResult& r) {
+    io::write_float_tiff(out / ("SIGMA_" + v.name + ".tiff"), r.sigma_mm);
+    io::write_png(out / ("SIGMA_" + v.name + ".png"),
+                  report::turbo_image(r.sigma_mm, 0.0, a.png_max_mm, cv::Mat_<uint8_t>(r.sigma_mm > 0.0f)));
     std::cout << fmt::format("{}: sigma for {} of {} points (median {:.3f} mm; {} too few neighbours, {} degenerate, "
                              "{} window-limited{}) -> SIGMA_{}.tiff/.png\n",
-                             name, result.stats.estimated, result.stats.points, median,
-                             result.stats.too_few_neighbours, result.stats.degenerate + result.stats.ill_conditioned,
-                             result.stats.window_limited,
+                             v.name, v.stats.estimated, v.stats.points, v.median_sigma_mm, v.stats.too_few_neighbours,
+                             v.stats.degenerate + v.stats.ill_conditioned, v.stats.window_limited,
                              a.config.form == geometry::SigmaForm::paper
-                                 ? fmt::format(", {} negative clamped", result.stats.negative_clamped)
+                                 ? fmt::format(", {} negative clamped", v.stats.negative_clamped)
                                  : std::string(),
-                             name);
-  }
+                             v.name);
+  };
+  nlohmann::json report = geometry::to_json(geometry::scene_uncertainty(scene, selected, a.config, write_view), a.config);
+  report["png_max_mm"] = a.png_max_mm;
   io::write_bytes_atomically(out / "uncertainty_report.json", report.dump(2) + "\n");
 }
 

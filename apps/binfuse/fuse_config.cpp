@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "binfuse/core/error.h"
+#include "binfuse/io/atomic_file.h"
 
 namespace binfuse::cli {
 namespace {
@@ -66,15 +67,9 @@ std::string flag_of_field(const std::string& key) {
   return key;
 }
 
+// The library names its field (voxel_size_mm); main maps it to the flag (--voxel-mm, flag_of_field).
 void FuseConfig::validate() const {
-  try {
-    MethodConfig::validate();
-  } catch (const Error& e) {
-    // The library names its field (voxel_size_mm); the command line names the flag (--voxel-mm).
-    for (const Field& f : fields())
-      if (f.key == e.where()) throw Error(e.problem(), f.flag, e.fix());
-    throw;
-  }
+  MethodConfig::validate();
   require(threads >= 0, "thread count must be >= 0", "--threads", "use 0 for all cores");
 }
 
@@ -113,11 +108,11 @@ void add_fuse_flags(CLI::App& sub, FuseConfig& c) {
 }
 
 void apply_config_file(const std::filesystem::path& path, const CLI::App& sub, FuseConfig& config) {
-  std::ifstream in(path);
-  require(in.good(), "cannot open the config file", path.string(), "check the --config path");
+  // A folder or a missing file is refused naming the file (F7), before the parser reads it.
+  const std::string text = io::read_file_bytes(path, "the --config file");
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw Error(std::string("invalid JSON: ") + e.what(), path.string(), "fix the file's syntax");
   }

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <exception>
+#include <filesystem>
 #include <new>
 #include <csignal>
 #include <iostream>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "binfuse/core/error.h"
+#include "binfuse/io/atomic_file.h"
 #include "command.h"
 #include "fuse_config.h"
 
@@ -22,8 +24,9 @@ std::vector<Command>& command_registry() {
   return registry;
 }
 
-RegisterCommand::RegisterCommand(std::string name, std::function<void(CLI::App&)> setup) {
-  command_registry().push_back({std::move(name), std::move(setup)});
+RegisterCommand::RegisterCommand(std::string name, std::function<void(CLI::App&)> setup,
+                                 std::map<std::string, std::string> field_flags) {
+  command_registry().push_back({std::move(name), std::move(setup), std::move(field_flags)});
 }
 
 namespace {
@@ -84,9 +87,14 @@ CLI::App* find_subcommand(CLI::App& app, const std::string& name) {
   return nullptr;
 }
 
-// The flag of a library field: a fuse field (flag_of_field), else the subcommand's option named
-// like the field (sample_spacing_mm -> --sample-spacing-mm) when it has one, else the field.
-std::string flag_of_error_field(const std::string& field, const CLI::App* sub) {
+// The one mapping from a library field named in an error to the flag the user typed: the
+// subcommand's own table (Command::field_flags), else a fuse field (flag_of_field), else the
+// subcommand's option named like the field (sample_spacing_mm -> --sample-spacing-mm) when it has
+// one, else the field.
+std::string flag_of_error_field(const std::string& field, const CLI::App* sub, const std::vector<Command>& registry) {
+  for (const Command& c : registry)
+    if (sub != nullptr && c.name == sub->get_name())
+      if (const auto it = c.field_flags.find(field); it != c.field_flags.end()) return it->second;
   const std::string flag = flag_of_field(field);
   if (flag != field || sub == nullptr || field.empty() ||
       field.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos)
@@ -159,13 +167,18 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const binfuse::Error& e) {
     // An error the library raised while running names its field; the user typed the flag.
-    const std::string flag = binfuse::cli::flag_of_error_field(e.where(), binfuse::cli::find_subcommand(app, subcommand));
+    const std::string flag = binfuse::cli::flag_of_error_field(e.where(), binfuse::cli::find_subcommand(app, subcommand), registry);
     std::cerr << "error: " << (flag == e.where() ? e.what() : binfuse::Error(e.problem(), flag, e.fix()).what()) << "\n";
     return 2;
   } catch (const std::bad_alloc&) {
     // A parameter or an input asked for more memory than the machine gives (F6): say so and name the
     // flags of this subcommand that bound the memory, instead of a bare "std::bad_alloc".
     std::cerr << "error: " << binfuse::cli::out_of_memory_error(binfuse::cli::find_subcommand(app, subcommand)).what() << "\n";
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A folder or file operation that a command did not check itself (F7): the path, the part of
+    // it in the way and what to do, instead of "filesystem error: cannot create directories: …".
+    std::cerr << "error: " << binfuse::io::error_from_filesystem_error(e).what() << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";

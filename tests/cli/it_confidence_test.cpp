@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -137,6 +138,44 @@ TEST_F(ConfidenceCli, AnErrorLeavesAnExistingOutputAsItWas) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(cv::imread(path("old.tiff"), cv::IMREAD_UNCHANGED).type(), CV_32F);
   for (const char* written : {"pi.tiff", "r.json", "f.png"}) EXPECT_TRUE(std::filesystem::exists(path(written))) << written;
+}
+
+// F12, F7 (docs/reliability.md): the messages name the file or the flag and say what is wrong.
+TEST_F(ConfidenceCli, MessagesNameTheFileAndWhatIsWrong) {
+  std::ofstream(path("left.yml")) << "depth_unit: 0.03125\nwidth: 100\nheight: 60\nfx: 100\nfy: 100\ncx: 50\ncy: 30\n"
+                                     "baseline: 100\ndisparity_shift: 0\n";
+  cv::imwrite(path("depth.png"), cv::Mat_<uint16_t>(60, 100, uint16_t{64000}));  // 2000 mm: shift 5
+  cv::imwrite(path("depth_small.png"), cv::Mat_<uint16_t>(64, 80, uint16_t{64000}));
+  cv::imwrite(path("gt_nan.tiff"), cv::Mat_<float>(60, 100, std::numeric_limits<float>::quiet_NaN()));
+  const std::string camera = " --camera " + path("left.yml");
+  // --depth of another size than the camera: the file is named (it used to be just "depth").
+  Result r = run(pair() + camera + " --depth " + path("depth_small.png") + " --out " + path("x.tiff"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: " + path("depth_small.png") + ": depth image is 80x64 but the camera is 100x60"),
+            std::string::npos) << r.output;
+  // A ground truth with no valid pixel says so (it used to be "sparsification: no pixels to evaluate").
+  r = run(pair() + camera + " --depth " + path("depth.png") + " --gt-depth " + path("gt_nan.tiff") + " --report " +
+          path("r.json") + " --out " + path("x.tiff"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: " + path("gt_nan.tiff") + ": the ground truth has no valid pixels"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(std::filesystem::exists(path("x.tiff")));
+  ASSERT_EQ(run(pair() + camera + " --depth " + path("depth.png") + " --out " + path("x.tiff")).status, 0);
+  // Scene mode: an --out that is a file is named with the flag before the scene is read (F7; it
+  // used to be "filesystem error: cannot create directories: Not a directory [path]").
+  std::ofstream(path("file")) << "a file";
+  r = run("confidence " + path("no_scene") + " --out " + path("file"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: --out " + path("file") + ": the output folder is a file, not a folder (give"),
+            std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("filesystem error"), std::string::npos) << r.output;
+  // train-inlier-model --out <folder>: said before the training (it used to be a failed rename).
+  std::filesystem::create_directories(path("folder"));
+  r = run("train-inlier-model " + dir_.path().string() + " --out " + path("folder"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: --out " + path("folder") + ": the output path is a folder"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("rename"), std::string::npos) << r.output;
 }
 
 TEST_F(ConfidenceCli, TrainInlierModelRejectsUnknownFolders) {

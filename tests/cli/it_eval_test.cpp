@@ -158,6 +158,19 @@ TEST(CliBenchRecon, TinyBenchmarkRunsEndToEnd) {
   }
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "docs" / "img" / "results_convergence_full.png"));
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "work" / "fused" / "Gear" / "Scene_2" / "psdf.ply"));
+  // Scenes copied without their part's model: the simulate phase reuses them and writes the model
+  // again, the same bytes, without simulating anything.
+  const auto model = dir.path() / "work" / "data" / "Object_models" / "Gear.stl";
+  const std::string model_bytes = io::read_file_bytes(model, "model");
+  const auto scene_json = dir.path() / "work" / "data" / "Gear" / "Scene_1" / "Sim" / "scene.json";
+  const auto scene_stamp = std::filesystem::last_write_time(scene_json);
+  std::filesystem::remove(model);
+  r = run_binfuse("bench-recon" + common + " --phase simulate");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("2 scenes reused"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("wrote the missing object model"), std::string::npos) << r.output;
+  EXPECT_EQ(io::read_file_bytes(model, "model"), model_bytes);
+  EXPECT_EQ(std::filesystem::last_write_time(scene_json), scene_stamp);
   // A second run reuses the data set, and report alone re-merges.
   r = run_binfuse("bench-recon" + common + " --phase report");
   EXPECT_EQ(r.status, 0) << r.output;

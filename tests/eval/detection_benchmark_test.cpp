@@ -106,5 +106,48 @@ TEST(DetectionBenchmark, FailedRunsAreMarkedInTheTable) {
   EXPECT_TRUE(make_table2({ok}, DetectionBenchmarkConfig{}, {})["failed_runs"].empty());
 }
 
+// F4: the runs are counted across scenes (a skipped scene has none); the first failure is named, and
+// a benchmark in which no run took place or every run failed is refused instead of a 0 % table.
+TEST(DetectionBenchmark, RunsAreCountedAndAnEmptyOrAllFailedBenchmarkIsRefused) {
+  SceneDetection ok = scene("Gear", 1, "full", 3, 10), failed = scene("Gear", 2, "full", 0, 10), skipped;
+  skipped.scene = {"Gear", 9};
+  failed.runs[0].failure = "no scene point lies inside the crop box";
+  DetectionRun second = failed.runs[0];
+  second.input = "tsdf";
+  second.failure = "another failure";
+  failed.runs.push_back(second);
+  ok.runs.push_back(ok.runs[0]);
+  ok.runs[1].input = "tsdf";
+  // 2 + 2 + 0 runs; 2 failed, both in Gear/Scene_2, the psdf run first.
+  const DetectionRunCount count = count_runs({ok, failed, skipped});
+  EXPECT_EQ(count.runs, 4u);
+  EXPECT_EQ(count.failed, 2u);
+  EXPECT_EQ(count.first_failure, "Gear/Scene_2 psdf: no scene point lies inside the crop box");
+  EXPECT_NO_THROW(check_table2_runs(count, "all"));
+  EXPECT_TRUE(count_runs({ok}).first_failure.empty());
+  EXPECT_EQ(count_runs({ok}).failed, 0u);
+
+  const DetectionRunCount none = count_runs({skipped});
+  EXPECT_EQ(none.runs, 0u);
+  try {
+    check_table2_runs(none, "Gear/Scene_9");
+    ADD_FAILURE() << "a benchmark without runs was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "scenes");
+    EXPECT_NE(e.problem().find("no detection ran in 'Gear/Scene_9'"), std::string::npos) << e.what();
+  }
+  const DetectionRunCount all_failed = count_runs({failed});
+  EXPECT_EQ(all_failed.runs, 2u);
+  EXPECT_EQ(all_failed.failed, 2u);
+  try {
+    check_table2_runs(all_failed, "Gear/Scene_2");
+    ADD_FAILURE() << "a benchmark whose runs all failed was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "table2");
+    EXPECT_NE(e.problem().find("every detection run failed (2 of 2)"), std::string::npos) << e.what();
+    EXPECT_NE(e.problem().find("the first: Gear/Scene_2 psdf: no scene point"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace binfuse::eval

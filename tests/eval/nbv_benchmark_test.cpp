@@ -1,9 +1,12 @@
-// The view orders of bench-nbv against hand-worked examples, and its per-scene JSON round trip.
+// The view orders of bench-nbv against hand-worked examples, its per-scene JSON round trip, and the
+// resume of a run from the per-scene files of its work folder.
 #include "binfuse/eval/nbv_benchmark.h"
 
 #include <gtest/gtest.h>
 
 #include "binfuse/core/error.h"
+#include "binfuse/io/json_util.h"
+#include "test_support.h"
 
 namespace binfuse::eval {
 namespace {
@@ -70,6 +73,54 @@ TEST(NbvBenchmark, ConfigRefusesBadCheckpointsAndTsdf) {
   c = NbvBenchmarkConfig{};
   c.fusion.method = fusion::FusionMethod::Tsdf;
   EXPECT_THROW(c.validate(), Error);
+}
+
+SceneNbvCurves curves_of(const std::string& scene, double completeness) {
+  SceneNbvCurves s;
+  s.scene = scene;
+  s.bin = "low";
+  s.views = 42;
+  CurvePoint p;
+  p.views = 1;
+  p.metrics.completeness_pct = completeness;
+  s.curves.push_back({"dome", 0, {0}, {p}});
+  s.all_views = p;
+  return s;
+}
+
+TEST(NbvBenchmark, ARunResumesFromThePerSceneFilesOfItsWorkFolder) {
+  // Two scene folders with no views at all: computing either would throw, so a run that succeeds
+  // read both from the work folder.
+  test::TempDir tmp;
+  std::filesystem::create_directories(tmp / "data/Gear/Scene_2");
+  std::filesystem::create_directories(tmp / "data/Gear/Scene_10");
+  std::filesystem::create_directories(tmp / "work");
+  io::write_json_file(tmp / "work/Gear_Scene_2.json", to_json(curves_of("Gear/Scene_2", 20.0)), 1);
+  io::write_json_file(tmp / "work/Gear_Scene_10.json", to_json(curves_of("Gear/Scene_10", 70.0)), 1);
+  std::vector<std::string> seen;
+  const auto runs = run_nbv_benchmark(tmp / "data", "all", tmp / "work", NbvBenchmarkConfig{},
+                                      [&](const NbvSceneRun& r) { seen.push_back(r.id); });
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(seen, (std::vector<std::string>{"Gear/Scene_2", "Gear/Scene_10"}));  // by number, not by name
+  EXPECT_TRUE(runs[0].reused && runs[1].reused);
+  EXPECT_EQ(runs[1].file, tmp / "work/Gear_Scene_10.json");
+  EXPECT_DOUBLE_EQ(runs[0].curves.curves[0].points[0].metrics.completeness_pct, 20.0);
+  EXPECT_DOUBLE_EQ(runs[1].curves.all_views.metrics.completeness_pct, 70.0);
+  // A listed subset runs only those; a scene without a per-scene file is computed (and this one,
+  // with no views, fails naming its folder); a per-scene file that does not parse is named.
+  EXPECT_EQ(run_nbv_benchmark(tmp / "data", "Gear/Scene_10", tmp / "work", NbvBenchmarkConfig{}).size(), 1u);
+  std::filesystem::remove(tmp / "work/Gear_Scene_2.json");
+  EXPECT_THROW(run_nbv_benchmark(tmp / "data", "all", tmp / "work", NbvBenchmarkConfig{}), Error);
+  io::write_json_file(tmp / "work/Gear_Scene_2.json", nlohmann::json{{"scene", "x"}}, 1);
+  try {
+    run_nbv_benchmark(tmp / "data", "Gear/Scene_2", tmp / "work", NbvBenchmarkConfig{});
+    FAIL() << "a malformed per-scene file was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("Gear_Scene_2.json"), std::string::npos) << e.what();
+  }
+  NbvBenchmarkConfig bad;
+  bad.checkpoints = {};
+  EXPECT_THROW(run_nbv_benchmark(tmp / "data", "all", tmp / "work", bad), Error);
 }
 
 }  // namespace

@@ -205,6 +205,38 @@ TEST(Knn, WarmStartAndOrderNeverChangeTheNeighbours) {
   EXPECT_GT(compared, 15000u);
 }
 
+TEST(Knn, DistanceTiesAndLargeKMatchBruteForce) {
+  // A fronto-parallel plane without noise, principal point on a pixel: many candidates share a
+  // squared distance exactly, so the (distance, index) order decides. k = 70 exceeds the rank
+  // selection's limit of 64 (nth_element path) and k = 24 exercises the warm start's split into
+  // sure candidates and the band; both, warm-started or cold, must equal brute force.
+  Camera cam = small_camera(41, 37, 300.0);
+  cam.cx = 20.0;
+  cam.cy = 18.0;
+  const DepthImage d(37, 41, 400.0f);
+  const OrganisedCloud cloud = organised_cloud_from_depth(d, cam);
+  KnnScratch cold_scratch, warm_scratch;
+  for (const int k : {7, 24, 70}) {
+    const WindowKnnConfig config{k, 3, 32};
+    for (int y = 0; y < cam.height; ++y) {
+      KnnWarmStart warm;
+      for (int x = 0; x < cam.width; ++x) {
+        const auto want = brute_force(cloud.points, cloud.valid, cloud.points[cloud.index(x, y)],
+                                      static_cast<size_t>(k));
+        const WindowKnnResult cold = window_knn(cloud, x, y, config, cold_scratch);
+        ASSERT_EQ(indices_of(cold.neighbours), indices_of(want)) << x << "," << y << " k " << k;
+        const WindowKnnResult hot = window_knn(cloud, x, y, config, warm_scratch, warm, false);
+        warm = KnnWarmStart::from(hot);
+        std::vector<uint32_t> got = indices_of(hot.neighbours), sorted_want = indices_of(want);
+        std::sort(got.begin(), got.end());
+        std::sort(sorted_want.begin(), sorted_want.end());
+        ASSERT_EQ(got, sorted_want) << x << "," << y << " k " << k;
+        ASSERT_EQ(hot.status, cold.status);
+      }
+    }
+  }
+}
+
 TEST(Knn, IsolatedPixelHasTooFewNeighbours) {
   const Camera cam = small_camera(100, 100, 300.0);
   DepthImage d(100, 100, 0.0f);

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <functional>
 
 #include "binfuse/core/error.h"
 #include "test_support.h"
@@ -116,6 +117,50 @@ TEST(AtomicFile, CheckOutputFileRefusesBadPathsBeforeTheWork) {
   EXPECT_EQ(files_in(tmp.path()), 2u);
 }
 
+// Output folders (docs/reliability.md F7): a file in the way, a folder under a file, and a file
+// system that refuses new folders are named with the flag, the path and what to do, never as
+// "filesystem error: cannot create directories: Not a directory [path]".
+TEST(AtomicFile, OutputFoldersThatCannotBeCreatedAreNamedWithTheFlag) {
+  test::TempDir tmp;
+  std::ofstream(tmp / "file") << "a file";
+  auto message = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  const std::string is_file = message([&] { create_output_folder(tmp / "file", "--out"); });
+  EXPECT_NE(is_file.find("--out " + (tmp / "file").string() + ": the output folder is a file, not a folder"),
+            std::string::npos) << is_file;
+  EXPECT_NE(is_file.find("(give the path of a folder"), std::string::npos) << is_file;
+  const std::string under = message([&] { create_output_folder(tmp / "file/x/y", "--work"); });
+  EXPECT_NE(under.find("--work " + (tmp / "file/x/y").string() + ": cannot create the output folder: " +
+                       (tmp / "file").string() + " is a file, not a folder"),
+            std::string::npos) << under;
+  EXPECT_EQ(message([&] { check_output_folder(tmp / "file", "--out"); }), is_file);
+  // /proc takes no new folder, even for root, who passes the permission check.
+  const std::string proc = message([&] { create_output_folder("/proc/binfuse_no/such", "--out"); });
+  EXPECT_NE(proc.find("--out /proc/binfuse_no/such: "), std::string::npos) << proc;
+  EXPECT_NE(proc.find("cannot"), std::string::npos) << proc;
+  EXPECT_EQ(proc.find("filesystem error"), std::string::npos) << proc;
+  EXPECT_NO_THROW(check_output_folder(tmp / "a/b", "--out"));
+  EXPECT_FALSE(fs::exists(tmp / "a"));  // checking creates nothing
+  EXPECT_NO_THROW(create_output_folder(tmp / "a/b", "--out"));
+  EXPECT_TRUE(fs::is_directory(tmp / "a/b"));
+  EXPECT_NO_THROW(create_output_folder(tmp / "a/b", "--out"));  // an existing folder is fine
+  // The CLI's last resort for a create_directories that a command did not check itself.
+  try {
+    fs::create_directories(tmp / "file");
+    ADD_FAILURE() << "created a folder over a file";
+  } catch (const fs::filesystem_error& e) {
+    const Error error = error_from_filesystem_error(e);
+    EXPECT_EQ(error.where(), (tmp / "file").string());
+    EXPECT_EQ(error.problem(), "the output folder is a file, not a folder") << error.what();
+  }
+}
+
 TEST(AtomicFile, ReadErrorsNameTheFile) {
   test::TempDir tmp;
   try {
@@ -126,6 +171,13 @@ TEST(AtomicFile, ReadErrorsNameTheFile) {
     EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos);
   }
   EXPECT_THROW(read_file_bytes(tmp.path(), "depth image"), Error);
+  // A folder is named as one (F7), not as a stream's "basic_filebuf::underflow … Is a directory".
+  try {
+    read_file_bytes(tmp.path(), "the --config file");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.problem(), "the --config file is a folder, not a file") << e.what();
+  }
 }
 
 }  // namespace

@@ -132,6 +132,69 @@ TEST(DepthPng, BadFilesAreErrorsNamingTheFile) {
   expect_error_naming([&] { read_depth_png(tmp / "full.png", 0.0); }, "full.png");
 }
 
+// A truncated PNG or BMP is refused by its structure before the decoder sees it (docs/reliability.md
+// F13): binfuse's error names the file and says what to do, and nothing else comes before it on
+// stderr (no "libpng error: …", no "imdecode_(''): can't read header …").
+TEST(DepthPng, TruncatedFilesAreRefusedBeforeTheDecoderPrintsAnything) {
+  test::TempDir tmp;
+  DepthImage d(32, 48);
+  cv::randu(d, 1.0f, 2000.0f);
+  write_depth_png(tmp / "d.png", d, kUnit);
+  GrayImage g(32, 48);
+  cv::randu(g, 0, 256);
+  write_gray_image(tmp / "g.bmp", g);
+  write_gray_image(tmp / "g.png", g);
+  size_t cases = 0;
+  for (const char* name : {"d.png", "g.png", "g.bmp"}) {
+    const std::string original = read_file_bytes(tmp / name, "test");
+    // Cut inside the headers, inside the first chunk / the pixels, and just before the end.
+    for (const size_t keep : {size_t{2}, size_t{9}, size_t{20}, size_t{40}, original.size() / 2, original.size() - 1}) {
+      const fs::path cut = tmp / ("cut_" + std::to_string(keep) + "_" + name);
+      write_bytes_atomically(cut, original.substr(0, keep));
+      ::testing::internal::CaptureStderr();
+      std::string message;
+      try {
+        if (name[0] == 'd') read_depth_png(cut, kUnit);
+        else read_gray_image(cut);
+      } catch (const Error& e) {
+        message = e.what();
+      }
+      const std::string noise = ::testing::internal::GetCapturedStderr();
+      EXPECT_EQ(noise, "") << cut;
+      ASSERT_FALSE(message.empty()) << cut << " was read";
+      EXPECT_NE(message.find(cut.string()), std::string::npos) << message;
+      if (keep >= 9) {  // past the signature: the structure check speaks
+        EXPECT_NE(message.find("truncated or corrupt"), std::string::npos) << message;
+        EXPECT_NE(message.find("regenerate or re-download"), std::string::npos) << message;
+      }
+      ++cases;
+    }
+    // The whole file still reads, and through read_image_file too.
+    EXPECT_FALSE(read_image_file(tmp / name, "test image").empty()) << name;
+  }
+  EXPECT_EQ(cases, 18u);
+  // A byte changed inside the compressed pixels: the chunk's CRC says so, libpng is not asked.
+  std::string flipped = read_file_bytes(tmp / "d.png", "test");
+  const size_t idat = flipped.find("IDAT");
+  ASSERT_NE(idat, std::string::npos);
+  flipped[idat + 10] = static_cast<char>(flipped[idat + 10] ^ 0x5a);
+  write_bytes_atomically(tmp / "flipped.png", flipped);
+  ::testing::internal::CaptureStderr();
+  try {
+    read_depth_png(tmp / "flipped.png", kUnit);
+    ADD_FAILURE() << "a changed PNG was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("chunk IDAT at byte"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("fails its CRC check"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  // A disparity map (read_image_file) cut short: the same error.
+  write_bytes_atomically(tmp / "disp.png", read_file_bytes(tmp / "g.png", "test").substr(0, 60));
+  ::testing::internal::CaptureStderr();
+  EXPECT_THROW(read_image_file(tmp / "disp.png", "disparity image"), Error);
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+}
+
 // Nothing crashes: truncated and randomly changed PNG / BMP files read or give a binfuse::Error.
 TEST(DepthPng, TruncatedAndMutatedFilesNeverCrash) {
   test::TempDir tmp;

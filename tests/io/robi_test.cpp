@@ -312,8 +312,31 @@ TEST(Robi, MissingRightCameraFileUsesTheEnsensoOffset) {
   EXPECT_TRUE(s.rig.left == rig.left);
   EXPECT_NEAR(s.rig.right.cx - s.rig.left.cx, (735.996643 - 379.326874) / 8.0, 1e-9);
   EXPECT_EQ(s.rig.right.fx, rig.left.fx);
-  fs::remove(tmp / "cam/Ensenso_LEFT.yml");  // no LEFT: the built-in rig (scaled to the images)
+  // No LEFT but DEPTH there: the missing file is named (F12), not "no camera files".
+  fs::remove(tmp / "cam/Ensenso_LEFT.yml");
+  try {
+    read_robi_scene(w.scene_dir());
+    ADD_FAILURE() << "a cam/ folder without Ensenso_LEFT.yml was read";
+  } catch (const Error& e) {
+    EXPECT_NE(e.where().find("Ensenso_LEFT.yml"), std::string::npos) << e.what();
+    EXPECT_NE(e.problem().find("Ensenso_LEFT.yml is missing, though Ensenso_DEPTH.yml is there"), std::string::npos)
+        << e.what();
+  }
+  fs::remove(tmp / "cam/Ensenso_DEPTH.yml");  // no camera file at all: the built-in rig (scaled to the images)
   EXPECT_NE(read_robi_scene(w.scene_dir()).rig_source.find("built-in"), std::string::npos);
+}
+
+TEST(Robi, AFileGivenAsTheSceneFolderIsNamedAsAFile) {
+  test::TempDir tmp;
+  std::ofstream(tmp / "frames.json") << "{}";
+  try {
+    read_robi_scene(tmp / "frames.json");
+    ADD_FAILURE() << "a manifest was read as a scene";
+  } catch (const Error& e) {
+    EXPECT_NE(e.problem().find("is a file (a frame manifest?), not a ROBI scene folder"), std::string::npos) << e.what();
+    EXPECT_NE(e.fix().find("binfuse info and binfuse fuse"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(read_robi_scene(tmp / "missing"), Error);
 }
 
 class RobiBadInput : public ::testing::Test {

@@ -1,5 +1,5 @@
 // select_views against selections written out by hand: all, a count, indices, ranges and names in
-// the order given, and the errors naming the caller's `where`.
+// the order given, and the errors naming the caller's `where`; parse_view_count against counts.
 #include "binfuse/io/view_selection.h"
 
 #include <gtest/gtest.h>
@@ -62,6 +62,21 @@ TEST(ViewSelection, UnnamedViewsByCountIndexAndRange) {
     }
   }
   EXPECT_THROW(select_views("all", size_t{0}, "here"), Error);
+}
+
+TEST(ViewSelection, AViewCountIsAllOrAPositiveNumber) {
+  EXPECT_EQ(parse_view_count("all", "views"), 0u);
+  EXPECT_EQ(parse_view_count("1", "views"), 1u);
+  EXPECT_EQ(parse_view_count("88", "views"), 88u);
+  for (const std::string spec : {"0", "", "-3", "12x", "1.5", "0-3", "ALL", " 4"}) {
+    try {
+      parse_view_count(spec, "views");
+      ADD_FAILURE() << "'" << spec << "' was taken for a count";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where(), "views");
+      EXPECT_NE(e.problem().find("'" + spec + "'"), std::string::npos) << e.problem();
+    }
+  }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <tuple>
 
 #include "binfuse/core/error.h"
 #include "binfuse/sim/mesh_builder.h"
@@ -163,6 +164,76 @@ TEST(Matcher, RefinementEqualsTheSampleBySampleGaussNewtonStep) {
   EXPECT_GT(refined, compared / 2);  // most pixels get a step (the test compares steps, not starts)
   // Same step up to rounding: a float's last bit at shifts of about 100 px is 8e-6 px.
   EXPECT_LT(max_diff, 1e-4);
+}
+
+// The texture test as match_depth computed it before the integer box sums: float moments from
+// cv::boxFilter (default border).
+cv::Mat_<uint8_t> textureless_by_box_filter(const GrayImage& left, int window, double min_texture_dn) {
+  cv::Mat_<float> l, mean, mean_sq;
+  left.convertTo(l, CV_32F);
+  cv::boxFilter(l, mean, CV_32F, cv::Size(window, window));
+  cv::boxFilter(l.mul(l), mean_sq, CV_32F, cv::Size(window, window));
+  const auto min_var = static_cast<float>(min_texture_dn * min_texture_dn);
+  cv::Mat_<uint8_t> mask(left.size(), uint8_t{0});
+  for (int y = 0; y < left.rows; ++y)
+    for (int x = 0; x < left.cols; ++x)
+      if (mean_sq(y, x) - mean(y, x) * mean(y, x) < min_var) mask(y, x) = 255;
+  return mask;
+}
+
+TEST(Matcher, BoxSumsAndTextureTestEqualTheFloatBoxFilter) {
+  // Window sums by brute force (reflected borders) and the texture mask against cv::boxFilter's
+  // moments, on noise, on near-flat patches (variances at the threshold) and on tiny images.
+  std::mt19937 rng(3);
+  for (const auto& [w, h, window] : {std::tuple{97, 61, 7}, std::tuple{40, 33, 5}, std::tuple{6, 5, 7},
+                                      std::tuple{1, 9, 3}, std::tuple{64, 48, 15}}) {
+    GrayImage img(h, w);
+    std::uniform_int_distribution<int> base(0, 255), small(-2, 2);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        img(y, x) = static_cast<uint8_t>(x < w / 2 ? base(rng) : std::clamp(120 + small(rng), 0, 255));
+    const BoxSums sums = box_sums(img, window);
+    const int r = window / 2;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        int64_t a = 0, b = 0;
+        for (int j = -r; j <= r; ++j)
+          for (int i = -r; i <= r; ++i) {
+            const int v = img(cv::borderInterpolate(y + j, h, cv::BORDER_REFLECT_101),
+                              cv::borderInterpolate(x + i, w, cv::BORDER_REFLECT_101));
+            a += v, b += v * v;
+          }
+        ASSERT_EQ(sums.sum(y, x), a) << w << "x" << h << " at " << x << "," << y;
+        ASSERT_EQ(sums.sum_sq(y, x), b) << w << "x" << h << " at " << x << "," << y;
+      }
+    for (double min_dn : {0.5, 1.0, 1.3, 3.0, 40.0}) {
+      const cv::Mat_<uint8_t> fast = textureless_mask(sums, window, min_dn);
+      const cv::Mat_<uint8_t> truth = textureless_by_box_filter(img, window, min_dn);
+      EXPECT_EQ(cv::countNonZero(fast != truth), 0) << w << "x" << h << " window " << window << " dn " << min_dn;
+    }
+  }
+}
+
+TEST(Matcher, TextureTestOnARenderedPairEqualsTheFloatBoxFilter) {
+  // Rendered images: dark mirror surfaces and saturated highlights, where the test decides.
+  SimScene scene;
+  scene.parts.push_back(part_from_mesh("chrome_box", make_box({60, 40, 25}), material_preset("chrome")));
+  SceneObject o;
+  o.part = 0;
+  o.T_world_object = Pose::Identity();
+  o.T_world_object.translation() = Eigen::Vector3d(0, 10, 12.5);
+  scene.objects.push_back(o);
+  const RayScene rays(scene);
+  const StereoRig rig = StereoRig::ensenso_default().scaled(0.25);
+  const ViewImages v = render_view(rays, rig, look_at({-30, -120, 420}, {0, 0, 10}, Eigen::Vector3d::UnitZ()),
+                                   RenderConfig{}, 5);
+  const MatcherConfig c;
+  for (const GrayImage* img : {&v.pattern_left, &v.stereo_left}) {
+    const cv::Mat_<uint8_t> fast = textureless_mask(box_sums(*img, c.refine_window_px), c.refine_window_px, c.min_texture_dn);
+    const cv::Mat_<uint8_t> truth = textureless_by_box_filter(*img, c.refine_window_px, c.min_texture_dn);
+    EXPECT_GT(cv::countNonZero(truth), 0);
+    EXPECT_EQ(cv::countNonZero(fast != truth), 0);
+  }
 }
 
 TEST(Matcher, ResultsDoNotDependOnEarlierCallsOfTheSameThread) {

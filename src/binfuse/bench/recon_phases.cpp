@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "binfuse/bench/recon_benchmark.h"
@@ -19,6 +20,8 @@
 #include "binfuse/report/recon_table.h"
 #include "binfuse/report/results_report.h"
 #include "binfuse/sim/generator.h"
+#include "binfuse/sim/parts.h"
+#include "binfuse/sim/sim_writer.h"
 #include "binfuse/stereo/inlier_training.h"
 
 namespace binfuse::bench {
@@ -154,6 +157,19 @@ void simulate_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
         << std::flush;  // a long phase: the log shows each scene as it is done
   }, log);
   if (reused > 0) log << reused << " scenes reused from " << data.string() << "\n";
+  // Train and test read each part's model (<data>/Object_models/<part>.stl, written with its first
+  // simulated scene): a data folder whose scenes were copied without it gets it written again,
+  // from the same procedural part, instead of failing every train and test scene of the part.
+  std::set<std::string> parts;
+  for (const auto& s : scenes)
+    if (done(s)) parts.insert(s.part);
+  for (const auto& part : parts) {
+    const fs::path model = data / "Object_models" / (part + ".stl");
+    if (fs::exists(model)) continue;
+    fs::create_directories(model.parent_path());
+    sim::write_stl(model, sim::make_part(part).mesh);
+    log << "wrote the missing object model " << model.string() << "\n";
+  }
   fail_on(errors, "simulate");
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "binfuse/core/error.h"
+#include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/task_claim.h"
 
@@ -30,11 +31,12 @@ nlohmann::json work_configuration(const ReconBenchmarkConfig& c) {
 void check_work_folder(const ReconBenchmarkConfig& c) {
   const std::filesystem::path path = c.work_dir / "bench.json";
   const nlohmann::json mine = work_configuration(c);
+  // A work folder that is a file, or lies under one, is named as such (F7), not as its claims/ folder.
+  io::create_output_folder(c.work_dir, "the work folder");
   // Under a claim: of two processes starting at once on a new folder, one records and the other
   // compares.
   const io::TaskClaim claim = io::TaskClaim::wait_for(c.work_dir / "claims", "bench-json");
   if (!std::filesystem::exists(path)) {
-    std::filesystem::create_directories(c.work_dir);
     io::write_json_file(path, mine, 2);
     return;
   }

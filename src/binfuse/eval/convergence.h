@@ -5,6 +5,8 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <unordered_map>
 #include <vector>
@@ -22,20 +24,44 @@ struct ConvergencePoint {
   double mean_abs_error_mm = 0.0;   // NaN when band_voxels == 0
 };
 
-// Remembers the exact SDF of every voxel it has seen (blocks never move), so that a curve over
-// many view counts computes each voxel's exact distance once. Exact distances are computed in
-// parallel (oneTBB) for the voxels new since the last call.
+// The exact signed distance of voxel centres, computed at most once per voxel and kept by block
+// (block_size^3 floats per block that any measured volume has allocated). The volumes of one
+// scene share the voxel grid (voxel size, block size), so one store serves every method's
+// tracker: a scene's five methods compute each voxel's exact distance once, not five times.
+class ExactVoxelDistances {
+ public:
+  ExactVoxelDistances(SignedDistanceFn exact_sdf, const fusion::GridConfig& grid);
+  // The distances of block b (kNotComputed where not yet asked for); the pointer stays valid.
+  float* block(const fusion::BlockIndex& b);
+  // Exact distance of voxel `local` of block b (computed now; an undefined distance is stored as
+  // +infinity, outside every band).
+  float compute(const fusion::BlockIndex& b, size_t local) const;
+  const fusion::GridConfig& grid() const { return grid_; }
+  size_t blocks() const { return blocks_.size(); }
+  static constexpr float kNotComputed = std::numeric_limits<float>::quiet_NaN();
+
+ private:
+  SignedDistanceFn exact_;
+  fusion::GridConfig grid_;
+  std::unordered_map<uint64_t, std::unique_ptr<float[]>> blocks_;  // pack_block_index -> distances
+};
+
+// One method's curve. Measures walk the volume block by block in parallel (oneTBB); the result
+// does not depend on the thread count (per-block partial sums added in slot order).
 class ConvergenceTracker {
  public:
-  // band_mm > 0: the band half-width (normally the truncation distance).
-  ConvergenceTracker(SignedDistanceFn exact_sdf, double band_mm);
+  // band_mm > 0: the band half-width (normally the voxel size). `exact` may be shared with the
+  // other trackers of the scene; measure() calls on trackers that share it must not overlap.
+  ConvergenceTracker(std::shared_ptr<ExactVoxelDistances> exact, double band_mm);
+  // A tracker with a store of its own, for a grid of voxel_size_mm / block_size.
+  ConvergenceTracker(SignedDistanceFn exact_sdf, double band_mm, const fusion::GridConfig& grid);
+  // The volume's grid must be the store's (voxel size and block size; else binfuse::Error).
   ConvergencePoint measure(const fusion::SceneFusion& fusion, size_t views);
   const std::vector<ConvergencePoint>& curve() const { return curve_; }
 
  private:
-  SignedDistanceFn exact_;
+  std::shared_ptr<ExactVoxelDistances> exact_;
   float band_;
-  std::unordered_map<uint64_t, float> cache_;  // (slot << 32 | local) -> exact SDF
   std::vector<ConvergencePoint> curve_;
 };
 

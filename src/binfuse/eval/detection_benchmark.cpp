@@ -205,6 +205,27 @@ SceneDetection detect_scene(const std::filesystem::path& data, const SceneRef& s
   return out;
 }
 
+DetectionRunCount count_runs(const std::vector<SceneDetection>& scenes) {
+  DetectionRunCount count;
+  for (const SceneDetection& s : scenes)
+    for (const DetectionRun& r : s.runs) {
+      ++count.runs;
+      if (!r.failure.empty() && count.failed++ == 0) count.first_failure = s.scene.id() + " " + r.input + ": " + r.failure;
+    }
+  return count;
+}
+
+void check_table2_runs(const DetectionRunCount& count, const std::string& scenes_spec) {
+  require(count.runs > 0, "no detection ran in '" + scenes_spec + "': every scene or input was skipped (see the notes)",
+          "scenes",
+          "give scenes simulated by binfuse simulate (with Sim/ ground truth) and, for tsdf / tsdf-wthr / psdf, "
+          "the fused meshes of bench-recon");
+  require(count.failed < count.runs,
+          fmt::format("every detection run failed ({} of {}), so Table 2 would be 0 % throughout; the first: {}",
+                      count.failed, count.runs, count.first_failure),
+          "table2", "fix the cause named above (the notes list every run)");
+}
+
 nlohmann::json make_table2(const std::vector<SceneDetection>& scenes, const DetectionBenchmarkConfig& a,
                            const std::vector<std::string>& extra_notes) {
   // tally[threshold][bin][part][input]

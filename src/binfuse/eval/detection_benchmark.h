@@ -75,6 +75,18 @@ struct SceneDetection {
 SceneDetection detect_scene(const std::filesystem::path& data, const SceneRef& scene,
                             const DetectionBenchmarkConfig& config, std::map<std::string, LoadedModel>& models);
 
+// How many detection runs took place and how many failed (DetectionRun::failure).
+struct DetectionRunCount {
+  size_t runs = 0, failed = 0;
+  std::string first_failure;  // "<scene id> <input>: <failure>" of the first failed run; empty when none
+};
+DetectionRunCount count_runs(const std::vector<SceneDetection>& scenes);
+
+// Throws binfuse::Error when Table 2 would say nothing: no run took place (every scene or input was
+// skipped; where: "scenes", the problem names `scenes_spec`), or every run failed, so that the
+// table would be 0 % throughout (where: "table2", the problem names the first failure).
+void check_table2_runs(const DetectionRunCount& count, const std::string& scenes_spec);
+
 // Table 2 and everything bench-detect writes: table2[bin][part][input] (percent, visib >= 0.5),
 // table2_visib_0.1, counts, failed_runs[bin][part][input] (runs whose detector failed, counted as
 // no detection in the rates; only cells with failures), the paper's totals, mean detection seconds

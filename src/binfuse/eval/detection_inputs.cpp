@@ -164,34 +164,46 @@ nlohmann::json hypotheses_json(const std::vector<pose::PoseHypothesis>& hypothes
   return hyps;
 }
 
-void add_truth_labels(nlohmann::json& out, const DetectionTruth& truth, const pose::PoseErrorMetric& metric,
-                      double diameter_mm, const DetectionProtocolConfig& protocol) {
-  nlohmann::json& hyps = out["hypotheses"];
-  std::vector<ScoredPose> scored;
-  for (const auto& h : hyps) scored.push_back({io::pose_from_json(h["T_world_object"], "hypothesis"), h["score"].get<double>()});
+std::vector<HypothesisLabel> label_hypotheses(const std::vector<ScoredPose>& hypotheses, const DetectionTruth& truth,
+                                              const pose::PoseErrorMetric& metric, double diameter_mm,
+                                              const DetectionProtocolConfig& protocol) {
   // Every instance is a candidate (visibility only decides what the detection rate counts), so
   // the protocol's matching runs with visibility threshold 0. It ranks by score as the
   // hypotheses already are and labels the first min(#hypotheses, #instances); the others
   // find every instance taken.
   DetectionProtocolConfig all = protocol;
   all.visibility_threshold = 0.0;
-  const SceneMatch m = match_detections(scored, truth.instances, metric, truth.kind, diameter_mm, all);
-  std::vector<size_t> order(scored.size());
+  const SceneMatch m = match_detections(hypotheses, truth.instances, metric, truth.kind, diameter_mm, all);
+  std::vector<size_t> order(hypotheses.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return scored[a].score > scored[b].score; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return hypotheses[a].score > hypotheses[b].score; });
+  std::vector<HypothesisLabel> labels(hypotheses.size());
   for (size_t r = 0; r < order.size(); ++r) {
-    nlohmann::json& h = hyps[order[r]];
-    const Pose& T = scored[order[r]].T_world_object;
+    HypothesisLabel& l = labels[order[r]];
+    const Pose& T = hypotheses[order[r]].T_world_object;
     const int taken = r < m.matched_instance.size() ? m.matched_instance[r] : -1;
-    double error = std::numeric_limits<double>::infinity();
     if (taken >= 0) {
-      error = metric.error(truth.kind, T, truth.instances[static_cast<size_t>(taken)].T_world_object);
+      l.correct = true;
+      l.gt_instance = static_cast<size_t>(taken);
+      l.error_mm = metric.error(truth.kind, T, truth.instances[static_cast<size_t>(taken)].T_world_object);
     } else {
-      for (const auto& g : truth.instances) error = std::min(error, metric.error(truth.kind, T, g.T_world_object));
+      for (const auto& g : truth.instances) l.error_mm = std::min(l.error_mm, metric.error(truth.kind, T, g.T_world_object));
     }
-    h["correct"] = taken >= 0;
-    h["error_mm"] = error;
-    h["gt_instance"] = taken >= 0 ? nlohmann::json(taken) : nlohmann::json(nullptr);
+  }
+  return labels;
+}
+
+void write_truth_labels(nlohmann::json& out, const std::vector<HypothesisLabel>& labels, const DetectionTruth& truth,
+                        double diameter_mm, const DetectionProtocolConfig& protocol) {
+  nlohmann::json& hyps = out["hypotheses"];
+  require(hyps.size() == labels.size(), "the labels do not match the hypotheses", "hypotheses",
+          "label the hypotheses that were written");
+  for (size_t k = 0; k < labels.size(); ++k) {
+    nlohmann::json& h = hyps[k];
+    h["correct"] = labels[k].correct;
+    h["error_mm"] = labels[k].error_mm;
+    h["gt_instance"] = labels[k].gt_instance ? nlohmann::json(*labels[k].gt_instance) : nlohmann::json(nullptr);
   }
   nlohmann::json poses = nlohmann::json::array();
   int visible = 0;
@@ -207,8 +219,18 @@ void add_truth_labels(nlohmann::json& out, const DetectionTruth& truth, const po
                       {"visibility_threshold", protocol.visibility_threshold},
                       {"view", truth.view}};
   out["truth_poses"] = poses;
-  out["error_metric"] = truth.kind == pose::PoseErrorKind::add ? "ADD" : "ADD-S";
+  out["error_metric"] = error_metric_name(truth.kind);
   out["correct_below_mm"] = protocol.correct_ratio * diameter_mm;
 }
+
+void add_truth_labels(nlohmann::json& out, const DetectionTruth& truth, const pose::PoseErrorMetric& metric,
+                      double diameter_mm, const DetectionProtocolConfig& protocol) {
+  std::vector<ScoredPose> scored;
+  for (const auto& h : out["hypotheses"])
+    scored.push_back({io::pose_from_json(h["T_world_object"], "hypothesis"), h["score"].get<double>()});
+  write_truth_labels(out, label_hypotheses(scored, truth, metric, diameter_mm, protocol), truth, diameter_mm, protocol);
+}
+
+const char* error_metric_name(pose::PoseErrorKind kind) { return kind == pose::PoseErrorKind::add ? "ADD" : "ADD-S"; }
 
 }  // namespace binfuse::eval

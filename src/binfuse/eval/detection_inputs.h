@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -63,6 +64,23 @@ nlohmann::json stats_json(const pose::PpfStats& stats);
 // The "hypotheses" array of detect's JSON: rank, score, votes, cluster size, T_world_object,
 // T_camera_object (= T_world_camera^-1 T_world_object), T_world_object_unrefined, icp.
 nlohmann::json hypotheses_json(const std::vector<pose::PoseHypothesis>& hypotheses, const Pose& T_world_camera);
+
+// The label of one hypothesis against a scene's truth (SPEC §10.2).
+struct HypothesisLabel {
+  bool correct = false;                    // it took an instance with error < correct_ratio x d
+  double error_mm = std::numeric_limits<double>::infinity();  // to the instance it took, else the nearest
+  std::optional<size_t> gt_instance;       // index into truth.instances of the instance it took
+};
+
+// The labels of `hypotheses` (in their order; T_world_object, score), as add_truth_labels below.
+std::vector<HypothesisLabel> label_hypotheses(const std::vector<ScoredPose>& hypotheses, const DetectionTruth& truth,
+                                              const pose::PoseErrorMetric& metric, double diameter_mm,
+                                              const DetectionProtocolConfig& protocol = {});
+// Writes `labels` into out["hypotheses"] (same count, same order) and the truth fields below.
+void write_truth_labels(nlohmann::json& out, const std::vector<HypothesisLabel>& labels, const DetectionTruth& truth,
+                        double diameter_mm, const DetectionProtocolConfig& protocol = {});
+// "ADD" or "ADD-S".
+const char* error_metric_name(pose::PoseErrorKind kind);
 
 // Labels out["hypotheses"] (SPEC §10.2, match_detections): greedy one-to-one in score order
 // over all ground-truth instances (visible or not); a hypothesis is "correct" when its error to the

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "binfuse/core/error.h"
+#include "binfuse/eval/detection_benchmark.h"
 #include "binfuse/fusion/integrator.h"
 #include "binfuse/fusion/marching_cubes.h"
 #include "binfuse/io/json_util.h"
@@ -288,6 +289,30 @@ SceneNbvCurves scene_nbv_curves_from_json(const nlohmann::json& j, const std::st
   } catch (const nlohmann::json::exception& e) {
     throw Error(std::string("malformed per-scene curves: ") + e.what(), where, "delete the file; bench-nbv recomputes it");
   }
+}
+
+std::vector<NbvSceneRun> run_nbv_benchmark(const std::filesystem::path& data, const std::string& scenes,
+                                           const std::filesystem::path& work, const NbvBenchmarkConfig& config,
+                                           const std::function<void(const NbvSceneRun&)>& on_scene) {
+  config.validate();
+  const std::vector<SceneRef> refs = detection_scenes(data, {}, scenes);
+  std::filesystem::create_directories(work);
+  std::vector<NbvSceneRun> runs;
+  for (const SceneRef& s : refs) {
+    NbvSceneRun r;
+    r.id = s.id();
+    r.file = work / (s.part + "_Scene_" + std::to_string(s.number) + ".json");
+    if (std::filesystem::exists(r.file)) {
+      r.curves = scene_nbv_curves_from_json(io::read_json_file(r.file), r.file.string());
+      r.reused = true;
+    } else {
+      r.curves = nbv_curves(io::read_robi_scene(data / s.part / ("Scene_" + std::to_string(s.number))), config);
+      io::write_json_file(r.file, to_json(r.curves), 1);
+    }
+    runs.push_back(std::move(r));
+    if (on_scene) on_scene(runs.back());
+  }
+  return runs;
 }
 
 nlohmann::json nbv_results_json(const std::vector<SceneNbvCurves>& scenes, const NbvBenchmarkConfig& config) {

@@ -15,6 +15,8 @@
 // against the truth seen in all of the scene's views, so completeness is relative to the whole dome.
 // Observations are computed once per view and shared by the orders.
 #pragma once
+#include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -77,6 +79,21 @@ std::vector<size_t> oracle_order(const std::vector<std::vector<uint32_t>>& measu
 // binfuse::Error naming `where` for a malformed file.
 nlohmann::json to_json(const SceneNbvCurves& scene);
 SceneNbvCurves scene_nbv_curves_from_json(const nlohmann::json& j, const std::string& where);
+
+// bench-nbv over a data set: every scene of `scenes` (detection_scenes' spec over `data`: all, or a
+// list such as Gear/Scene_2,Zigzag/Scene_3), each from its per-scene file work/<part>_Scene_<n>.json
+// when that exists (so a killed run resumes), else computed with nbv_curves and written there
+// before the next scene starts. on_scene (optional) is called after each scene, in order. Throws
+// binfuse::Error as detection_scenes does, and naming a per-scene file that does not parse.
+struct NbvSceneRun {
+  std::string id;              // Part/Scene_<n>
+  std::filesystem::path file;  // its per-scene file in `work`
+  bool reused = false;         // read from `file` rather than computed
+  SceneNbvCurves curves;
+};
+std::vector<NbvSceneRun> run_nbv_benchmark(const std::filesystem::path& data, const std::string& scenes,
+                                           const std::filesystem::path& work, const NbvBenchmarkConfig& config,
+                                           const std::function<void(const NbvSceneRun&)>& on_scene = {});
 
 // results.json's "nbv" section: curves[strategy][bin] = [{views, completeness_pct, mean_distance_mm,
 // outlier_pct, detection_pct (null: not measured)}] (random: mean over seeds, with "_sd" spreads),

@@ -125,6 +125,10 @@ SceneEvaluation evaluate_scene(const io::RobiScene& scene, const SceneEvaluation
   // and sigma) is computed once and integrated into every volume.
   std::vector<Volume> volumes;
   std::vector<MethodRun> runs;
+  // Every method's volume has the same grid, so the exact distances of its voxels are shared.
+  const auto exact = std::make_shared<ExactVoxelDistances>(
+      [&truth, band](const Eigen::Vector3f& p) { return truth.surface->signed_distance(p, 2 * band); },
+      config.fusion.grid);
   std::map<fusion::FusionMethod, size_t> volume_of;
   for (const fusion::FusionMethod method : config.methods) {
     fusion::MethodConfig mc = config.fusion;
@@ -141,8 +145,7 @@ SceneEvaluation evaluate_scene(const io::RobiScene& scene, const SceneEvaluation
     run.method = method;
     run.volume = volume_of[key];
     if (config.convergence_every > 0)
-      run.tracker.emplace(
-          [&truth, band](const Eigen::Vector3f& p) { return truth.surface->signed_distance(p, 2 * band); }, band);
+      run.tracker.emplace(exact, band);
     runs.push_back(std::move(run));
   }
   const bool any_psdf = std::any_of(volumes.begin(), volumes.end(), [](const Volume& v) { return v.psdf; });

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <limits>
 #include <optional>
 
 #include "binfuse/core/error.h"
@@ -70,12 +71,14 @@ class GridFusion : public SceneFusion {
   void save_volume(const std::filesystem::path& path) const override {
     fusion::save_volume(path, *grid_, to_string(config_.volume_method()), config_.integration.truncation_mm);
   }
-  void visit_observed(const std::function<void(uint32_t, uint32_t, const Eigen::Vector3f&, float)>& fn) const override {
-    for_each_voxel(
-        *grid_, [this](const Voxel& v) { return surface_.usable(v); },
-        [&](uint32_t slot, uint32_t local, const Eigen::Vector3f& centre, const Voxel& v) {
-          fn(slot, local, centre, surface_.sdf(v));
-        });
+  BlockIndex block_index(size_t slot) const override { return grid_->block_indices()[slot]; }
+  void observed_sdf(size_t slot, std::span<float> sdf_mm) const override {
+    if (slot >= grid_->num_blocks() || sdf_mm.size() != grid_->voxels_per_block())
+      throw Error("observed_sdf needs a block slot below num_blocks() and block_size^3 values", "observed_sdf",
+                  "pass a span of block_size^3 floats");
+    const Voxel* block = grid_->block(slot);
+    for (size_t l = 0; l < sdf_mm.size(); ++l)
+      sdf_mm[l] = surface_.usable(block[l]) ? surface_.sdf(block[l]) : std::numeric_limits<float>::quiet_NaN();
   }
 
  protected:

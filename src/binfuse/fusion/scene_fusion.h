@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <span>
 #include <string>
 #include <utility>
 
@@ -61,7 +62,7 @@ class SceneFusion {
   // PSDF methods: changes the surface gate of SPEC §8 for later extract_mesh() calls (a threshold
   // sweep meshes one fused volume many times). TSDF methods: binfuse::Error.
   virtual void set_surface_gate(double sigma_threshold_mm, double inlier_threshold) = 0;
-  // TSDF methods: meshes (and visit_observed) use voxels observed at least min_weight times (1:
+  // TSDF methods: meshes (and observed_sdf) use voxels observed at least min_weight times (1:
   // TSDF, W_thr: TSDF w/ W_thr), so one fused volume gives both surfaces. PSDF: binfuse::Error.
   virtual void set_weight_gate(double min_weight) = 0;
   // PSDF methods: the volume meshed once for many surface gates, each vertex marked with the gates
@@ -70,12 +71,15 @@ class SceneFusion {
   virtual size_t num_blocks() const = 0;
   virtual size_t num_voxels() const = 0;
   virtual void save_volume(const std::filesystem::path& path) const = 0;
-  // Calls fn(slot, local index, voxel centre (world mm), signed distance (mm)) for every voxel the
-  // method's surface would use (observed; for tsdf-wthr, observed at least W_thr times), in block
-  // slot order. Slots are stable: blocks are only ever appended.
-  virtual void visit_observed(
-      const std::function<void(uint32_t slot, uint32_t local, const Eigen::Vector3f& centre, float sdf_mm)>& fn)
-      const = 0;
+  // The observed voxels block by block, for readers that run in parallel (convergence, SPEC §9).
+  // block_index(slot): the block's coordinates; its voxel (x, y, z) is global voxel
+  // block * block_size + (x, y, z), local index (z * block_size + y) * block_size + x, centre
+  // (v + 0.5) * voxel_size_mm. observed_sdf(slot, sdf_mm) writes the block's block_size^3 signed
+  // distances (mm), NaN where the method's surface would not use the voxel (unobserved; for
+  // tsdf-wthr, observed fewer than W_thr times). Both may be called concurrently; slots are
+  // stable: blocks are only ever appended.
+  virtual BlockIndex block_index(size_t slot) const = 0;
+  virtual void observed_sdf(size_t slot, std::span<float> sdf_mm) const = 0;
   // The configuration in use (after a loaded volume's voxel size, block size and truncation).
   const MethodConfig& config() const { return config_; }
 

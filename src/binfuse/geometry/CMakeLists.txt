@@ -1,1 +1,1 @@
-binfuse_module(NAME geometry DEPS binfuse::core TBB::tbb nanoflann::nanoflann nlohmann_json::nlohmann_json)
+binfuse_module(NAME geometry DEPS binfuse::core binfuse::io TBB::tbb nanoflann::nanoflann nlohmann_json::nlohmann_json)

@@ -145,6 +145,22 @@ void count(const PointUncertainty& r, GeometricUncertaintyStats& s) {
   }
 }
 
+// The warm start for the pixel after `found` (speed only). A flying pixel far from every surface
+// needs a window far larger than its neighbours do; inheriting its radius and d_k would make the
+// next ~20 pixels scan large windows and select among hundreds of candidates. So a result whose
+// window grew by more than one pixel past the warm start replaces it only when the previous pixel's
+// did too (then the surface itself changed).
+KnnWarmStart next_warm_start(const KnnWarmStart& warm, const WindowKnnResult& found,
+                             int initial_radius_px, bool& jumped) {
+  const bool jump = found.radius_px > std::max(warm.radius_px, initial_radius_px) + 1;
+  const bool keep = jump && !jumped && warm.kth_sq_distance > 0.0f;
+  jumped = jump;
+  if (keep) return warm;
+  KnnWarmStart next = KnnWarmStart::from(found);
+  next.radius_px = std::max(initial_radius_px, next.radius_px - 1);
+  return next;
+}
+
 }  // namespace
 
 GeometricUncertaintyResult geometric_uncertainty(const DepthImage& depth_mm, const Camera& camera,
@@ -175,6 +191,7 @@ GeometricUncertaintyResult geometric_uncertainty(const OrganisedCloud& cloud,
     GeometricUncertaintyStats local;
     for (int y = rows.begin(); y < rows.end(); ++y) {
       KnnWarmStart warm;  // speed only (see window_knn)
+      bool jumped = false;
       float* sigma_row = out.sigma_mm[y];
       float* offset_row = out.offset_mm[y];
       for (int x = 0; x < cloud.width; ++x) {
@@ -183,8 +200,7 @@ GeometricUncertaintyResult geometric_uncertainty(const OrganisedCloud& cloud,
         ++local.points;
         // Unsorted: the fit does not need the order, and the order is deterministic per row.
         const WindowKnnResult found = window_knn(cloud, x, y, knn, scratch, warm, false);
-        warm = KnnWarmStart::from(found);
-        warm.radius_px = std::max(config.initial_window_radius_px, warm.radius_px - 1);
+        warm = next_warm_start(warm, found, config.initial_window_radius_px, jumped);
         if (found.status == KnnStatus::too_few) {
           ++local.too_few_neighbours;
           continue;

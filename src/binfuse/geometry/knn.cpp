@@ -95,16 +95,62 @@ double outside_window_distance_bound(const OrganisedCloud& cloud, int x, int y, 
 }
 
 namespace {
+// The sign bit is cleared so that every key is below 2^63 and signed 64-bit comparison (which
+// AVX2 has, unlike unsigned) ranks keys as unsigned comparison does. Squared distances are +0 or
+// positive, so only a NaN's sign changes (NaN can only come from a hand-made cloud with a valid
+// non-finite point): NaN distances still rank after every finite one.
 inline uint64_t neighbour_key(float sq_distance, size_t index) {
   uint32_t bits;
   std::memcpy(&bits, &sq_distance, sizeof bits);
-  return (static_cast<uint64_t>(bits) << 32) | static_cast<uint64_t>(index);
+  return (static_cast<uint64_t>(bits & 0x7fffffffu) << 32) | static_cast<uint64_t>(index);
 }
 inline Neighbour neighbour_from_key(uint64_t key) {
   const auto bits = static_cast<uint32_t>(key >> 32);
   float d;
   std::memcpy(&d, &bits, sizeof d);
   return {d, static_cast<uint32_t>(key & 0xffffffffu)};
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define BINFUSE_KNN_HOT __attribute__((target_clones("avx2", "default")))
+#else
+#define BINFUSE_KNN_HOT
+#endif
+
+// Largest candidate list that rank_select handles (its work grows as count^2).
+constexpr size_t kRankSelectMax = 64;
+
+// Moves the k smallest of keys[0, count) (k <= count <= kRankSelectMax) to keys[0, k) in
+// ascending order. Keys are distinct (they hold the index), so each key's rank is the number of
+// keys below it: count^2 comparisons without a data-dependent branch, which GCC vectorises (AVX2
+// clone), and each key is written straight to its place. For the ~10-30 candidates of a typical
+// pixel this is several times faster than std::nth_element, whose partition branches mispredict.
+BINFUSE_KNN_HOT void rank_select(uint64_t* keys, size_t count, size_t k) {
+  // Signed copy (every key is below 2^63), padded to whole vectors with keys that count nothing.
+  constexpr size_t kPad = 4;
+  int64_t padded[kRankSelectMax + kPad];
+  const size_t n = (count + kPad - 1) / kPad * kPad;
+  for (size_t j = 0; j < count; ++j) padded[j] = static_cast<int64_t>(keys[j]);
+  for (size_t j = count; j < n; ++j) padded[j] = std::numeric_limits<int64_t>::max();
+  uint64_t sorted[kRankSelectMax];
+  for (size_t i = 0; i < count; ++i) {
+    const int64_t key = padded[i];
+    int64_t rank = 0;
+    for (size_t j = 0; j < n; ++j) rank += static_cast<int64_t>(padded[j] < key);
+    sorted[rank] = static_cast<uint64_t>(key);
+  }
+  std::copy(sorted, sorted + k, keys);
+}
+
+// Moves the k smallest of keys[0, count) (k <= count) to keys[0, k), the k-th at keys[k - 1];
+// ascending when k <= kRankSelectMax.
+void select_k_smallest(uint64_t* keys, size_t count, size_t k) {
+  if (count > kRankSelectMax) {
+    std::nth_element(keys, keys + (k - 1), keys + count);
+    count = k;
+    if (k > kRankSelectMax) return;
+  }
+  rank_select(keys, count, k);
 }
 }  // namespace
 
@@ -134,15 +180,13 @@ WindowKnnResult window_knn(const OrganisedCloud& cloud, int x, int y,
       count += static_cast<size_t>(valid[c] != 0 && key < threshold);
     }
   };
+  bool threshold_is_kth = false;  // then count == k means nothing was added since the selection
   auto keep_best_k = [&] {
-    if (count < k) return;
-    if (count > k) {
-      std::nth_element(keys, keys + (k - 1), keys + count);
-      count = k;
-      threshold = keys[k - 1];
-    } else {
-      threshold = *std::max_element(keys, keys + count);
-    }
+    if (count < k || (count == k && threshold_is_kth)) return;
+    threshold_is_kth = true;
+    select_k_smallest(keys, count, k);
+    count = k;
+    threshold = keys[k - 1];
   };
   int radius = std::clamp(warm.radius_px > 0 ? warm.radius_px : config.initial_radius_px, 1,
                           config.max_radius_px);
@@ -151,12 +195,40 @@ WindowKnnResult window_knn(const OrganisedCloud& cloud, int x, int y,
   int x0 = std::max(0, x - radius), x1 = std::min(cloud.width - 1, x + radius);
   int y0 = std::max(0, y - radius), y1 = std::min(cloud.height - 1, y + radius);
   if (warm.kth_sq_distance > 0.0f) {
-    // Pre-filter with the guessed d_k (10% slack): valid only when at least k candidates pass.
+    // Pre-filter with the guessed d_k (10% slack): valid only when at least k candidates pass
+    // (then the k nearest all pass). The candidates are split at 0.9 d_k: when fewer than k lie
+    // below it, all of those are among the k nearest, and only the rest (the band up to 1.1 d_k,
+    // ~1/3 of the candidates) need ranking, which costs the square of their number.
     threshold = neighbour_key(warm.kth_sq_distance * 1.21f, 0xffffffffu);
-    for (int yy = y0; yy <= y1; ++yy) scan_row(yy, x0, x1);
-    if (count < k) {
+    const uint64_t sure_below = neighbour_key(warm.kth_sq_distance * 0.81f, 0);
+    if (scratch.band.size() < side * side) scratch.band.resize(side * side);
+    uint64_t* const band = scratch.band.data();
+    size_t in_band = 0;
+    for (int yy = y0; yy <= y1; ++yy) {
+      const size_t row = cloud.index(0, yy);
+      const uint8_t* valid = cloud.valid.data() + row;
+      const Eigen::Vector3f* pts = cloud.points.data() + row;
+      for (int xx = x0; xx <= x1; ++xx) {
+        const auto c = static_cast<size_t>(xx);
+        const uint64_t key = neighbour_key(squared_distance(p, pts[c]), row + c);
+        const bool candidate = valid[c] != 0 && key < threshold;
+        const bool sure = key < sure_below;
+        keys[count] = key;
+        count += static_cast<size_t>(candidate && sure);
+        band[in_band] = key;
+        in_band += static_cast<size_t>(candidate && !sure);
+      }
+    }
+    if (count + in_band < k) {
       count = 0;
       threshold = std::numeric_limits<uint64_t>::max();
+    } else if (count < k) {
+      const size_t need = k - count;
+      select_k_smallest(band, in_band, need);
+      std::copy(band, band + need, keys + count);
+      count = k;
+      threshold = band[need - 1];  // above every sure key
+      threshold_is_kth = true;
     }
   }
   if (count == 0)

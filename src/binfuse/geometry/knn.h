@@ -83,6 +83,7 @@ struct KnnScratch {
   // floats order like their bit patterns, so integer comparison ranks by (distance, index) without
   // branches on two fields.
   std::vector<uint64_t> keys;
+  std::vector<uint64_t> band;         // warm-started candidates that need ranking
   std::vector<Neighbour> neighbours;  // the result, decoded
 };
 

@@ -84,12 +84,17 @@ SurfaceFitStatus solve_quadric(const QuadricMoments& moments, double inv_scale,
   // Cholesky factorisation in its square-root-free form A = L D L^T (L unit lower triangular),
   // written out (Eigen's general LLT costs several times more at this size). The pivots d_j are
   // those of L L^T (its L_jj^2) without the six dependent square roots on the critical path.
-  double L[6][6] = {};
+  // Fully unrolled (GCC unroll pragmas; the loops with bounds that depend on j stay rolled
+  // otherwise, indexing stack arrays): about 6% of the whole sigma map, same operations in the
+  // same order.
+  double L[6][6];  // only the lower triangle (and its unit diagonal) is written and read
   double d[6], inv_d[6];  // one division per column, multiplications elsewhere
   double min_pivot = std::numeric_limits<double>::infinity(), max_pivot = 0.0;
+  #pragma GCC unroll 6
   for (int j = 0; j < 6; ++j) {
     double dj = normal(j, j);
     double ld[6];  // L_jm d_m
+    #pragma GCC unroll 6
     for (int m = 0; m < j; ++m) {
       ld[m] = L[j][m] * d[m];
       dj -= L[j][m] * ld[m];
@@ -100,8 +105,10 @@ SurfaceFitStatus solve_quadric(const QuadricMoments& moments, double inv_scale,
     d[j] = dj;
     inv_d[j] = 1.0 / dj;
     L[j][j] = 1.0;
+    #pragma GCC unroll 6
     for (int i = j + 1; i < 6; ++i) {
       double v = normal(i, j);
+      #pragma GCC unroll 6
       for (int m = 0; m < j; ++m) v -= L[i][m] * ld[m];
       L[i][j] = v * inv_d[j];
     }
@@ -109,13 +116,17 @@ SurfaceFitStatus solve_quadric(const QuadricMoments& moments, double inv_scale,
   if (!(min_pivot > config.min_relative_pivot * max_pivot)) return SurfaceFitStatus::ill_conditioned;
   Eigen::Matrix<double, 6, 1> k;
   double w[6];
+  #pragma GCC unroll 6
   for (int i = 0; i < 6; ++i) {  // L w = rhs
     double v = rhs(i);
+    #pragma GCC unroll 6
     for (int m = 0; m < i; ++m) v -= L[i][m] * w[m];
     w[i] = v;
   }
+  #pragma GCC unroll 6
   for (int i = 5; i >= 0; --i) {  // D L^T k = w
     double v = w[i] * inv_d[i];
+    #pragma GCC unroll 6
     for (int m = i + 1; m < 6; ++m) v -= L[m][i] * k(m);
     k(i) = v;
   }

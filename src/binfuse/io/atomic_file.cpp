@@ -40,7 +40,73 @@ void write_all(const std::filesystem::path& path, const char* data, size_t size)
           "free disk space or choose another output folder");
 }
 
+struct FolderProblem {
+  std::string problem, fix;
+};
+
+// Why `folder` cannot be (made) an output folder; empty problem when it can, as far as can be told
+// without creating it: it is a folder or does not exist, and the nearest folder on its path that
+// exists is a folder (not a file) that this process may write into.
+FolderProblem output_folder_problem(const std::filesystem::path& folder) {
+  std::error_code ec;
+  if (std::filesystem::exists(folder, ec) && !std::filesystem::is_directory(folder, ec))
+    return {"the output folder is a file, not a folder",
+            "give the path of a folder, which is created when missing, or move the file away"};
+  std::filesystem::path existing = folder;
+  while (!existing.empty() && !std::filesystem::exists(existing, ec)) existing = existing.parent_path();
+  if (existing.empty()) existing = ".";
+  if (!std::filesystem::is_directory(existing, ec))
+    return {"cannot create the output folder: " + existing.string() + " is a file, not a folder",
+            "give a path whose folders are folders or do not exist yet"};
+  const bool writable = ::access(existing.c_str(), W_OK | X_OK) == 0;
+  const int error = errno;
+  if (!writable)
+    return {"cannot write into the folder " + existing.string() + ": " + std::generic_category().message(error),
+            "check the folder's permissions or choose another path"};
+  return {};
+}
+
+std::string where_of(const std::filesystem::path& path, const std::string& what) {
+  return what.empty() ? path.string() : what + " " + path.string();
+}
+
 }  // namespace
+
+void check_output_folder(const std::filesystem::path& folder, const std::string& what) {
+  require(!folder.empty(), "the output folder's name is empty", where_of(folder, what), "give a folder");
+  const FolderProblem p = output_folder_problem(folder);
+  require(p.problem.empty(), p.problem, where_of(folder, what), p.fix);
+}
+
+void create_output_folder(const std::filesystem::path& folder, const std::string& what) {
+  check_output_folder(folder, what);
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (!ec) return;
+  // Checked above and failed all the same: a race with another process, or a file system that
+  // refuses new folders (/proc, a read-only mount, a full disk).
+  const FolderProblem p = output_folder_problem(folder);
+  require(p.problem.empty(), p.problem, where_of(folder, what), p.fix);
+  throw Error("cannot create the output folder: " + ec.message(), where_of(folder, what),
+              "choose a folder on a writable disk with free space");
+}
+
+Error error_from_filesystem_error(const std::filesystem::filesystem_error& e) {
+  const std::string where = e.path1().string();
+  // "filesystem error: cannot create directories: Not a directory [path]" -> the middle part.
+  std::string problem = e.what();
+  const std::string prefix = "filesystem error: ";
+  if (problem.compare(0, prefix.size(), prefix) == 0) problem.erase(0, prefix.size());
+  if (const size_t bracket = problem.find(" ["); bracket != std::string::npos) problem.erase(bracket);
+  if (!where.empty() && problem.find("create director") != std::string::npos) {
+    const FolderProblem p = output_folder_problem(e.path1());
+    if (!p.problem.empty()) return Error(p.problem, where, p.fix);
+    return Error("cannot create the output folder: " + e.code().message(), where,
+                 "choose a folder on a writable disk with free space");
+  }
+  return Error(problem, where.empty() ? std::string("file system") : where,
+               "check the path, its permissions and the free disk space");
+}
 
 long dead_writer_pid(const std::string& name, const std::string& prefix) {
   if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) return 0;
@@ -56,11 +122,7 @@ void write_file_atomically(const std::filesystem::path& target,
           "give a file name");
   std::error_code ec;
   const std::filesystem::path parent = target.parent_path();
-  if (!parent.empty()) {
-    std::filesystem::create_directories(parent, ec);
-    require(!ec, "cannot create the output folder: " + ec.message(), parent.string(),
-            "check the path and its permissions");
-  }
+  if (!parent.empty()) create_output_folder(parent, "");
   require(!std::filesystem::is_directory(target), "the output path is a folder", target.string(),
           "give a file name");
   remove_stale_temporaries(target);
@@ -92,17 +154,14 @@ void check_output_file(const std::filesystem::path& target, const std::string& f
   }
   std::error_code ec;
   require(!std::filesystem::is_directory(target, ec), "the output path is a folder", where, "give a file name");
-  // The nearest folder on the path that exists: the target's folder, or where it would be created.
-  std::filesystem::path existing = target.parent_path();
-  while (!existing.empty() && !std::filesystem::exists(existing, ec)) existing = existing.parent_path();
-  if (existing.empty()) existing = ".";
-  require(std::filesystem::is_directory(existing, ec),
-          "cannot create the output folder: " + existing.string() + " is a file, not a folder", where,
-          "give a path whose folders are folders (or do not exist yet)");
-  const bool writable = ::access(existing.c_str(), W_OK | X_OK) == 0;
-  const int error = errno;
-  require(writable, "cannot write into the folder " + existing.string() + ": " + std::generic_category().message(error),
-          where, "check the folder's permissions or choose another path");
+  // The target's folder, or where it would be created.
+  const std::filesystem::path parent = target.parent_path().empty() ? std::filesystem::path(".") : target.parent_path();
+  const FolderProblem p = output_folder_problem(parent);
+  // A parent that is a file is the first file on the path: say so in the file's terms.
+  if (std::filesystem::exists(parent, ec) && !std::filesystem::is_directory(parent, ec))
+    throw Error("cannot create the output folder: " + parent.string() + " is a file, not a folder", where,
+                "give a path whose folders are folders or do not exist yet");
+  require(p.problem.empty(), p.problem, where, p.fix);
 }
 
 void write_bytes_atomically(const std::filesystem::path& target, const std::string& bytes) {

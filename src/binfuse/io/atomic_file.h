@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "binfuse/core/error.h"
+
 namespace binfuse::io {
 
 // Calls writer(tmp) with tmp = target's folder / (target's file name + ".tmp-<pid>"), then renames
@@ -28,6 +30,22 @@ void write_file_atomically(const std::filesystem::path& target,
 void check_output_file(const std::filesystem::path& target, const std::string& flag,
                        const std::vector<std::string>& extensions = {});
 
+// Output folders (docs/reliability.md, F7). `what` names the folder in the message: the flag the
+// user typed ("--out", "--work") or a description; the error's where is "<what> <folder>" (the
+// folder alone when `what` is empty). check_output_folder checks, creating nothing, that
+// create_output_folder(folder, ...) can succeed: folder is a folder or does not exist, and its
+// nearest existing ancestor is a writable folder, not a file. create_output_folder checks the same,
+// then creates the folder and its parents. Both throw binfuse::Error naming the path that is in
+// the way (a file, a folder without write permission, a file system that refuses new folders) and
+// what to do, instead of the bare "filesystem error: cannot create directories: Not a directory".
+void check_output_folder(const std::filesystem::path& folder, const std::string& what);
+void create_output_folder(const std::filesystem::path& folder, const std::string& what);
+
+// The binfuse::Error for a std::filesystem::filesystem_error that escaped a caller (the CLI's
+// last resort): names e.path1() as the where, and for a folder that could not be created, the part
+// of the path in the way and what to do (as create_output_folder).
+Error error_from_filesystem_error(const std::filesystem::filesystem_error& e);
+
 // For a file or folder name "<prefix><pid>" left by a writer that no longer runs (killed mid-write):
 // that pid; 0 when the name has another form, or the pid is this process's or still runs. The one
 // rule for leftovers of killed writers (temporary files here, staging scene folders in robi.h).
@@ -37,7 +55,8 @@ long dead_writer_pid(const std::string& name, const std::string& prefix);
 void write_bytes_atomically(const std::filesystem::path& target, const std::string& bytes);
 void write_bytes_atomically(const std::filesystem::path& target, const std::vector<uint8_t>& bytes);
 
-// Reads a whole file. Throws binfuse::Error naming the file when it is missing, a folder, or
+// Reads a whole file. Throws binfuse::Error naming the file when it is missing, a folder ("<what>
+// is a folder, not a file", never a stream's "basic_filebuf::underflow … Is a directory"), or
 // unreadable. `what` names the kind of file in the message ("depth image", "PLY file", ...).
 std::string read_file_bytes(const std::filesystem::path& path, const std::string& what);
 

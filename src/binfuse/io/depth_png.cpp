@@ -1,8 +1,10 @@
 #include "binfuse/io/depth_png.h"
 
 #include <spdlog/spdlog.h>
+#include <zlib.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -24,8 +26,98 @@ bool has_bmp_signature(const std::string& bytes) {
   return bytes.size() >= 2 && bytes[0] == 'B' && bytes[1] == 'M';
 }
 
+uint32_t big_endian32(const std::string& b, size_t at) {
+  return static_cast<uint32_t>(static_cast<unsigned char>(b[at])) << 24 |
+         static_cast<uint32_t>(static_cast<unsigned char>(b[at + 1])) << 16 |
+         static_cast<uint32_t>(static_cast<unsigned char>(b[at + 2])) << 8 |
+         static_cast<uint32_t>(static_cast<unsigned char>(b[at + 3]));
+}
+uint32_t little_endian(const std::string& b, size_t at, int bytes) {
+  uint32_t v = 0;
+  for (int k = bytes - 1; k >= 0; --k) v = v << 8 | static_cast<unsigned char>(b[at + static_cast<size_t>(k)]);
+  return v;
+}
+
+// Why a PNG's chunk structure is broken ("" when it is whole): the chunks from the signature on
+// (length, type, data, CRC) lie inside the file, IHDR comes first, an IDAT and the closing IEND
+// are there, and the CRC of every critical chunk (IHDR, PLTE, IDAT, IEND: the ones libpng stops
+// on) is right. The compressed data itself is left to libpng.
+std::string png_structure_problem(const std::string& b) {
+  size_t at = 8;
+  bool first = true, idat = false;
+  while (true) {
+    if (at + 12 > b.size()) return "it ends inside a chunk header at byte " + std::to_string(b.size()) + ", before IEND";
+    const uint32_t length = big_endian32(b, at);
+    const std::string type = b.substr(at + 4, 4);
+    if (length > 0x7fffffffu) return "chunk " + type + " has an invalid length";
+    if (length > b.size() - at - 12)
+      return "chunk " + type + " at byte " + std::to_string(at) + " needs " + std::to_string(length + 12) +
+             " bytes but the file has " + std::to_string(b.size() - at) + " left";
+    if (first && (type != "IHDR" || length != 13)) return "it does not start with an IHDR chunk";
+    const bool critical = type[0] >= 'A' && type[0] <= 'Z';
+    if (critical && ::crc32(::crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(b.data() + at + 4), length + 4) !=
+                        big_endian32(b, at + 8 + length))
+      return "chunk " + type + " at byte " + std::to_string(at) + " fails its CRC check";
+    first = false;
+    if (type == "IDAT") idat = true;
+    if (type == "IEND") return idat ? "" : "it has no image data (IDAT chunk)";
+    at += 12 + length;
+  }
+}
+
+// Why a BMP's headers do not fit the file ("" when they do): the file header, the DIB header, the
+// offset of the pixels and (uncompressed) the rows of pixels, against the file size.
+std::string bmp_structure_problem(const std::string& b) {
+  if (b.size() < 18) return "it ends inside the file header (" + std::to_string(b.size()) + " bytes)";
+  const uint32_t offset = little_endian(b, 10, 4), header = little_endian(b, 14, 4);
+  if (header < 12 || header > b.size() - 14)
+    return "its DIB header of " + std::to_string(header) + " bytes does not fit the file of " +
+           std::to_string(b.size()) + " bytes";
+  int64_t width = 0, height = 0;
+  uint32_t bits = 0, compression = 0;
+  if (header == 12) {  // BITMAPCOREHEADER
+    width = little_endian(b, 18, 2);
+    height = little_endian(b, 20, 2);
+    bits = little_endian(b, 24, 2);
+  } else {
+    if (header < 16) return "its DIB header of " + std::to_string(header) + " bytes is too short";
+    width = static_cast<int32_t>(little_endian(b, 18, 4));
+    height = static_cast<int32_t>(little_endian(b, 22, 4));
+    bits = little_endian(b, 28, 2);
+    compression = header >= 20 ? little_endian(b, 30, 4) : 0;
+  }
+  if (width <= 0 || height == 0 || width > 1 << 20 || height > 1 << 20 || height < -(1 << 20))
+    return "its image size " + std::to_string(width) + "x" + std::to_string(height) + " is invalid";
+  if (offset < 14 + header || offset > b.size())
+    return "its pixel data offset " + std::to_string(offset) + " lies outside the file of " +
+           std::to_string(b.size()) + " bytes";
+  if (compression == 0 || compression == 3 || compression == 6) {  // BI_RGB, BI_BITFIELDS, BI_ALPHABITFIELDS
+    if (bits != 1 && bits != 4 && bits != 8 && bits != 16 && bits != 24 && bits != 32)
+      return "it has " + std::to_string(bits) + " bits per pixel";
+    const uint64_t row = (static_cast<uint64_t>(width) * bits + 31) / 32 * 4;
+    const uint64_t pixels = row * static_cast<uint64_t>(height < 0 ? -height : height);
+    if (pixels > b.size() - offset)
+      return "its " + std::to_string(width) + "x" + std::to_string(height < 0 ? -height : height) + " pixels need " +
+             std::to_string(pixels) + " bytes from byte " + std::to_string(offset) + " but the file has " +
+             std::to_string(b.size() - offset);
+  }
+  return "";
+}
+
+// A PNG or BMP whose structure does not fit the file is refused here, so that the decoder never
+// sees it and prints nothing of its own ("libpng error: …", "imdecode_(''): can't read header …")
+// before binfuse's error (docs/reliability.md, F13).
+void check_structure(const std::string& bytes, const std::filesystem::path& path, const std::string& what) {
+  const std::string problem = has_png_signature(bytes)   ? png_structure_problem(bytes)
+                              : has_bmp_signature(bytes) ? bmp_structure_problem(bytes)
+                                                         : std::string();
+  require(problem.empty(), what + " is truncated or corrupt: " + problem, path.string(),
+          "regenerate or re-download the file");
+}
+
 // Decodes with OpenCV from memory (so that missing / unreadable / undecodable are told apart).
 cv::Mat decode(const std::string& bytes, const std::filesystem::path& path, const std::string& what) {
+  check_structure(bytes, path, what);
   cv::Mat encoded(1, static_cast<int>(bytes.size()), CV_8UC1,
                   const_cast<char*>(bytes.data()));  // NOLINT: imdecode does not write
   cv::Mat image;
@@ -55,6 +147,12 @@ std::vector<uint8_t> encode(const cv::Mat& image, const std::string& extension,
 }
 
 }  // namespace
+
+cv::Mat read_image_file(const std::filesystem::path& path, const std::string& what) {
+  const std::string bytes = read_file_bytes(path, what);
+  require(!bytes.empty(), what + " is an empty file", path.string(), "regenerate or re-download the file");
+  return decode(bytes, path, what);
+}
 
 DepthStatistics depth_statistics(const DepthImage& depth_mm) {
   DepthStatistics s;

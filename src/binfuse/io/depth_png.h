@@ -11,6 +11,8 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <opencv2/core.hpp>
+#include <string>
 
 #include "binfuse/core/image.h"
 
@@ -33,6 +35,14 @@ GrayImage read_gray_image(const std::filesystem::path& path);
 // Writes an 8-bit grey image; the format follows the target's extension (.bmp or .png, exact and
 // lossless). Atomic.
 void write_gray_image(const std::filesystem::path& path, const GrayImage& image);
+
+// Any image file OpenCV reads (PNG, BMP, TIFF, ...), decoded from memory as stored
+// (IMREAD_UNCHANGED). A PNG or BMP whose structure does not fit the file (a truncated download,
+// for instance) is refused before the decoder sees it, so that no decoder message comes before the
+// error (docs/reliability.md, F13). Every reader here goes through it. Throws binfuse::Error naming
+// the file (`what` names its kind: "disparity image", ...) when it is missing, a folder, empty,
+// truncated or not decodable.
+cv::Mat read_image_file(const std::filesystem::path& path, const std::string& what);
 
 // Counts of the kinds of pixels in a depth image (used for reports and warnings).
 struct DepthStatistics {

@@ -1,5 +1,6 @@
 #include "binfuse/io/frame_manifest.h"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <cmath>
@@ -119,6 +120,10 @@ FrameManifest read_frame_manifest(const fs::path& path, const ManifestReadOption
   m.camera.fy = get_number(cam, "fy", cam_where, std::nullopt);
   m.camera.cx = get_number(cam, "cx", cam_where, std::nullopt);
   m.camera.cy = get_number(cam, "cy", cam_where, std::nullopt);
+  // Named in the manifest's terms (F12): the camera is an object of this file, not a camera file.
+  for (const auto& [key, value] : {std::pair<const char*, double>{"fx", m.camera.fx}, {"fy", m.camera.fy}})
+    require(value > 0.0, std::string(key) + " must be positive (it is " + fmt::format("{}", value) + ")", cam_where,
+            std::string("give the focal length ") + key + " in pixels, > 0, in the manifest's \"camera\" object");
   m.camera.validate(cam_where);
 
   m.depth_scale_mm_per_unit = get_number(j, "depth_scale_mm_per_unit", where, std::nullopt);

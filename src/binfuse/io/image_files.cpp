@@ -23,19 +23,14 @@ std::string lower_extension(const std::filesystem::path& p) {
 DepthImage read_depth_any(const std::filesystem::path& path, double depth_unit_mm) {
   const std::string ext = lower_extension(path);
   if (ext == ".png") return read_depth_png(path, depth_unit_mm);
-  require(std::filesystem::is_regular_file(path), "depth file not found", path.string(), "check the path");
-  cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  require(!m.empty(), "cannot decode the depth image", path.string(),
-          "pass a 16-bit PNG (ROBI) or a float TIFF in mm");
+  const cv::Mat m = read_image_file(path, "depth image");
   require(m.channels() == 1 && m.depth() == CV_32F, "a non-PNG depth map must be float32, one channel, mm",
           path.string(), "pass a 16-bit PNG (ROBI) or a float TIFF in mm");
   return DepthImage(m);
 }
 
 cv::Mat read_disparity(const std::filesystem::path& path) {
-  require(std::filesystem::is_regular_file(path), "disparity file not found", path.string(), "check the path");
-  cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  require(!m.empty(), "cannot decode the disparity image", path.string(), "pass an 8/16-bit PNG or a float TIFF");
+  cv::Mat m = read_image_file(path, "disparity image");
   require(m.channels() == 1, "the disparity image has " + std::to_string(m.channels()) + " channels",
           path.string(), "pass a single-channel disparity map (not a colour-coded picture)");
   return m;

@@ -5,6 +5,7 @@
 
 #include "binfuse/core/error.h"
 #include "binfuse/io/atomic_file.h"
+#include "binfuse/io/depth_png.h"
 
 namespace binfuse::io {
 
@@ -13,7 +14,7 @@ MaterialMap load_material_map(const RobiScene& scene, size_t view) {
   const auto png = scene.scene_dir / "Sim" / "Material" / ("MATERIAL_" + scene.views[view].name + ".png");
   const auto json = scene.scene_dir / "Sim" / "scene.json";
   if (!std::filesystem::exists(png) || !std::filesystem::exists(json)) return m;
-  const cv::Mat ids = cv::imread(png.string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat ids = read_image_file(png, "material map");
   require(!ids.empty() && ids.type() == CV_8UC1, "material map is not an 8-bit single-channel PNG", png.string(),
           "re-run binfuse simulate");
   try {

@@ -170,6 +170,9 @@ StereoRig read_rig_from_camera_dir(const fs::path& dir) {
   rig.depth_unit_mm = left.depth_unit_mm;
   rig.disparity_shift = left.disparity_shift;
   const fs::path depth_file = dir / "Ensenso_DEPTH.yml";
+  if (!fs::exists(depth_file))
+    spdlog::warn("{} is missing; the depth unit, baseline and disparity shift are taken from Ensenso_LEFT.yml",
+                 depth_file.string());
   if (fs::exists(depth_file)) {
     // The depth image is registered to the left camera; its file carries the depth unit.
     const CameraFile depth = read_camera_yaml(depth_file);
@@ -270,6 +273,15 @@ fs::path RobiScene::object_model_path() const {
 }
 
 RobiScene read_robi_scene(const fs::path& scene_dir_in, const RobiReadOptions& options) {
+  // A file where a scene folder is expected (a frame manifest, most often) is named as a file (F12).
+  if (std::error_code ec; fs::exists(scene_dir_in, ec) && !fs::is_directory(scene_dir_in, ec)) {
+    const bool json = scene_dir_in.extension() == ".json";
+    throw Error(json ? "is a file (a frame manifest?), not a ROBI scene folder" : "is a file, not a ROBI scene folder",
+                scene_dir_in.string(),
+                json ? "this command needs a ROBI scene folder <root>/<Object>/Scene_<n>; a frame manifest is read by "
+                       "binfuse info and binfuse fuse (TSDF methods)"
+                     : "give a ROBI scene folder <root>/<Object>/Scene_<n>");
+  }
   require(fs::is_directory(scene_dir_in), "scene folder does not exist", scene_dir_in.string(),
           "give a ROBI scene folder <root>/<Object>/Scene_<n>");
   RobiScene scene;
@@ -284,6 +296,18 @@ RobiScene read_robi_scene(const fs::path& scene_dir_in, const RobiReadOptions& o
 
   // Camera files: <root>/cam/, then options.camera_dir, then the built-in values (SPEC §2.1).
   const fs::path root_cam = scene.dataset_root / "cam";
+  // Camera files there but not the left one (F12): name it, rather than fall back to the built-in
+  // rig as though there were none and ignore the files that are there.
+  if (!fs::exists(root_cam / "Ensenso_LEFT.yml")) {
+    std::string present;
+    for (const char* f : {"Ensenso_RIGHT.yml", "Ensenso_DEPTH.yml"})
+      if (fs::exists(root_cam / f)) present += (present.empty() ? "" : " and ") + std::string(f);
+    require(present.empty(), "Ensenso_LEFT.yml is missing, though " + present + " " +
+                                 (present.find(" and ") == std::string::npos ? "is" : "are") + " there",
+            (root_cam / "Ensenso_LEFT.yml").string(),
+            "restore Ensenso_LEFT.yml (the left camera, which the depth is registered to; binfuse simulate writes "
+            "all three), or remove the camera files to use the built-in Ensenso rig");
+  }
   if (fs::exists(root_cam / "Ensenso_LEFT.yml")) {
     scene.rig = read_rig_from_camera_dir(root_cam);
     scene.rig_source = (root_cam / "Ensenso_{LEFT,RIGHT,DEPTH}.yml").string();

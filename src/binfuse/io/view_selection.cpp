@@ -78,4 +78,12 @@ std::vector<size_t> select_views(const std::string& spec, size_t view_count, con
   return select_views(spec, std::vector<std::string>(view_count), where);
 }
 
+size_t parse_view_count(const std::string& spec, const std::string& where) {
+  if (spec == "all") return 0;
+  size_t count = 0;
+  require(parse_size(spec, count) && count >= 1, "views must be 'all' or a positive number, got '" + spec + "'", where,
+          "use all or for example 12");
+  return count;
+}
+
 }  // namespace binfuse::io

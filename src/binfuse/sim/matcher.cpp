@@ -3,14 +3,17 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #ifdef __SSE2__
 #include <emmintrin.h>
 #endif
 
 #include "binfuse/core/error.h"
+#include "binfuse/sim/image_pool.h"
 
 namespace binfuse::sim {
 
@@ -123,13 +126,16 @@ WindowSums window_sums(const GrayImage& left, const GrayImage& right, int y, int
 
 }  // namespace
 
-void refine_shifts(const GrayImage& left, const GrayImage& right, const MatcherConfig& config,
-                   FloatImage& shift) {
+namespace {
+
+// The refinement of refine_shifts with the left window sums given (BoxSums::sum of the refine
+// window; only interior pixels are refined, whose windows need no border).
+void refine_with_sums(const GrayImage& left, const GrayImage& right, const MatcherConfig& config,
+                      const cv::Mat_<int32_t>& left_sums, FloatImage& shift) {
   if (config.refine_iterations == 0) return;
   const int n = config.refine_window_px, r = n / 2;
   const int64_t k = static_cast<int64_t>(n) * n;
   const int w = left.cols, h = left.rows;
-  const FloatImage shift_in = shift.clone();
   // For a shift s every window sample x + i - s has the same fraction f (i is an integer), so the
   // linearly interpolated right sample is (1 - f) A_q + f B_q with A_q, B_q two neighbouring right
   // grey values at a common integer offset, and the gradient is B_q - A_q. The zero-mean SSD's
@@ -137,16 +143,13 @@ void refine_shifts(const GrayImage& left, const GrayImage& right, const MatcherC
   // sum B^2, sum A B), exact in any order, and a few floating-point operations per step:
   //   k num = N0 + f N1,  k den = k sum (B - A)^2 - (sum (B - A))^2   (k = window pixels).
   // The same step as summing the interpolated window sample by sample, but one integer pass per
-  // step instead of two floating-point ones (the matcher's largest cost before).
+  // step instead of two floating-point ones (the matcher's largest cost before). A pixel's step
+  // reads and writes only its own shift, so the image is refined in place.
   tbb::parallel_for(r, h - r, [&](int y) {
     for (int x = r; x < w - r; ++x) {
-      const float s0 = shift_in(y, x);
+      const float s0 = shift(y, x);
       if (!std::isfinite(s0)) continue;
-      int64_t sum_l = 0;
-      for (int j = -r; j <= r; ++j) {
-        const uint8_t* lrow = left[y + j] + (x - r);
-        for (int i = 0; i < n; ++i) sum_l += lrow[i];
-      }
+      const int64_t sum_l = left_sums(y, x);
       double s = s0;
       bool ok = true;
       // The sums depend only on the integer offset x0, which a step rarely changes: kept.
@@ -176,19 +179,48 @@ void refine_shifts(const GrayImage& left, const GrayImage& right, const MatcherC
   });
 }
 
-DepthImage match_depth(const GrayImage& left, const GrayImage& right, const StereoRig& rig,
-                       const ShiftRange& range, const MatcherConfig& config, FloatImage* shift_out) {
-  config.validate();
-  require(!left.empty() && left.size() == right.size(), "left and right images must have the same size",
-          "match_depth", "pass a rectified pair");
-  require(range.max_shift >= range.min_shift, "empty shift range", "match_depth",
-          "check the view's depth range");
+// Index of every sample of a window sliding over [0, len): entry k is position k - r reflected
+// into the range as BORDER_REFLECT_101 does (cv::borderInterpolate).
+std::vector<int> reflected_positions(int len, int r) {
+  std::vector<int> p(static_cast<size_t>(len + 2 * r));
+  for (int k = 0; k < len + 2 * r; ++k) p[static_cast<size_t>(k)] = cv::borderInterpolate(k - r, len, cv::BORDER_REFLECT_101);
+  return p;
+}
+
+// cv::boxFilter of integer-valued floats sums them exactly in double and scales the sum by
+// 1 / window^2 in double before rounding to float; the variance test is then done in float. The
+// same decision from the exact integer sums.
+class TextureTest {
+ public:
+  TextureTest(int window, double min_texture_dn)
+      : scale_(1.0 / (window * window)), min_var_(static_cast<float>(min_texture_dn * min_texture_dn)) {}
+  bool flat(int32_t sum, int32_t sum_sq) const {
+    const auto mean = static_cast<float>(sum * scale_), mean_sq = static_cast<float>(sum_sq * scale_);
+    return mean_sq - mean * mean < min_var_;
+  }
+
+ private:
+  double scale_;
+  float min_var_;
+};
+
+// SGBM's sub-pixel shifts (NaN = none) of the pair; see the header for the padding and offset.
+void sgbm_shifts(const GrayImage& left, const GrayImage& right, const ShiftRange& range,
+                 const MatcherConfig& config, FloatImage& shift) {
   const int offset = range.min_shift;
   const int n = ((range.max_shift - range.min_shift + 1 + 15) / 16) * 16;
   const int w = left.cols, h = left.rows;
+  // Per-thread inputs and output of StereoSGBM, kept between calls (no allocation and page faults
+  // per view when the size repeats). Only used before this function returns, and nothing in it
+  // waits on TBB tasks of this arena, so a task run by this thread meanwhile cannot reuse them.
+  thread_local GrayImage left_pad, right_pad;
+  thread_local cv::Mat disparity;
   // left_pad(X) = left(X - n); right_pad(X) = right(X - n - offset): SGBM's d at X = x_l + n
   // compares right(x_l - d - offset), i.e. shift s = d + offset.
-  GrayImage left_pad(h, w + n, uint8_t{0}), right_pad(h, w + n, uint8_t{0});
+  left_pad.create(h, w + n);
+  right_pad.create(h, w + n);
+  left_pad = uint8_t{0};
+  right_pad = uint8_t{0};
   left.copyTo(left_pad(cv::Rect(n, 0, w, h)));
   const int dst0 = std::max(0, n + offset), src0 = dst0 - n - offset;
   const int span = std::min(w + n - dst0, w - src0);
@@ -212,31 +244,103 @@ DepthImage match_depth(const GrayImage& left, const GrayImage& right, const Ster
   sgbm->setSpeckleWindowSize(config.speckle_window_px);
   sgbm->setSpeckleRange(config.speckle_range_px);
   sgbm->setMode(mode);
-  cv::Mat disparity;
   sgbm->compute(left_pad, right_pad, disparity);  // CV_16S, 16 x disparity, < 0 invalid
 
-  FloatImage shift(h, w, std::numeric_limits<float>::quiet_NaN());
   for (int y = 0; y < h; ++y) {
     const auto* d = disparity.ptr<int16_t>(y) + n;
+    float* s = shift[y];
     for (int x = 0; x < w; ++x)
       // Disparities at the window's ends are clamped guesses, not matches.
-      if (d[x] > 0 && d[x] < 16 * (n - 1)) shift(y, x) = static_cast<float>(d[x] / 16.0 + offset);
+      s[x] = d[x] > 0 && d[x] < 16 * (n - 1) ? static_cast<float>(d[x] / 16.0 + offset)
+                                              : std::numeric_limits<float>::quiet_NaN();
   }
-  refine_shifts(left, right, config, shift);
+}
+
+}  // namespace
+
+void box_sums_into(const GrayImage& image, int window, cv::Mat_<int32_t>& sum, cv::Mat_<int32_t>& sum_sq) {
+  require(window >= 1 && window % 2 == 1, "box window must be odd and >= 1", "box_sums", "use 7");
+  const int w = image.cols, h = image.rows;
+  const std::vector<int> cols = reflected_positions(w, window / 2), rows = reflected_positions(h, window / 2);
+  sum.create(h, w);
+  sum_sq.create(h, w);
+  // Bands of rows; in each, the column sums over the window's rows slide down one row at a time
+  // and each output row slides the window along them. Integers throughout, so exact.
+  tbb::parallel_for(tbb::blocked_range<int>(0, h, 32), [&](const tbb::blocked_range<int>& band) {
+    std::vector<int32_t> col(static_cast<size_t>(w), 0), col_sq(static_cast<size_t>(w), 0);
+    const auto add_row = [&](int padded_row, int32_t sign) {
+      const uint8_t* p = image[rows[static_cast<size_t>(padded_row)]];
+      for (int x = 0; x < w; ++x) {
+        const int32_t v = p[x];
+        col[static_cast<size_t>(x)] += sign * v, col_sq[static_cast<size_t>(x)] += sign * v * v;
+      }
+    };
+    for (int j = 0; j < window; ++j) add_row(band.begin() + j, 1);
+    for (int y = band.begin(); y < band.end(); ++y) {
+      if (y > band.begin()) add_row(y - 1, -1), add_row(y - 1 + window, 1);
+      int32_t a = 0, b = 0;
+      for (int i = 0; i < window; ++i) {
+        const auto c = static_cast<size_t>(cols[static_cast<size_t>(i)]);
+        a += col[c], b += col_sq[c];
+      }
+      int32_t* s = sum[y];
+      int32_t* q = sum_sq[y];
+      for (int x = 0; x < w; ++x) {
+        s[x] = a, q[x] = b;
+        if (x + 1 == w) break;
+        const auto in = static_cast<size_t>(cols[static_cast<size_t>(x + window)]);
+        const auto out = static_cast<size_t>(cols[static_cast<size_t>(x)]);
+        a += col[in] - col[out], b += col_sq[in] - col_sq[out];
+      }
+    }
+  });
+}
+
+BoxSums box_sums(const GrayImage& image, int window) {
+  BoxSums out;
+  box_sums_into(image, window, out.sum, out.sum_sq);
+  return out;
+}
+
+cv::Mat_<uint8_t> textureless_mask(const BoxSums& sums, int window, double min_texture_dn) {
+  const TextureTest test(window, min_texture_dn);
+  cv::Mat_<uint8_t> mask(sums.sum.size());
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x)
+      mask(y, x) = test.flat(sums.sum(y, x), sums.sum_sq(y, x)) ? uint8_t{255} : uint8_t{0};
+  return mask;
+}
+
+void refine_shifts(const GrayImage& left, const GrayImage& right, const MatcherConfig& config,
+                   FloatImage& shift) {
+  if (config.refine_iterations == 0) return;
+  refine_with_sums(left, right, config, box_sums(left, config.refine_window_px).sum, shift);
+}
+
+DepthImage match_depth(const GrayImage& left, const GrayImage& right, const StereoRig& rig,
+                       const ShiftRange& range, const MatcherConfig& config, FloatImage* shift_out) {
+  config.validate();
+  require(!left.empty() && left.size() == right.size(), "left and right images must have the same size",
+          "match_depth", "pass a rectified pair");
+  require(range.max_shift >= range.min_shift, "empty shift range", "match_depth",
+          "check the view's depth range");
+  const int w = left.cols, h = left.rows;
+  // Work and output images from the pool (image_pool.h): no page faults in the next view.
+  FloatImage shift = pooled_image<float>(h, w);  // every pixel written by sgbm_shifts
+  sgbm_shifts(left, right, range, config, shift);
+  cv::Mat_<int32_t> sum = pooled_image<int32_t>(h, w), sum_sq = pooled_image<int32_t>(h, w);
+  if (config.refine_iterations > 0 || config.min_texture_dn > 0.0)
+    box_sums_into(left, config.refine_window_px, sum, sum_sq);
+  // The texture test depends on the left image alone and discards a shift whether refined or not:
+  // applied first, it spares the refinement of pixels that would be discarded anyway.
   if (config.min_texture_dn > 0.0) {
-    // Local standard deviation from box-filtered moments (O(1) per pixel).
-    cv::Mat_<float> l, mean, mean_sq;
-    left.convertTo(l, CV_32F);
-    const cv::Size win(config.refine_window_px, config.refine_window_px);
-    cv::boxFilter(l, mean, CV_32F, win);
-    cv::boxFilter(l.mul(l), mean_sq, CV_32F, win);
-    const auto min_var = static_cast<float>(config.min_texture_dn * config.min_texture_dn);
+    const TextureTest test(config.refine_window_px, config.min_texture_dn);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
-        if (mean_sq(y, x) - mean(y, x) * mean(y, x) < min_var)
-          shift(y, x) = std::numeric_limits<float>::quiet_NaN();
+        if (test.flat(sum(y, x), sum_sq(y, x))) shift(y, x) = std::numeric_limits<float>::quiet_NaN();
   }
-  DepthImage depth(h, w, 0.0f);
+  refine_with_sums(left, right, config, sum, shift);
+  DepthImage depth = pooled_image(h, w, 0.0f);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       if (!std::isfinite(shift(y, x))) continue;

@@ -54,6 +54,21 @@ ShiftRange shift_range_for_bin(const StereoRig& rig, const Pose& T_world_left, c
 void refine_shifts(const GrayImage& left, const GrayImage& right, const MatcherConfig& config,
                    FloatImage& shift);
 
+// Integer sums of the grey values and of their squares over the window x window box around every
+// pixel, rows and columns beyond the border reflected as cv::boxFilter's default border
+// (BORDER_REFLECT_101). Exact, so the texture test and the refinement can share them.
+struct BoxSums {
+  cv::Mat_<int32_t> sum, sum_sq;
+};
+BoxSums box_sums(const GrayImage& image, int window);
+// The same into given images (created when their size differs).
+void box_sums_into(const GrayImage& image, int window, cv::Mat_<int32_t>& sum, cv::Mat_<int32_t>& sum_sq);
+
+// The firmware's texture test (MatcherConfig::min_texture_dn): 255 where the grey-value variance
+// of the window, from the box-filtered moments in float as cv::boxFilter gives them, is below
+// min_texture_dn^2.
+cv::Mat_<uint8_t> textureless_mask(const BoxSums& sums, int window, double min_texture_dn);
+
 // Raw depth (mm along the optical axis, 0 = no match) of the left image. `shift_out`, when given,
 // receives the sub-pixel shift per pixel (NaN = none).
 DepthImage match_depth(const GrayImage& left, const GrayImage& right, const StereoRig& rig,

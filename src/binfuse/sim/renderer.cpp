@@ -12,6 +12,7 @@
 #include <numbers>
 
 #include "binfuse/core/error.h"
+#include "binfuse/sim/image_pool.h"
 
 namespace binfuse::sim {
 
@@ -154,13 +155,14 @@ CameraRadiance render_camera(const RayScene& scene, const Shader& shader, const 
                              const Pose& T_world_camera, const RenderConfig& config, DepthImage* depth,
                              LabelImage* labels, cv::Mat_<uint8_t>* materials) {
   CameraRadiance out;
-  out.real_on = FloatImage(cam.height, cam.width, 0.0f);
-  if (config.projector_off_images) out.real_off = FloatImage(cam.height, cam.width, 0.0f);
-  if (config.sprayed_images) out.sprayed_on = FloatImage(cam.height, cam.width, 0.0f);
+  // Every image of a view comes from the pool (image_pool.h): no page faults in the next view.
+  out.real_on = pooled_image(cam.height, cam.width, 0.0f);
+  if (config.projector_off_images) out.real_off = pooled_image(cam.height, cam.width, 0.0f);
+  if (config.sprayed_images) out.sprayed_on = pooled_image(cam.height, cam.width, 0.0f);
   const bool off = config.projector_off_images, sprayed = config.sprayed_images;
-  if (depth) *depth = DepthImage(cam.height, cam.width, 0.0f);
-  if (labels) *labels = LabelImage(cam.height, cam.width, -1);
-  if (materials) *materials = cv::Mat_<uint8_t>(cam.height, cam.width, uint8_t{0});
+  if (depth) *depth = pooled_image(cam.height, cam.width, 0.0f);
+  if (labels) *labels = pooled_image(cam.height, cam.width, int32_t{-1});
+  if (materials) *materials = pooled_image(cam.height, cam.width, uint8_t{0});
   const Eigen::Vector3d origin = T_world_camera.translation();
   tbb::combinable<uint64_t> rays_cast([] { return uint64_t{0}; });
   tbb::parallel_for(tbb::blocked_range<int>(0, cam.height, 4), [&](const tbb::blocked_range<int>& rows) {
@@ -205,14 +207,16 @@ Pose right_camera_pose(const StereoRig& rig, const Pose& T_world_left) {
   return T_world_left * offset;
 }
 
-ViewImages render_view(const RayScene& scene, const StereoRig& rig, const Pose& T_world_left,
-                       const RenderConfig& config, uint64_t seed) {
+TracedView trace_view(const RayScene& scene, const StereoRig& rig, const Pose& T_world_left,
+                      const RenderConfig& config) {
   config.validate();
   rig.validate("render_view");
   const Shader shader(scene, config, projector_pose(rig, T_world_left), rig.left.fx);
-  ViewImages v;
-  // The cameras and then the six exposures are independent: run as tasks (each also parallel
-  // inside), so no thread idles at the end of one camera's or one image's rows.
+  TracedView t;
+  t.config = config;
+  ViewImages& v = t.images;
+  // The cameras are independent: run as tasks (each also parallel inside), so no thread idles at
+  // the end of one camera's rows.
   CameraRadiance left, right;
   tbb::parallel_invoke(
       [&] { left = render_camera(scene, shader, rig.left, T_world_left, config, &v.exact_depth, &v.labels, &v.material_ids); },
@@ -221,25 +225,44 @@ ViewImages render_view(const RayScene& scene, const StereoRig& rig, const Pose& 
                               &v.exact_depth_right, nullptr, nullptr);
       });
   v.rays_cast = left.rays + right.rays;
-  const SensorConfig& s = config.sensor;
+  t.left_on = left.real_on, t.right_on = right.real_on;
+  t.left_off = left.real_off, t.right_off = right.real_off;
+  t.left_sprayed = left.sprayed_on, t.right_sprayed = right.sprayed_on;
+  return t;
+}
+
+void expose_image(TracedView& t, Exposure which, uint64_t seed) {
+  const SensorConfig& s = t.config.sensor;
+  ViewImages& v = t.images;
+  // Stream numbers: one noise stream per image of the view (sensor.h).
+  const auto run = [&](const FloatImage& radiance, double gain, uint64_t stream, GrayImage& out) {
+    if (!radiance.empty()) out = expose(radiance, s, gain, seed, stream);
+  };
+  switch (which) {
+    case Exposure::pattern_left: return run(t.left_on, 1.0, 0, v.pattern_left);
+    case Exposure::pattern_right: return run(t.right_on, 1.0, 1, v.pattern_right);
+    case Exposure::stereo_left: return run(t.left_off, s.ambient_exposure_gain, 2, v.stereo_left);
+    case Exposure::stereo_right: return run(t.right_off, s.ambient_exposure_gain, 3, v.stereo_right);
+    case Exposure::sprayed_left: return run(t.left_sprayed, 1.0, 4, v.sprayed_left);
+    case Exposure::sprayed_right: return run(t.right_sprayed, 1.0, 5, v.sprayed_right);
+  }
+}
+
+ViewImages render_view(const RayScene& scene, const StereoRig& rig, const Pose& T_world_left,
+                       const RenderConfig& config, uint64_t seed) {
+  TracedView t = trace_view(scene, rig, T_world_left, config);
+  // The six exposures are independent: run as tasks (each also parallel inside).
   tbb::task_group exposures;
-  exposures.run([&] { v.pattern_left = expose(left.real_on, s, 1.0, seed, 0); });
-  exposures.run([&] { v.pattern_right = expose(right.real_on, s, 1.0, seed, 1); });
-  if (config.projector_off_images) {
-    exposures.run([&] { v.stereo_left = expose(left.real_off, s, s.ambient_exposure_gain, seed, 2); });
-    exposures.run([&] { v.stereo_right = expose(right.real_off, s, s.ambient_exposure_gain, seed, 3); });
-  }
-  if (config.sprayed_images) {
-    exposures.run([&] { v.sprayed_left = expose(left.sprayed_on, s, 1.0, seed, 4); });
-    exposures.run([&] { v.sprayed_right = expose(right.sprayed_on, s, 1.0, seed, 5); });
-  }
+  for (Exposure e : {Exposure::pattern_left, Exposure::pattern_right, Exposure::stereo_left,
+                     Exposure::stereo_right, Exposure::sprayed_left, Exposure::sprayed_right})
+    exposures.run([&t, e, seed] { expose_image(t, e, seed); });
   exposures.wait();
-  return v;
+  return std::move(t.images);
 }
 
 cv::Mat_<uint8_t> right_visible_mask(const StereoRig& rig, const DepthImage& left,
                                      const DepthImage& right, double tolerance_mm) {
-  cv::Mat_<uint8_t> mask(left.size(), uint8_t{0});
+  cv::Mat_<uint8_t> mask = pooled_image(left.rows, left.cols, uint8_t{0});
   for (int y = 0; y < left.rows; ++y)
     for (int x = 0; x < left.cols; ++x) {
       const float z = left(y, x);

@@ -49,6 +49,22 @@ Pose right_camera_pose(const StereoRig& rig, const Pose& T_world_left);
 ViewImages render_view(const RayScene& scene, const StereoRig& rig, const Pose& T_world_left,
                        const RenderConfig& config, uint64_t seed);
 
+// render_view in its two steps, for callers that start work on one pair while another is still
+// being exposed. First the trace: both cameras' radiance before the sensor (one ray per pixel for
+// all three pairs) and the truth images.
+struct TracedView {
+  ViewImages images;  // truth images and rays_cast; the exposures are filled by expose_image
+  FloatImage left_on, right_on, left_off, right_off, left_sprayed, right_sprayed;  // radiance
+  RenderConfig config;
+};
+TracedView trace_view(const RayScene& scene, const StereoRig& rig, const Pose& T_world_left,
+                      const RenderConfig& config);
+// Then the exposures: each writes one image of view.images (empty radiance: left empty, as
+// render_view leaves the pairs a configuration does not ask for). They are independent and may
+// run concurrently; each equals render_view's image for the same seed.
+enum class Exposure { pattern_left, pattern_right, stereo_left, stereo_right, sprayed_left, sprayed_right };
+void expose_image(TracedView& view, Exposure which, uint64_t seed);
+
 // Left pixels whose surface point the right camera also sees (255) - the only ones a matcher can
 // match: the point's right pixel (SPEC §2.1 rig formula) lies in the image and the right camera's
 // exact depth there is the point's depth (within tolerance_mm), i.e. it is not occluded.

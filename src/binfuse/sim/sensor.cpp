@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "binfuse/core/error.h"
+#include "binfuse/sim/image_pool.h"
 
 namespace binfuse::sim {
 
@@ -36,12 +37,15 @@ void SensorConfig::validate() const {
 GrayImage expose(const FloatImage& radiance, const SensorConfig& config, double gain,
                  uint64_t seed, uint64_t stream) {
   config.validate();
+  // Both images from the pool (image_pool.h): no page faults in the next view.
   FloatImage signal;
-  if (config.blur_sigma_px >= 0.1)
+  if (config.blur_sigma_px >= 0.1) {
+    signal = pooled_image<float>(radiance.rows, radiance.cols);
     cv::GaussianBlur(radiance, signal, cv::Size(0, 0), config.blur_sigma_px);
-  else
+  } else {
     signal = radiance;
-  GrayImage out(radiance.rows, radiance.cols);
+  }
+  GrayImage out = pooled_image<uint8_t>(radiance.rows, radiance.cols);
   const double electrons_per_dn = config.full_well_electrons / 255.0;
   const double read_variance = config.read_noise_dn * config.read_noise_dn;
   const uint64_t base = splitmix64(seed ^ splitmix64(stream + 1));

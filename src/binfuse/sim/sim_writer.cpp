@@ -97,8 +97,9 @@ void write_preview(const std::filesystem::path& path, const GrayImage& left, con
 
 LabelImage read_sim_mask(const std::filesystem::path& scene_dir, const std::string& view) {
   const auto path = scene_dir / "Sim" / "Mask" / ("MASK_" + view + ".png");
-  const cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  require(!m.empty() && m.type() == CV_16UC1, "missing or invalid mask image", path.string(),
+  require(std::filesystem::exists(path), "missing mask image", path.string(), "re-run binfuse simulate for this scene");
+  const cv::Mat m = io::read_image_file(path, "mask image");
+  require(m.type() == CV_16UC1, "invalid mask image (not 16-bit, one channel)", path.string(),
           "re-run binfuse simulate for this scene");
   LabelImage labels;
   m.convertTo(labels, CV_32S);

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "binfuse/core/error.h"
+#include "binfuse/io/atomic_file.h"
 
 namespace binfuse::stereo {
 namespace {
@@ -222,35 +223,15 @@ InlierModel InlierModel::from_json(const std::string& text, const std::string& w
 }
 
 void InlierModel::save(const std::filesystem::path& path) const {
-  const std::string text = to_json();
-  std::error_code ec;
-  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
-  const std::filesystem::path tmp = path.string() + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::filesystem::remove(tmp, ec);
-      throw Error("cannot write the inlier model", path.string(),
-                  "check that the folder exists and is writable");
-    }
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw Error("cannot rename the temporary model file onto the target", path.string(),
-                "check permissions of the target folder");
-  }
+  // Atomic, and a folder or a path under a file is named as such (F12), not as a failed rename.
+  io::write_bytes_atomically(path, to_json());
 }
 
 InlierModel InlierModel::load(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  require(in.good() && !std::filesystem::is_directory(path), "cannot open the inlier model",
-          path.string(), "pass an existing model JSON (binfuse train-inlier-model writes one)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return from_json(ss.str(), path.string());
+  std::error_code ec;
+  require(std::filesystem::is_regular_file(path, ec), "cannot open the inlier model", path.string(),
+          "pass an existing model JSON (binfuse train-inlier-model writes one)");
+  return from_json(io::read_file_bytes(path, "the inlier model"), path.string());
 }
 
 }  // namespace binfuse::stereo

@@ -57,8 +57,7 @@ namespace {
 
 // The raw disparity PNG of a Middlebury pair (stored x 4), single channel.
 cv::Mat read_middlebury_disparity(const std::filesystem::path& path) {
-  const cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  require(!m.empty(), "cannot decode the disparity image", path.string(), "pass an 8/16-bit PNG");
+  const cv::Mat m = io::read_image_file(path, "disparity image");
   require(m.channels() == 1, "the disparity image has " + std::to_string(m.channels()) + " channels", path.string(),
           "pass a single-channel disparity map (not a colour-coded picture)");
   return m;

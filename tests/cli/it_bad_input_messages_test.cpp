@@ -1,0 +1,136 @@
+// The bad-input catalogue's findings F7, F12 and F14 (docs/reliability.md) end to end: raw library
+// messages replaced by ones that name the path and what to do, misleading messages corrected, and
+// output paths checked before the work. On a ROBI-layout depth scene written here by hand.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+#include "cli_runner.h"
+#include "test_support.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using binfuse::test::run_binfuse;
+
+void write_text(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+}
+
+class CliMessages : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string common = "depth_unit: 0.03125\nwidth: 160\nheight: 128\nfx: 135.387131\nfy: 135.387131\n";
+    const std::string rest = "cy: 63.679649\nbaseline: 101.1839\ndisparity_shift: 0\n";
+    write_text(dir_ / "cam/Ensenso_LEFT.yml", common + "cx: 47.415859\n" + rest);
+    write_text(dir_ / "cam/Ensenso_RIGHT.yml", common + "cx: 91.999580\n" + rest);
+    write_text(dir_ / "cam/Ensenso_DEPTH.yml", common + "cx: 47.415859\n" + rest);
+    write_text(scene() / "Ensenso/list.txt", "view_0\n");
+    fs::create_directories(scene() / "Ensenso/Depth");
+    cv::imwrite((scene() / "Ensenso/Depth/DEPTH_view_0.png").string(), cv::Mat_<uint16_t>(128, 160, uint16_t{14400}));
+    write_text(scene() / "Ensenso/Depth/DEPTH_view_0.json", "{\"cam_pose\": [1,0,0,0, 0,-1,0,0, 0,0,-1,450, 0,0,0,1]}");
+    write_text(dir_ / "file", "a file, not a folder");
+    write_text(dir_ / "frames.json", "{}");
+  }
+  fs::path scene() const { return dir_ / "Obj/Scene_1"; }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  // The run printed one error line and nothing before it (no work was done first).
+  static void expect_only_the_error(const binfuse::test::CliResult& r, const std::string& error) {
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_EQ(r.output.rfind("error: " + error, 0), 0u) << r.output;
+    EXPECT_EQ(r.output.find('\n'), r.output.size() - 1) << r.output;
+    EXPECT_EQ(r.output.find("filesystem error"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("basic_filebuf"), std::string::npos) << r.output;
+  }
+  binfuse::test::TempDir tmp_;
+  fs::path dir_ = tmp_.path();
+};
+
+// F7: a folder given as a file, and output folders that cannot be created.
+TEST_F(CliMessages, FoldersInTheWayAreNamedWithWhatToDo) {
+  const std::string s = scene().string();
+  const std::string grid = " --voxel-mm 4 --truncation-mm 12";
+  expect_only_the_error(run_binfuse("fuse " + s + grid + " --config " + dir_.string() + " --out " + path("m.ply")),
+                        dir_.string() + ": the --config file is a folder, not a file (give the path of a file)");
+  // Library folders that the commands create themselves (the CLI's last resort names the path).
+  expect_only_the_error(run_binfuse("uncertainty " + s + " --out " + path("file")),
+                        path("file") + ": the output folder is a file, not a folder (give the path of a folder");
+  const auto proc = run_binfuse("fuse " + s + grid + " --out /proc/binfuse_x/y/m.ply");
+  EXPECT_EQ(proc.status, 2) << proc.output;
+  EXPECT_NE(proc.output.find("error: /proc/binfuse_x/y: cannot create the output folder: No such file or directory "
+                             "(choose a folder on a writable disk"),
+            std::string::npos)
+      << proc.output;
+  EXPECT_EQ(proc.output.find("filesystem error"), std::string::npos) << proc.output;
+  expect_only_the_error(
+      run_binfuse("bench-recon --work " + path("file") + " --phase report --out " + path("docs")),
+      "--work " + path("file") + ": the output folder is a file, not a folder");
+  expect_only_the_error(run_binfuse("bench-recon --work " + path("file") + "/w --phase report --out " + path("docs")),
+                        "--work " + path("file") + "/w: cannot create the output folder: " + path("file") +
+                            " is a file, not a folder (give a path whose folders are folders");
+  const auto nbv = run_binfuse("bench-nbv --data " + dir_.string() + " --scenes Obj/Scene_1 --work " + path("file") +
+                               " --out-json " + path("n.json"));
+  EXPECT_EQ(nbv.status, 2) << nbv.output;
+  EXPECT_NE(nbv.output.find("error: " + path("file") + ": the output folder is a file, not a folder"), std::string::npos)
+      << nbv.output;
+  expect_only_the_error(run_binfuse("eval " + s + " --methods tsdf" + grid + " --mesh-dir " + path("file")),
+                        "--mesh-dir " + path("file") + ": the output folder is a file, not a folder");
+  EXPECT_FALSE(fs::exists(path("m.ply")));
+  EXPECT_FALSE(fs::exists(path("n.json")));
+}
+
+// F12: a manifest where a scene folder is expected, and a manifest camera with fx < 0.
+TEST_F(CliMessages, AManifestIsNamedAsAFileAndItsCameraInItsOwnTerms) {
+  for (const std::string& command : {std::string("uncertainty ") + path("frames.json") + " --out " + path("u"),
+                                     std::string("eval ") + path("frames.json") + " --mesh " + path("m.ply"),
+                                     std::string("nbv ") + path("frames.json") + " --budget 2 --out " + path("p.json")})
+    expect_only_the_error(run_binfuse(command),
+                          path("frames.json") + ": is a file (a frame manifest?), not a ROBI scene folder (this command "
+                                                "needs a ROBI scene folder <root>/<Object>/Scene_<n>; a frame manifest is "
+                                                "read by binfuse info and binfuse fuse");
+  write_text(dir_ / "fx.json",
+             "{\"camera\": {\"width\": 160, \"height\": 128, \"fx\": -135, \"fy\": 135, \"cx\": 80, \"cy\": 64},"
+             " \"depth_scale_mm_per_unit\": 1, \"frames\": []}");
+  const auto fx = run_binfuse("info " + path("fx.json"));
+  EXPECT_EQ(fx.status, 2) << fx.output;
+  EXPECT_NE(fx.output.find("(camera): fx must be positive (it is -135) (give the focal length fx in pixels, > 0, in "
+                           "the manifest's \"camera\" object)"),
+            std::string::npos)
+      << fx.output;
+  // <root>/cam without Ensenso_LEFT.yml but with the other two: the missing file is named.
+  fs::remove(dir_ / "cam/Ensenso_LEFT.yml");
+  expect_only_the_error(run_binfuse("uncertainty " + scene().string() + " --out " + path("u")),
+                        path("cam/Ensenso_LEFT.yml") +
+                            ": Ensenso_LEFT.yml is missing, though Ensenso_RIGHT.yml and Ensenso_DEPTH.yml are there");
+  EXPECT_FALSE(fs::exists(path("u")));
+}
+
+// F14: the output paths of eval and report are checked before the work. The scene has no ground
+// truth, so an evaluation that ran first would fail with another message; the report's results
+// folder is empty, so a report that was built first would say so on stdout.
+TEST_F(CliMessages, OutputPathsAreCheckedBeforeTheWork) {
+  const std::string grid = " --voxel-mm 4 --truncation-mm 12";
+  for (const std::string& json : {path("file") + "/e.json", dir_.string()})
+    expect_only_the_error(run_binfuse("eval " + scene().string() + " --methods tsdf" + grid + " --json " + json),
+                          "--json " + json + ": ");
+  fs::create_directories(dir_ / "results");
+  expect_only_the_error(run_binfuse("report " + path("results") + " --out " + path("file") + "/r.html"),
+                        "--out " + path("file") + "/r.html: cannot create the output folder: " + path("file") +
+                            " is a file, not a folder");
+  fs::create_directories(dir_ / "r.html");
+  expect_only_the_error(run_binfuse("report " + path("results") + " --out " + path("r.html")),
+                        "--out " + path("r.html") + ": the output path is a folder");
+  expect_only_the_error(
+      run_binfuse("bench-detect --data " + path("no_data") + " --scenes all --out-json " + path("file") + "/t.json"),
+      "--out-json " + path("file") + "/t.json: ");
+  expect_only_the_error(run_binfuse("bench-detect --data " + path("no_data") + " --scenes all --out-json " +
+                                    path("t.json") + " --cache-dir " + path("file")),
+                        "--cache-dir " + path("file") + ": the output folder is a file, not a folder");
+  EXPECT_FALSE(fs::exists(path("t.json")));
+  EXPECT_TRUE(fs::is_empty(dir_ / "results"));
+}
+
+}  // namespace
