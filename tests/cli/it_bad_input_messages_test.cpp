@@ -8,26 +8,20 @@
 #include <string>
 
 #include "cli_runner.h"
+#include "ensenso_eighth_scale.h"
 #include "test_support.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using binfuse::test::run_binfuse;
-
-void write_text(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p) << text;
-}
+using binfuse::test::write_ensenso_eighth_scale_cameras;
+using binfuse::test::write_text;
 
 class CliMessages : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string common = "depth_unit: 0.03125\nwidth: 160\nheight: 128\nfx: 135.387131\nfy: 135.387131\n";
-    const std::string rest = "cy: 63.679649\nbaseline: 101.1839\ndisparity_shift: 0\n";
-    write_text(dir_ / "cam/Ensenso_LEFT.yml", common + "cx: 47.415859\n" + rest);
-    write_text(dir_ / "cam/Ensenso_RIGHT.yml", common + "cx: 91.999580\n" + rest);
-    write_text(dir_ / "cam/Ensenso_DEPTH.yml", common + "cx: 47.415859\n" + rest);
+    write_ensenso_eighth_scale_cameras(dir_);
     write_text(scene() / "Ensenso/list.txt", "view_0\n");
     fs::create_directories(scene() / "Ensenso/Depth");
     cv::imwrite((scene() / "Ensenso/Depth/DEPTH_view_0.png").string(), cv::Mat_<uint16_t>(128, 160, uint16_t{14400}));

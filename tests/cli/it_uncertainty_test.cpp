@@ -10,27 +10,20 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "cli_runner.h"
+#include "ensenso_eighth_scale.h"
 #include "test_support.h"
 
 namespace {
 
 using Result = binfuse::test::CliResult;
 inline Result run(const std::string& args) { return binfuse::test::run_binfuse(args); }
-
-void write_text(const std::filesystem::path& p, const std::string& text) {
-  std::filesystem::create_directories(p.parent_path());
-  std::ofstream(p) << text;
-}
+using binfuse::test::write_ensenso_eighth_scale_cameras;
+using binfuse::test::write_text;
 
 class UncertaintyCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    // The Ensenso at 1/8 scale, as ../shared/data/robi-sample.
-    const std::string common = "depth_unit: 0.03125\nwidth: 160\nheight: 128\nfx: 135.387131\nfy: 135.387131\n";
-    const std::string rest = "cy: 63.679649\nbaseline: 101.1839\ndisparity_shift: 0\n";
-    write_text(dir_ / "cam/Ensenso_LEFT.yml", common + "cx: 47.415859\n" + rest);
-    write_text(dir_ / "cam/Ensenso_RIGHT.yml", common + "cx: 91.999580\n" + rest);
-    write_text(dir_ / "cam/Ensenso_DEPTH.yml", common + "cx: 47.415859\n" + rest);
+    write_ensenso_eighth_scale_cameras(dir_);  // the Ensenso at 1/8 scale, as ../shared/data/robi-sample
     write_text(scene() / "Ensenso/list.txt", "view_0\nview_1\n");
     cv::Mat_<uint16_t> depth(128, 160, uint16_t{14400});  // 450 mm / 0.03125
     depth(60, 80) = static_cast<uint16_t>((450.0 - 5.0) / 0.03125);

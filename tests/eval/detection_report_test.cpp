@@ -6,21 +6,15 @@
 #include <gtest/gtest.h>
 
 #include "binfuse/io/json_util.h"
+#include "two_point_model.h"
 
 namespace binfuse::eval {
 namespace {
 
-Pose at(double x, double y = 0.0) {
-  Pose p = Pose::Identity();
-  p.translation() = Eigen::Vector3d(x, y, 0.0);
-  return p;
-}
-
-const pose::PoseErrorMetric& metric() {
-  static const pose::PoseErrorMetric m({{-10, 0, 0}, {10, 0, 0}});
-  return m;
-}
-constexpr double kDiameter = 20.0;
+// A model of diameter 20 (two points 20 mm apart): ADD of a pure translation is its length.
+using test::at;
+using test::kDiameter;
+using test::metric;
 
 DetectionTruth truth() {
   DetectionTruth t;

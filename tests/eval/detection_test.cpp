@@ -9,22 +9,15 @@
 #include "binfuse/core/error.h"
 #include "binfuse/io/json_util.h"
 #include "test_support.h"
+#include "two_point_model.h"
 
 namespace binfuse::eval {
 namespace {
 
-Pose at(double x, double y = 0.0) {
-  Pose p = Pose::Identity();
-  p.translation() = Eigen::Vector3d(x, y, 0.0);
-  return p;
-}
-
 // A model of diameter 20 (two points 20 mm apart): ADD of a pure translation is its length.
-const pose::PoseErrorMetric& metric() {
-  static const pose::PoseErrorMetric m({{-10, 0, 0}, {10, 0, 0}});
-  return m;
-}
-constexpr double kDiameter = 20.0;  // correct when error < 2 mm
+using test::at;
+using test::kDiameter;
+using test::metric;
 
 const std::vector<GroundTruthInstance> kInstances = {
     {"Object_1", at(0), 0.9}, {"Object_2", at(100), 0.6}, {"Object_3", at(200), 0.3}};

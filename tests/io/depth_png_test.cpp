@@ -132,18 +132,23 @@ TEST(DepthPng, BadFilesAreErrorsNamingTheFile) {
   expect_error_naming([&] { read_depth_png(tmp / "full.png", 0.0); }, "full.png");
 }
 
+// A random depth PNG (d.png) and gray BMP / PNG (g.bmp, g.png) of the given size in tmp.
+void write_random_images(const test::TempDir& tmp, int rows, int cols) {
+  DepthImage d(rows, cols);
+  cv::randu(d, 1.0f, 2000.0f);
+  write_depth_png(tmp / "d.png", d, kUnit);
+  GrayImage g(rows, cols);
+  cv::randu(g, 0, 256);
+  write_gray_image(tmp / "g.bmp", g);
+  write_gray_image(tmp / "g.png", g);
+}
+
 // A truncated PNG or BMP is refused by its structure before the decoder sees it (docs/reliability.md
 // F13): binfuse's error names the file and says what to do, and nothing else comes before it on
 // stderr (no "libpng error: …", no "imdecode_(''): can't read header …").
 TEST(DepthPng, TruncatedFilesAreRefusedBeforeTheDecoderPrintsAnything) {
   test::TempDir tmp;
-  DepthImage d(32, 48);
-  cv::randu(d, 1.0f, 2000.0f);
-  write_depth_png(tmp / "d.png", d, kUnit);
-  GrayImage g(32, 48);
-  cv::randu(g, 0, 256);
-  write_gray_image(tmp / "g.bmp", g);
-  write_gray_image(tmp / "g.png", g);
+  write_random_images(tmp, 32, 48);
   size_t cases = 0;
   for (const char* name : {"d.png", "g.png", "g.bmp"}) {
     const std::string original = read_file_bytes(tmp / name, "test");
@@ -198,13 +203,7 @@ TEST(DepthPng, TruncatedFilesAreRefusedBeforeTheDecoderPrintsAnything) {
 // Nothing crashes: truncated and randomly changed PNG / BMP files read or give a binfuse::Error.
 TEST(DepthPng, TruncatedAndMutatedFilesNeverCrash) {
   test::TempDir tmp;
-  DepthImage d(16, 24);
-  cv::randu(d, 1.0f, 2000.0f);
-  write_depth_png(tmp / "d.png", d, kUnit);
-  GrayImage g(16, 24);
-  cv::randu(g, 0, 256);
-  write_gray_image(tmp / "g.bmp", g);
-  write_gray_image(tmp / "g.png", g);
+  write_random_images(tmp, 16, 24);
   cv::RNG rng(5);
   size_t errors = 0;
   for (const char* name : {"d.png", "g.bmp", "g.png"}) {
