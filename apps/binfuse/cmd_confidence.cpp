@@ -5,20 +5,18 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/io/atomic_file.h"
-#include "binfuse/io/depth_png.h"
 #include "binfuse/io/image_files.h"
-#include "binfuse/io/rig_files.h"
+#include "binfuse/io/number_list.h"
 #include "binfuse/stereo/confidence.h"
-#include "binfuse/stereo/confidence_figure.h"
 #include "binfuse/stereo/inlier_model.h"
-#include "binfuse/stereo/pair_shifts.h"
+#include "binfuse/stereo/pair_confidence.h"
 #include "binfuse/stereo/scene_confidence.h"
-#include "binfuse/stereo/sparsification.h"
 #include "command.h"
 #include "confidence_flags.h"
 
@@ -45,26 +43,28 @@ stereo::InlierModel load_model(const std::string& spec) {
   return spec == "builtin" ? stereo::InlierModel::builtin_default() : stereo::InlierModel::load(spec);
 }
 
-void print_cost_curve(const GrayImage& left, const GrayImage& right, const FloatImage& shifts,
-                      const stereo::ShiftRange& range, const std::string& spec,
-                      const stereo::ConfidenceConfig& config) {
-  int x = -1, y = -1;
-  char comma = 0;
-  std::istringstream in(spec);
-  require(static_cast<bool>(in >> x >> comma >> y) && comma == ',', "cannot read the pixel '" + spec + "'",
-          "--cost-curve", "give the pixel as x,y (column, row), e.g. --cost-curve 200,150");
-  const auto c = stereo::pixel_cost_curve(left, right, shifts, range, x, y, config);
+// The pixel x,y of --cost-curve (column, row).
+cv::Point cost_curve_pixel(const std::string& spec) {
+  const std::string fix = "give the pixel as x,y (column, row), e.g. --cost-curve 200,150";
+  const std::vector<double> xy = io::parse_numbers(spec, 2, "--cost-curve", fix);
+  for (const double v : xy)
+    require(v == std::floor(v) && std::abs(v) < 1e9, "the pixel '" + spec + "' is not whole numbers",
+            "--cost-curve " + spec, fix);
+  return {static_cast<int>(xy[0]), static_cast<int>(xy[1])};
+}
+
+void print_cost_curve(const stereo::PixelCostCurve& c, const cv::Point& pixel) {
   std::cout << "shift,cost,local_minimum,assigned\n";
   for (const auto& p : c.curve) {
     const bool is_min = c.confidence && std::ranges::count(c.confidence->local_minima, p.shift) > 0;
     std::cout << fmt::format("{},{:.6f},{},{}\n", p.shift, p.cost, is_min ? 1 : 0, p.shift == c.s1 ? 1 : 0);
   }
   if (c.confidence) {
-    std::cerr << fmt::format("pixel ({}, {}): assigned shift {:.2f} -> {}, {} local minima, C_MLM {:.4f}, C {:.4f}\n", x,
-                             y, c.assigned_shift, c.s1, c.confidence->local_minima.size(), c.confidence->mlm,
-                             c.confidence->confidence);
+    std::cerr << fmt::format("pixel ({}, {}): assigned shift {:.2f} -> {}, {} local minima, C_MLM {:.4f}, C {:.4f}\n",
+                             pixel.x, pixel.y, c.assigned_shift, c.s1, c.confidence->local_minima.size(),
+                             c.confidence->mlm, c.confidence->confidence);
   } else {
-    std::cerr << fmt::format("pixel ({}, {}): no assigned shift in the range\n", x, y);
+    std::cerr << fmt::format("pixel ({}, {}): no assigned shift in the range\n", pixel.x, pixel.y);
   }
 }
 
@@ -97,42 +97,38 @@ void run_pair(ConfidenceArgs& a) {
   if (!a.report.empty()) io::check_output_file(a.report, "--report");
   if (!a.figure.empty()) io::check_output_file(a.figure, "--figure", {".png"});
 
-  // Read every input.
-  const GrayImage left = io::read_gray_image(a.left), right = io::read_gray_image(a.right);
-  stereo::PairShiftFiles files{a.depth, a.disparity, a.gt_depth, a.gt_disparity, {}, a.disparity_scale, a.shift_sign, {}};
-  if (!a.camera.empty() && (!a.depth.empty() || !a.gt_depth.empty())) files.rig = io::read_rig(a.camera, a.right_camera);
-  if (a.min_opt->count() > 0) files.range = stereo::ShiftRange{a.min_shift, a.max_shift};
-  const stereo::PairShifts shifts = stereo::read_pair_shifts(left, right, files, a.config.shift_margin_px);
-  std::optional<stereo::InlierModel> model;
-  if (!a.model.empty()) model = load_model(a.model);
-  if (!a.cost_curve.empty()) print_cost_curve(left, right, shifts.assigned, shifts.range, a.cost_curve, a.config);
-
-  // Compute every result.
+  // Read every input and compute every result (stereo::pair_confidence).
+  stereo::PairConfidenceRequest request;
+  request.left = a.left;
+  request.right = a.right;
+  request.files = {a.depth, a.disparity, a.gt_depth, a.gt_disparity, {}, a.disparity_scale, a.shift_sign, {}};
+  if (a.min_opt->count() > 0) request.files.range = stereo::ShiftRange{a.min_shift, a.max_shift};
+  request.camera = a.camera;
+  request.right_camera = a.right_camera;
+  if (!a.cost_curve.empty()) request.cost_curve_pixel = cost_curve_pixel(a.cost_curve);
+  request.model = a.model;
+  request.evaluate = !a.report.empty();
+  request.figure = !a.figure.empty();
+  request.config = a.config;
   ThreadLimit threads(a.threads);
-  a.config.left_right_baseline = !a.report.empty();
-  const auto maps = stereo::compute_confidence(left, right, shifts.assigned, shifts.range, a.config);
+  const stereo::PairConfidence r = stereo::pair_confidence(request);
+  const stereo::ConfidenceMaps& maps = r.maps;
+  const stereo::PairShifts& shifts = r.shifts;
+  if (r.cost_curve) print_cost_curve(*r.cost_curve, *request.cost_curve_pixel);
   if (maps.pixels_outside_range > 0)
     spdlog::warn("{} of {} pixels have their assigned shift outside [{}, {}]: confidence NaN",
                  maps.pixels_outside_range, maps.pixels_with_shift, shifts.range.min_shift, shifts.range.max_shift);
-  const FloatImage probability = model ? model->probability_map(maps.confidence) : FloatImage();
-  std::optional<stereo::ConfidenceEvaluation> evaluation;
-  if (!a.report.empty()) evaluation = stereo::evaluate_confidence_maps(maps, shifts.assigned, shifts.truth, {});
-  cv::Mat figure;
-  if (!a.figure.empty()) {
-    const FloatImage error = shifts.truth.empty() ? FloatImage() : stereo::shift_error(shifts.assigned, shifts.truth);
-    figure = stereo::render_confidence_figure(shifts.assigned, maps.confidence, error);
-  }
 
   // Write.
   io::write_float_tiff(a.out, maps.confidence);
   std::cout << fmt::format("confidence of {} pixels over shifts [{}, {}] -> {}\n", maps.pixels_with_shift,
                            shifts.range.min_shift, shifts.range.max_shift, a.out);
-  if (model) io::write_float_tiff(a.out_probability, probability);
-  if (evaluation) {
-    io::write_bytes_atomically(a.report, evaluation->to_json());
-    std::cout << stereo::summary(*evaluation) << " -> " << a.report << "\n";
+  if (!a.model.empty()) io::write_float_tiff(a.out_probability, r.probability);
+  if (r.evaluation) {
+    io::write_bytes_atomically(a.report, r.evaluation->to_json());
+    std::cout << stereo::summary(*r.evaluation) << " -> " << a.report << "\n";
   }
-  if (!a.figure.empty()) io::write_png(a.figure, figure);
+  if (!a.figure.empty()) io::write_png(a.figure, r.figure);
 }
 
 void run_scene(ConfidenceArgs& a) {
