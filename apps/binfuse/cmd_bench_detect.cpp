@@ -9,7 +9,6 @@
 
 #include <chrono>
 #include <iostream>
-#include <map>
 #include <sstream>
 
 #include "binfuse/core/error.h"
@@ -51,29 +50,22 @@ void run_bench_detect(BenchDetectArgs& a) {
   io::check_output_file(a.out_json, "--out-json");
   if (!a.cache_dir.empty()) io::check_output_folder(a.cache_dir, "--cache-dir");
   if (!a.poses_dir.empty()) io::check_output_folder(a.poses_dir, "--poses-dir");
-  const std::vector<eval::SceneRef> scenes = eval::detection_scenes(a.data, a.fused, a.scenes);
-  std::map<std::string, eval::LoadedModel> models;
-  std::vector<eval::SceneDetection> done;
-  for (const eval::SceneRef& s : scenes) {
-    done.push_back(eval::detect_scene(a.data, s, c, models));
-    for (const auto& n : done.back().notes) std::cerr << "note: " << n << "\n";
-    for (const auto& r : done.back().runs) {
-      std::cout << fmt::format("{} {} {}: {}/{} (visib >= 0.5), {}/{} (>= 0.1), {:.1f} s{}\n", s.id(), done.back().bin,
-                               r.input, r.visib_05.matched, r.visib_05.counted, r.visib_01.matched,
-                               r.visib_01.counted, r.seconds, r.failure.empty() ? "" : "  FAILED (counted as no detection)")
+  const eval::DetectionBenchmark done = eval::run_detection_benchmark(a.data, a.scenes, c, [](const auto& s) {
+    for (const auto& n : s.notes) std::cerr << "note: " << n << "\n";
+    for (const auto& r : s.runs)
+      std::cout << fmt::format("{} {} {}: {}/{} (visib >= 0.5), {}/{} (>= 0.1), {:.1f} s{}\n", s.scene.id(), s.bin, r.input,
+                               r.visib_05.matched, r.visib_05.counted, r.visib_01.matched, r.visib_01.counted, r.seconds,
+                               r.failure.empty() ? "" : "  FAILED (counted as no detection)")
                 << std::flush;
-    }
-  }
-  const eval::DetectionRunCount count = eval::count_runs(done);
-  eval::check_table2_runs(count, a.scenes);  // --out-json is not written when Table 2 would say nothing
-  nlohmann::json table = eval::make_table2(done, c, {});
+  });  // --out-json is not written when Table 2 would say nothing (eval::check_table2_runs)
+  nlohmann::json table = eval::make_table2(done.scenes, c, {});
   table["run_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();  // results.md
   io::write_json_file(a.out_json, table, 2);
   std::cout << "-> " << a.out_json << "\n";
-  if (count.failed > 0)
+  if (done.count.failed > 0)
     std::cerr << fmt::format("warning: {} of {} detection runs failed and count as no detection (the notes above, "
                              "failed_runs in {})\n",
-                             count.failed, count.runs, a.out_json);
+                             done.count.failed, done.count.runs, a.out_json);
 }
 
 const RegisterCommand reg("bench-detect", [](CLI::App& app) {
@@ -95,10 +87,7 @@ const RegisterCommand reg("bench-detect", [](CLI::App& app) {
   sub->add_flag("--no-icp", a->no_icp, "skip the ICP refinement");
   sub->add_option("--threads", a->threads, "worker threads (0 = all)")->capture_default_str();
   sub->callback([a] { run_bench_detect(*a); });
-}, {{"DetectionBenchmarkConfig::inputs", "--inputs"},
-    {"DetectionBenchmarkConfig::floor_margin_mm", "--floor-margin-mm"},
-    {"DetectionBenchmarkConfig::ppf.reference_point_step", "--reference-step"},
-    {"table2", "binfuse bench-detect"}});
+}, {{"ppf.reference_point_step", "--reference-step"}, {"table2", "binfuse bench-detect"}});
 
 }  // namespace
 }  // namespace binfuse::cli

@@ -89,7 +89,7 @@ TEST(DetectionBenchmark, ConfigRefusesUnknownInputsAndNegativeMargins) {
     c.validate();
     ADD_FAILURE() << "reference_point_step 0 was accepted";
   } catch (const Error& e) {
-    EXPECT_EQ(e.where(), "DetectionBenchmarkConfig::ppf.reference_point_step");
+    EXPECT_EQ(e.where(), "ppf.reference_point_step");
   }
 }
 
@@ -147,6 +147,54 @@ TEST(DetectionBenchmark, RunsAreCountedAndAnEmptyOrAllFailedBenchmarkIsRefused) 
     EXPECT_NE(e.problem().find("every detection run failed (2 of 2)"), std::string::npos) << e.what();
     EXPECT_NE(e.problem().find("the first: Gear/Scene_2 psdf: no scene point"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace binfuse::eval
+
+namespace binfuse::eval {
+namespace {
+
+// run_detection_benchmark: the scenes in order, each reported once; scenes without Sim/ are skipped
+// with a note, so a data set of such scenes has no run and is refused (naming the scene list),
+// and the settings are checked before the data set is looked at.
+TEST(DetectionBenchmark, RunVisitsTheScenesInOrderAndRefusesABenchmarkWithoutRuns) {
+  test::TempDir dir;
+  for (const char* s : {"data/Gear/Scene_10", "data/Gear/Scene_2", "data/DIN/Scene_1"})
+    std::filesystem::create_directories(dir / s);
+  std::vector<std::string> visited, notes;
+  try {
+    run_detection_benchmark(dir / "data", "all", DetectionBenchmarkConfig{}, [&](const SceneDetection& s) {
+      visited.push_back(s.scene.id());
+      EXPECT_TRUE(s.runs.empty());
+      EXPECT_TRUE(s.bin.empty());
+      notes.insert(notes.end(), s.notes.begin(), s.notes.end());
+    });
+    ADD_FAILURE() << "a benchmark without runs was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "scenes");
+    EXPECT_NE(e.problem().find("no detection ran in 'all'"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(visited, (std::vector<std::string>{"DIN/Scene_1", "Gear/Scene_2", "Gear/Scene_10"}));
+  ASSERT_EQ(notes.size(), 3u);
+  EXPECT_EQ(notes[0].rfind("DIN/Scene_1: skipped, no Sim/", 0), 0u) << notes[0];
+
+  // A bad setting is named before the (missing) data set is.
+  DetectionBenchmarkConfig bad;
+  bad.inputs = {"voxblox"};
+  bool called = false;
+  try {
+    run_detection_benchmark(dir / "nowhere", "all", bad, [&](const SceneDetection&) { called = true; });
+    ADD_FAILURE() << "an unknown input was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(e.problem().find("unknown detection input 'voxblox'"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(called);
+  // A listed scene that is missing stops the run before any scene is visited.
+  EXPECT_THROW(run_detection_benchmark(dir / "data", "Gear/Scene_2,Gear/Scene_9", DetectionBenchmarkConfig{},
+                                       [&](const SceneDetection&) { called = true; }),
+               Error);
+  EXPECT_FALSE(called);
 }
 
 }  // namespace

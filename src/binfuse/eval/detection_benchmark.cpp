@@ -68,17 +68,17 @@ const std::vector<std::string>& detection_inputs() {
 }
 
 void DetectionBenchmarkConfig::validate() const {
-  require(!inputs.empty(), "no detection input given", "DetectionBenchmarkConfig::inputs",
+  require(!inputs.empty(), "no detection input given", "inputs",
           "use some of single-view, tsdf, tsdf-wthr, psdf, gt-mesh");
   for (const auto& in : inputs)
     require(std::find(detection_inputs().begin(), detection_inputs().end(), in) != detection_inputs().end(),
-            "unknown detection input '" + in + "'", "DetectionBenchmarkConfig::inputs",
+            "unknown detection input '" + in + "'", "inputs",
             "use some of single-view, tsdf, tsdf-wthr, psdf, gt-mesh");
   require(std::isfinite(floor_margin_mm) && floor_margin_mm >= 0.0, "the floor margin must be >= 0 mm",
-          "DetectionBenchmarkConfig::floor_margin_mm", "use 1.5");
+          "floor_margin_mm", "use 1.5");
   // The detector's own settings, before any scene or model is loaded (F4: --reference-step 0 used
   // to fail every run, each counted as no detection, and give a Table 2 of 0 %).
-  ppf.validate("DetectionBenchmarkConfig::ppf");
+  ppf.validate("ppf");
 }
 
 std::vector<SceneRef> detection_scenes(const std::filesystem::path& data, const std::filesystem::path& fused,
@@ -224,6 +224,21 @@ void check_table2_runs(const DetectionRunCount& count, const std::string& scenes
           fmt::format("every detection run failed ({} of {}), so Table 2 would be 0 % throughout; the first: {}",
                       count.failed, count.runs, count.first_failure),
           "table2", "fix the cause named above (the notes list every run)");
+}
+
+DetectionBenchmark run_detection_benchmark(const std::filesystem::path& data, const std::string& scenes_spec,
+                                           const DetectionBenchmarkConfig& config,
+                                           const std::function<void(const SceneDetection&)>& on_scene) {
+  config.validate();
+  DetectionBenchmark out;
+  std::map<std::string, LoadedModel> models;
+  for (const SceneRef& s : detection_scenes(data, config.fused, scenes_spec)) {
+    out.scenes.push_back(detect_scene(data, s, config, models));
+    if (on_scene) on_scene(out.scenes.back());
+  }
+  out.count = count_runs(out.scenes);
+  check_table2_runs(out.count, scenes_spec);
+  return out;
 }
 
 nlohmann::json make_table2(const std::vector<SceneDetection>& scenes, const DetectionBenchmarkConfig& a,

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -33,8 +34,8 @@ struct DetectionBenchmarkConfig {
   double floor_margin_mm = 1.5;           // crop: cut this much off the bin floor and walls
   bool icp = true;
   pose::PpfConfig ppf;
-  // Throws binfuse::Error naming the field (unknown input, negative margin, or a PPF setting:
-  // DetectionBenchmarkConfig::ppf.<field>, e.g. ppf.reference_point_step).
+  // Throws binfuse::Error naming the field (inputs for an unknown input, floor_margin_mm, or a PPF
+  // setting: ppf.<field>, e.g. ppf.reference_point_step).
   void validate() const;
 };
 
@@ -86,6 +87,20 @@ DetectionRunCount count_runs(const std::vector<SceneDetection>& scenes);
 // skipped; where: "scenes", the problem names `scenes_spec`), or every run failed, so that the
 // table would be 0 % throughout (where: "table2", the problem names the first failure).
 void check_table2_runs(const DetectionRunCount& count, const std::string& scenes_spec);
+
+// Every scene's detections and the count of their runs.
+struct DetectionBenchmark {
+  std::vector<SceneDetection> scenes;
+  DetectionRunCount count;
+};
+
+// The whole Table 2 protocol: the scenes of `scenes_spec` (detection_scenes over data and
+// config.fused), detect_scene on each with one model cache, `on_scene` called after each (for
+// progress output), the runs counted and check_table2_runs applied. Throws binfuse::Error as
+// config.validate, detection_scenes, detect_scene and check_table2_runs do.
+DetectionBenchmark run_detection_benchmark(const std::filesystem::path& data, const std::string& scenes_spec,
+                                           const DetectionBenchmarkConfig& config,
+                                           const std::function<void(const SceneDetection&)>& on_scene = {});
 
 // Table 2 and everything bench-detect writes: table2[bin][part][input] (percent, visib >= 0.5),
 // table2_visib_0.1, counts, failed_runs[bin][part][input] (runs whose detector failed, counted as
