@@ -2,11 +2,9 @@
 // (SPEC §9) of a ROBI scene (simulated: exact meshes; real: TSDF of GT_Depth_Raw), for a given
 // mesh (--mesh) or for fusions that it runs itself (--methods), with the convergence curve.
 #include <fmt/format.h>
-#include <algorithm>
 #include <filesystem>
 
 #include <iostream>
-#include <sstream>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
@@ -31,19 +29,6 @@ struct EvalArgs {
   eval::SurfaceMetricsConfig metrics;
 };
 
-std::vector<fusion::FusionMethod> split_methods(const std::string& spec) {
-  std::vector<fusion::FusionMethod> out;
-  std::stringstream ss(spec);
-  for (std::string item; std::getline(ss, item, ',');) {
-    if (item.empty()) continue;
-    const fusion::FusionMethod m = fusion::fusion_method_from_string(item, "--methods " + spec);
-    require(std::find(out.begin(), out.end(), m) == out.end(), "method '" + item + "' is listed twice",
-            "--methods " + spec, "name each method once");
-    out.push_back(m);
-  }
-  return out;
-}
-
 void run_eval(EvalArgs& a) {
   require(a.mesh.empty() != a.methods.empty(), "give exactly one of --mesh and --methods", "binfuse eval",
           "--mesh m.ply evaluates a mesh; --methods tsdf,psdf fuses and evaluates");
@@ -62,7 +47,7 @@ void run_eval(EvalArgs& a) {
     e = eval::evaluate_mesh(scene, mesh, std::filesystem::path(a.mesh).stem().string(), views, a.truth, a.metrics);
   } else {
     eval::SceneEvaluationConfig c;
-    c.methods = split_methods(a.methods);
+    c.methods = fusion::fusion_methods_from_list(a.methods, "--methods " + a.methods);
     c.fusion = a.config;
     c.views = views;
     c.truth = a.truth;

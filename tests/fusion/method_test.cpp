@@ -121,5 +121,24 @@ TEST(MethodConfigValidation, ATruncationBandOfHundredsOfVoxelsIsRefused) {
   EXPECT_NO_THROW(c.validate());
 }
 
+// A list of methods (binfuse eval --methods): in the order given, empty items skipped, an unknown or
+// repeated name refused with the caller's `where`.
+TEST(FusionMethodTable, ListsKeepTheirOrderAndRefuseUnknownOrRepeatedNames) {
+  EXPECT_EQ(fusion_methods_from_list("psdf,tsdf", "w"), (std::vector<FusionMethod>{FusionMethod::Psdf, FusionMethod::Tsdf}));
+  EXPECT_EQ(fusion_methods_from_list("tsdf-wthr,,psdf-const-pi,", "w"),
+            (std::vector<FusionMethod>{FusionMethod::TsdfWthr, FusionMethod::PsdfConstPi}));
+  EXPECT_TRUE(fusion_methods_from_list("", "w").empty());
+  for (const auto& [list, problem] : {std::pair{"tsdf,voxblox", "unknown fusion method 'voxblox'"},
+                                      std::pair{"psdf,tsdf,psdf", "method 'psdf' is listed twice"}}) {
+    try {
+      fusion_methods_from_list(list, std::string("--methods ") + list);
+      ADD_FAILURE() << list << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where(), std::string("--methods ") + list);
+      EXPECT_EQ(e.problem(), problem);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace binfuse::fusion

@@ -1,5 +1,8 @@
 #include "binfuse/fusion/method.h"
 
+#include <algorithm>
+#include <sstream>
+
 #include "binfuse/core/error.h"
 
 namespace binfuse::fusion {
@@ -49,6 +52,19 @@ FusionMethod fusion_method_from_string(const std::string& name, const std::strin
   const auto m = find_fusion_method(name);
   if (!m) throw Error("unknown fusion method '" + name + "'", where, "use one of " + fusion_method_names());
   return *m;
+}
+
+std::vector<FusionMethod> fusion_methods_from_list(const std::string& list, const std::string& where) {
+  std::vector<FusionMethod> out;
+  std::stringstream ss(list);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (item.empty()) continue;
+    const FusionMethod m = fusion_method_from_string(item, where);
+    require(std::find(out.begin(), out.end(), m) == out.end(), "method '" + item + "' is listed twice", where,
+            "name each method once");
+    out.push_back(m);
+  }
+  return out;
 }
 
 std::string method_label(std::string_view name) {

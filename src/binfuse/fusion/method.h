@@ -38,6 +38,9 @@ std::string fusion_method_names();
 std::optional<FusionMethod> find_fusion_method(std::string_view name);
 // Throws binfuse::Error naming the unknown word, `where` (a flag, a JSON key, a file) and the names.
 FusionMethod fusion_method_from_string(const std::string& name, const std::string& where);
+// A comma-separated list ("tsdf,tsdf-wthr,psdf"; empty items are skipped), in the order given.
+// Throws binfuse::Error naming `where` for an unknown name or a name listed twice.
+std::vector<FusionMethod> fusion_methods_from_list(const std::string& list, const std::string& where);
 
 // A name's label, or the name itself when it is no method (e.g. "gt-mesh", a mesh's file stem).
 std::string method_label(std::string_view name);

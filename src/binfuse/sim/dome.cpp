@@ -64,7 +64,7 @@ DomeConfig DomeConfig::low_bin() {
 }
 
 void DomeConfig::validate() const {
-  require(num_views >= 1, "the dome needs at least one view", "--views",
+  require(num_views >= 1, "the dome needs at least one view", "num_views",
           "use all or a positive number of views");
   require(num_rings >= 1, "the dome needs at least one ring", "num_rings", "use 1 or more");
   require(min_elevation_deg > 0.0 && min_elevation_deg < max_elevation_deg && max_elevation_deg <= 90.0,
@@ -131,7 +131,7 @@ std::vector<DomeView> make_dome(const DomeConfig& c) {
 }
 
 std::vector<DomeView> select_views(const std::vector<DomeView>& views, int count) {
-  require(count >= 1, "the number of views must be at least 1", "--views",
+  require(count >= 1, "the number of views must be at least 1", "count",
           "use all or a positive number");
   if (static_cast<size_t>(count) >= views.size()) return views;
   std::vector<DomeView> out;

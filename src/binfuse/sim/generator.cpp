@@ -125,13 +125,13 @@ SceneSummary simulate_scene(const SimulationConfig& c, const PartModel& part, in
 }  // namespace
 
 void SimulationConfig::validate() const {
-  require(!out_dir.empty(), "no output folder given", "--out", "pass --out DIR");
+  require(!out_dir.empty(), "no output folder given", "out_dir", "pass --out DIR");
   require(std::isfinite(scale) && scale > 0.0 && scale <= 1.0, "image scale must be in (0, 1]",
-          "--scale", "use 1, 0.5 or 0.25");
-  require(scenes >= 1, "the number of scenes must be at least 1", "--scenes", "use 1 or more");
+          "scale", "use 1, 0.5 or 0.25");
+  require(scenes >= 1, "the number of scenes must be at least 1", "scenes", "use 1 or more");
   require(first_scene >= 0, "the first scene number must be >= 0", "first_scene", "use 1");
-  require(views >= 0, "the number of views must be positive (or all)", "--views", "use all or N >= 1");
-  require(bin == "full" || bin == "low", "unknown bin type '" + bin + "'", "--bin", "use full or low");
+  require(views >= 0, "the number of views must be positive (or all)", "views", "use all or N >= 1");
+  require(bin == "full" || bin == "low", "unknown bin type '" + bin + "'", "bin", "use full or low");
   require(num_parts >= 0, "the number of parts must be >= 0", "num_parts", "use 0 for the default");
   render.validate();
   matcher.validate();

@@ -56,7 +56,7 @@ Material material_preset(const std::string& name) {
     if (m.name == name) return m;
   std::string known;
   for (const std::string& n : material_preset_names()) known += (known.empty() ? "" : ", ") + n;
-  throw Error("unknown material '" + name + "'", "--material", "use one of: " + known);
+  throw Error("unknown material '" + name + "'", "material", "use one of: " + known);
 }
 
 std::vector<std::string> material_preset_names() {

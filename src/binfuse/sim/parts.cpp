@@ -269,7 +269,7 @@ PartModel make_part(const std::string& name) {
   if (name == "DSub_connector") return dsub_connector();
   std::string known;
   for (const auto& n : part_names()) known += (known.empty() ? "" : ", ") + n;
-  throw Error("unknown object '" + name + "'", "--object",
+  throw Error("unknown object '" + name + "'", "object",
               "use one of: " + known + " (or --model FILE for a CAD model)");
 }
 

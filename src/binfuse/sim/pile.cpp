@@ -110,7 +110,7 @@ struct World {
 }  // namespace
 
 void PileConfig::validate() const {
-  require(bin == "full" || bin == "low", "unknown bin type '" + bin + "'", "--bin", "use full or low");
+  require(bin == "full" || bin == "low", "unknown bin type '" + bin + "'", "bin", "use full or low");
   require(num_parts >= 0, "number of parts must be >= 0", "num_parts", "use 0 for the default");
   require(time_step_s > 0.0 && time_step_s <= 0.01 && max_time_s > 0.0,
           "time step must be in (0, 0.01] s and the time limit positive", "time_step_s / max_time_s",
