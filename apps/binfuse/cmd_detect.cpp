@@ -10,6 +10,7 @@
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/eval/detection_report.h"
+#include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/number_list.h"
 #include "binfuse/pose/ppf_detector.h"
@@ -30,6 +31,10 @@ struct DetectArgs {
 void run_detect(DetectArgs& a) {
   require(a.top >= 1, "--top must be at least 1 (got " + std::to_string(a.top) + ")", "--top",
           "ask for 1 or more hypotheses");
+  // The output paths before the model or the scene is read (docs/reliability.md, F12, F14): a
+  // folder, or a parent that is a file, is refused naming the flag instead of after the detection.
+  io::check_output_file(a.out, "--out");
+  if (!a.model_cache.empty()) io::check_output_file(a.model_cache, "--model-cache");
   ThreadLimit threads(a.threads);
   eval::DetectionRequest r;
   r.model = a.model;

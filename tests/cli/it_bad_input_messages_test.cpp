@@ -127,4 +127,27 @@ TEST_F(CliMessages, OutputPathsAreCheckedBeforeTheWork) {
   EXPECT_TRUE(fs::is_empty(dir_ / "results"));
 }
 
+// F12, F14: detect's --out and --model-cache are checked before the model or the scene is read.
+// The model does not exist, so a check after the model was read would fail with another message.
+TEST_F(CliMessages, DetectOutputPathsAreCheckedBeforeTheModelIsRead) {
+  const std::string args = "detect --model " + path("no_model.stl") + " --scene " + scene().string();
+  expect_only_the_error(run_binfuse(args + " --out " + path("file") + "/d.json"),
+                        "--out " + path("file") + "/d.json: cannot create the output folder: " + path("file") +
+                            " is a file, not a folder");
+  expect_only_the_error(run_binfuse(args + " --out " + dir_.string()),
+                        "--out " + dir_.string() + ": the output path is a folder (give a file name)");
+  expect_only_the_error(run_binfuse(args + " --out " + path("d.json") + " --model-cache " + dir_.string()),
+                        "--model-cache " + dir_.string() + ": the output path is a folder (give a file name)");
+  expect_only_the_error(run_binfuse(args + " --out " + path("d.json") + " --model-cache " + path("file") + "/m.ppf"),
+                        "--model-cache " + path("file") + "/m.ppf: cannot create the output folder: " + path("file") +
+                            " is a file, not a folder");
+  EXPECT_FALSE(fs::exists(path("d.json")));
+  // A good --out and --model-cache get past the checks to the model.
+  const auto r = run_binfuse(args + " --out " + path("d.json") + " --model-cache " + path("m.ppf"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("no_model.stl"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(path("d.json")));
+  EXPECT_FALSE(fs::exists(path("m.ppf")));
+}
+
 }  // namespace
