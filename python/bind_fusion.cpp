@@ -308,7 +308,7 @@ class PsdfVolume : public Volume<PsdfVoxel> {
   void configure(const std::string& variant, double kappa, double constant_tau_mm, double sigma_threshold_mm,
                  double inlier_threshold, const std::string& model) {
     method_ = variant;
-    psdf_ = kCli.psdf;
+    static_cast<PsdfParams&>(psdf_) = kCli.psdf;
     psdf_.variant = parse_psdf_variant(variant);
     psdf_.kappa = kappa;
     psdf_.constant_tau_mm = constant_tau_mm;

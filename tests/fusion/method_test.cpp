@@ -65,6 +65,38 @@ TEST(FusionMethodTable, OneKappaDefaultTheSpecs) {
   EXPECT_EQ(MethodConfig{}.method, FusionMethod::Tsdf);
 }
 
+TEST(FusionMethodTable, ThePolicyConfigIsDerivedFromTheMethodAndTheIntegration) {
+  // The user sets kappa and the other PSDF parameters; the variant follows from the method and the
+  // outlier band from the integration's truncation (no field of MethodConfig holds them twice).
+  MethodConfig c;
+  c.method = FusionMethod::PsdfConstTau;
+  c.integration.truncation_mm = 2.25;
+  c.psdf.kappa = 7.0;
+  c.psdf.constant_tau_mm = 0.8;
+  c.psdf.pi_clamp = 1e-3;
+  const PsdfConfig p = c.psdf_config();
+  EXPECT_EQ(p.variant, PsdfVariant::ConstantTau);
+  EXPECT_EQ(p.truncation_mm, 2.25);
+  EXPECT_EQ(p.kappa, 7.0);
+  EXPECT_EQ(p.constant_tau_mm, 0.8);
+  EXPECT_EQ(p.pi_clamp, 1e-3);
+  EXPECT_EQ(p.constant_pi, PsdfParams{}.constant_pi);
+  c.method = FusionMethod::Psdf;
+  EXPECT_EQ(c.psdf_config().variant, PsdfVariant::Ours);
+  c.method = FusionMethod::PsdfConstPi;
+  EXPECT_EQ(c.psdf_config().variant, PsdfVariant::ConstantPi);
+  c.method = FusionMethod::TsdfWthr;
+  EXPECT_THROW(c.psdf_config(), Error);  // a TSDF method has no PSDF policy
+  PsdfConfig bad;
+  bad.truncation_mm = 0.0;
+  try {
+    bad.validate();
+    ADD_FAILURE() << "a zero truncation was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "truncation_mm");
+  }
+}
+
 TEST(FusionMethodTable, LibraryErrorsNameTheFieldNotAFlag) {
   auto where_of = [](const MethodConfig& c) {
     try {

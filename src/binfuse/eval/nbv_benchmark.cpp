@@ -126,9 +126,7 @@ class CachedSource final : public nbv::ViewSource {
 std::vector<CurvePoint> fuse_curve(const std::vector<size_t>& order, const std::vector<size_t>& checkpoints,
                                    CachedSource& source, const NbvBenchmarkConfig& c, const TruthSurface& truth) {
   fusion::SparseGrid<fusion::PsdfVoxel> grid(c.fusion.grid);
-  fusion::PsdfConfig psdf = c.fusion.psdf;
-  psdf.variant = fusion::psdf_variant(c.fusion.method);
-  psdf.truncation_mm = c.fusion.integration.truncation_mm;
+  const fusion::PsdfConfig psdf = c.fusion.psdf_config();
   const fusion::PsdfSurface gate{static_cast<float>(c.fusion.sigma_threshold_mm), static_cast<float>(c.fusion.inlier_threshold)};
   std::vector<CurvePoint> points;
   for (size_t k = 0; k < order.size(); ++k) {
@@ -173,8 +171,7 @@ SceneNbvCurves nbv_curves(const io::RobiScene& scene, const NbvBenchmarkConfig& 
   std::vector<OrderCurve> orders;
   {
     fusion::SparseGrid<fusion::PsdfVoxel> grid(config.fusion.grid);
-    fusion::PsdfConfig psdf = config.fusion.psdf;
-    psdf.variant = fusion::psdf_variant(config.fusion.method);
+    const fusion::PsdfConfig psdf = config.fusion.psdf_config();
     nbv::PlanConfig plan;
     plan.budget_views = last;
     plan.utility = config.utility;

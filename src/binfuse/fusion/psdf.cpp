@@ -7,7 +7,7 @@
 
 namespace binfuse::fusion {
 
-void PsdfConfig::validate() const {
+void PsdfParams::validate() const {
   require(std::isfinite(kappa) && kappa > 0.0, "kappa must be positive", "kappa", "the paper's default is 10");
   require(std::isfinite(constant_tau_mm) && constant_tau_mm > 0.0, "constant tau must be positive, mm",
           "constant_tau_mm", "use the sensor's typical depth noise, e.g. 0.5");
@@ -15,6 +15,10 @@ void PsdfConfig::validate() const {
   require(std::isfinite(min_sigma_mm) && min_sigma_mm > 0.0, "sigma floor must be positive", "min_sigma_mm",
           "use e.g. 0.001");
   require(pi_clamp > 0.0 && pi_clamp < 0.5, "pi clamp must be in (0, 0.5)", "pi_clamp", "use 1e-4");
+}
+
+void PsdfConfig::validate() const {
+  PsdfParams::validate();
   require(std::isfinite(truncation_mm) && truncation_mm > 0.0, "truncation must be positive", "truncation_mm",
           "use the integration's truncation");
 }

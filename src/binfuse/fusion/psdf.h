@@ -34,8 +34,8 @@ enum class PsdfVariant {
   ConstantTau,   // "psdf-const-tau": tau = constant_tau_mm, pi = pi_k(u)
 };
 
-struct PsdfConfig {
-  PsdfVariant variant = PsdfVariant::Ours;
+// What a user chooses of the PSDF update (MethodConfig::psdf, the flags of `binfuse fuse`).
+struct PsdfParams {
   // Beta prior strength of the first observation: a = kappa pi, b = kappa (1 - pi). 10: SPEC §7 (the
   // library's one default; bench-recon's train phase sweeps {5, 10, 20} and passes its choice).
   double kappa = 10.0;
@@ -43,9 +43,18 @@ struct PsdfConfig {
   double constant_pi = 0.5;        // pi used by ConstantPi for a voxel's first observation
   double min_sigma_mm = 1e-3;      // variance floor: sigma never drops below this (guard 4)
   double pi_clamp = 1e-4;          // pi is clamped to [pi_clamp, 1 - pi_clamp] (guard 1)
+
+  // Throws binfuse::Error naming the field (kappa, constant_tau_mm, ...).
+  void validate() const;
+};
+
+// The policy's whole configuration: the user's parameters and what follows from the method and the
+// integration (MethodConfig::psdf_config derives both; tests and the push API set them directly).
+struct PsdfConfig : PsdfParams {
+  PsdfVariant variant = PsdfVariant::Ours;
   double truncation_mm = 1.5;      // t: the outlier density is uniform on [-t, t]
 
-  void validate() const;
+  void validate() const;           // PsdfParams::validate and truncation_mm > 0
 };
 
 // The constants of the update, in the float form the hot loop uses (derived once per policy).

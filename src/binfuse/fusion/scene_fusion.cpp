@@ -14,6 +14,14 @@
 
 namespace binfuse::fusion {
 
+PsdfConfig MethodConfig::psdf_config() const {
+  PsdfConfig c;
+  static_cast<PsdfParams&>(c) = psdf;
+  c.variant = psdf_variant(method);
+  c.truncation_mm = integration.truncation_mm;
+  return c;
+}
+
 void MethodConfig::validate() const {
   require(std::isfinite(sigma_threshold_mm) && sigma_threshold_mm > 0.0, "sigma threshold must be positive, mm",
           "sigma_threshold_mm", "use e.g. 0.5");
@@ -126,9 +134,7 @@ class PsdfFusion final : public GridFusion<PsdfVoxel, PsdfSurface> {
         scene_(*in.robi),
         model_(config_.inlier_model.empty() ? stereo::InlierModel::builtin_default()
                                             : stereo::InlierModel::load(config_.inlier_model)) {
-    psdf_ = config_.psdf;
-    psdf_.variant = psdf_variant(config_.method);
-    psdf_.truncation_mm = config_.integration.truncation_mm;
+    psdf_ = config_.psdf_config();
     surface_ = PsdfSurface{static_cast<float>(config_.sigma_threshold_mm), static_cast<float>(config_.inlier_threshold)};
     if (!in.observation_cache.empty()) cache_.emplace(in.observation_cache);
   }

@@ -34,8 +34,7 @@ struct MethodConfig {
   GridConfig grid;               // voxel_size_mm, block_size
   IntegrationConfig integration; // truncation_mm, depth_min_mm, depth_max_mm
   TsdfConfig tsdf;               // max_weight, weight_threshold
-  // kappa (default 10, SPEC §7), constant_tau_mm (variant and truncation are set from the above).
-  PsdfConfig psdf;
+  PsdfParams psdf;               // kappa (default 10, SPEC §7), constant_tau_mm, ...
   // Surface gate of the PSDF (SPEC §8), chosen on the train split: pi_thr 0.3 from {0.3, 0.5, 0.7}
   // (the parameter that matters: completeness 47 / 23 / 8 %); sigma_thr moved completeness by
   // under 2 points over 0.75-2 mm at 1.5 mm voxels, so it stays at one default voxel (0.5 mm).
@@ -46,6 +45,9 @@ struct MethodConfig {
   bool is_psdf() const { return fusion::is_psdf(method); }
   // The method a saved volume records: tsdf-wthr shares the TSDF volume.
   FusionMethod volume_method() const { return fusion::volume_method(method); }
+  // The PSDF policy's configuration: `psdf` with the method's variant and the integration's
+  // truncation. Throws binfuse::Error for a TSDF method.
+  PsdfConfig psdf_config() const;
   // Throws binfuse::Error naming the field (sigma_threshold_mm, ...) for an unusable value.
   void validate() const;
 };

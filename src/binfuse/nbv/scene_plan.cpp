@@ -32,11 +32,8 @@ ScenePlan plan_robi_scene(const io::RobiScene& scene, const ScenePlanConfig& con
   const MatchModel match = config.match_model.empty() ? MatchModel::built_in() : MatchModel::load(config.match_model);
   RobiViewSource source(scene, inliers);
   fusion::SparseGrid<fusion::PsdfVoxel> grid(config.fusion.grid);
-  fusion::PsdfConfig psdf = config.fusion.psdf;
-  psdf.variant = fusion::psdf_variant(config.fusion.method);
-  psdf.truncation_mm = config.fusion.integration.truncation_mm;
   ScenePlan out;
-  out.plan = plan_views(source, {grid, psdf, config.fusion.integration}, match, plan, on_step);
+  out.plan = plan_views(source, {grid, config.fusion.psdf_config(), config.fusion.integration}, match, plan, on_step);
   out.mesh = fusion::extract_mesh(grid, fusion::PsdfSurface{static_cast<float>(config.fusion.sigma_threshold_mm),
                                                             static_cast<float>(config.fusion.inlier_threshold)});
   out.match_model = match.trained_on;
