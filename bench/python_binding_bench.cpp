@@ -90,8 +90,10 @@ void BM_Integrate_cxx_psdf(benchmark::State& state) {
   const Frames* f = frames();
   if (f == nullptr) return state.SkipWithError("BINFUSE_BENCH_FRAMES is not set");
   const fusion::IntegrationConfig config = integration();
-  fusion::PsdfConfig psdf = fusion::MethodConfig{}.psdf;
-  psdf.truncation_mm = kTruncationMm;
+  fusion::MethodConfig method;
+  method.method = fusion::FusionMethod::Psdf;
+  method.integration.truncation_mm = kTruncationMm;
+  const fusion::PsdfConfig psdf = method.psdf_config();
   size_t blocks = 0;
   for (auto _ : state) {
     fusion::SparseGrid<fusion::PsdfVoxel> grid(fusion::GridConfig{kVoxelMm, kBlockSize});
