@@ -139,6 +139,9 @@ TEST_F(CliFuse, BadInputGivesClearErrorsAndKeepsExistingOutput) {
   expect_error("fuse " + scene() + " --truncation-mm 0 --out " + out.string(), "--truncation-mm");
   expect_error("fuse " + scene() + " --method magic --out " + out.string(), "--method");
   expect_error("fuse " + scene() + " --views 99 --out " + out.string(), "--views");
+  // F11 (docs/reliability.md): a view listed twice is refused, not fused twice.
+  expect_error("fuse " + scene() + " --views 0,0 --out " + out.string(), "--views 0,0: view index 0 is selected twice");
+  expect_error("fuse " + scene() + " --views 0-2,1 --out " + out.string(), "--views 0-2,1: view index 1 is selected twice");
   expect_error("fuse " + (dir_->path() / "nowhere").string() + " --out " + out.string(), "nowhere");
   // Issue 16 item 3: a memory budget the scene exceeds stops fusion naming the flag and the voxel.
   expect_error("fuse " + scene() + " --max-memory-mb 0.01 --out " + out.string(), "--max-memory-mb");

@@ -1,5 +1,6 @@
 // select_views against selections written out by hand: all, a count, indices, ranges and names in
-// the order given, and the errors naming the caller's `where`; parse_view_count against counts.
+// the order given, and the errors naming the caller's `where` (a view selected twice among them);
+// parse_view_count against counts.
 #include "binfuse/io/view_selection.h"
 
 #include <gtest/gtest.h>
@@ -36,6 +37,33 @@ TEST(ViewSelection, NonsenseIsAnErrorNamingWhere) {
   EXPECT_THROW(select_views("all", {}, "here"), Error);
 }
 
+// F11 (docs/reliability.md): a view selected twice, by index, range or name, is refused.
+TEST(ViewSelection, AViewSelectedTwiceIsAnErrorNamingWhere) {
+  for (const std::string spec : {"0,0", "0-2,1", "view_0,0", "top,5", "1,0-3"}) {
+    try {
+      select(spec);
+      ADD_FAILURE() << spec;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where(), "--views " + spec);
+      EXPECT_NE(e.problem().find("is selected twice"), std::string::npos) << e.problem();
+      EXPECT_EQ(e.fix(), "list each view once");
+    }
+  }
+  try {
+    select("2,view_2");
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.problem(), "view 'view_2' (index 2) is selected twice");
+  }
+  try {
+    select_views("1,1", 3, "here");
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.problem(), "view index 1 is selected twice");
+    EXPECT_EQ(e.where(), "here");
+  }
+}
+
 TEST(ViewSelection, SceneViewsByTheirNames) {
   RobiScene scene;
   for (const auto& name : kNames) {
@@ -52,8 +80,8 @@ TEST(ViewSelection, SceneViewsByTheirNames) {
 TEST(ViewSelection, UnnamedViewsByCountIndexAndRange) {
   EXPECT_EQ(select_views("all", 3, "here"), (std::vector<size_t>{0, 1, 2}));
   EXPECT_EQ(select_views("2", 3, "here"), (std::vector<size_t>{0, 1}));
-  EXPECT_EQ(select_views("2,0-1,,1", 3, "here"), (std::vector<size_t>{2, 0, 1, 1}));
-  for (const std::string spec : {"3-3", "view_0", "4"}) {
+  EXPECT_EQ(select_views("2,0-1,,", 3, "here"), (std::vector<size_t>{2, 0, 1}));
+  for (const std::string spec : {"3-3", "view_0", "4", "2,0-1,,1"}) {
     try {
       select_views(spec, 3, "--views " + spec);
       ADD_FAILURE() << spec;

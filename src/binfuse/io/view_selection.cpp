@@ -63,6 +63,13 @@ std::vector<size_t> select_views(const std::string& spec, const std::vector<std:
     }
   }
   require(!selected.empty(), "no view selected", where, "use all, a count or a list");
+  // A view listed twice would be fused (or evaluated) twice (docs/reliability.md, F11).
+  std::vector<bool> seen(n, false);
+  for (const size_t i : selected) {
+    const std::string name = names[i].empty() ? "index " + std::to_string(i) : "'" + names[i] + "' (index " + std::to_string(i) + ")";
+    require(!seen[i], "view " + name + " is selected twice", where, "list each view once");
+    seen[i] = true;
+  }
   return selected;
 }
 

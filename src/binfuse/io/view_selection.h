@@ -11,7 +11,8 @@ namespace binfuse::io {
 struct RobiScene;
 
 // The indices of the selected views, in the order given. names: the views of the input in order.
-// Throws binfuse::Error naming `where` (the CLI: "--views <spec>") on nonsense.
+// Throws binfuse::Error naming `where` (the CLI: "--views <spec>") on nonsense, and when a view is
+// selected twice ("0,0", "0-2,1", "view_0,0").
 std::vector<size_t> select_views(const std::string& spec, const std::vector<std::string>& names,
                                  const std::string& where);
 // The same over a ROBI scene's views (names as in Ensenso/list.txt).
