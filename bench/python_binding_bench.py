@@ -37,6 +37,7 @@ def parse_args():
     p.add_argument("--views", type=int, default=6)
     p.add_argument("--rounds", type=int, default=3)
     p.add_argument("--min-time", type=float, default=1.0, help="seconds per side and round")
+    p.add_argument("--note", default="", help="the run's conditions, printed under the table (e.g. what else ran)")
     return p.parse_args()
 
 
@@ -128,6 +129,7 @@ def main():
            "image": f"{camera.width}x{camera.height}", "voxel_mm": VOXEL_MM, "truncation_mm": TRUNCATION_MM,
            "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
            "num_cpus": os.cpu_count(), "load_avg": list(os.getloadavg()), "python": sys.version.split()[0],
+           "note": args.note,
            "rows": rows, "rounds": rounds}
     pathlib.Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     pathlib.Path(args.json).write_text(json.dumps(out, indent=1) + "\n")

@@ -372,7 +372,10 @@ def python_binding_section(path):
     out.append("")
     load = w.get("load_avg") or [0]
     if load[0] > (w.get("num_cpus") or 2):
-        out.append(f"**Not representative:** the load average ({load[0]:.1f}) exceeded the {w.get('num_cpus')} cores.\n")
+        out.append(f"**Not representative:** the load average ({load[0]:.1f}) exceeded the {w.get('num_cpus')} cores "
+                   "(the sides alternate, so load hits both; the ratio is the figure to read).\n")
+    if w.get("note"):
+        out.append(f"Conditions: {w['note']}\n")
     return out
 
 
