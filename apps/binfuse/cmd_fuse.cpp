@@ -103,6 +103,14 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
   ThreadLimit threads(config.threads);
   const auto start = std::chrono::steady_clock::now();
   const std::vector<size_t> snapshots = io::parse_counts(args.snapshots, true, "--snapshots", "write counts such as 10,30,88");
+  // A count past the selected views would give no snapshot, silently (docs/reliability.md, F11).
+  // A count equal to it is the final mesh, --out itself, and stays accepted.
+  for (const size_t count : snapshots)
+    require(count <= views.size(),
+            fmt::format("a snapshot after {} views, but only {} views are selected", count, views.size()),
+            "--snapshots " + args.snapshots,
+            fmt::format("give view counts of at most {} (the mesh after all {} views is --out), or select more --views",
+                        views.size(), views.size()));
   std::optional<io::RobiScene> scene;
   if (config.is_psdf()) {
     require(io::looks_like_robi_scene(args.input), "the PSDF needs a ROBI scene with stereo pattern pairs", args.input,

@@ -79,6 +79,20 @@ TEST_F(CliFuse, SnapshotsAfterTheGivenViewCounts) {
   r = run("fuse " + scene() + " --snapshots 0,x --out " + out.string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("--snapshots"), std::string::npos) << r.output;
+  // F11 (docs/reliability.md): a count past the selected views is refused before the fusion; the
+  // count of all views (the final mesh) is accepted.
+  const auto late = dir_->path() / "late.ply";
+  for (const std::string& args : {std::string(" --snapshots 1,5"), std::string(" --views 0-1 --snapshots 3")}) {
+    r = run("fuse " + scene() + args + " --out " + late.string());
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find("error: --snapshots "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("views are selected (give view counts of at most "), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(late)) << args;
+    EXPECT_FALSE(std::filesystem::exists(dir_->path() / "late_views1.ply")) << args;
+  }
+  r = run("fuse " + scene() + " --voxel-mm 2 --truncation-mm 6 --snapshots 4 --out " + late.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(late));
 }
 
 TEST_F(CliFuse, SavedVolumeResumesToTheSameResult) {
