@@ -1,9 +1,18 @@
-# binfuse_module(NAME <module> DEPS <targets...>)
+# binfuse_module(NAME <module> DEPS <targets...> [SOURCES <files...>] [EXCLUDE <files...>])
 # One static library per folder of src/binfuse/, target binfuse_<module>, alias binfuse::<module>.
-# Sources are the folder's .cpp files, so adding a file needs no CMake edit.
+# Sources are the folder's .cpp files, so adding a file needs no CMake edit. A folder that holds
+# two layers (fusion: the core and the scene layer over io) names one layer's SOURCES and EXCLUDEs
+# them from the other's.
 function(binfuse_module)
-  cmake_parse_arguments(M "" "NAME" "DEPS" ${ARGN})
-  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+  cmake_parse_arguments(M "" "NAME" "DEPS;SOURCES;EXCLUDE" ${ARGN})
+  if(M_SOURCES)
+    list(TRANSFORM M_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/" OUTPUT_VARIABLE sources)
+  else()
+    file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+  endif()
+  foreach(x ${M_EXCLUDE})
+    list(REMOVE_ITEM sources "${CMAKE_CURRENT_SOURCE_DIR}/${x}")
+  endforeach()
   if(NOT sources)
     # Header-only (or not yet written) module.
     add_library(binfuse_${M_NAME} INTERFACE)
@@ -19,11 +28,19 @@ function(binfuse_module)
   binfuse_set_compiler_options(binfuse_${M_NAME})
 endfunction()
 
-# binfuse_test_dir(MODULE <module> LABEL <label> DEPS <targets...>)
-# One gtest executable per test file of tests/<module>/, registered with ctest under the label.
+# binfuse_test_dir(MODULE <module> LABEL <label> DEPS <targets...> [ONLY <files...>] [EXCLUDE <files...>])
+# One gtest executable per test file of tests/<module>/, registered with ctest under the label;
+# ONLY / EXCLUDE pick files (tests of a module's core layer link that layer alone).
 function(binfuse_test_dir)
-  cmake_parse_arguments(T "" "MODULE;LABEL" "DEPS" ${ARGN})
-  file(GLOB test_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
+  cmake_parse_arguments(T "" "MODULE;LABEL" "DEPS;ONLY;EXCLUDE" ${ARGN})
+  if(T_ONLY)
+    list(TRANSFORM T_ONLY PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/" OUTPUT_VARIABLE test_sources)
+  else()
+    file(GLOB test_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
+  endif()
+  foreach(x ${T_EXCLUDE})
+    list(REMOVE_ITEM test_sources "${CMAKE_CURRENT_SOURCE_DIR}/${x}")
+  endforeach()
   foreach(src ${test_sources})
     get_filename_component(stem ${src} NAME_WE)
     set(exe test_${T_MODULE}_${stem})

@@ -22,7 +22,7 @@ binfuse_set_compiler_options(binfuse_python)
 # The static libraries linked into a shared module must be position independent. -fPIC alone lets
 # GCC assume that any exported function may be interposed at run time and stops it inlining them
 # within their own file; binfuse never relies on interposition, so the CLI keeps -fPIE's code.
-foreach(lib binfuse_core binfuse_io binfuse_stereo binfuse_geometry binfuse_fusion binfuse_sim binfuse_pose binfuse_nbv binfuse_eval)
+foreach(lib binfuse_core binfuse_io_files binfuse_io binfuse_stereo binfuse_geometry binfuse_fusion_core binfuse_fusion binfuse_sim binfuse_pose binfuse_nbv binfuse_eval)
   if(TARGET ${lib})
     set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON)
     target_compile_options(${lib} PRIVATE -fno-semantic-interposition)
