@@ -2,6 +2,7 @@
 // bin, renders the Ensenso-like active stereo views, matches raw depth and writes the ROBI layout
 // with Sim/ extras; prints a per-scene summary with the realism figures.
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <climits>
@@ -11,6 +12,7 @@
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/io/view_selection.h"
+#include "binfuse/sim/dome.h"
 #include "binfuse/sim/generator.h"
 #include "command.h"
 #include "progress.h"
@@ -27,6 +29,13 @@ struct SimulateArgs {
 void run(SimulateArgs a) {
   // More views than the dome has are all of them (sim::select_views).
   a.config.views = static_cast<int>(std::min<size_t>(io::parse_view_count(a.views, "--views"), INT_MAX));
+  // More views than the dome has: say so instead of writing fewer silently (docs/reliability.md, F11).
+  if (a.config.bin == "full" || a.config.bin == "low") {
+    const int dome_views = (a.config.bin == "full" ? sim::DomeConfig::full_bin() : sim::DomeConfig::low_bin()).num_views;
+    if (a.config.views > dome_views)
+      spdlog::warn("--views {}: the dome of a {} bin has {} views; all {} are simulated", a.views, a.config.bin,
+                   dome_views, dome_views);
+  }
   const ThreadLimit limit(a.threads);
   std::unique_ptr<Progress> bar;
   const auto summaries = sim::simulate(a.config, [&](int done, int total, const std::string& what) {
@@ -68,7 +77,7 @@ const RegisterCommand reg("simulate", [](CLI::App& app) {
   sub->add_option("--matcher", c.matcher.mode, "SGBM mode: sgbm, hh or 3way")->capture_default_str();
   sub->add_option("--threads", a->threads, "worker threads (0 = all cores)")->capture_default_str();
   sub->callback([a] { run(*a); });
-}, {{"out_dir", "--out"}});
+}, {{"out_dir", "--out"}, {"num_parts", "--parts"}});
 
 }  // namespace
 }  // namespace binfuse::cli

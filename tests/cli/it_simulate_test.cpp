@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "cli_runner.h"
@@ -47,6 +49,38 @@ TEST(SimulateCli, BadInputExitsWithStatus2AndNamesTheParameter) {
   expect_error("--object Gear --views 1 --scale -1", "--scale");
   expect_error("--model " + (tmp / "missing.stl").string() + " --views 1 --scale 0.25", "missing.stl");
   expect_error("--object Gear --bin medium --views 1 --scale 0.25", "--bin");
+  // F11 (docs/reliability.md): an absurd part count is refused before a scene folder is made, naming
+  // --parts (the library's num_parts), the part's default counts and the maximum (4 x 18 Gears).
+  expect_error("--object Gear --parts 100000 --views 1 --scale 0.25",
+               "error: --parts: 100000 parts of Gear do not fit a bin: at most 72 (4 times the 18 of a full bin) (use 0 "
+               "for the default (18 in a full bin, 5 in a low bin) or at most 72)");
+  expect_error("--object Gear --bin low --parts 73 --views 1 --scale 0.25", "error: --parts: 73 parts of Gear");
+  expect_error("--object Gear --parts -1 --views 1 --scale 0.25", "error: --parts: the number of parts must be >= 0");
+  EXPECT_FALSE(std::filesystem::exists(tmp / "d"));
+}
+
+// F11: more --views than the dome has gives all of the dome's views, with a warning on stderr
+// naming --views and the dome's count (stdout, the scene summary, is as before).
+TEST(SimulateCli, MoreViewsThanTheDomeHasWarns) {
+  binfuse::test::TempDir tmp;
+  const std::string args = "simulate --out " + (tmp / "d").string() +
+                           " --object Eye_bolt --bin low --parts 2 --scale 0.1 --seed 3 --views ";
+  const std::string cmd = std::string(BINFUSE_BINARY_PATH) + " " + args + "100 2>" + (tmp / "err.txt").string();
+  FILE* pipe = popen(cmd.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string out;
+  char buffer[4096];
+  for (size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
+  ASSERT_EQ(pclose(pipe), 0) << out;
+  EXPECT_EQ(out.rfind("Scene_1: 2 parts, 42 views", 0), 0u) << out;
+  EXPECT_EQ(out.find("warning"), std::string::npos) << out;
+  std::ifstream err_file(tmp / "err.txt");
+  const std::string err((std::istreambuf_iterator<char>(err_file)), std::istreambuf_iterator<char>());
+  EXPECT_NE(err.find("--views 100: the dome of a low bin has 42 views; all 42 are simulated"), std::string::npos) << err;
+  const Result all = run(args + "42 --overwrite");
+  ASSERT_EQ(all.status, 0) << all.output;
+  EXPECT_NE(all.output.find("Scene_1: 2 parts, 42 views"), std::string::npos) << all.output;
+  EXPECT_EQ(all.output.find("warning"), std::string::npos) << all.output;
 }
 
 }  // namespace

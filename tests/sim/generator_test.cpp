@@ -112,6 +112,16 @@ TEST(Generator, BadInputIsRefusedClearly) {
   c = small_config(tmp.path());
   c.scenes = 0;
   EXPECT_THROW(simulate(c), Error);
+  // F11: more parts than a bin holds, before any scene folder is made.
+  c = small_config(tmp.path());
+  c.num_parts = 100000;
+  try {
+    simulate(c);
+    ADD_FAILURE() << "100000 parts were simulated";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "num_parts");
+  }
+  EXPECT_FALSE(fs::exists(tmp / "DSub_connector"));
   // Unreadable model.
   c = small_config(tmp.path());
   std::ofstream(tmp / "garbage.stl") << "this is not an STL file";

@@ -144,5 +144,30 @@ TEST(Pile, BadConfigIsAClearError) {
   EXPECT_THROW(drop_pile(scene, 3, PileConfig{}), Error);
 }
 
+// F11 (docs/reliability.md): at most kMaxBinLoadFactor full bins' worth of parts, refused naming
+// num_parts before the physics runs (100000 parts used to run on and on).
+TEST(Pile, MorePartsThanABinHoldsIsRefusedNamingNumParts) {
+  SimScene scene;
+  scene.parts.push_back(make_part("Gear"));
+  EXPECT_EQ(scene.parts[0].full_bin_count, 18);
+  EXPECT_EQ(max_num_parts(scene.parts[0]), 72);
+  EXPECT_NO_THROW(check_num_parts(72, scene.parts[0]));
+  EXPECT_NO_THROW(check_num_parts(0, scene.parts[0]));
+  for (const int parts : {73, 100000}) {
+    PileConfig config;
+    config.bin = "low";
+    config.num_parts = parts;
+    try {
+      drop_pile(scene, 0, config);
+      ADD_FAILURE() << parts << " parts were dropped";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where(), "num_parts");
+      EXPECT_EQ(e.problem(), std::to_string(parts) +
+                                 " parts of Gear do not fit a bin: at most 72 (4 times the 18 of a full bin)");
+      EXPECT_EQ(e.fix(), "use 0 for the default (18 in a full bin, 5 in a low bin) or at most 72");
+    }
+  }
+}
+
 }  // namespace
 }  // namespace binfuse::sim

@@ -152,6 +152,7 @@ std::vector<SceneSummary> simulate(const SimulationConfig& c, const Progress& pr
   c.validate();
   const PartModel part = make_configured_part(c);
   part.validate();
+  check_num_parts(c.num_parts, part);  // before a scene folder is made (F11)
   // Refuse before any work when a scene already exists (RobiWriter checks it too, per scene).
   if (!c.overwrite)
     for (int n = c.first_scene; n < c.first_scene + c.scenes; ++n) {

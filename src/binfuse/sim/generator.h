@@ -31,7 +31,8 @@ struct SimulationConfig {
   uint64_t seed = 0;
   bool overwrite = false;              // replace existing scenes
   bool pose_noise = false;             // calibration noise on the recorded poses (DomeConfig)
-  int num_parts = 0;                   // 0 = the part's default count for the bin type
+  int num_parts = 0;                   // 0 = the part's default count for the bin type; at most
+                                       // max_num_parts(part) (pile.h)
   bool previews = false;               // write Sim/Preview/PREVIEW_<view>.png (write_preview)
   RenderConfig render;
   MatcherConfig matcher;

@@ -1,6 +1,7 @@
 #include "binfuse/sim/pile.h"
 
 #include <btBulletDynamicsCommon.h>
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -120,12 +121,25 @@ void PileConfig::validate() const {
           "use friction 0.6, restitution 0.05, density 7.8");
 }
 
+int max_num_parts(const PartModel& part) { return kMaxBinLoadFactor * std::max(part.full_bin_count, 1); }
+
+void check_num_parts(int num_parts, const PartModel& part) {
+  const int most = max_num_parts(part);
+  require(num_parts <= most,
+          fmt::format("{} parts of {} do not fit a bin: at most {} ({} times the {} of a full bin)", num_parts,
+                      part.name, most, kMaxBinLoadFactor, part.full_bin_count),
+          "num_parts",
+          fmt::format("use 0 for the default ({} in a full bin, {} in a low bin) or at most {}", part.full_bin_count,
+                      part.low_bin_count, most));
+}
+
 PileResult drop_pile(const SimScene& scene, int part_index, const PileConfig& c) {
   c.validate();
   scene.bin.validate();
   require(part_index >= 0 && static_cast<size_t>(part_index) < scene.parts.size(),
           "part index out of range", "drop_pile", "add the part to scene.parts first");
   const PartModel& part = scene.parts[static_cast<size_t>(part_index)];
+  check_num_parts(c.num_parts, part);
   const BinConfig& bin = scene.bin;
   const bool full = c.bin == "full";
   const int count = c.num_parts > 0 ? c.num_parts : (full ? part.full_bin_count : part.low_bin_count);

@@ -40,7 +40,18 @@ struct PileResult {
   int slowest_part = -1;
 };
 
+// The most parts one bin may be given (PileConfig::num_parts, SimulationConfig::num_parts):
+// kMaxBinLoadFactor times the part's full_bin_count, the stacked heap of a full bin (which covers
+// the bin floor about 1.4 times; parts.cpp). A generous bound: more parts pile up above the rim,
+// fall out, and only lengthen the physics (docs/reliability.md, F11: 100000 parts ran on and on).
+inline constexpr int kMaxBinLoadFactor = 4;
+int max_num_parts(const PartModel& part);
+// Throws binfuse::Error naming "num_parts" (and the part, its default counts and the maximum) when
+// num_parts > max_num_parts(part). num_parts <= 0 (the default) is not checked here.
+void check_num_parts(int num_parts, const PartModel& part);
+
 // Drops parts of `part_index` (into scene.parts) into scene.bin; scene.objects is not changed.
+// Throws binfuse::Error for a bad config, and for more parts than max_num_parts (check_num_parts).
 PileResult drop_pile(const SimScene& scene, int part_index, const PileConfig& config);
 
 }  // namespace binfuse::sim
