@@ -1,3 +1,17 @@
+# binfuse_pick_files(<out> <glob> <only> <exclude>): the files of the current source folder that
+# match <glob> (or the list <only>), without those of <exclude>, as absolute paths.
+function(binfuse_pick_files out glob only exclude)
+  if(only)
+    list(TRANSFORM only PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/" OUTPUT_VARIABLE files)
+  else()
+    file(GLOB files CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${glob}")
+  endif()
+  foreach(x ${exclude})
+    list(REMOVE_ITEM files "${CMAKE_CURRENT_SOURCE_DIR}/${x}")
+  endforeach()
+  set(${out} ${files} PARENT_SCOPE)
+endfunction()
+
 # binfuse_module(NAME <module> DEPS <targets...> [SOURCES <files...>] [EXCLUDE <files...>])
 # One static library per folder of src/binfuse/, target binfuse_<module>, alias binfuse::<module>.
 # Sources are the folder's .cpp files, so adding a file needs no CMake edit. A folder that holds
@@ -5,14 +19,7 @@
 # them from the other's.
 function(binfuse_module)
   cmake_parse_arguments(M "" "NAME" "DEPS;SOURCES;EXCLUDE" ${ARGN})
-  if(M_SOURCES)
-    list(TRANSFORM M_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/" OUTPUT_VARIABLE sources)
-  else()
-    file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
-  endif()
-  foreach(x ${M_EXCLUDE})
-    list(REMOVE_ITEM sources "${CMAKE_CURRENT_SOURCE_DIR}/${x}")
-  endforeach()
+  binfuse_pick_files(sources "*.cpp" "${M_SOURCES}" "${M_EXCLUDE}")
   if(NOT sources)
     # Header-only (or not yet written) module.
     add_library(binfuse_${M_NAME} INTERFACE)
@@ -33,14 +40,7 @@ endfunction()
 # ONLY / EXCLUDE pick files (tests of a module's core layer link that layer alone).
 function(binfuse_test_dir)
   cmake_parse_arguments(T "" "MODULE;LABEL" "DEPS;ONLY;EXCLUDE" ${ARGN})
-  if(T_ONLY)
-    list(TRANSFORM T_ONLY PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/" OUTPUT_VARIABLE test_sources)
-  else()
-    file(GLOB test_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
-  endif()
-  foreach(x ${T_EXCLUDE})
-    list(REMOVE_ITEM test_sources "${CMAKE_CURRENT_SOURCE_DIR}/${x}")
-  endforeach()
+  binfuse_pick_files(test_sources "*_test.cpp" "${T_ONLY}" "${T_EXCLUDE}")
   foreach(src ${test_sources})
     get_filename_component(stem ${src} NAME_WE)
     set(exe test_${T_MODULE}_${stem})
