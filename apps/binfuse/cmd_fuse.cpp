@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <iostream>
 #include <optional>
+#include <spdlog/spdlog.h>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
@@ -97,6 +98,16 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
             "use " + fmt::format("{}", fmt::join(attributes, " or ")));
   }
   check_colour_range(args.colour_range, args.colour_by);
+  // PSDF-only inputs given to a TSDF method are not read: say so (docs/reliability.md, F11).
+  if (!config.is_psdf()) {
+    const std::string method = fusion::to_string(config.method);
+    if (!config.inlier_model.empty())
+      spdlog::warn("--inlier-model {} is ignored: method {} uses no inlier model (the psdf methods do)",
+                   config.inlier_model, method);
+    if (!args.observation_cache.empty())
+      spdlog::warn("--observation-cache {} is ignored: method {} keeps no observation maps (the psdf methods do)",
+                   args.observation_cache, method);
+  }
   const auto sequence = io::open_depth_sequence(args.input, args.robi, args.data_root);
   const std::vector<size_t> views = io::select_views(config.views, sequence->size(), "--views " + config.views);
 

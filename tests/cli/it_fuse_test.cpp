@@ -66,6 +66,32 @@ TEST_F(CliFuse, TsdfAndWthrWriteMeshesOnTheTrueSurface) {
   EXPECT_GT(wthr.num_vertices(), 0u);
 }
 
+// F11 (docs/reliability.md): the PSDF's --inlier-model and --observation-cache given to a TSDF
+// method are not read (a missing model is no error, no cache folder is made), with a warning each.
+TEST_F(CliFuse, PsdfOnlyInputsWithATsdfMethodWarnThatTheyAreIgnored) {
+  const auto out = dir_->path() / "ignored.ply";
+  const std::string model = (dir_->path() / "no_model.json").string();
+  const auto cache = dir_->path() / "no_cache";
+  for (const std::string method : {"tsdf", "tsdf-wthr"}) {
+    const Result r = run("fuse " + scene() + " --method " + method + " --voxel-mm 4 --truncation-mm 12 --inlier-model " +
+                         model + " --observation-cache " + cache.string() + " --out " + out.string());
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("--inlier-model " + model + " is ignored: method " + method +
+                            " uses no inlier model (the psdf methods do)"),
+              std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("--observation-cache " + cache.string() + " is ignored: method " + method +
+                            " keeps no observation maps (the psdf methods do)"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(std::filesystem::exists(cache));
+  }
+  const Result plain = run("fuse " + scene() + " --method tsdf --voxel-mm 4 --truncation-mm 12 --out " + out.string());
+  ASSERT_EQ(plain.status, 0) << plain.output;
+  EXPECT_EQ(plain.output.find("is ignored"), std::string::npos) << plain.output;
+  EXPECT_EQ(plain.output.find("warning"), std::string::npos) << plain.output;
+}
+
 TEST_F(CliFuse, SnapshotsAfterTheGivenViewCounts) {
   const auto out = dir_->path() / "snap.ply";
   Result r = run("fuse " + scene() + " --voxel-mm 2 --truncation-mm 6 --snapshots 1,2 --out " + out.string());
