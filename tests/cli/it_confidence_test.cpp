@@ -6,12 +6,15 @@
 #include <array>
 #include <cstdio>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "cli_runner.h"
 #include "test_support.h"
@@ -176,6 +179,57 @@ TEST_F(ConfidenceCli, MessagesNameTheFileAndWhatIsWrong) {
   EXPECT_NE(r.output.find("error: --out " + path("folder") + ": the output path is a folder"), std::string::npos)
       << r.output;
   EXPECT_EQ(r.output.find("rename"), std::string::npos) << r.output;
+}
+
+// A float TIFF of one uncompressed strip, its directory (IFD) right after the header, as other tools
+// write it (OpenCV puts the directory last): every pixel `value`.
+std::string float_tiff_directory_first(int width, int height, float value) {
+  std::string b = "II*";
+  const auto put = [&b](uint32_t v, int bytes) {
+    for (int k = 0; k < bytes; ++k) b.push_back(static_cast<char>(v >> (8 * k) & 0xff));
+  };
+  b.push_back('\0');
+  put(8, 4);
+  const uint32_t entries = 10, data = 8 + 2 + entries * 12 + 4;
+  const auto w = static_cast<uint32_t>(width), h = static_cast<uint32_t>(height);
+  put(entries, 2);
+  for (const std::array<uint32_t, 3>& e : std::vector<std::array<uint32_t, 3>>{
+           {256, 4, w}, {257, 4, h}, {258, 3, 32}, {259, 3, 1}, {262, 3, 1}, {273, 4, data},  // pixels at `data`
+           {277, 3, 1}, {278, 4, h}, {279, 4, w * h * 4}, {339, 3, 3}}) {                      // float samples
+    put(e[0], 2);
+    put(e[1], 2);
+    put(1, 4);
+    put(e[2], 4);  // a SHORT's value in the first two bytes (little endian)
+  }
+  put(0, 4);
+  uint32_t bits = 0;
+  std::memcpy(&bits, &value, 4);
+  for (uint32_t k = 0; k < w * h; ++k) put(bits, 4);
+  return b;
+}
+
+// F13 for TIFF (docs/reliability.md): a float disparity TIFF whose strip runs past the end of the
+// file (cut to 300 bytes) is refused naming the file, and binfuse's error is the first line: OpenCV
+// printed "[ WARN:0@…] … TIFFReadEncodedStrip …" and "imdecode_(''): can't read data: …" before it.
+TEST_F(ConfidenceCli, ATruncatedFloatTiffIsNamedWithNothingPrintedBefore) {
+  const std::string whole = float_tiff_directory_first(100, 60, 20.0f);  // 5 px at scale 0.25
+  std::ofstream(path("D.tiff"), std::ios::binary) << whole;
+  std::ofstream(path("Dcut.tiff"), std::ios::binary) << whole.substr(0, 300);
+  Result r = run(pair() + " --disparity " + path("D.tiff") + " --disparity-scale 0.25 --out " + path("c.tiff"));
+  ASSERT_EQ(r.status, 0) << r.output;  // the whole file is a valid disparity map
+  for (const char* flag : {" --disparity ", " --gt-disparity "}) {
+    const std::string disparity = flag[3] == 'g' ? " --disparity " + path("D.tiff") + " --report " + path("r.json") : "";
+    r = run(pair() + disparity + flag + path("Dcut.tiff") + " --disparity-scale 0.25 --out " + path("x.tiff"));
+    EXPECT_EQ(r.status, 2) << flag << r.output;
+    EXPECT_EQ(r.output.rfind("error: " + path("Dcut.tiff") +
+                                 ": disparity image is truncated or corrupt: its strip 0 of 1 needs 24000 bytes from "
+                                 "byte 134 but the file has 166 left (regenerate or re-download the file)\n",
+                             0),
+              0u)
+        << flag << r.output;
+    EXPECT_EQ(r.output.find("TIFF"), std::string::npos) << flag << r.output;
+    EXPECT_FALSE(std::filesystem::exists(path("x.tiff")));
+  }
 }
 
 TEST_F(ConfidenceCli, TrainInlierModelRejectsUnknownFolders) {

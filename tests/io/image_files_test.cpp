@@ -4,11 +4,18 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <vector>
 
 #include "binfuse/core/error.h"
+#include "binfuse/io/atomic_file.h"
+#include "binfuse/io/depth_png.h"
 #include "test_support.h"
 
 namespace binfuse::io {
@@ -56,6 +63,125 @@ TEST(ImageFiles, WrongKindsAreRefused) {
   ASSERT_TRUE(cv::imwrite((dir / "g.tiff").string(), grey));
   EXPECT_THROW(read_depth_any(dir / "g.tiff", 1.0), Error);    // 8-bit TIFF is no depth in mm
   EXPECT_THROW(read_depth_any(dir / "none.tiff", 1.0), Error);
+}
+
+// A float TIFF as other tools write it: the directory (IFD) right after the header, then the strip
+// arrays, then uncompressed strips of `rows_per_strip` rows; in the byte order "II" or "MM".
+std::string float_tiff_directory_first(const FloatImage& image, int rows_per_strip, bool big_endian) {
+  std::string b;
+  const auto put = [&](uint64_t v, int bytes) {
+    for (int k = 0; k < bytes; ++k) {
+      const int shift = 8 * (big_endian ? bytes - 1 - k : k);
+      b.push_back(static_cast<char>(v >> shift & 0xff));
+    }
+  };
+  const auto width = static_cast<uint32_t>(image.cols), height = static_cast<uint32_t>(image.rows);
+  const auto strips = (height + static_cast<uint32_t>(rows_per_strip) - 1) / static_cast<uint32_t>(rows_per_strip);
+  const uint32_t entries = 11, arrays = 8 + 2 + entries * 12 + 4, data = arrays + 8 * strips;
+  b += big_endian ? "MM" : "II";
+  put(42, 2);
+  put(8, 4);
+  put(entries, 2);
+  const auto entry = [&](uint32_t tag, uint32_t type, uint32_t count, uint32_t value) {
+    put(tag, 2);
+    put(type, 2);
+    put(count, 4);
+    if (type == 3 && count == 1) put(value, 2), put(0, 2);  // a SHORT sits in the first two bytes
+    else put(value, 4);
+  };
+  entry(256, 3, 1, width);                 // ImageWidth
+  entry(257, 3, 1, height);                // ImageLength
+  entry(258, 3, 1, 32);                    // BitsPerSample
+  entry(259, 3, 1, 1);                     // Compression: none
+  entry(262, 3, 1, 1);                     // PhotometricInterpretation: black is zero
+  entry(273, 4, strips, arrays);           // StripOffsets
+  entry(277, 3, 1, 1);                     // SamplesPerPixel
+  entry(278, 3, 1, static_cast<uint32_t>(rows_per_strip));  // RowsPerStrip
+  entry(279, 4, strips, arrays + 4 * strips);                // StripByteCounts
+  entry(284, 3, 1, 1);                     // PlanarConfiguration: contiguous
+  entry(339, 3, 1, 3);                     // SampleFormat: IEEE float
+  put(0, 4);                               // no next directory
+  for (uint32_t s = 0; s < strips; ++s) put(data + s * static_cast<uint32_t>(rows_per_strip) * width * 4, 4);
+  for (uint32_t s = 0; s < strips; ++s)
+    put(std::min<uint32_t>(static_cast<uint32_t>(rows_per_strip), height - s * static_cast<uint32_t>(rows_per_strip)) *
+            width * 4,
+        4);
+  for (int r = 0; r < image.rows; ++r)
+    for (int c = 0; c < image.cols; ++c) {
+      uint32_t bits = 0;
+      std::memcpy(&bits, &image(r, c), 4);
+      put(bits, 4);
+    }
+  return b;
+}
+
+// A float TIFF cut short (a truncated download) or whose strips run past the end of the file is
+// refused by its structure before OpenCV / libtiff see it (docs/reliability.md, F13): a
+// binfuse::Error naming the file that says to regenerate it, and nothing on stderr before it (OpenCV
+// printed "[ WARN:0@…] … TIFFReadEncodedStrip …" and "imdecode_(''): can't read data: …" for a
+// file whose directory came first). The whole files still read back equal.
+TEST(ImageFiles, TruncatedFloatTiffsAreRefusedNamingTheFileWithNothingPrintedBefore) {
+  test::TempDir dir;
+  FloatImage image(20, 30);
+  cv::randu(image, -500.0f, 2000.0f);
+  image(3, 4) = std::numeric_limits<float>::quiet_NaN();
+  write_float_tiff(dir / "opencv.tiff", image);  // OpenCV writes the pixels first, the directory last
+  write_bytes_atomically(dir / "first_ii.tif", float_tiff_directory_first(image, 4, false));
+  write_bytes_atomically(dir / "first_mm.tif", float_tiff_directory_first(image, 4, true));
+  const auto expect_equal = [&](const cv::Mat& back, const std::string& name) {
+    ASSERT_EQ(back.type(), CV_32FC1) << name;
+    ASSERT_EQ(back.size(), image.size()) << name;
+    for (int r = 0; r < image.rows; ++r)
+      for (int c = 0; c < image.cols; ++c) {
+        if (std::isnan(image(r, c))) EXPECT_TRUE(std::isnan(back.at<float>(r, c))) << name;
+        else EXPECT_EQ(back.at<float>(r, c), image(r, c)) << name << " (" << r << ", " << c << ")";
+      }
+  };
+  size_t cases = 0;
+  for (const char* name : {"opencv.tiff", "first_ii.tif", "first_mm.tif"}) {
+    const std::string whole = read_file_bytes(dir / name, "test");
+    expect_equal(read_depth_any(dir / name, 1.0), name);
+    expect_equal(read_disparity(dir / name), name);
+    // Inside the header, inside the directory, 300 bytes (the directory whole, the strips not:
+    // they run past the end), half, and one byte short.
+    for (const size_t keep : {size_t{6}, size_t{40}, size_t{300}, whole.size() / 2, whole.size() - 1}) {
+      const std::filesystem::path cut = dir / ("cut_" + std::to_string(keep) + "_" + name);
+      write_bytes_atomically(cut, whole.substr(0, keep));
+      for (const bool depth : {true, false}) {
+        ::testing::internal::CaptureStderr();
+        std::string where, message;
+        try {
+          if (depth) read_depth_any(cut, 1.0);
+          else read_disparity(cut);
+        } catch (const Error& e) {
+          where = e.where();
+          message = e.what();
+        }
+        EXPECT_EQ(::testing::internal::GetCapturedStderr(), "") << cut;
+        ASSERT_FALSE(message.empty()) << cut << " was read";
+        EXPECT_EQ(where, cut.string()) << message;
+        EXPECT_NE(message.find(depth ? "depth image is truncated or corrupt" : "disparity image is truncated or corrupt"),
+                  std::string::npos)
+            << message;
+        EXPECT_NE(message.find("regenerate"), std::string::npos) << message;
+        ++cases;
+      }
+    }
+  }
+  EXPECT_EQ(cases, 30u);
+  // The directory whole, a strip's byte count past the end: named as that strip.
+  std::string long_strip = read_file_bytes(dir / "first_ii.tif", "test");
+  const size_t counts = 8 + 2 + 11 * 12 + 4 + 4 * 5;  // 5 strips of 4 rows
+  long_strip[counts + 4 * 4 + 2] = '\x7f';             // the last strip's count: about 8 MB
+  write_bytes_atomically(dir / "long_strip.tif", long_strip);
+  ::testing::internal::CaptureStderr();
+  try {
+    read_depth_any(dir / "long_strip.tif", 1.0);
+    ADD_FAILURE() << "a strip past the end was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("strip 4 of 5 needs"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -104,13 +105,110 @@ std::string bmp_structure_problem(const std::string& b) {
   return "";
 }
 
-// A PNG or BMP whose structure does not fit the file is refused here, so that the decoder never
-// sees it and prints nothing of its own ("libpng error: …", "imdecode_(''): can't read header …")
-// before binfuse's error (docs/reliability.md, F13).
+// Byte order of a TIFF file: "II" little endian, "MM" big endian.
+uint64_t tiff_number(const std::string& b, size_t at, size_t bytes, bool big) {
+  uint64_t v = 0;
+  for (size_t k = 0; k < bytes; ++k)
+    v = v << 8 | static_cast<unsigned char>(b[big ? at + k : at + bytes - 1 - k]);
+  return v;
+}
+
+// A classic TIFF ("II*\0", "MM\0*") or a BigTIFF (43 in place of 42).
+bool has_tiff_signature(const std::string& b) {
+  if (b.size() < 4 || !((b[0] == 'I' && b[1] == 'I') || (b[0] == 'M' && b[1] == 'M'))) return false;
+  const uint64_t version = tiff_number(b, 2, 2, b[0] == 'M');
+  return version == 42 || version == 43;
+}
+
+// Why a TIFF's structure does not fit the file ("" when it does): the header, the first directory
+// (IFD: the one OpenCV reads) and its entries, every entry's out-of-line values, and the strips or
+// tiles it points to (offset + byte count of each) lie inside the file. A file cut short (a
+// truncated download) or whose strips run past its end is caught here; what the strips hold
+// (compressed data) is left to libtiff.
+std::string tiff_structure_problem(const std::string& b) {
+  const bool big = b[0] == 'M';
+  const bool bigtiff = tiff_number(b, 2, 2, big) == 43;
+  const size_t word = bigtiff ? 8 : 4;               // offsets and counts
+  const size_t count_bytes = bigtiff ? 8 : 2;        // the entry count of a directory
+  const size_t entry_bytes = bigtiff ? 20 : 12;
+  const uint64_t size = b.size();
+  const size_t header = bigtiff ? 16 : 8;
+  if (size < header) return "it ends inside the TIFF header (" + std::to_string(size) + " bytes)";
+  if (bigtiff && (tiff_number(b, 4, 2, big) != 8 || tiff_number(b, 6, 2, big) != 0))
+    return "its BigTIFF header is invalid";
+  const uint64_t ifd = tiff_number(b, bigtiff ? 8 : 4, word, big);
+  if (ifd < header || ifd > size - count_bytes)
+    return "its first directory (IFD) at byte " + std::to_string(ifd) + " lies outside the file of " +
+           std::to_string(size) + " bytes";
+  const uint64_t entries = tiff_number(b, ifd, count_bytes, big);
+  if (entries == 0) return "its first directory (IFD) has no entries";
+  if (entries > (size - ifd - count_bytes) / entry_bytes ||
+      entries * entry_bytes + word > size - ifd - count_bytes)
+    return "its first directory (IFD) at byte " + std::to_string(ifd) + " announces " + std::to_string(entries) +
+           " entries, more than the file of " + std::to_string(size) + " bytes holds";
+  // The values of one entry: where they lie (inline or at an offset) and how many.
+  struct Values {
+    uint64_t type = 0, count = 0, at = 0;  // at: the first value's byte
+    size_t bytes = 0;                      // bytes per value; 0: a type this check does not know
+  };
+  const auto values_of = [&](uint64_t entry) {
+    Values v;
+    v.type = tiff_number(b, entry + 2, 2, big);
+    v.count = tiff_number(b, entry + 4, word, big);
+    static constexpr size_t kTypeBytes[19] = {0, 1, 1, 2, 4, 8, 1, 1, 2, 4, 8, 4, 8, 4, 0, 0, 8, 8, 8};
+    v.bytes = v.type < 19 ? kTypeBytes[v.type] : 0;
+    v.at = entry + 4 + word;
+    return v;
+  };
+  Values offsets[2], counts[2];  // [0]: strips, [1]: tiles
+  bool has_offsets[2] = {false, false}, has_counts[2] = {false, false};
+  for (uint64_t k = 0; k < entries; ++k) {
+    const uint64_t entry = ifd + count_bytes + k * entry_bytes;
+    const uint64_t tag = tiff_number(b, entry, 2, big);
+    Values v = values_of(entry);
+    if (v.bytes == 0) continue;  // libtiff skips an entry of an unknown type
+    if (v.count > size / v.bytes)
+      return "its tag " + std::to_string(tag) + " announces " + std::to_string(v.count) +
+             " values, more than the file of " + std::to_string(size) + " bytes holds";
+    if (v.count * v.bytes > word) {
+      v.at = tiff_number(b, v.at, word, big);
+      if (v.at > size || v.count * v.bytes > size - v.at)
+        return "the " + std::to_string(v.count * v.bytes) + " bytes of its tag " + std::to_string(tag) + " at byte " +
+               std::to_string(v.at) + " run past the end of the file of " + std::to_string(size) + " bytes";
+    }
+    const int tiles = tag == 324 || tag == 325 ? 1 : 0;
+    if (tag == 273 || tag == 324) offsets[tiles] = v, has_offsets[tiles] = true;  // StripOffsets, TileOffsets
+    if (tag == 279 || tag == 325) counts[tiles] = v, has_counts[tiles] = true;    // StripByteCounts, TileByteCounts
+  }
+  const auto value = [&](const Values& v, uint64_t i) {
+    return v.type == 3 || v.type == 4 || v.type == 16 ? tiff_number(b, v.at + i * v.bytes, v.bytes, big) : 0;
+  };
+  for (int tiles = 0; tiles < 2; ++tiles) {
+    if (!has_offsets[tiles] || !has_counts[tiles]) continue;
+    const char* kind = tiles == 1 ? "tile" : "strip";
+    const Values& o = offsets[tiles];
+    const Values& c = counts[tiles];
+    for (uint64_t i = 0; i < std::min(o.count, c.count); ++i) {
+      const uint64_t at = value(o, i), bytes = value(c, i);
+      if (at > size || bytes > size - at)
+        return "its " + std::string(kind) + " " + std::to_string(i) + " of " + std::to_string(o.count) + " needs " +
+               std::to_string(bytes) + " bytes from byte " + std::to_string(at) + " but the file has " +
+               (at > size ? std::string("only ") + std::to_string(size) + " bytes"
+                          : std::to_string(size - at) + " left");
+    }
+  }
+  if (!has_offsets[0] && !has_offsets[1]) return "its first directory (IFD) has no strips or tiles (no image data)";
+  return "";
+}
+
+// A PNG, BMP or TIFF whose structure does not fit the file is refused here, so that the decoder
+// never sees it and prints nothing of its own ("libpng error: …", "imdecode_(''): can't read header
+// …", OpenCV's "TIFFReadEncodedStrip" warning) before binfuse's error (docs/reliability.md, F13).
 void check_structure(const std::string& bytes, const std::filesystem::path& path, const std::string& what) {
-  const std::string problem = has_png_signature(bytes)   ? png_structure_problem(bytes)
-                              : has_bmp_signature(bytes) ? bmp_structure_problem(bytes)
-                                                         : std::string();
+  const std::string problem = has_png_signature(bytes)    ? png_structure_problem(bytes)
+                              : has_bmp_signature(bytes)  ? bmp_structure_problem(bytes)
+                              : has_tiff_signature(bytes) ? tiff_structure_problem(bytes)
+                                                          : std::string();
   require(problem.empty(), what + " is truncated or corrupt: " + problem, path.string(),
           "regenerate or re-download the file");
 }

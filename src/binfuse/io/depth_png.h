@@ -37,9 +37,9 @@ GrayImage read_gray_image(const std::filesystem::path& path);
 void write_gray_image(const std::filesystem::path& path, const GrayImage& image);
 
 // Any image file OpenCV reads (PNG, BMP, TIFF, ...), decoded from memory as stored
-// (IMREAD_UNCHANGED). A PNG or BMP whose structure does not fit the file (a truncated download,
-// for instance) is refused before the decoder sees it, so that no decoder message comes before the
-// error (docs/reliability.md, F13). Every reader here goes through it. Throws binfuse::Error naming
+// (IMREAD_UNCHANGED). A PNG, BMP or TIFF whose structure does not fit the file (a truncated
+// download, for instance, or TIFF strips that run past the end) is refused before the decoder sees
+// it, so that no decoder message comes before the error (docs/reliability.md, F13). Every reader here goes through it. Throws binfuse::Error naming
 // the file (`what` names its kind: "disparity image", ...) when it is missing, a folder, empty,
 // truncated or not decodable.
 cv::Mat read_image_file(const std::filesystem::path& path, const std::string& what);
