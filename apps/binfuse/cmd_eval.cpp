@@ -58,9 +58,9 @@ void run_eval(EvalArgs& a) {
     if (!c.mesh_dir.empty()) io::create_output_folder(c.mesh_dir, "--mesh-dir");
     e = eval::evaluate_scene(scene, c);
   }
+  // The metrics' warnings (wrong units, an empty mesh) were logged when they were found; printing
+  // them again here showed each one twice (docs/reliability.md, F8).
   std::cout << report::format_scene_table(e);
-  for (const auto& r : e.methods)
-    for (const auto& w : r.metrics.warnings) std::cerr << "warning: " << w << "\n";
   if (!a.json.empty()) {
     nlohmann::json j = e.to_json();
     j["settings"] = to_json(a.config);

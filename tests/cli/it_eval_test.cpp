@@ -75,6 +75,51 @@ TEST(CliEval, FusesEvaluatesAndRefusesBadInput) {
   EXPECT_NE(r.output.find("no ground truth"), std::string::npos) << r.output;
 }
 
+// F8 (docs/reliability.md): eval's warnings are printed once, on stderr. The wrong-units warning of a
+// mesh 1.4 mm across came twice (spdlog's line, then "warning: …" again after the table), and so
+// would an empty mesh's; stdout holds the table alone.
+TEST(CliEval, EachWarningIsPrintedOnceOnStderr) {
+  test::TempDir dir;
+  const std::string root = (dir.path() / "sim").string();
+  auto r = run_binfuse("simulate --out " + root + " --object Zigzag --bin low --views 2 --scale 0.25 --seed 11");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string scene = root + "/Zigzag/Scene_1";
+  const std::string tiny = (dir.path() / "tiny.ply").string();
+  io::write_bytes_atomically(tiny, std::string("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                               "property float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n"));
+  const auto count = [](const std::string& text, const std::string& what) {
+    size_t n = 0;
+    for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+  };
+  const std::string stderr_file = (dir.path() / "stderr.txt").string();
+  std::string out;  // stdout of the last run_split; its stderr is the result's output
+  const auto run_split = [&](const std::string& args) {
+    test::CliResult split;
+    FILE* pipe = popen((std::string(BINFUSE_BINARY_PATH) + " " + args + " 2>" + stderr_file).c_str(), "r");
+    if (pipe == nullptr) return split;
+    out.clear();
+    std::array<char, 4096> buffer{};
+    for (size_t n = 0; (n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0;) out.append(buffer.data(), n);
+    const int status = pclose(pipe);
+    split.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    split.output = io::read_file_bytes(stderr_file, "stderr");
+    return split;
+  };
+  r = run_split("eval " + scene + " --mesh " + tiny);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(count(r.output, "is it in the wrong units (binfuse works in mm)?"), 1u) << r.output;
+  EXPECT_EQ(count(r.output, "tiny: its extent (1.414) is "), 1u) << r.output;
+  EXPECT_NE(out.find("method "), std::string::npos) << out;
+  EXPECT_EQ(out.find("wrong units"), std::string::npos) << out;
+  // A method whose gate keeps nothing gives an empty mesh: said once too.
+  r = run_split("eval " + scene + " --methods tsdf-wthr --weight-threshold 1000 --voxel-mm 4 --truncation-mm 12");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(count(r.output, "tsdf-wthr gave an empty mesh"), 1u) << r.output;
+  EXPECT_NE(out.find("tsdf-wthr "), std::string::npos) << out;
+  EXPECT_EQ(out.find("empty mesh"), std::string::npos) << out;
+}
+
 TEST(CliEval, RealLayoutSceneIsEvaluatedAgainstTheTsdfOfItsGtDepth) {
   // The analytic bin in the ROBI layout has no Sim/ folder: its truth is the TSDF mesh of
   // GT_Depth_Raw (here the exact depth), as the paper does for ROBI. Raw depth: 0.15 mm noise and

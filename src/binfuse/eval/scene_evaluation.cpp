@@ -1,5 +1,7 @@
 #include "binfuse/eval/scene_evaluation.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cctype>
 #include <map>
@@ -201,6 +203,7 @@ SceneEvaluation evaluate_scene(const io::RobiScene& scene, const SceneEvaluation
     if (mesh.empty()) {
       r.metrics = empty_surface_metrics(truth);
       r.metrics.warnings.push_back(r.method + " gave an empty mesh");
+      spdlog::warn("{}", r.metrics.warnings.back());  // logged once, as evaluate_surface's warnings are
     } else {
       r.metrics = evaluate_surface(mesh, truth, config.metrics, r.method);
     }
