@@ -75,7 +75,8 @@ const RegisterCommand reg("bench-recon", [](CLI::App& app) {
     if (sub->count("--truncation-mm") == 0) a->config.integration.truncation_mm = preset.truncation_mm;
     run(*a);
   });
-}, {{"full_bins / low_bins", "--full-bins / --low-bins"}, {"views_per_scene", "--scene-views"}, {"image_scale", "--scale"}});
+}, {{"full_bins / low_bins", "--full-bins / --low-bins"}, {"views_per_scene", "--scene-views"}, {"image_scale", "--scale"},
+      kDepthRangeFieldFlags});
 
 }  // namespace
 }  // namespace binfuse::cli

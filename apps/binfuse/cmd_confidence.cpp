@@ -80,6 +80,10 @@ void run_pair(ConfidenceArgs& a) {
           "--depth D.png (with --camera) for a ROBI-like rig, --disparity D.png for a plain rectified pair");
   require((a.min_opt->count() > 0) == (a.max_opt->count() > 0), "give both --min-shift and --max-shift or neither",
           "--min-shift/--max-shift", "e.g. --min-shift 0 --max-shift 63");
+  // Said here in terms of the flags (F10): the library would blame the map for an empty range.
+  require(a.min_opt->count() == 0 || a.min_shift <= a.max_shift,
+          fmt::format("the shift range [{}, {}] is empty", a.min_shift, a.max_shift), "--min-shift/--max-shift",
+          "give --min-shift <= --max-shift, e.g. --min-shift 0 --max-shift 63");
   require(!a.out.empty(), "no output file given", "--out", "give --out conf.tiff");
   require(a.model.empty() || !a.out_probability.empty(), "--model needs --out-probability", "--out-probability",
           "give --out-probability pi.tiff");
@@ -111,7 +115,15 @@ void run_pair(ConfidenceArgs& a) {
   request.figure = !a.figure.empty();
   request.config = a.config;
   ThreadLimit threads(a.threads);
-  const stereo::PairConfidence r = stereo::pair_confidence(request);
+  const stereo::PairConfidence r = [&] {
+    try {
+      return stereo::pair_confidence(request);
+    } catch (const Error& e) {
+      // The NCC check names the range "shift range" (too wide); given by the flags, it is theirs (F10).
+      if (e.where() != "shift range" || a.min_opt->count() == 0) throw;
+      throw Error(e.problem(), "--min-shift/--max-shift", "narrow --min-shift/--max-shift to the shifts of the pair");
+    }
+  }();
   const stereo::ConfidenceMaps& maps = r.maps;
   const stereo::PairShifts& shifts = r.shifts;
   if (r.cost_curve) print_cost_curve(*r.cost_curve, *request.cost_curve_pixel);
@@ -193,7 +205,7 @@ const RegisterCommand reg("confidence", [](CLI::App& app) {
       run_pair(*a);
     }
   });
-});
+}, confidence_field_flags({{"cost curve pixel", "--cost-curve"}}));
 
 }  // namespace
 }  // namespace binfuse::cli

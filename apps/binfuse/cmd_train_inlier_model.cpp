@@ -52,7 +52,7 @@ const RegisterCommand reg("train-inlier-model", [](CLI::App& app) {
   sub->add_option("--threads", a->threads, "worker threads (0 = all)")->capture_default_str();
   add_confidence_flags(*sub, a->config.confidence);
   sub->callback([a] { run_train(*a); });
-});
+}, confidence_field_flags());
 
 }  // namespace
 }  // namespace binfuse::cli

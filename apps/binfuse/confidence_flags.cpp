@@ -9,4 +9,9 @@ void add_confidence_flags(CLI::App& sub, stereo::ConfidenceConfig& config) {
                  "shifts searched beyond the assigned shifts' range, px")->capture_default_str();
 }
 
+std::map<std::string, std::string> confidence_field_flags(std::map<std::string, std::string> more) {
+  more.insert({{"window_size_px", "--window"}, {"mlm_sigma", "--sigma"}, {"shift_margin_px", "--shift-margin"}});
+  return more;
+}
+
 }  // namespace binfuse::cli

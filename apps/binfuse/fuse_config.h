@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 
 #include "binfuse/fusion/scene_fusion.h"
 
@@ -21,6 +22,12 @@ struct FuseConfig : fusion::MethodConfig {
 
 // Adds the flags of every FuseConfig field to `sub`, bound to `config`.
 void add_fuse_flags(CLI::App& sub, FuseConfig& config);
+
+// The fields of the fusion flags that errors name and flag_of_field does not map, for the tables
+// of the subcommands that take the fusion flags (RegisterCommand's field_flags): the depth range's
+// check names both fields at once (F10).
+inline const std::pair<const std::string, std::string> kDepthRangeFieldFlags{"depth_min_mm / depth_max_mm",
+                                                                            "--depth-min-mm / --depth-max-mm"};
 
 // The command-line flag of a library field named in an error (max_memory_mb -> --max-memory-mb);
 // the key itself when no flag maps to it.

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cli_runner.h"
 #include "ensenso_eighth_scale.h"
@@ -125,6 +127,64 @@ TEST_F(CliMessages, OutputPathsAreCheckedBeforeTheWork) {
                         "--cache-dir " + path("file") + ": the output folder is a file, not a folder");
   EXPECT_FALSE(fs::exists(path("t.json")));
   EXPECT_TRUE(fs::is_empty(dir_ / "results"));
+}
+
+// F10: the messages of confidence, train-inlier-model and the fusion commands name the flag the user
+// typed, not the library's field (window_size_px, mlm_sigma, shift_margin_px, cost curve pixel,
+// shift range, depth_min_mm / depth_max_mm). Each is the only line printed.
+TEST_F(CliMessages, ConfidenceAndFusionMessagesNameTheFlag) {
+  cv::Mat_<uint8_t> grey(60, 100);
+  cv::randu(grey, 0, 256);
+  cv::imwrite(path("L.png"), grey);
+  cv::imwrite(path("R.png"), grey);
+  cv::imwrite(path("D.png"), cv::Mat_<uint16_t>(60, 100, uint16_t{20}));
+  const std::string pair = "confidence --left " + path("L.png") + " --right " + path("R.png") + " --disparity " +
+                           path("D.png") + " --disparity-scale 0.25 --out " + path("c.tiff");
+  const std::vector<std::pair<std::string, std::string>> confidence = {
+      {" --window 6", "--window: window size 6 px is not an odd number in 3..101"},
+      {" --window 1001", "--window: window size 1001 px is not an odd number in 3..101"},
+      {" --window 81", "--window: window size 81 px is larger than the image (100x60)"},
+      {" --sigma 0", "--sigma: MLM sigma 0.000000 is outside 0.01..100 (use a sigma in cost units, e.g. 0.2"},
+      {" --shift-margin -5", "--shift-margin: shift margin must be in 0..1024 px"},
+      {" --cost-curve 9999,1", "--cost-curve: pixel (9999, 1) is outside the 100x60 image"},
+      {" --shift-sign 5", "--shift-sign: shift sign must be +1 or -1"},
+      {" --min-shift 9 --max-shift 3",
+       "--min-shift/--max-shift: the shift range [9, 3] is empty (give --min-shift <= --max-shift"},
+      {" --min-shift 0 --max-shift 100000", "--min-shift/--max-shift: shift range is wider than 4096 shifts (narrow"},
+  };
+  for (const auto& [flags, error] : confidence) {
+    const auto r = run_binfuse(pair + flags);
+    expect_only_the_error(r, error);
+    for (const char* field : {"window_size_px", "mlm_sigma", "shift_margin_px", "cost curve pixel", "shift_sign"})
+      EXPECT_EQ(r.output.find(field), std::string::npos) << flags << ": " << r.output;
+  }
+  expect_only_the_error(run_binfuse(pair.substr(0, pair.find(" --disparity-scale")) + " --disparity-scale 0 --out " +
+                                    path("c.tiff")),
+                        "--disparity-scale: disparity scale must be positive");
+  EXPECT_FALSE(fs::exists(path("c.tiff")));
+  // train-inlier-model takes the same flags, here on a Middlebury-like folder of the pair.
+  fs::create_directories(dir_ / "mb");
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {"L.png", "mb/im2.png"}, {"R.png", "mb/im6.png"}, {"D.png", "mb/disp2.png"}})
+    fs::copy_file(dir_ / from, dir_ / to);
+  for (const auto& [flags, error] : std::vector<std::pair<std::string, std::string>>{
+           {" --window 6", "--window: window size 6 px is not an odd number in 3..101"},
+           {" --sigma 0", "--sigma: MLM sigma 0.000000 is outside 0.01..100"},
+           {" --shift-margin -5", "--shift-margin: shift margin must be in 0..1024 px"}})
+    expect_only_the_error(run_binfuse("train-inlier-model " + path("mb") + flags + " --out " + path("m.json")), error);
+  EXPECT_FALSE(fs::exists(path("m.json")));
+  // The depth range of the fusion flags, given as flags or in fuse's --config.
+  const std::string range = "--depth-min-mm / --depth-max-mm: depth range must satisfy 0 <= depth_min_mm < depth_max_mm";
+  const std::string grid = " --voxel-mm 4 --truncation-mm 12";
+  write_text(dir_ / "range.json", "{\"depth_min_mm\": -1}");
+  for (const std::string& args :
+       {"fuse " + scene().string() + grid + " --depth-min-mm 500 --depth-max-mm 100 --out " + path("m.ply"),
+        "fuse " + scene().string() + grid + " --depth-min-mm -1 --out " + path("m.ply"),
+        "fuse " + scene().string() + grid + " --config " + path("range.json") + " --out " + path("m.ply"),
+        "eval " + scene().string() + " --methods tsdf" + grid + " --depth-min-mm -1",
+        "nbv " + scene().string() + grid + " --depth-min-mm -1 --out " + path("plan.json")})
+    expect_only_the_error(run_binfuse(args), range);
+  EXPECT_FALSE(fs::exists(path("m.ply")));
 }
 
 // F12, F14: detect's --out and --model-cache are checked before the model or the scene is read.
