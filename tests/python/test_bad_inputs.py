@@ -1,10 +1,15 @@
 """Every array the module takes is checked: a wrong dtype, shape or layout, a non-rigid or NaN pose and
 bad parameters raise binfuse.Error with the library's what / where / fix message, never a crash or a
 silent copy."""
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
 import binfuse
+from conftest import run_cli
 
 CAM = binfuse.Camera(width=32, height=24, fx=30.0, fy=30.0, cx=15.5, cy=11.5)
 DEPTH = np.full((24, 32), 400.0, dtype=np.float32)
@@ -149,3 +154,15 @@ def test_files_are_checked(tmp_path):
     truncated = tmp_path / "truncated.bfv"
     truncated.write_bytes((tmp_path / "t.bfv").read_bytes()[:-100])
     expect_error(lambda: binfuse.TsdfVolume.load(truncated))
+
+
+def test_warnings_go_to_stderr(tmp_path):
+    """A library warning (here: a ROBI camera folder without Ensenso_DEPTH.yml) reaches stderr, never the
+    script's stdout, as the CLI's log lines do."""
+    run_cli("analytic-scene", "--out", tmp_path, "--views", "1")
+    (tmp_path / "cam" / "Ensenso_DEPTH.yml").unlink()
+    script = f"import binfuse; binfuse.read_robi_scene({str(tmp_path / 'Analytic' / 'Scene_1')!r})"
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=os.environ.copy())
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == ""
+    assert "Ensenso_DEPTH.yml is missing" in result.stderr
