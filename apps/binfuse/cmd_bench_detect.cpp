@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
@@ -48,7 +49,10 @@ void run_bench_detect(BenchDetectArgs& a) {
   c.validate();
   // Every output path before the scenes are looked at (F14).
   io::check_output_file(a.out_json, "--out-json");
-  if (!a.cache_dir.empty()) io::check_output_folder(a.cache_dir, "--cache-dir");
+  // An existing cache folder may be read-only (shared, prebuilt models: written only when a model is
+  // missing or stale); a missing one, or a file in its place, is checked as an output.
+  if (!a.cache_dir.empty() && !std::filesystem::is_directory(a.cache_dir))
+    io::check_output_folder(a.cache_dir, "--cache-dir");
   if (!a.poses_dir.empty()) io::check_output_folder(a.poses_dir, "--poses-dir");
   const eval::DetectionBenchmark done = eval::run_detection_benchmark(a.data, a.scenes, c, [](const auto& s) {
     for (const auto& n : s.notes) std::cerr << "note: " << n << "\n";

@@ -5,6 +5,8 @@
 // with ground truth (--truth, or the scene folder's own GT_world2obj.json) each hypothesis is
 // labelled correct or not under SPEC §10.2 and the true poses are written beside them.
 #include <fmt/format.h>
+
+#include <filesystem>
 #include <iostream>
 
 #include "binfuse/core/error.h"
@@ -34,7 +36,10 @@ void run_detect(DetectArgs& a) {
   // The output paths before the model or the scene is read (docs/reliability.md, F12, F14): a
   // folder, or a parent that is a file, is refused naming the flag instead of after the detection.
   io::check_output_file(a.out, "--out");
-  if (!a.model_cache.empty()) io::check_output_file(a.model_cache, "--model-cache");
+  // An existing cache file is read (and rewritten only when stale), so it may sit in a read-only
+  // folder; a missing one, or a folder in its place, is checked as an output.
+  if (!a.model_cache.empty() && !std::filesystem::is_regular_file(a.model_cache))
+    io::check_output_file(a.model_cache, "--model-cache");
   ThreadLimit threads(a.threads);
   eval::DetectionRequest r;
   r.model = a.model;
