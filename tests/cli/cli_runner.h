@@ -1,4 +1,4 @@
-// Runs the built binfuse program for the end-to-end CLI tests: exit status and stdout + stderr.
+// Runs the built binfuse program (or a shell command) for the end-to-end CLI tests: exit status and output.
 #pragma once
 
 #include <sys/wait.h>
@@ -14,10 +14,10 @@ struct CliResult {
   std::string output;   // stdout + stderr
 };
 
-inline CliResult run_binfuse(const std::string& args) {
-  const std::string cmd = std::string(BINFUSE_BINARY_PATH) + " " + args + " 2>&1";
+// Runs a shell command line; `output` is what it writes to stdout (redirect stderr in `command`).
+inline CliResult run_shell(const std::string& command) {
   CliResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
+  FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return r;
   std::array<char, 4096> buffer{};
   size_t n = 0;
@@ -25,6 +25,16 @@ inline CliResult run_binfuse(const std::string& args) {
   const int status = pclose(pipe);
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+// binfuse with `args`: its exit status and stdout + stderr.
+inline CliResult run_binfuse(const std::string& args) {
+  return run_shell(std::string(BINFUSE_BINARY_PATH) + " " + args + " 2>&1");
+}
+
+// binfuse with `args`, stdout alone (stderr goes to `stderr_file`).
+inline CliResult run_binfuse_stdout(const std::string& args, const std::string& stderr_file) {
+  return run_shell(std::string(BINFUSE_BINARY_PATH) + " " + args + " 2>" + stderr_file);
 }
 
 }  // namespace binfuse::test

@@ -71,14 +71,12 @@ TEST_F(ConfidenceCli, ColourIsConvertedWithAWarning) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("converted to grey"), std::string::npos) << r.output;
   // The warning goes to stderr: stdout (here, with --cost-curve, a CSV) carries results only.
-  const std::string cmd = std::string(BINFUSE_BINARY_PATH) + " " + pair("Rcolour.png") + " --disparity " + path("D.png") +
-                          " --disparity-scale 0.25 --out " + path("c.tiff") + " --cost-curve 50,30 2>/dev/null";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string out;
-  char buffer[4096];
-  for (size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
-  ASSERT_EQ(pclose(pipe), 0) << out;
+  const binfuse::test::CliResult stdout_only = binfuse::test::run_binfuse_stdout(
+      pair("Rcolour.png") + " --disparity " + path("D.png") + " --disparity-scale 0.25 --out " + path("c.tiff") +
+          " --cost-curve 50,30",
+      "/dev/null");
+  const std::string& out = stdout_only.output;
+  ASSERT_EQ(stdout_only.status, 0) << out;
   EXPECT_EQ(out.find("converted to grey"), std::string::npos) << out;
   EXPECT_EQ(out.rfind("shift,cost,local_minimum,assigned", 0), 0u) << out;
 }

@@ -140,14 +140,10 @@ TEST(CliCrashSafety, AWritePastTheFileSizeLimitFailsNamingTheFileAndKeepsTheOldO
   // 8 KiB: far less than the mesh.
   const std::string cmd = "sh -c 'ulimit -f 8; exec " + std::string(BINFUSE_BINARY_PATH) + " fuse " + scene.string() +
                           " --voxel-mm 2 --truncation-mm 6 --out " + out.string() + "' 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string output;
-  char buf[4096];
-  for (size_t n; (n = fread(buf, 1, sizeof buf, pipe)) > 0;) output.append(buf, n);
-  const int status = pclose(pipe);
-  ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal: " << output;
-  EXPECT_EQ(WEXITSTATUS(status), 2) << output;
+  const binfuse::test::CliResult limited = binfuse::test::run_shell(cmd);
+  const std::string& output = limited.output;
+  ASSERT_NE(limited.status, -1) << "killed by a signal: " << output;
+  EXPECT_EQ(limited.status, 2) << output;
   EXPECT_NE(output.find("out.ply"), std::string::npos) << output;
   EXPECT_NE(output.find("writing the file failed"), std::string::npos) << output;
   EXPECT_EQ(bytes_of(out), "ply\nold file\n");

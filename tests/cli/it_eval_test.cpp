@@ -95,14 +95,8 @@ TEST(CliEval, EachWarningIsPrintedOnceOnStderr) {
   const std::string stderr_file = (dir.path() / "stderr.txt").string();
   std::string out;  // stdout of the last run_split; its stderr is the result's output
   const auto run_split = [&](const std::string& args) {
-    test::CliResult split;
-    FILE* pipe = popen((std::string(BINFUSE_BINARY_PATH) + " " + args + " 2>" + stderr_file).c_str(), "r");
-    if (pipe == nullptr) return split;
-    out.clear();
-    std::array<char, 4096> buffer{};
-    for (size_t n = 0; (n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0;) out.append(buffer.data(), n);
-    const int status = pclose(pipe);
-    split.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    test::CliResult split = test::run_binfuse_stdout(args, stderr_file);
+    out = split.output;
     split.output = io::read_file_bytes(stderr_file, "stderr");
     return split;
   };
@@ -157,14 +151,10 @@ TEST(CliEval, RealLayoutSceneIsEvaluatedAgainstTheTsdfOfItsGtDepth) {
   const std::string finest = r.output.substr(at + 13, r.output.find(" mm", at) - at - 13);
   const std::string command = "ulimit -v 600000; " + std::string(BINFUSE_BINARY_PATH) + " eval " + scene + " --mesh " +
                               mesh + " --sample-spacing-mm " + finest + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string output;
-  std::array<char, 4096> buffer{};
-  for (size_t n = 0; (n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0;) output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  ASSERT_TRUE(WIFEXITED(status)) << output;
-  EXPECT_EQ(WEXITSTATUS(status), 2) << output;
+  const test::CliResult limited = test::run_shell(command);
+  const std::string& output = limited.output;
+  ASSERT_NE(limited.status, -1) << output;  // exited, not killed
+  EXPECT_EQ(limited.status, 2) << output;
   EXPECT_NE(output.find("error: binfuse eval: out of memory"), std::string::npos) << output;
   EXPECT_NE(output.find("use a coarser --voxel-mm or --sample-spacing-mm"), std::string::npos) << output;
   EXPECT_NE(output.find("--max-memory-mb"), std::string::npos) << output;

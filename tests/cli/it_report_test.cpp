@@ -199,14 +199,9 @@ TEST_F(CliReport, OpensInHeadlessChromium) {
   const fs::path shot = root / "browser.png";
   const std::string cmd = fmt::format("node {}/web/test/check_report.mjs {} {} 0.02 2>&1", BINFUSE_SOURCE_DIR,
                                       html_path.string(), shot.string());
-  FILE* pipe = popen(cmd.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string out;
-  char buf[4096];
-  size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) out.append(buf, n);
-  const int status = pclose(pipe);
-  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const test::CliResult browser = test::run_shell(cmd);
+  const std::string& out = browser.output;
+  const int code = browser.status;
   if (code == 77 || code == 127) GTEST_SKIP() << "no headless browser here: " << out;
   ASSERT_EQ(code, 0) << out;
   EXPECT_NE(out.find("PASSED"), std::string::npos) << out;

@@ -65,13 +65,9 @@ TEST(SimulateCli, MoreViewsThanTheDomeHasWarns) {
   binfuse::test::TempDir tmp;
   const std::string args = "simulate --out " + (tmp / "d").string() +
                            " --object Eye_bolt --bin low --parts 2 --scale 0.1 --seed 3 --views ";
-  const std::string cmd = std::string(BINFUSE_BINARY_PATH) + " " + args + "100 2>" + (tmp / "err.txt").string();
-  FILE* pipe = popen(cmd.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string out;
-  char buffer[4096];
-  for (size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
-  ASSERT_EQ(pclose(pipe), 0) << out;
+  const binfuse::test::CliResult stdout_only = binfuse::test::run_binfuse_stdout(args + "100", (tmp / "err.txt").string());
+  const std::string& out = stdout_only.output;
+  ASSERT_EQ(stdout_only.status, 0) << out;
   EXPECT_EQ(out.rfind("Scene_1: 2 parts, 42 views", 0), 0u) << out;
   EXPECT_EQ(out.find("warning"), std::string::npos) << out;
   std::ifstream err_file(tmp / "err.txt");
