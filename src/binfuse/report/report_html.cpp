@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "binfuse/fusion/method.h"
+#include "binfuse/eval/detection_benchmark.h"
 #include "binfuse/eval/table1.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
@@ -30,7 +31,7 @@ const std::vector<std::string> kMethods = [] {
   for (const auto method : fusion::all_fusion_methods()) m.push_back(fusion::to_string(method));
   return m;
 }();
-const std::vector<std::string> kInputs = {"single-view", "tsdf", "tsdf-wthr", "psdf", "gt-mesh"};
+const std::vector<std::string>& kInputs = eval::detection_inputs();  // Table 2's columns
 const std::map<std::string, std::string> kColours = {{"tsdf", "#1f77b4"},          {"tsdf-wthr", "#ff7f0e"},
                                                      {"psdf", "#2ca02c"},          {"psdf-const-pi", "#9467bd"},
                                                      {"psdf-const-tau", "#8c564b"}, {"confidence", "#2ca02c"},

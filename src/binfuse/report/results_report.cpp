@@ -8,6 +8,7 @@
 
 #include "binfuse/core/error.h"
 #include "binfuse/fusion/method.h"
+#include "binfuse/eval/detection_benchmark.h"
 #include "binfuse/eval/line_plot.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
@@ -147,7 +148,7 @@ std::string sweep_markdown(const nlohmann::json& train) {
 
 std::string table2_markdown(const nlohmann::json& t2) {
   if (!t2.is_object() || t2.empty()) return "";
-  const std::vector<std::string> inputs = {"single-view", "tsdf", "tsdf-wthr", "psdf", "gt-mesh"};
+  const std::vector<std::string>& inputs = eval::detection_inputs();  // Table 2's column order
   std::string s = "| Bin | Part | single view | TSDF | TSDF w/ W_thr | ours | GT mesh |\n|---|---|---|---|---|---|---|\n";
   for (const auto& bin : kBins) {
     if (!t2.contains(bin)) continue;
