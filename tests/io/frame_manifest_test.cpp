@@ -164,6 +164,35 @@ TEST_F(FrameManifestTest, BadManifestsAreErrorsNamingTheProblem) {
   EXPECT_THROW(read_frame_manifest(tmp_ / "data/bad.json"), Error);
 }
 
+// F11 (docs/reliability.md): two frames of one name would be chosen and reported as one view, so
+// the manifest is refused naming itself, the name and both frame indices.
+TEST_F(FrameManifestTest, TwoFramesWithOneNameAreRefusedNamingBoth) {
+  const auto problem_of = [&](const nlohmann::json& j) {
+    try {
+      read_frame_manifest(write(j, "data/dup.json"));
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where(), (tmp_ / "data/dup.json").string());
+      EXPECT_NE(e.fix().find("give each frame its own \"name\""), std::string::npos) << e.what();
+      return e.problem();
+    }
+    return std::string("accepted");
+  };
+  nlohmann::json j = base_manifest();
+  j["frames"][1]["name"] = "a";  // frames[0] is "a"
+  EXPECT_EQ(problem_of(j), "frames[0] and frames[1] have the same name 'a'");
+  // A frame without a name is named after its depth file's stem: "d1" twice.
+  j = base_manifest();
+  j["frames"][0]["name"] = "d1";
+  EXPECT_EQ(problem_of(j), "frames[0] and frames[1] have the same name 'd1' (frames[1] is named after its depth file)");
+  // The same depth file twice, both unnamed.
+  j = base_manifest();
+  j["frames"].push_back(j["frames"][1]);
+  EXPECT_EQ(problem_of(j), "frames[1] and frames[2] have the same name 'd1' (frames[2] is named after its depth file)");
+  // Distinct names stay accepted, even for one depth file.
+  j["frames"][2]["name"] = "d1-again";
+  EXPECT_EQ(problem_of(j), "accepted");
+}
+
 TEST_F(FrameManifestTest, RotationToleranceIsAParameter) {
   // A rotation scaled by 1.0002 (|R^T R - I| = 4e-4, like 7-Scenes' slightly off poses).
   std::ofstream(tmp_ / "data/p0.txt") << "1.0002 0 0 0  0 1.0002 0 0  0 0 1.0002 0  0 0 0 1";

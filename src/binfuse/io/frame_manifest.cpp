@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -162,6 +163,9 @@ FrameManifest read_frame_manifest(const fs::path& path, const ManifestReadOption
 
   require(j.contains("frames") && j["frames"].is_array() && !j["frames"].empty(),
           "manifest has no frames", where, "give \"frames\": [{\"depth\": ..., \"pose\": ...}, ...]");
+  // A frame's name is how views are chosen and reported (--views frame-000150, the per-view lines):
+  // two frames of one name would be fused or selected as one (docs/reliability.md, F11).
+  std::map<std::string, size_t> index_of_name;
   for (size_t i = 0; i < j["frames"].size(); ++i) {
     const nlohmann::json& f = j["frames"][i];
     const std::string fwhere = where + " (frames[" + std::to_string(i) + "])";
@@ -170,6 +174,13 @@ FrameManifest read_frame_manifest(const fs::path& path, const ManifestReadOption
     ManifestFrame frame;
     frame.depth_path = resolve(m.data_root, get_string(f, "depth", fwhere, std::nullopt));
     frame.name = get_string(f, "name", fwhere, frame.depth_path.stem().string());
+    if (const auto [first, inserted] = index_of_name.emplace(frame.name, i); !inserted) {
+      const std::string from_depth =
+          f.contains("name") ? std::string() : " (frames[" + std::to_string(i) + "] is named after its depth file)";
+      throw Error("frames[" + std::to_string(first->second) + "] and frames[" + std::to_string(i) +
+                      "] have the same name '" + frame.name + "'" + from_depth,
+                  where, "give each frame its own \"name\" (a frame without one is named after its depth file)");
+    }
     require(fs::is_regular_file(frame.depth_path), "depth image does not exist",
             frame.depth_path.string(),
             "check the manifest " + fwhere + " and the data root (--data-root)");

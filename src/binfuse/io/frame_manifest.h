@@ -53,8 +53,9 @@ struct ManifestReadOptions {
   std::optional<std::filesystem::path> data_root;
 };
 
-// Parses and validates the manifest; checks that every depth and pose file exists. Throws
-// binfuse::Error naming the manifest (and the key or frame) on any problem.
+// Parses and validates the manifest; checks that every depth and pose file exists and that no two
+// frames have the same name. Throws binfuse::Error naming the manifest (and the key or frame) on
+// any problem.
 FrameManifest read_frame_manifest(const std::filesystem::path& path,
                                   const ManifestReadOptions& options = {});
 
