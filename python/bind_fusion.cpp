@@ -412,8 +412,9 @@ void bind_fusion(py::module_& m) {
              t.max_weight = max_weight;
              require(std::isfinite(max_weight) && max_weight >= 0.0, "max_weight must be >= 0 (0 = no cap)",
                      "max_weight", "leave it at 0 for the plain running mean");
-             return std::make_unique<TsdfVolume>(g, integration_config(truncation_mm, depth_min_mm, depth_max_mm), t,
-                                                 min_weight);
+             const IntegrationConfig integration = integration_config(truncation_mm, depth_min_mm, depth_max_mm);
+             validate_truncation_band(truncation_mm, voxel_mm);  // what binfuse fuse refuses (F11)
+             return std::make_unique<TsdfVolume>(g, integration, t, min_weight);
            }),
            py::kw_only(), py::arg("voxel_mm") = kCli.grid.voxel_size_mm,
            py::arg("truncation_mm") = kCli.integration.truncation_mm, py::arg("block_size") = kCli.grid.block_size,
@@ -455,9 +456,10 @@ void bind_fusion(py::module_& m) {
                        double inlier_threshold, const std::string& inlier_model) {
              GridConfig g{voxel_mm, block_size};
              g.validate();
-             return std::make_unique<PsdfVolume>(g, integration_config(truncation_mm, depth_min_mm, depth_max_mm),
-                                                 variant, kappa, constant_tau_mm, sigma_threshold_mm, inlier_threshold,
-                                                 inlier_model);
+             const IntegrationConfig integration = integration_config(truncation_mm, depth_min_mm, depth_max_mm);
+             validate_truncation_band(truncation_mm, voxel_mm);  // what binfuse fuse refuses (F11)
+             return std::make_unique<PsdfVolume>(g, integration, variant, kappa, constant_tau_mm, sigma_threshold_mm,
+                                                 inlier_threshold, inlier_model);
            }),
            py::kw_only(), py::arg("voxel_mm") = kCli.grid.voxel_size_mm,
            py::arg("truncation_mm") = kCli.integration.truncation_mm, py::arg("block_size") = kCli.grid.block_size,

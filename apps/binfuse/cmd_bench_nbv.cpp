@@ -64,7 +64,7 @@ const RegisterCommand reg("bench-nbv", [](CLI::App& app) {
   sub->remove_option(sub->get_option("--views"));
   sub->remove_option(sub->get_option("--method"));
   sub->callback([a] { run(*a); });
-}, {kDepthRangeFieldFlags});
+}, {kDepthRangeFieldFlags, kTruncationBandFieldFlags});
 
 }  // namespace
 }  // namespace binfuse::cli

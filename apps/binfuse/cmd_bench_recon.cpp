@@ -76,7 +76,7 @@ const RegisterCommand reg("bench-recon", [](CLI::App& app) {
     run(*a);
   });
 }, {{"full_bins / low_bins", "--full-bins / --low-bins"}, {"views_per_scene", "--scene-views"}, {"image_scale", "--scale"},
-      kDepthRangeFieldFlags});
+      kDepthRangeFieldFlags, kTruncationBandFieldFlags});
 
 }  // namespace
 }  // namespace binfuse::cli

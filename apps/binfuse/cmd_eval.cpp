@@ -92,7 +92,7 @@ const RegisterCommand reg("eval", [](CLI::App& app) {
   add_fuse_flags(*sub, a->config);
   sub->remove_option(sub->get_option("--method"));  // --methods names them
   sub->callback([a] { run_eval(*a); });
-}, {kDepthRangeFieldFlags});
+}, {kDepthRangeFieldFlags, kTruncationBandFieldFlags});
 
 }  // namespace
 }  // namespace binfuse::cli

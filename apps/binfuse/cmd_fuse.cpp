@@ -193,7 +193,7 @@ const RegisterCommand reg("fuse", [](CLI::App& app) {
       ->delimiter(',');
   add_fuse_flags(*sub, args->config);
   sub->callback([sub, args] { run_fuse(*sub, *args); });
-}, {kDepthRangeFieldFlags});
+}, {kDepthRangeFieldFlags, kTruncationBandFieldFlags});
 
 }  // namespace
 }  // namespace binfuse::cli

@@ -75,7 +75,8 @@ const RegisterCommand reg("nbv", [](CLI::App& app) {
   add_fuse_flags(*sub, a->config);
   sub->remove_option(sub->get_option("--views"));  // the planner chooses them
   sub->callback([a] { run_nbv(*a); });
-}, {{"budget_views", "--budget"}, {"start_view", "--start"}, kDepthRangeFieldFlags});
+}, {{"budget_views", "--budget"}, {"start_view", "--start"}, kDepthRangeFieldFlags,
+    kTruncationBandFieldFlags});
 
 }  // namespace
 }  // namespace binfuse::cli

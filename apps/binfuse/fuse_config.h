@@ -25,9 +25,12 @@ void add_fuse_flags(CLI::App& sub, FuseConfig& config);
 
 // The fields of the fusion flags that errors name and flag_of_field does not map, for the tables
 // of the subcommands that take the fusion flags (RegisterCommand's field_flags): the depth range's
-// check names both fields at once (F10).
+// check names both fields at once (F10), and so does the check of a truncation thinner than one
+// voxel (fusion::validate_truncation_band, F11).
 inline const std::pair<const std::string, std::string> kDepthRangeFieldFlags{"depth_min_mm / depth_max_mm",
                                                                             "--depth-min-mm / --depth-max-mm"};
+inline const std::pair<const std::string, std::string> kTruncationBandFieldFlags{"truncation_mm / voxel_size_mm",
+                                                                                "--truncation-mm / --voxel-mm"};
 
 // The command-line flag of a library field named in an error (max_memory_mb -> --max-memory-mb);
 // the key itself when no flag maps to it.

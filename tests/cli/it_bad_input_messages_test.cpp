@@ -187,6 +187,34 @@ TEST_F(CliMessages, ConfidenceAndFusionMessagesNameTheFlag) {
   EXPECT_FALSE(fs::exists(path("m.ply")));
 }
 
+// F11: a truncation thinner than one voxel (2 mm with 20 mm voxels gave a mesh of holes) is refused
+// by every command that takes the fusion flags, naming both flags and what to give instead, before
+// any input is read (the scene, the data folder and the work folder need not exist).
+TEST_F(CliMessages, ATruncationThinnerThanAVoxelIsRefusedByEveryFusionCommand) {
+  const std::string error =
+      "--truncation-mm / --voxel-mm: the truncation 2 mm is thinner than one voxel of 20 mm (0.1 voxels): most voxels "
+      "next to the surface then get no distance and the mesh is full of holes (give a truncation of at least one voxel "
+      "(20 mm here); the paper uses 3 voxels (1.5 mm with 0.5 mm voxels), 60 mm here)";
+  const std::string bad = " --voxel-mm 20 --truncation-mm 2";
+  write_text(dir_ / "thin.json", "{\"voxel_size_mm\": 20, \"truncation_mm\": 2}");
+  for (const std::string& args :
+       {"fuse " + scene().string() + bad + " --out " + path("m.ply"),
+        "fuse " + scene().string() + " --config " + path("thin.json") + " --out " + path("m.ply"),
+        "eval " + scene().string() + " --methods tsdf,psdf" + bad,
+        "nbv " + scene().string() + bad + " --out " + path("plan.json"),
+        "bench-recon --work " + path("w") + " --phase test" + bad,
+        "bench-nbv --data " + path("no_data") + " --out-json " + path("nbv.json") + bad})
+    expect_only_the_error(run_binfuse(args), error);
+  EXPECT_FALSE(fs::exists(path("m.ply")));
+  EXPECT_FALSE(fs::exists(path("w")));
+  // One voxel is the least accepted; the default voxel (0.5 mm) with 0.3 mm is refused too.
+  expect_only_the_error(run_binfuse("fuse " + scene().string() + " --truncation-mm 0.3 --out " + path("m.ply")),
+                        "--truncation-mm / --voxel-mm: the truncation 0.3 mm is thinner than one voxel of 0.5 mm (0.6 "
+                        "voxels)");
+  const auto one_voxel = run_binfuse("fuse " + scene().string() + " --voxel-mm 4 --truncation-mm 4 --out " + path("m.ply"));
+  EXPECT_EQ(one_voxel.status, 0) << one_voxel.output;
+}
+
 // F12, F14: detect's --out and --model-cache are checked before the model or the scene is read.
 // The model does not exist, so a check after the model was read would fail with another message.
 TEST_F(CliMessages, DetectOutputPathsAreCheckedBeforeTheModelIsRead) {

@@ -153,6 +153,36 @@ TEST(MethodConfigValidation, ATruncationBandOfHundredsOfVoxelsIsRefused) {
   EXPECT_NO_THROW(c.validate());
 }
 
+// F11 (docs/reliability.md): a truncation thinner than one voxel (2 mm with 20 mm voxels gave 949
+// triangles instead of 28,321) is refused naming both fields; one voxel is the least accepted.
+TEST(MethodConfigValidation, ATruncationThinnerThanOneVoxelIsRefusedNamingBothFields) {
+  MethodConfig c;
+  c.grid.voxel_size_mm = 20.0;
+  c.integration.truncation_mm = 2.0;
+  try {
+    c.validate();
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "truncation_mm / voxel_size_mm");
+    EXPECT_EQ(e.problem(),
+              "the truncation 2 mm is thinner than one voxel of 20 mm (0.1 voxels): most voxels next to the surface "
+              "then get no distance and the mesh is full of holes");
+    EXPECT_EQ(e.fix(), "give a truncation of at least one voxel (20 mm here); the paper uses 3 voxels (1.5 mm with "
+                       "0.5 mm voxels), 60 mm here");
+  }
+  c.integration.truncation_mm = 19.9;
+  EXPECT_THROW(c.validate(), Error);
+  c.integration.truncation_mm = 20.0;  // one voxel
+  EXPECT_NO_THROW(c.validate());
+  c.grid.voxel_size_mm = 0.3;  // 3 x 0.1 / 0.3 is one voxel up to rounding
+  c.integration.truncation_mm = 3 * 0.1;
+  EXPECT_NO_THROW(c.validate());
+  // The function the Python module calls, alone.
+  EXPECT_THROW(validate_truncation_band(0.3, 0.5), Error);
+  EXPECT_NO_THROW(validate_truncation_band(1.5, 0.5));
+  EXPECT_THROW(validate_truncation_band(1.5, 0.0005), Error);  // 3000 voxels deep
+}
+
 // A list of methods (binfuse eval --methods): in the order given, empty items skipped, an unknown or
 // repeated name refused with the caller's `where`.
 TEST(FusionMethodTable, ListsKeepTheirOrderAndRefuseUnknownOrRepeatedNames) {

@@ -134,6 +134,12 @@ def test_parameters_are_checked():
     expect_error(lambda: binfuse.StereoRig(CAM, CAM, baseline_mm=-1.0), "baseline")
     expect_error(lambda: binfuse.TsdfVolume(voxel_mm=0.0), "voxel size")
     expect_error(lambda: binfuse.TsdfVolume(truncation_mm=-1.0), "truncation")
+    # F11: a truncation thinner than one voxel, refused as binfuse fuse refuses it.
+    for make in (binfuse.TsdfVolume, binfuse.PsdfVolume):
+        expect_error(lambda: make(voxel_mm=20.0, truncation_mm=2.0),
+                     "the truncation 2 mm is thinner than one voxel of 20 mm (0.1 voxels)", "60 mm here",
+                     where="truncation_mm / voxel_size_mm")
+    assert binfuse.TsdfVolume(voxel_mm=4.0, truncation_mm=4.0).truncation_mm == 4.0  # one voxel
     expect_error(lambda: binfuse.TsdfVolume(min_weight=0.5), "min_weight")
     expect_error(lambda: binfuse.PsdfVolume(variant="psdf-typo"))
     expect_error(lambda: binfuse.PsdfVolume(kappa=0.0), "kappa")

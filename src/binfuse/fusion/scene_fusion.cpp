@@ -22,6 +22,29 @@ PsdfConfig MethodConfig::psdf_config() const {
   return c;
 }
 
+void validate_truncation_band(double truncation_mm, double voxel_size_mm) {
+  const double band_voxels = truncation_mm / voxel_size_mm;
+  // Thinner than a voxel: a voxel centre next to the surface is often more than t from it, so
+  // neighbouring voxels rarely both hold a distance and the zero crossing is lost (F11). A ratio
+  // of one made as 3 x 0.1 / 0.3 is one up to rounding.
+  require(band_voxels >= 1.0 - 1e-9,
+          fmt::format("the truncation {:g} mm is thinner than one voxel of {:g} mm ({:.2g} voxels): most voxels next "
+                      "to the surface then get no distance and the mesh is full of holes",
+                      truncation_mm, voxel_size_mm, band_voxels),
+          "truncation_mm / voxel_size_mm",
+          fmt::format("give a truncation of at least one voxel ({:g} mm here); the paper uses 3 voxels (1.5 mm with "
+                      "0.5 mm voxels), {:g} mm here",
+                      voxel_size_mm, 3.0 * voxel_size_mm));
+  // A band hundreds of voxels deep (a voxel size given in metres, --voxel-mm 0.0005) makes every
+  // pixel's ray touch that many voxels: a run that never ends or exhausts memory, not a result.
+  require(band_voxels <= kMaxTruncationVoxels,
+          fmt::format("the truncation band is {:.0f} voxels deep (truncation_mm {} / voxel_size_mm {}); more than {:.0f} "
+                      "makes every depth pixel update that many voxels",
+                      band_voxels, truncation_mm, voxel_size_mm, kMaxTruncationVoxels),
+          "voxel_size_mm", "give the voxel size in millimetres with a truncation of about 3 voxels (the paper: 0.5 mm "
+                           "voxels, 1.5 mm truncation)");
+}
+
 void MethodConfig::validate() const {
   require(std::isfinite(sigma_threshold_mm) && sigma_threshold_mm > 0.0, "sigma threshold must be positive, mm",
           "sigma_threshold_mm", "use e.g. 0.5");
@@ -30,15 +53,7 @@ void MethodConfig::validate() const {
   grid.validate();
   psdf.validate();
   integration.validate();
-  // A band hundreds of voxels deep (a voxel size given in metres, --voxel-mm 0.0005) makes every
-  // pixel's ray touch that many voxels: a run that never ends or exhausts memory, not a result.
-  const double band_voxels = integration.truncation_mm / grid.voxel_size_mm;
-  require(band_voxels <= kMaxTruncationVoxels,
-          fmt::format("the truncation band is {:.0f} voxels deep (truncation_mm {} / voxel_size_mm {}); more than {:.0f} "
-                      "makes every depth pixel update that many voxels",
-                      band_voxels, integration.truncation_mm, grid.voxel_size_mm, kMaxTruncationVoxels),
-          "voxel_size_mm", "give the voxel size in millimetres with a truncation of about 3 voxels (the paper: 0.5 mm "
-                           "voxels, 1.5 mm truncation)");
+  validate_truncation_band(integration.truncation_mm, grid.voxel_size_mm);
   validate_max_incidence(integration.max_incidence_deg);
   require(std::isfinite(tsdf.max_weight) && tsdf.max_weight >= 0.0, "max weight must be >= 0 (0 = no cap)",
           "max_weight", "leave it at 0 for the plain running mean");

@@ -28,6 +28,14 @@ namespace binfuse::fusion {
 // validate() refuses a truncation band deeper than this many voxels (SPEC §6 uses 3).
 inline constexpr double kMaxTruncationVoxels = 100.0;
 
+// Refuses a truncation that is not between one voxel and kMaxTruncationVoxels voxels deep. Below
+// one voxel most voxels next to the surface lie outside [-t, t] of every ray, so the zero crossing
+// is missing between neighbours and the mesh is full of holes (F11: 2 mm with 20 mm voxels gave 949
+// triangles instead of 28,321); a band hundreds of voxels deep makes every depth pixel update that
+// many voxels. Throws binfuse::Error naming "truncation_mm / voxel_size_mm" (too thin) or
+// "voxel_size_mm" (too deep). Both values must be positive (GridConfig / IntegrationConfig::validate).
+void validate_truncation_band(double truncation_mm, double voxel_size_mm);
+
 // Everything that defines a fusion result (the flags of `binfuse fuse` but --views and --threads).
 struct MethodConfig {
   FusionMethod method = FusionMethod::Tsdf;  // names and labels: fusion/method.h
@@ -48,7 +56,8 @@ struct MethodConfig {
   // The PSDF policy's configuration: `psdf` with the method's variant and the integration's
   // truncation. Throws binfuse::Error for a TSDF method.
   PsdfConfig psdf_config() const;
-  // Throws binfuse::Error naming the field (sigma_threshold_mm, ...) for an unusable value.
+  // Throws binfuse::Error naming the field (sigma_threshold_mm, ...) for an unusable value,
+  // validate_truncation_band included.
   void validate() const;
 };
 
