@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
 #include "binfuse/core/error.h"
 #include "binfuse/sim/mesh_builder.h"
 
@@ -40,9 +45,43 @@ TEST(Parts, EveryComponentIsClosedAndCategoriesMatchTheSpec) {
   for (const char* n : {"Chrome_screw", "Gear", "Eye_bolt", "Tube_fitting"})
     EXPECT_EQ(make_part(n).category, PartCategory::high_gloss) << n;
   EXPECT_TRUE(make_part("Chrome_screw").uses_add_s());
-  EXPECT_FALSE(make_part("Eye_bolt").uses_add_s());
+  EXPECT_TRUE(make_part("Eye_bolt").uses_add_s());
+  EXPECT_FALSE(make_part("DSub_connector").uses_add_s());
   EXPECT_EQ(make_part("Chrome_screw").dominant_material_class(), MaterialClass::high_gloss);
   EXPECT_EQ(make_part("DIN_connector").materials.size(), 2u);
+}
+
+// The farthest any vertex lands from the nearest vertex of the mesh under `r` (brute force), mm.
+double farthest_moved_vertex(const Mesh& mesh, const Eigen::Matrix3d& r) {
+  double worst = 0.0;
+  for (const Eigen::Vector3f& v : mesh.vertices) {
+    const Eigen::Vector3d p = r * v.cast<double>();
+    double best = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3f& w : mesh.vertices) best = std::min(best, (p - w.cast<double>()).squaredNorm());
+    worst = std::max(worst, std::sqrt(best));
+  }
+  return worst;
+}
+
+// The symmetry metadata against the meshes themselves (SPEC §10.2: ADD-S for parts with rotational
+// symmetry): a part marked symmetric maps its vertices onto its vertices under a 1/n turn about a
+// coordinate axis; a part marked "none" moves some vertex at least a voxel (0.5 mm) away from every
+// vertex under every such turn.
+TEST(Parts, SymmetryMetadataMatchesTheMeshes) {
+  for (const std::string& name : part_names()) {
+    SCOPED_TRACE(name);
+    const PartModel part = make_part(name);
+    double closest = std::numeric_limits<double>::infinity();
+    for (int axis = 0; axis < 3; ++axis)
+      for (int n : {2, 3, 4, 6})
+        closest = std::min(closest, farthest_moved_vertex(
+                                        part.mesh, Eigen::AngleAxisd(2.0 * std::numbers::pi / n, Eigen::Vector3d::Unit(axis))
+                                                       .toRotationMatrix()));
+    if (part.uses_add_s())
+      EXPECT_LT(closest, 1e-3);
+    else
+      EXPECT_GT(closest, 0.5);
+  }
 }
 
 TEST(Parts, UnknownNameAndBadMaterialAreClearErrors) {

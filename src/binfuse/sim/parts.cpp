@@ -125,9 +125,12 @@ PartModel gear() {
   return finish(part, b);
 }
 
-// M8 eye bolt, zinc plated: threaded shank, collar and ring (High Gloss).
+// M8 eye bolt, zinc plated: threaded shank, collar and ring (High Gloss). A half turn about the
+// shank axis (z) maps the twin onto itself exactly: shank, thread and collar are revolved (the
+// thread is a revolved groove profile, not a helix) and the ring lies in a plane through the axis.
+// So its pose error is ADD-S (discrete symmetry; tests/sim/parts_test.cpp checks it on the mesh).
 PartModel eye_bolt() {
-  PartModel part = describe("Eye_bolt", Symmetry::none, PartCategory::high_gloss, 20, 5);
+  PartModel part = describe("Eye_bolt", Symmetry::discrete, PartCategory::high_gloss, 20, 5);
   part.materials = {material_preset("zinc")};
   PartBuilder b;
   std::vector<Vector2d> shank = {{0, 0}, {3.4, 0}, {4.0, 0.6}};
