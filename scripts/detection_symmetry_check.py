@@ -7,9 +7,10 @@ greedily one-to-one to the instances with visib_fract >= 0.5, as SPEC §10.2 doe
 min over g in G of ADD(H g, T) (the mean distance of the model's vertices under H g and under T),
 correct below 0.1 d. G: --symmetry none {I} (plain ADD: reproduces bench-detect's counts, the
 check of this script), c2 {I, half turn about the part's z axis}, continuous {turns about z in
-1-degree steps}. Prints matched / instances per input. Used for docs/evaluation.md (issue 13), where parts whose
-only asymmetry is below the detector's sampling (DIN_connector's pins, Eye_bolt's thread phase)
-fail ADD with hypotheses that sit on a true instance.
+1-degree steps}. Prints matched / instances per input. Used for docs/evaluation.md (issue 13): DIN_connector,
+whose only asymmetry (its pins) is below the detector's sampling, fails ADD with hypotheses that sit
+on a true instance. (Eye_bolt was studied here too; its twin is exactly two-fold symmetric and is
+now labelled so, so bench-detect counts it with ADD-S.)
 
     /usr/bin/python3 scripts/detection_symmetry_check.py out/bench-recon/detect/poses DIN_connector --symmetry continuous
 """
