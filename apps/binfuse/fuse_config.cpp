@@ -2,6 +2,8 @@
 
 #include <fstream>
 #include <functional>
+#include <limits>
+#include <type_traits>
 #include <vector>
 
 #include "binfuse/core/error.h"
@@ -18,10 +20,34 @@ struct Field {
   std::function<nlohmann::json(const FuseConfig&)> write;
 };
 
+// An integer field takes a JSON integer only: nlohmann's get<int>() would read "threads": 1.5 as 1
+// (F11) and wrap a number past the type's range. The problem, for apply_config_file to report with
+// the file and the key.
+struct NotAnInteger {
+  std::string problem;
+};
+
+template <typename T>
+T get_value(const nlohmann::json& j) {
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    if (j.is_number_float()) throw NotAnInteger{"must be an integer (it is " + j.dump() + ")"};
+    if (j.is_number_integer()) {
+      const bool fits = j.is_number_unsigned()
+                            ? j.get<uint64_t>() <= static_cast<uint64_t>(std::numeric_limits<T>::max())
+                            : j.get<int64_t>() >= static_cast<int64_t>(std::numeric_limits<T>::min()) &&
+                                  j.get<int64_t>() <= static_cast<int64_t>(std::numeric_limits<T>::max());
+      if (!fits)
+        throw NotAnInteger{"must be an integer from " + std::to_string(std::numeric_limits<T>::min()) + " to " +
+                           std::to_string(std::numeric_limits<T>::max()) + " (it is " + j.dump() + ")"};
+    }
+  }
+  return j.get<T>();  // another type: nlohmann's type_error
+}
+
 template <typename T, typename Get>
 Field field(std::string flag, std::string key, Get get) {
   return Field{std::move(flag), key,
-               [get](const nlohmann::json& j, FuseConfig& c) { get(c) = j.get<T>(); },
+               [get](const nlohmann::json& j, FuseConfig& c) { get(c) = get_value<T>(j); },
                [get](const FuseConfig& c) { return nlohmann::json(get(const_cast<FuseConfig&>(c))); }};
 }
 
@@ -126,6 +152,9 @@ void apply_config_file(const std::filesystem::path& path, const CLI::App& sub, F
     if (sub.count(it->flag) > 0) continue;  // the command line wins
     try {
       it->read(value, config);
+    } catch (const NotAnInteger& e) {
+      throw Error("key '" + key + "' " + e.problem, path.string(),
+                  "give a whole number, as " + it->flag + " takes (see binfuse fuse --help)");
     } catch (const nlohmann::json::exception&) {
       throw Error("key '" + key + "' has the wrong type", path.string(),
                   "give it the type of " + it->flag + " (see binfuse fuse --help)");

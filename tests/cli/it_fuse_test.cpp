@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "binfuse/core/analytic_scene.h"
 #include "binfuse/io/ply.h"
@@ -160,6 +162,31 @@ TEST_F(CliFuse, ConfigFileMapsOntoFlagsAndFlagsWin) {
   r = run("fuse " + scene() + " --config " + config.string() + " --out " + out.string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("unknown key 'voxel_mm'"), std::string::npos) << r.output;
+}
+
+// F11 (docs/reliability.md): an integer key given a fraction ("threads": 1.5 was read as 1) or a
+// number past the field's range is refused naming the file, the key and the value; an integer
+// still works.
+TEST_F(CliFuse, ConfigFileRefusesANonIntegerForAnIntegerKey) {
+  const auto config = dir_->path() / "int.json";
+  const auto out = dir_->path() / "int.ply";
+  const std::string grid = R"("voxel_size_mm": 2.0, "truncation_mm": 6.0, "views": "2")";
+  for (const auto& [json, error] : std::vector<std::pair<std::string, std::string>>{
+           {R"("threads": 1.5)", "key 'threads' must be an integer (it is 1.5) (give a whole number, as --threads takes"},
+           {R"("block_size": 8.0)", "key 'block_size' must be an integer (it is 8.0) (give a whole number, as "
+                                    "--block-size takes"},
+           {R"("threads": 5000000000)",
+            "key 'threads' must be an integer from -2147483648 to 2147483647 (it is 5000000000)"}}) {
+    std::ofstream(config) << "{" << grid << ", " << json << "}";
+    const Result r = run("fuse " + scene() + " --config " + config.string() + " --out " + out.string());
+    EXPECT_EQ(r.status, 2) << json << ": " << r.output;
+    EXPECT_NE(r.output.find("error: " + config.string() + ": " + error), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
+  std::ofstream(config) << "{" << grid << R"(, "threads": 1, "block_size": 8})";
+  const Result r = run("fuse " + scene() + " --config " + config.string() + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("tsdf: 2 views"), std::string::npos) << r.output;
 }
 
 TEST_F(CliFuse, BadInputGivesClearErrorsAndKeepsExistingOutput) {
