@@ -3,6 +3,7 @@
 // SIGMA_<view>.png (colour-mapped: turbo from 0 to --png-max-mm, black = no estimate), and
 // uncertainty_report.json with the counts of each view.
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <filesystem>
 #include <iostream>
@@ -32,7 +33,7 @@ struct UncertaintyArgs {
 void run(UncertaintyArgs& a) {
   a.config.form = geometry::sigma_form_from_string(a.form, "--form");
   a.config.direction = geometry::sigma_direction_from_string(a.direction, "--direction");
-  a.config.validate("binfuse uncertainty");
+  a.config.validate("GeometricUncertaintyConfig");  // the image size is checked by scene_uncertainty
   require(a.png_max_mm > 0.0, "the colour scale's top must be positive", "--png-max-mm", "use e.g. 1.0");
   const io::RobiScene scene = io::read_robi_scene(a.scene, a.robi);
   const std::vector<size_t> selected = io::select_views(a.views, scene, "--views " + a.views);
@@ -51,6 +52,13 @@ void run(UncertaintyArgs& a) {
                                  ? fmt::format(", {} negative clamped", v.stats.negative_clamped)
                                  : std::string(),
                              v.name);
+    // A neighbour count that most points cannot reach (F11): a few sigma-less points are normal at
+    // holes and borders; half of them or more is the count, not the scene.
+    if (v.stats.too_few_neighbours > 0 && 2 * v.stats.too_few_neighbours >= v.stats.points)
+      spdlog::warn("{}: --neighbours {}: only {} of {} points got a sigma; {} had fewer than {} valid points within the "
+                   "largest window (use fewer --neighbours (the default is 24) or a larger --max-window-radius-px)",
+                   v.name, a.config.neighbours, v.stats.estimated, v.stats.points, v.stats.too_few_neighbours,
+                   a.config.neighbours);
   };
   nlohmann::json report = geometry::to_json(geometry::scene_uncertainty(scene, selected, a.config, write_view), a.config);
   report["png_max_mm"] = a.png_max_mm;
@@ -81,7 +89,9 @@ const RegisterCommand reg("uncertainty", [](CLI::App& app) {
   sub->add_option("--camera-dir", a->robi.camera_dir, "camera folder when <root>/cam has none");
   sub->add_option("--threads", a->threads, "worker threads (0 = all)")->capture_default_str();
   sub->callback([a] { run(*a); });
-});
+}, {{"GeometricUncertaintyConfig.neighbours", "--neighbours"},
+    {"GeometricUncertaintyConfig.sigma_min_mm", "--sigma-min-mm"},
+    {"GeometricUncertaintyConfig.initial_radius_px / max_radius_px", "--max-window-radius-px"}});
 
 }  // namespace
 }  // namespace binfuse::cli

@@ -74,7 +74,8 @@ TEST_F(UncertaintyCli, BadInputExitsWithTwoAndSaysWhy) {
   const std::string base = "uncertainty " + scene().string() + " --out " + out();
   Result r = run(base + " --neighbours 6");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("neighbours"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("error: --neighbours: N = 6 neighbours cannot support the quadric"), std::string::npos)
+      << r.output;
   r = run(base + " --form median");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("--form"), std::string::npos) << r.output;
@@ -83,13 +84,55 @@ TEST_F(UncertaintyCli, BadInputExitsWithTwoAndSaysWhy) {
   EXPECT_NE(r.output.find("--direction"), std::string::npos) << r.output;
   r = run(base + " --sigma-min-mm 0");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("sigma_min_mm"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("error: --sigma-min-mm: sigma_min_mm must be a positive number"), std::string::npos)
+      << r.output;
+  r = run(base + " --max-window-radius-px 0");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("error: --max-window-radius-px: window radii must satisfy"), std::string::npos) << r.output;
   r = run(base + " --view view_7");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("view_7"), std::string::npos) << r.output;
   r = run("uncertainty " + (dir_ / "nothing").string() + " --out " + out());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("error:"), std::string::npos) << r.output;
+}
+
+// F11 (docs/reliability.md): --neighbours 100000 gave "sigma for 0 of 20480 points" and exit 0.
+// A count no point can reach is refused naming --neighbours (beyond the largest window, before the
+// scene is read; beyond the image, before any view is computed); one most points cannot reach
+// warns on stderr with the count of points that got a sigma.
+TEST_F(UncertaintyCli, ANeighbourCountNoPointCanReachIsRefusedAndOneFewReachWarns) {
+  const std::string base = "uncertainty " + scene().string() + " --view view_0 --out " + out();
+  Result r = run(base + " --neighbours 100000");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_EQ(r.output, "error: --neighbours: N = 100000 neighbours cannot be found: the largest kNN window (65 x 65 "
+                      "pixels, radius 32 px) holds at most 4225 points, so no point would get a sigma (use at most 4225 "
+                      "neighbours (the default is 24), or a larger window radius (at most 256 px))\n");
+  EXPECT_FALSE(std::filesystem::exists(out()));
+  r = run(base + " --neighbours 30000 --max-window-radius-px 256");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_EQ(r.output, "error: --neighbours: N = 30000 neighbours cannot be found in a 160x128 depth image: within the "
+                      "largest kNN window (513 x 513 pixels) a point has at most 20480 pixels, so no point would get a "
+                      "sigma (use at most 20480 neighbours (the default is 24))\n");
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "out/SIGMA_view_0.tiff"));
+  // The whole 49 x 49 window: only the 112 x 80 points at least 24 px from the border have it.
+  const std::string err = (dir_ / "stderr.txt").string();
+  r = binfuse::test::run_binfuse_stdout(base + " --neighbours 2401 --max-window-radius-px 24", err);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("view_0: sigma for 8960 of 20480 points"), std::string::npos) << r.output;
+  std::ifstream in(err);
+  const std::string warning((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(warning.find("view_0: --neighbours 2401: only 8960 of 20480 points got a sigma; 11520 had fewer than 2401 "
+                         "valid points within the largest window (use fewer --neighbours (the default is 24) or a larger "
+                         "--max-window-radius-px)"),
+            std::string::npos)
+      << warning;
+  // The default count: no warning.
+  r = binfuse::test::run_binfuse_stdout(base, err);
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream again(err);
+  const std::string none((std::istreambuf_iterator<char>(again)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(none.find("--neighbours"), std::string::npos) << none;
 }
 
 }  // namespace

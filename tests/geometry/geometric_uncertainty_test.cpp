@@ -238,6 +238,44 @@ TEST(GeometricUncertainty, BadInputNeverGivesNaN) {
   EXPECT_EQ(sigma_form_from_string("paper", "--form"), SigmaForm::paper);
 }
 
+// F11 (docs/reliability.md): N above the pixels of the largest window (or of the image within it)
+// would give no point a sigma; refused naming `where`.neighbours, the count and the most allowed.
+TEST(GeometricUncertainty, MoreNeighboursThanTheWindowHoldsAreRefused) {
+  GeometricUncertaintyConfig c;
+  EXPECT_EQ(c.max_supported_neighbours(160, 128), 65u * 65u);  // the default 65 x 65 window
+  EXPECT_EQ(c.max_supported_neighbours(40, 128), 40u * 65u);   // narrower than the window
+  c.neighbours = 100000;
+  try {
+    c.validate("cfg");
+    FAIL() << "N = 100000 was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "cfg.neighbours");
+    EXPECT_EQ(e.problem(), "N = 100000 neighbours cannot be found: the largest kNN window (65 x 65 pixels, radius 32 px) "
+                           "holds at most 4225 points, so no point would get a sigma");
+    EXPECT_EQ(e.fix(), "use at most 4225 neighbours (the default is 24), or a larger window radius (at most 256 px)");
+  }
+  c.neighbours = 4225;  // the whole window
+  EXPECT_NO_THROW(c.validate("cfg"));
+  EXPECT_NO_THROW(c.validate_for_image(160, 128, "cfg"));
+  try {
+    c.validate_for_image(40, 30, "cfg");  // 40 x 30 pixels in all
+    FAIL() << "N = 4225 was accepted for a 40x30 image";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "cfg.neighbours");
+    EXPECT_EQ(e.problem(), "N = 4225 neighbours cannot be found in a 40x30 depth image: within the largest kNN window "
+                           "(65 x 65 pixels) a point has at most 1200 pixels, so no point would get a sigma");
+    EXPECT_EQ(e.fix(), "use at most 1200 neighbours (the default is 24)");
+  }
+  c.neighbours = 1200;
+  EXPECT_NO_THROW(c.validate_for_image(40, 30, "cfg"));
+  c.neighbours = 24;
+  c.initial_window_radius_px = 1;
+  c.max_window_radius_px = 1;  // 3 x 3 = 9 pixels for the default 24 neighbours
+  EXPECT_THROW(c.validate("cfg"), Error);
+  c.max_window_radius_px = 2;  // 25 pixels
+  EXPECT_NO_THROW(c.validate("cfg"));
+}
+
 TEST(GeometricUncertainty, SameResultForAnyThreadCountAndBothSearches) {
   const Camera cam = test::ensenso_left_camera(0.125);
   const test::RenderedScene scene = test::render_analytic_scene(cam);

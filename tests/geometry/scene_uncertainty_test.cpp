@@ -88,6 +88,20 @@ TEST(SceneUncertainty, ErrorsNameTheField) {
     EXPECT_EQ(e.where(), "GeometricUncertaintyConfig.neighbours");
   }
   EXPECT_TRUE(scene_uncertainty(scene, {}, {}).views.empty());
+  // More neighbours than a 160 x 128 view can give a point (F11): refused before any view is
+  // computed (the callback never runs), though the 513 x 513 window would hold them.
+  bad = {};
+  bad.max_window_radius_px = 256;
+  bad.neighbours = 30000;
+  bool called = false;
+  try {
+    scene_uncertainty(scene, {0}, bad, [&](const ViewUncertainty&, const GeometricUncertaintyResult&) { called = true; });
+    FAIL() << "N = 30000 was accepted for 160 x 128 images";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "GeometricUncertaintyConfig.neighbours");
+    EXPECT_NE(e.problem().find("in a 160x128 depth image"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(called);
 }
 
 }  // namespace

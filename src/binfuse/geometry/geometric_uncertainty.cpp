@@ -1,5 +1,6 @@
 #include "binfuse/geometry/geometric_uncertainty.h"
 
+#include <fmt/format.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -40,6 +41,33 @@ void GeometricUncertaintyConfig::validate(const std::string& where) const {
   require(std::isfinite(max_incidence_deg) && max_incidence_deg >= 0.0 && max_incidence_deg <= 89.0,
           "max_incidence_deg must be in [0, 89]", where + ".max_incidence_deg", "use e.g. 80");
   WindowKnnConfig{neighbours, initial_window_radius_px, max_window_radius_px}.validate(where);
+  // More neighbours than the largest window holds: every point would be "too few neighbours" and
+  // the maps all 0 (F11: N = 100000 gave sigma for 0 of 20480 points, without a word).
+  const int side = 2 * max_window_radius_px + 1;
+  const size_t window = max_supported_neighbours(side, side);
+  require(static_cast<size_t>(neighbours) <= window,
+          fmt::format("N = {} neighbours cannot be found: the largest kNN window ({} x {} pixels, radius {} px) holds "
+                      "at most {} points, so no point would get a sigma",
+                      neighbours, side, side, max_window_radius_px, window),
+          where + ".neighbours",
+          fmt::format("use at most {} neighbours (the default is 24), or a larger window radius (at most 256 px)",
+                      window));
+}
+
+size_t GeometricUncertaintyConfig::max_supported_neighbours(int width, int height) const {
+  const int side = 2 * max_window_radius_px + 1;
+  return static_cast<size_t>(std::max(0, std::min(side, width))) * static_cast<size_t>(std::max(0, std::min(side, height)));
+}
+
+void GeometricUncertaintyConfig::validate_for_image(int width, int height, const std::string& where) const {
+  validate(where);
+  const size_t most = max_supported_neighbours(width, height);
+  const int side = 2 * max_window_radius_px + 1;
+  require(static_cast<size_t>(neighbours) <= most,
+          fmt::format("N = {} neighbours cannot be found in a {}x{} depth image: within the largest kNN window ({} x {} "
+                      "pixels) a point has at most {} pixels, so no point would get a sigma",
+                      neighbours, width, height, side, side, most),
+          where + ".neighbours", fmt::format("use at most {} neighbours (the default is 24)", most));
 }
 
 namespace {

@@ -60,9 +60,16 @@ struct GeometricUncertaintyConfig {
   double max_incidence_deg = 80.0;
   int initial_window_radius_px = 3;       // organised kNN: first window 7 x 7 (knn.h)
   int max_window_radius_px = 32;          // organised kNN: largest window 65 x 65
-  // Throws binfuse::Error naming `where`.<field> for N < 7, sigma_min_mm <= 0, bad radii or
-  // max_incidence_deg outside [0, 89].
+  // Throws binfuse::Error naming `where`.<field> for N < 7, sigma_min_mm <= 0, bad radii,
+  // max_incidence_deg outside [0, 89], or N above the largest window's (2 max_window_radius_px
+  // + 1)^2 pixels (no point could get a sigma).
   void validate(const std::string& where) const;
+  // The most neighbours a point of a width x height depth image can have: the pixels of the
+  // largest window that fit in the image. Needs valid radii (validate).
+  size_t max_supported_neighbours(int width, int height) const;
+  // validate, and N at most max_supported_neighbours(width, height), else binfuse::Error naming
+  // `where`.neighbours and the image size (no point of such an image could get a sigma).
+  void validate_for_image(int width, int height, const std::string& where) const;
 };
 
 struct GeometricUncertaintyStats {

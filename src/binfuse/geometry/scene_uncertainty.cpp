@@ -7,7 +7,8 @@ namespace binfuse::geometry {
 
 SceneUncertainty scene_uncertainty(const io::RobiScene& scene, const std::vector<size_t>& views,
                                    const GeometricUncertaintyConfig& config, const ViewUncertaintyCallback& on_view) {
-  config.validate("GeometricUncertaintyConfig");
+  // N beyond what the scene's images can give a point is refused before any view is computed.
+  config.validate_for_image(scene.rig.left.width, scene.rig.left.height, "GeometricUncertaintyConfig");
   for (const size_t v : views)
     require(v < scene.views.size(),
             "view index " + std::to_string(v) + " is out of range (the scene has " + std::to_string(scene.views.size()) +

@@ -32,8 +32,9 @@ struct SceneUncertainty {
 using ViewUncertaintyCallback = std::function<void(const ViewUncertainty&, const GeometricUncertaintyResult&)>;
 
 // views: indices into scene.views (io::select_views), in the order to compute. Throws
-// binfuse::Error naming "GeometricUncertaintyConfig.<field>" for a bad config, "views" for an index
-// the scene lacks, and as scene.load_depth for a view's depth file.
+// binfuse::Error naming "GeometricUncertaintyConfig.<field>" for a bad config (neighbours also for
+// more than the scene's image size can give a point, validate_for_image), "views" for an index the
+// scene lacks, and as scene.load_depth for a view's depth file.
 SceneUncertainty scene_uncertainty(const io::RobiScene& scene, const std::vector<size_t>& views,
                                    const GeometricUncertaintyConfig& config, const ViewUncertaintyCallback& on_view = {});
 
