@@ -215,6 +215,16 @@ TEST_F(CliMessages, ATruncationThinnerThanAVoxelIsRefusedByEveryFusionCommand) {
   EXPECT_EQ(one_voxel.status, 0) << one_voxel.output;
 }
 
+// F11: analytic-scene --outlier-range-mm -20 was accepted; refused naming the flag, before the
+// scene folder is made.
+TEST_F(CliMessages, ANegativeOutlierRangeIsRefused) {
+  for (const std::string range : {"-20", "nan"})
+    expect_only_the_error(run_binfuse("analytic-scene --out " + path("analytic") + " --outlier-range-mm " + range),
+                          "--outlier-range-mm: the outlier range must be a number of mm >= 0 (it is " + range +
+                              ") (outliers lie uniformly within +- this of the true depth; use e.g. 20)");
+  EXPECT_FALSE(fs::exists(path("analytic")));
+}
+
 // F12, F14: detect's --out and --model-cache are checked before the model or the scene is read.
 // The model does not exist, so a check after the model was read would fail with another message.
 TEST_F(CliMessages, DetectOutputPathsAreCheckedBeforeTheModelIsRead) {

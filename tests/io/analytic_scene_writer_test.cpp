@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "binfuse/core/analytic_scene.h"
 #include "binfuse/core/error.h"
@@ -80,6 +81,22 @@ TEST(AnalyticSceneWriter, ConfigErrorsNameTheField) {
   c = {};
   c.distance_mm = 100.0;
   EXPECT_EQ(where(c), "distance_mm");
+  // F11 (docs/reliability.md): a negative range was accepted (and acted as its absolute value).
+  for (const double range : {-20.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    c = {};
+    c.outlier_range_mm = range;
+    EXPECT_EQ(where(c), "outlier_range_mm") << range;
+  }
+  c = {};
+  c.outlier_range_mm = -20.0;
+  try {
+    c.validate();
+    ADD_FAILURE() << "-20 mm was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.problem(), "the outlier range must be a number of mm >= 0 (it is -20)");
+  }
+  c.outlier_range_mm = 0.0;  // outliers at the true depth: useless, not wrong
+  EXPECT_EQ(where(c), "accepted");
 }
 
 TEST(AnalyticSceneWriter, WrittenSceneHoldsTheExactAndTheRawDepth) {

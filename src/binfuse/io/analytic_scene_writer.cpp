@@ -1,5 +1,7 @@
 #include "binfuse/io/analytic_scene_writer.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <map>
 #include <random>
@@ -16,6 +18,10 @@ void AnalyticSceneConfig::validate() const {
   require(std::isfinite(noise_mm) && noise_mm >= 0.0, "noise must be >= 0 mm", "noise_mm", "use e.g. 0.15");
   require(outlier_fraction >= 0.0 && outlier_fraction <= 1.0, "outlier fraction must be in [0, 1]", "outlier_fraction",
           "use e.g. 0.01");
+  // A negative range was taken as its absolute value, silently (F11).
+  require(std::isfinite(outlier_range_mm) && outlier_range_mm >= 0.0,
+          "the outlier range must be a number of mm >= 0 (it is " + fmt::format("{}", outlier_range_mm) + ")",
+          "outlier_range_mm", "outliers lie uniformly within +- this of the true depth; use e.g. 20");
   require(distance_mm > 100.0, "camera distance must exceed 100 mm", "distance_mm", "the Ensenso works at 400-520");
 }
 

@@ -22,7 +22,8 @@ struct AnalyticSceneConfig {
   unsigned long long seed = 1;
   bool overwrite = false;          // replace an existing scene
 
-  // Throws binfuse::Error naming the field (views, scale, noise_mm, outlier_fraction, distance_mm).
+  // Throws binfuse::Error naming the field (views, scale, noise_mm, outlier_fraction,
+  // outlier_range_mm, distance_mm).
   void validate() const;
 };
 
