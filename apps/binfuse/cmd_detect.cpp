@@ -5,6 +5,7 @@
 // with ground truth (--truth, or the scene folder's own GT_world2obj.json) each hypothesis is
 // labelled correct or not under SPEC §10.2 and the true poses are written beside them.
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <filesystem>
 #include <iostream>
@@ -40,6 +41,17 @@ void run_detect(DetectArgs& a) {
   // folder; a missing one, or a folder in its place, is checked as an output.
   if (!a.model_cache.empty() && !std::filesystem::is_regular_file(a.model_cache))
     io::check_output_file(a.model_cache, "--model-cache");
+  // The ROBI-only flags with a PLY scene are not used: said on stderr, as fuse says of the PSDF's
+  // flags with a TSDF method (docs/reliability.md, F11).
+  if (std::filesystem::is_regular_file(a.scene)) {
+    if (!a.view.empty())
+      spdlog::warn("--view {} is ignored: the scene {} is a PLY cloud or mesh (--view picks a view of a ROBI scene folder)",
+                   a.view, a.scene);
+    if (a.gt_depth)
+      spdlog::warn("--gt-depth is ignored: the scene {} is a PLY cloud or mesh (--gt-depth reads a ROBI view's "
+                   "GT_Depth_Raw)",
+                   a.scene);
+  }
   ThreadLimit threads(a.threads);
   eval::DetectionRequest r;
   r.model = a.model;

@@ -194,6 +194,32 @@ TEST_F(CliDetect, TruthLabelsTheHypotheses) {
   EXPECT_NEAR(jw["correct_below_mm"].get<double>(), 0.1 * d, 1e-6 * d);
 }
 
+// F11 (docs/reliability.md): --view and --gt-depth pick and read a ROBI view; with a PLY scene they
+// are not used, and each says so on stderr. The result is that of the run without them.
+TEST_F(CliDetect, RobiViewFlagsWithAPlySceneWarnThatTheyAreIgnored) {
+  const std::string args = "detect --model " + p("part.ply") + " --scene " + p("scene.ply") +
+                           " --viewpoint 0,0,500 --top 3 --model-cache " + p("part_ignored.ppf");
+  const std::string err = p("ignored.stderr");
+  const auto r = test::run_binfuse_stdout(args + " --view 3 --gt-depth --out " + p("ignored.json"), err);
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(err);
+  const std::string warnings((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(warnings.find("--view 3 is ignored: the scene " + p("scene.ply") +
+                          " is a PLY cloud or mesh (--view picks a view of a ROBI scene folder)"),
+            std::string::npos)
+      << warnings;
+  EXPECT_NE(warnings.find("--gt-depth is ignored: the scene " + p("scene.ply") +
+                          " is a PLY cloud or mesh (--gt-depth reads a ROBI view's GT_Depth_Raw)"),
+            std::string::npos)
+      << warnings;
+  const auto plain = test::run_binfuse_stdout(args + " --out " + p("plain.json"), err);
+  ASSERT_EQ(plain.status, 0) << plain.output;
+  std::ifstream again(err);
+  const std::string none((std::istreambuf_iterator<char>(again)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(none.find("is ignored"), std::string::npos) << none;
+  EXPECT_EQ(io::read_json_file(p("ignored.json"))["hypotheses"], io::read_json_file(p("plain.json"))["hypotheses"]);
+}
+
 TEST_F(CliDetect, TruthWithoutGroundTruthIsAnError) {
   const std::string args = "--model " + p("part.ply") + " --scene " + p("scene.ply") + " --out " + p("nt.json");
   expect_detect_error(args + " --truth " + p(""), "not a ROBI scene folder");
