@@ -1,14 +1,17 @@
 // binfuse bench-nbv: the proof of next-best-view planning (issue 15 item 3, docs/nbv.md): curves of
 // completeness, mean distance and outliers against the number of fused views for next-best-view,
 // the dome's order, random orders, the farthest-viewpoint heuristic and the truth oracle, per scene
-// (kept in the work folder, so a killed run resumes) and pooled per bin type into one JSON.
+// (kept in the work folder, so a killed run resumes) and pooled per bin type into one JSON, with the
+// PPF detection rate of every checkpoint's mesh by bench-detect's protocol (--no-detection: off).
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <iostream>
 
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/eval/nbv_benchmark.h"
+#include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/number_list.h"
 #include "binfuse/report/results_report.h"
@@ -20,6 +23,8 @@ namespace {
 
 struct BenchNbvArgs {
   std::string data, scenes = "all", work = "out/bench-nbv", out_json, checkpoints, results;
+  std::string cache_dir = "out/bench-detect/models";  // bench-detect's default: the same trained models
+  bool no_detection = false;
   FuseConfig config;
   eval::NbvBenchmarkConfig bench;
 };
@@ -31,9 +36,21 @@ void run(BenchNbvArgs& a) {
   a.bench.fusion = a.config;
   if (!a.checkpoints.empty())
     a.bench.checkpoints = io::parse_counts(a.checkpoints, false, "--checkpoints", "give increasing counts such as 1,2,4,8,12");
+  a.bench.detection = !a.no_detection;
+  a.bench.detector.model_cache_dir = a.cache_dir;
+  a.bench.validate();
+  // As bench-detect: an existing cache folder may be read-only (written only when a model is
+  // missing or stale); a missing one, or a file in its place, is checked as an output.
+  if (a.bench.detection && !a.cache_dir.empty() && !std::filesystem::is_directory(a.cache_dir))
+    io::check_output_folder(a.cache_dir, "--cache-dir");
   const auto runs = eval::run_nbv_benchmark(a.data, a.scenes, a.work, a.bench, [](const eval::NbvSceneRun& r) {
     if (r.reused) std::cout << r.id << ": reused " << r.file.string() << "\n";
-    else std::cout << fmt::format("{}: {} views, {:.0f} s -> {}\n", r.id, r.curves.views, r.curves.seconds, r.file.string())
+    else std::cout << fmt::format("{}: {} views, {:.0f} s{} -> {}\n", r.id, r.curves.views, r.curves.seconds,
+                                  r.curves.all_views.detection
+                                      ? fmt::format(", all views detect {}/{}", r.curves.all_views.detection->matched,
+                                                    r.curves.all_views.detection->instances)
+                                      : "",
+                                  r.file.string())
                    << std::flush;
   });
   std::vector<eval::SceneNbvCurves> done;
@@ -60,6 +77,10 @@ const RegisterCommand reg("bench-nbv", [](CLI::App& app) {
   sub->add_option("--oracle-tolerance-mm", a->bench.oracle_tolerance_mm, "oracle: a sample is measured within this")
       ->capture_default_str();
   sub->add_option("--ray-stride-px", a->bench.utility.ray_stride_px, "nbv: candidate rays every Nth pixel")->capture_default_str();
+  sub->add_flag("--no-detection", a->no_detection,
+                "skip the PPF detection rate of each checkpoint's mesh (detection_pct null; quicker)");
+  sub->add_option("--cache-dir", a->cache_dir, "trained detection models, <part>.ppf (bench-detect's)")
+      ->capture_default_str();
   add_fuse_flags(*sub, a->config);
   sub->remove_option(sub->get_option("--views"));
   sub->remove_option(sub->get_option("--method"));

@@ -1,7 +1,8 @@
 // Integration: binfuse train-match-model and binfuse nbv on a small simulated scene: the model file
 // is the library's (eval::train_match_model), the plan is the library's (nbv::plan_robi_scene), its
 // steps hold distinct views starting at the start view, and bad input is refused with the flag named
-// and nothing written.
+// and nothing written. binfuse bench-nbv: its dome curve at 3 views is `binfuse fuse --views 0-2`,
+// evaluated by `binfuse eval --mesh` and detected by `binfuse bench-detect --inputs psdf`.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -109,9 +110,10 @@ TEST_F(CliNbv, PlansDistinctViewsFromTheStartViewAsTheLibraryDoes) {
 
 TEST_F(CliNbv, BenchNbvCurvesStartAtTheTopViewAndTheDomeCurveIsTheFusionOfItsFirstViews) {
   const auto out = dir_->path() / "bench_nbv.json";
+  const std::string cache = " --cache-dir " + (dir_->path() / "models").string();
   const auto r = test::run_binfuse("bench-nbv --data " + (dir_->path() / "sim").string() + " --work " +
                                    (dir_->path() / "bench_nbv_work").string() + " --out-json " + out.string() +
-                                   " --checkpoints 1,3 --voxel-mm 1.5 --truncation-mm 4.5 --ray-stride-px 4");
+                                   " --checkpoints 1,3 --voxel-mm 1.5 --truncation-mm 4.5 --ray-stride-px 4" + cache);
   ASSERT_EQ(r.status, 0) << r.output;
   const nlohmann::json j = io::read_json_file(out);
   const auto& row = j["scenes"][0];
@@ -122,6 +124,7 @@ TEST_F(CliNbv, BenchNbvCurvesStartAtTheTopViewAndTheDomeCurveIsTheFusionOfItsFir
     // One view fused: every order has the same mesh.
     EXPECT_DOUBLE_EQ(c["points"][0]["completeness_pct"].get<double>(),
                      row["curves"][0]["points"][0]["completeness_pct"].get<double>());
+    EXPECT_EQ(c["points"][0]["detection_matched"], row["curves"][0]["points"][0]["detection_matched"]) << c["strategy"];
   }
   // The dome curve at 3 views is `binfuse fuse --views 0-2` evaluated against all views' truth.
   const auto mesh = dir_->path() / "dome3.ply";
@@ -134,11 +137,38 @@ TEST_F(CliNbv, BenchNbvCurvesStartAtTheTopViewAndTheDomeCurveIsTheFusionOfItsFir
   ASSERT_EQ(dome["strategy"], "dome");
   EXPECT_NEAR(dome["points"][1]["completeness_pct"].get<double>(), e["methods"].begin().value()["completeness_pct"].get<double>(), 1e-9);
   EXPECT_NEAR(dome["points"][1]["mean_distance_mm"].get<double>(), e["methods"].begin().value()["mean_distance_mm"].get<double>(), 1e-9);
-  // A second run reuses the per-scene file.
+  // Its detection is `binfuse bench-detect --inputs psdf` on that mesh with the same settings and
+  // models: the same instances found among the same k.
+  const auto fused = dir_->path() / "fused" / "Gear" / "Scene_1";
+  std::filesystem::create_directories(fused);
+  std::filesystem::copy_file(mesh, fused / "psdf.ply");
+  const auto dj = dir_->path() / "detect3.json";
+  const auto d = test::run_binfuse("bench-detect --data " + (dir_->path() / "sim").string() + " --fused " +
+                                   (dir_->path() / "fused").string() + " --inputs psdf --out-json " + dj.string() + cache);
+  ASSERT_EQ(d.status, 0) << d.output;
+  const nlohmann::json det = io::read_json_file(dj)["scenes"][0];
+  ASSERT_TRUE(dome["points"][1].contains("detection_matched")) << dome["points"][1];
+  EXPECT_EQ(dome["points"][1]["detection_matched"].get<int>(), det["psdf"]["matched_0.5"].get<int>());
+  EXPECT_EQ(dome["points"][1]["detection_instances"].get<int>(), det["k_0.5"].get<int>());
+  // k by hand: the instances with visib_fract >= 0.5 in the top-centre view.
+  const nlohmann::json vis = io::read_json_file(scene() / "Sim" / "visibility.json");
+  const std::string top = io::read_json_file(scene() / "Sim" / "scene.json")["top_centre_view"].get<std::string>();
+  int k = 0;
+  for (const auto& [name, o] : vis[top].items()) k += o["visib_fract"].get<double>() >= 0.5 ? 1 : 0;
+  EXPECT_GT(k, 0);
+  EXPECT_EQ(dome["points"][1]["detection_instances"].get<int>(), k);
+  EXPECT_DOUBLE_EQ(dome["points"][1]["detection_pct"].get<double>(),
+                   100.0 * dome["points"][1]["detection_matched"].get<double>() / k);
+  // The pooled dome point of this one scene is its rate.
+  EXPECT_DOUBLE_EQ(j["curves"]["dome"]["total"][1]["detection_pct"].get<double>(),
+                   dome["points"][1]["detection_pct"].get<double>());
+  // A second run reuses the per-scene file as it is (with its detection, even with --no-detection).
   const auto again = test::run_binfuse("bench-nbv --data " + (dir_->path() / "sim").string() + " --work " +
                                        (dir_->path() / "bench_nbv_work").string() + " --out-json " + out.string() +
-                                       " --checkpoints 1,3 --voxel-mm 1.5 --truncation-mm 4.5");
+                                       " --checkpoints 1,3 --voxel-mm 1.5 --truncation-mm 4.5 --no-detection");
   EXPECT_NE(again.output.find("reused"), std::string::npos) << again.output;
+  EXPECT_EQ(io::read_json_file(out)["curves"]["dome"]["total"][1]["detection_pct"],
+            j["curves"]["dome"]["total"][1]["detection_pct"]);
 }
 
 TEST_F(CliNbv, BadInputIsRefusedWithTheFlagNamedAndNothingWritten) {

@@ -235,9 +235,12 @@ TEST(CliReportBadInput, MissingPartsAndNonsense) {
       "table1": {"total": {"all": {"psdf": {"mean_distance_mm": 0.4321, "scenes": 3}}}}})"), 1);
   // bench-nbv's section, merged as its --results does.
   report::merge_results_section(docs / "results.json", "nbv", nlohmann::json::parse(R"({
-      "curves": {"nbv": {"total": [{"views": 1, "completeness_pct": 40.5, "mean_distance_mm": 0.2, "outlier_pct": 0.1},
-                                   {"views": 4, "completeness_pct": 77.25, "mean_distance_mm": 0.21, "outlier_pct": 0.2}]},
-                 "random": {"total": [{"views": 1, "completeness_pct": 30.0}, {"views": 4, "completeness_pct": 60.0}]}},
+      "curves": {"nbv": {"total": [{"views": 1, "completeness_pct": 40.5, "mean_distance_mm": 0.2, "outlier_pct": 0.1,
+                                    "detection_pct": 31.25},
+                                   {"views": 4, "completeness_pct": 77.25, "mean_distance_mm": 0.21, "outlier_pct": 0.2,
+                                    "detection_pct": 62.5}]},
+                 "random": {"total": [{"views": 1, "completeness_pct": 30.0}, {"views": 4, "completeness_pct": 60.0}]},
+                 "dome": {"full": [{"views": 1, "completeness_pct": 20.0, "detection_pct": null}]}},
       "all_views": {"total": {"completeness_pct": 95.5, "mean_distance_mm": 0.19, "outlier_pct": 1.0}}})"));
   io::write_json_file(docs / "bench" / "bench_x.json", nlohmann::json::parse(R"({"context": {"date": "2026-12-15",
       "num_cpus": 2}, "benchmarks": [{"name": "BM_Thing/7", "run_type": "iteration", "real_time": 12.5,
@@ -253,6 +256,10 @@ TEST(CliReportBadInput, MissingPartsAndNonsense) {
   EXPECT_NE(dh.find("next-best-view"), std::string::npos);
   EXPECT_NE(dh.find("random (mean of seeds)"), std::string::npos);
   EXPECT_EQ(dh.find("completeness (%), low bins"), std::string::npos);  // no low-bin curves given
+  // Detection where the curves have its numbers (all bins), not where they are null (full bins).
+  EXPECT_NE(dh.find("detection rate (%), all bins"), std::string::npos);
+  EXPECT_NE(dh.find("completeness (%), full bins"), std::string::npos);
+  EXPECT_EQ(dh.find("detection rate (%), full bins"), std::string::npos);
   EXPECT_EQ(io::read_json_file(docs / "results.json")["recon_commit"], "abc1234");  // kept by the merge
   EXPECT_NE(dh.find("<td>BM_Thing/7</td><td>12.500</td><td>11.000</td><td>ms</td><td>4</td>"), std::string::npos);
   // Nonsense: no such folder, not .html, too few triangles, a missing viewer script. None of them

@@ -1,8 +1,12 @@
-// The view orders of bench-nbv against hand-worked examples, its per-scene JSON round trip, and the
-// resume of a run from the per-scene files of its work folder.
+// The view orders of bench-nbv against hand-worked examples, its per-scene JSON round trip (with the
+// detection counts, and a file written before detection was measured), the pooling of detection
+// counts per bin by hand, and the resume of a run from the per-scene files of its work folder.
 #include "binfuse/eval/nbv_benchmark.h"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
 
 #include "binfuse/core/error.h"
 #include "binfuse/io/json_util.h"
@@ -63,6 +67,122 @@ TEST(NbvBenchmark, PerSceneJsonRoundTripsAndPoolsPerBin) {
   EXPECT_THROW(scene_nbv_curves_from_json(nlohmann::json{{"scene", "x"}}, "bad.json"), Error);
 }
 
+CurvePoint detected(size_t views, int matched, int instances) {
+  CurvePoint p;
+  p.views = views;
+  p.metrics.completeness_pct = 50.0;
+  p.detection = PointDetection{matched, instances, 0.25, ""};
+  return p;
+}
+
+TEST(NbvBenchmark, DetectionCountsRoundTripAndAFileWithoutThemReadsAsNotMeasured) {
+  SceneNbvCurves s;
+  s.scene = "Gear/Scene_2";
+  s.bin = "full";
+  s.views = 88;
+  CurvePoint failed = detected(2, 0, 6);
+  failed.detection->failure = "no scene point lies inside the crop box";
+  CurvePoint unmeasured;
+  unmeasured.views = 4;
+  s.curves.push_back({"dome", 0, {0, 1, 2, 3}, {detected(1, 3, 6), failed, unmeasured}});
+  s.all_views = detected(88, 5, 6);
+  const nlohmann::json j = to_json(s);
+  EXPECT_DOUBLE_EQ(j["curves"][0]["points"][0]["detection_pct"].get<double>(), 50.0);  // 3 / 6
+  EXPECT_TRUE(j["curves"][0]["points"][2]["detection_pct"].is_null());
+  const SceneNbvCurves back = scene_nbv_curves_from_json(j, "test");
+  const auto& pts = back.curves.at(0).points;
+  ASSERT_EQ(pts.size(), 3u);
+  ASSERT_TRUE(pts[0].detection && pts[1].detection && back.all_views.detection);
+  EXPECT_EQ(pts[0].detection->matched, 3);
+  EXPECT_EQ(pts[0].detection->instances, 6);
+  EXPECT_DOUBLE_EQ(pts[0].detection->seconds, 0.25);
+  EXPECT_EQ(pts[1].detection->failure, "no scene point lies inside the crop box");
+  EXPECT_TRUE(pts[0].detection->failure.empty());
+  EXPECT_FALSE(pts[2].detection);
+  EXPECT_EQ(back.all_views.detection->matched, 5);
+
+  // A per-scene file as bench-nbv wrote it before detection was measured (detection_pct null,
+  // no counts): it loads, with detection not measured, and pools to null.
+  const nlohmann::json old = nlohmann::json::parse(R"({"scene": "Gear/Scene_2", "bin": "full", "views": 88,
+      "seconds": 318.9, "all_views": {"views": 88, "completeness_pct": 93.1, "mean_distance_mm": 0.82,
+      "outlier_pct": 6.1, "detection_pct": null, "vertices": 3495729, "truth_samples": 641567,
+      "truth_samples_reached": 597304},
+      "curves": [{"strategy": "dome", "seed": 0, "order": [0, 1], "points": [{"views": 1,
+      "completeness_pct": 37.5, "mean_distance_mm": 0.67, "outlier_pct": 0.5, "detection_pct": null,
+      "vertices": 592064, "truth_samples": 641567, "truth_samples_reached": 240895}]}]})");
+  const SceneNbvCurves o = scene_nbv_curves_from_json(old, "old.json");
+  ASSERT_EQ(o.curves.size(), 1u);
+  EXPECT_FALSE(o.curves[0].points.at(0).detection);
+  EXPECT_FALSE(o.all_views.detection);
+  EXPECT_DOUBLE_EQ(o.curves[0].points[0].metrics.completeness_pct, 37.5);
+  const nlohmann::json pooled = nbv_results_json({o}, NbvBenchmarkConfig{});
+  EXPECT_TRUE(pooled["curves"]["dome"]["full"][0]["detection_pct"].is_null());
+  EXPECT_FALSE(pooled["curves"]["dome"]["full"][0].contains("detection_matched"));
+  EXPECT_TRUE(pooled["all_views"]["full"]["detection_pct"].is_null());
+  // Written back, it is still without detection.
+  EXPECT_FALSE(scene_nbv_curves_from_json(to_json(o), "again").curves[0].points[0].detection);
+  // Counts without their seconds are malformed.
+  nlohmann::json broken = j;
+  broken["curves"][0]["points"][0].erase("detection_seconds");
+  EXPECT_THROW(scene_nbv_curves_from_json(broken, "broken.json"), Error);
+}
+
+TEST(NbvBenchmark, DetectionIsPooledAsMatchedOverInstancesSummedOverTheScenesOfABin) {
+  // Full bins A (10 instances) and B (5), low bin C (5). At 2 views: nbv A 3, B 4, C 1 matched;
+  // random seed 1: A 2, B 3; seed 2: A 5, B 1 (C has no random curve). At 1 view B was not
+  // measured. All views: A 6, B 5, C not measured.
+  auto scene = [](const std::string& id, const std::string& bin) {
+    SceneNbvCurves s;
+    s.scene = id;
+    s.bin = bin;
+    s.views = 30;
+    return s;
+  };
+  SceneNbvCurves a = scene("Gear/Scene_2", "full"), b = scene("Gear/Scene_3", "full"), c = scene("Gear/Scene_5", "low");
+  CurvePoint b1;
+  b1.views = 1;
+  a.curves = {{"nbv", 0, {0, 4}, {detected(1, 1, 10), detected(2, 3, 10)}},
+              {"random", 1, {0, 7}, {detected(1, 1, 10), detected(2, 2, 10)}},
+              {"random", 2, {0, 9}, {detected(1, 1, 10), detected(2, 5, 10)}}};
+  b.curves = {{"nbv", 0, {0, 4}, {b1, detected(2, 4, 5)}},
+              {"random", 1, {0, 7}, {b1, detected(2, 3, 5)}},
+              {"random", 2, {0, 9}, {b1, detected(2, 1, 5)}}};
+  c.curves = {{"nbv", 0, {0, 4}, {detected(1, 0, 5), detected(2, 1, 5)}}};
+  a.all_views = detected(30, 6, 10);
+  b.all_views = detected(30, 5, 5);
+  c.all_views.views = 30;
+  const nlohmann::json j = nbv_results_json({a, b, c}, NbvBenchmarkConfig{});
+  const auto& nbv = j["curves"]["nbv"];
+  EXPECT_NEAR(nbv["full"][1]["detection_pct"].get<double>(), 100.0 * 7 / 15, 1e-12);  // not (30 + 80) / 2
+  EXPECT_EQ(nbv["full"][1]["detection_matched"].get<long>(), 7);
+  EXPECT_EQ(nbv["full"][1]["detection_instances"].get<long>(), 15);
+  EXPECT_NEAR(nbv["low"][1]["detection_pct"].get<double>(), 20.0, 1e-12);
+  EXPECT_NEAR(nbv["total"][1]["detection_pct"].get<double>(), 40.0, 1e-12);  // 8 / 20
+  // One view: B not measured, so full and total are null; low (C alone) is 0 of 5.
+  EXPECT_TRUE(nbv["full"][0]["detection_pct"].is_null());
+  EXPECT_TRUE(nbv["total"][0]["detection_pct"].is_null());
+  EXPECT_FALSE(nbv["total"][0].contains("detection_matched"));
+  EXPECT_DOUBLE_EQ(nbv["low"][0]["detection_pct"].get<double>(), 0.0);
+  // Random: seed 1 5 / 15, seed 2 6 / 15; the mean 36.67 %, the spread |40 - 33.33| / sqrt 2.
+  const auto& r = j["curves"]["random"]["full"][1];
+  EXPECT_NEAR(r["detection_pct"].get<double>(), 100.0 * 11 / 30, 1e-12);
+  EXPECT_NEAR(r["detection_pct_sd"].get<double>(), (100.0 / 15) / std::sqrt(2.0), 1e-12);
+  EXPECT_TRUE(j["curves"]["random"]["full"][0]["detection_pct"].is_null());
+  EXPECT_TRUE(j["curves"]["random"]["full"][0]["detection_pct_sd"].is_null());
+  // All views: full 11 / 15; low and total lack C.
+  EXPECT_NEAR(j["all_views"]["full"]["detection_pct"].get<double>(), 100.0 * 11 / 15, 1e-12);
+  EXPECT_TRUE(j["all_views"]["low"]["detection_pct"].is_null());
+  EXPECT_TRUE(j["all_views"]["total"]["detection_pct"].is_null());
+  // The per-scene rows keep the counts; the settings say how it was measured.
+  EXPECT_EQ(j["scenes"][1]["curves"][0]["points"][1]["detection_matched"].get<int>(), 4);
+  EXPECT_TRUE(j["settings"]["detection"]["measured"].get<bool>());
+  EXPECT_DOUBLE_EQ(j["settings"]["detection"]["mean_seconds"].get<double>(), 0.25);
+  // No instance counted: no rate.
+  SceneNbvCurves empty = scene("Gear/Scene_7", "full");
+  empty.curves = {{"dome", 0, {0}, {detected(1, 0, 0)}}};
+  EXPECT_TRUE(nbv_results_json({empty}, NbvBenchmarkConfig{})["curves"]["dome"]["full"][0]["detection_pct"].is_null());
+}
+
 TEST(NbvBenchmark, ConfigRefusesBadCheckpointsAndTsdf) {
   NbvBenchmarkConfig c;
   c.checkpoints = {4, 2};
@@ -73,6 +193,22 @@ TEST(NbvBenchmark, ConfigRefusesBadCheckpointsAndTsdf) {
   c = NbvBenchmarkConfig{};
   c.fusion.method = fusion::FusionMethod::Tsdf;
   EXPECT_THROW(c.validate(), Error);
+  // The detector's settings, named as the detector's fields.
+  for (const auto& [set, field] :
+       std::vector<std::pair<std::function<void(NbvBenchmarkConfig&)>, std::string>>{
+           {[](NbvBenchmarkConfig& x) { x.detector.floor_margin_mm = -1.0; }, "detector.floor_margin_mm"},
+           {[](NbvBenchmarkConfig& x) { x.detector.ppf.reference_point_step = 0; },
+            "detector.ppf.reference_point_step"}}) {
+    c = NbvBenchmarkConfig{};
+    EXPECT_NO_THROW(c.validate());
+    set(c);
+    try {
+      c.validate();
+      ADD_FAILURE() << field << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where(), field);
+    }
+  }
 }
 
 SceneNbvCurves curves_of(const std::string& scene, double completeness) {
@@ -106,6 +242,7 @@ TEST(NbvBenchmark, ARunResumesFromThePerSceneFilesOfItsWorkFolder) {
   EXPECT_EQ(runs[1].file, tmp / "work/Gear_Scene_10.json");
   EXPECT_DOUBLE_EQ(runs[0].curves.curves[0].points[0].metrics.completeness_pct, 20.0);
   EXPECT_DOUBLE_EQ(runs[1].curves.all_views.metrics.completeness_pct, 70.0);
+  EXPECT_FALSE(runs[0].curves.all_views.detection);  // reused as it is: not measured, not recomputed
   // A listed subset runs only those; a scene without a per-scene file is computed (and this one,
   // with no views, fails naming its folder); a per-scene file that does not parse is named.
   EXPECT_EQ(run_nbv_benchmark(tmp / "data", "Gear/Scene_10", tmp / "work", NbvBenchmarkConfig{}).size(), 1u);

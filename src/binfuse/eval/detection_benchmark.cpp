@@ -67,6 +67,14 @@ const std::vector<std::string>& detection_inputs() {
   return inputs;
 }
 
+void DetectorSettings::validate(const std::string& prefix) const {
+  require(std::isfinite(floor_margin_mm) && floor_margin_mm >= 0.0, "the floor margin must be >= 0 mm",
+          prefix + "floor_margin_mm", "use 1.5");
+  // The detector's own settings, before any scene or model is loaded (F4: --reference-step 0 used
+  // to fail every run, each counted as no detection, and give a Table 2 of 0 %).
+  ppf.validate(prefix + "ppf");
+}
+
 void DetectionBenchmarkConfig::validate() const {
   require(!inputs.empty(), "no detection input given", "inputs",
           "use some of single-view, tsdf, tsdf-wthr, psdf, gt-mesh");
@@ -74,11 +82,7 @@ void DetectionBenchmarkConfig::validate() const {
     require(std::find(detection_inputs().begin(), detection_inputs().end(), in) != detection_inputs().end(),
             "unknown detection input '" + in + "'", "inputs",
             "use some of single-view, tsdf, tsdf-wthr, psdf, gt-mesh");
-  require(std::isfinite(floor_margin_mm) && floor_margin_mm >= 0.0, "the floor margin must be >= 0 mm",
-          "floor_margin_mm", "use 1.5");
-  // The detector's own settings, before any scene or model is loaded (F4: --reference-step 0 used
-  // to fail every run, each counted as no detection, and give a Table 2 of 0 %).
-  ppf.validate("ppf");
+  DetectorSettings::validate();
 }
 
 std::vector<SceneRef> detection_scenes(const std::filesystem::path& data, const std::filesystem::path& fused,
@@ -115,6 +119,67 @@ std::vector<SceneRef> detection_scenes(const std::filesystem::path& data, const 
   return out;
 }
 
+const LoadedModel& part_model(const io::RobiScene& scene, const std::string& part, const DetectorSettings& settings,
+                              std::map<std::string, LoadedModel>& models) {
+  if (!models.count(part))
+    models[part] = load_model(scene.object_model_path(), 1.0, settings.ppf.model,
+                              settings.model_cache_dir.empty() ? std::filesystem::path{}
+                                                               : settings.model_cache_dir / (part + ".ppf"));
+  return models.at(part);
+}
+
+SceneDetector::SceneDetector(const io::RobiScene& scene, const LoadedModel& model, const DetectorSettings& settings)
+    : model_(model), metric_(model.vertices), kind_(error_kind_of(scene)) {
+  settings.validate();
+  view_ = top_centre_view_index(scene);
+  view_name_ = scene.views[view_].name;
+  instances_ = read_ground_truth_instances(scene, view_name_);
+  DetectionProtocolConfig p05, p01;
+  p01.visibility_threshold = 0.1;
+  for (const auto& g : instances_) {
+    k_05_ += g.visib_fract >= p05.visibility_threshold ? 1 : 0;
+    k_01_ += g.visib_fract >= p01.visibility_threshold ? 1 : 0;
+  }
+  ppf_ = settings.ppf;
+  ppf_.max_hypotheses = std::max(1, k_01_);
+  ppf_.refine_icp = settings.icp;
+  ppf_.recompute_normals = true;  // SPEC §10.1: the same normals for every input
+  ppf_.viewpoint = scene.views[view_].T_world_camera.translation();
+  const auto sim_file = scene.scene_dir / "Sim" / "scene.json";
+  const nlohmann::json sim = std::filesystem::exists(sim_file) ? io::read_json_file(sim_file) : nlohmann::json::object();
+  if (sim.contains("bin_inner_mm")) {
+    const auto inner = sim["bin_inner_mm"].get<std::vector<double>>();
+    const auto m = static_cast<float>(settings.floor_margin_mm);
+    ppf_.crop_box = Eigen::AlignedBox3f(
+        Eigen::Vector3f(static_cast<float>(-inner[0] / 2) + m, static_cast<float>(-inner[1] / 2) + m, m),
+        Eigen::Vector3f(static_cast<float>(inner[0] / 2) - m, static_cast<float>(inner[1] / 2) - m,
+                        static_cast<float>(inner[2] + model.ppf.diameter_mm)));
+  }
+}
+
+DetectionRun SceneDetector::detect(const PointCloud& cloud, const std::string& input, const std::string& where,
+                                   pose::PpfDetection* detection) const {
+  DetectionRun run;
+  run.input = input;
+  run.points = cloud.size();
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<ScoredPose> hyps;
+  pose::PpfDetection det;
+  try {
+    det = pose::detect(model_.ppf, cloud, ppf_, where);
+    for (const auto& h : det.hypotheses) hyps.push_back({h.T_scene_model, h.score});
+  } catch (const Error& e) {
+    run.failure = e.what();
+  }
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  DetectionProtocolConfig p05, p01;
+  p01.visibility_threshold = 0.1;
+  run.visib_05 = match_detections(hyps, instances_, metric_, kind_, model_.ppf.diameter_mm, p05);
+  run.visib_01 = match_detections(hyps, instances_, metric_, kind_, model_.ppf.diameter_mm, p01);
+  if (detection) *detection = std::move(det);
+  return run;
+}
+
 SceneDetection detect_scene(const std::filesystem::path& data, const SceneRef& s, const DetectionBenchmarkConfig& a,
                             std::map<std::string, LoadedModel>& models) {
   a.validate();
@@ -127,37 +192,15 @@ SceneDetection detect_scene(const std::filesystem::path& data, const SceneRef& s
   }
   const io::RobiScene scene = io::read_robi_scene(dir);
   out.bin = bin_of(scene);
-  if (!models.count(s.part))
-    models[s.part] = load_model(scene.object_model_path(), 1.0, a.ppf.model,
-                                a.model_cache_dir.empty() ? std::filesystem::path{}
-                                                          : a.model_cache_dir / (s.part + ".ppf"));
-  const LoadedModel& model = models[s.part];
-  const pose::PoseErrorMetric metric(model.vertices);
-  const pose::PoseErrorKind kind = error_kind_of(scene);
-  const size_t view = top_centre_view_index(scene);
-  out.view = scene.views[view].name;
-  const auto instances = read_ground_truth_instances(scene, scene.views[view].name);
-  out.instances = instances.size();
+  const LoadedModel& model = part_model(scene, s.part, a, models);
+  const SceneDetector detector(scene, model, a);
+  const size_t view = detector.view();
+  out.view = detector.view_name();
+  out.instances = detector.instances().size();
+  out.k_01 = detector.k_01();
   std::optional<DetectionTruth> truth;
   if (!a.poses_dir.empty()) truth = read_detection_truth(scene, view);
-  DetectionProtocolConfig p05, p01;
-  p01.visibility_threshold = 0.1;
-  for (const auto& g : instances) out.k_01 += g.visib_fract >= p01.visibility_threshold ? 1 : 0;
-  pose::PpfConfig config = a.ppf;
-  config.max_hypotheses = std::max(1, out.k_01);
-  config.refine_icp = a.icp;
-  config.recompute_normals = true;  // SPEC §10.1: the same normals for every input
   const Eigen::Vector3d camera = scene.views[view].T_world_camera.translation();
-  config.viewpoint = camera;
-  const nlohmann::json sim = io::read_json_file(dir / "Sim" / "scene.json");
-  if (sim.contains("bin_inner_mm")) {
-    const auto inner = sim["bin_inner_mm"].get<std::vector<double>>();
-    const auto m = static_cast<float>(a.floor_margin_mm);
-    config.crop_box = Eigen::AlignedBox3f(
-        Eigen::Vector3f(static_cast<float>(-inner[0] / 2) + m, static_cast<float>(-inner[1] / 2) + m, m),
-        Eigen::Vector3f(static_cast<float>(inner[0] / 2) - m, static_cast<float>(inner[1] / 2) - m,
-                        static_cast<float>(inner[2] + model.ppf.diameter_mm)));
-  }
   for (const std::string& input : a.inputs) {
     PointCloud cloud;
     if (input == "single-view") {
@@ -173,20 +216,10 @@ SceneDetection detect_scene(const std::filesystem::path& data, const SceneRef& s
       }
       cloud = cloud_from_ply(ply);
     }
-    DetectionRun run;
-    run.input = input;
-    run.points = cloud.size();
-    const auto t0 = std::chrono::steady_clock::now();
-    std::vector<ScoredPose> hyps;
     pose::PpfDetection det;
-    try {
-      det = pose::detect(model.ppf, cloud, config, s.id() + " " + input);
-      for (const auto& h : det.hypotheses) hyps.push_back({h.T_scene_model, h.score});
-    } catch (const Error& e) {
-      run.failure = e.what();
+    DetectionRun run = detector.detect(cloud, input, s.id() + " " + input, truth ? &det : nullptr);
+    if (!run.failure.empty())
       out.notes.push_back(s.id() + ": input " + input + ": " + run.failure + " (counted as no detection)");
-    }
-    run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (truth) {
       // detect's schema (hypotheses_json, add_truth_labels), one file per scene and input.
       nlohmann::json doc = {{"model", scene.object_model_path().string()}, {"scene", dir.string()}, {"input", input},
@@ -194,11 +227,9 @@ SceneDetection detect_scene(const std::filesystem::path& data, const SceneRef& s
                             {"T_world_camera", io::pose_to_json(scene.views[view].T_world_camera)},
                             {"hypotheses", hypotheses_json(det.hypotheses, scene.views[view].T_world_camera)}};
       if (!run.failure.empty()) doc["error"] = run.failure;
-      add_truth_labels(doc, *truth, metric, model.ppf.diameter_mm);
+      add_truth_labels(doc, *truth, detector.metric(), model.ppf.diameter_mm);
       io::write_json_file(a.poses_dir / fmt::format("{}_Scene_{}_{}.json", s.part, s.number, input), doc, 2);
     }
-    run.visib_05 = match_detections(hyps, instances, metric, kind, model.ppf.diameter_mm, p05);
-    run.visib_01 = match_detections(hyps, instances, metric, kind, model.ppf.diameter_mm, p01);
     out.k_05 = run.visib_05.counted;
     out.runs.push_back(std::move(run));
   }

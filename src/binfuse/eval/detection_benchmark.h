@@ -26,16 +26,25 @@ namespace binfuse::eval {
 // The inputs of Table 2, in its column order.
 const std::vector<std::string>& detection_inputs();
 
-struct DetectionBenchmarkConfig {
-  std::vector<std::string> inputs = detection_inputs();
-  std::filesystem::path fused;            // bench-recon's meshes (empty: the fused inputs are skipped)
+// The detector's side of the protocol: the settings a trained model and a scene's detection use.
+// bench-detect's DetectionBenchmarkConfig is these plus its inputs; bench-nbv measures the
+// detection rate of its fused meshes with the same (eval/nbv_benchmark.h).
+struct DetectorSettings {
   std::filesystem::path model_cache_dir;  // trained models <part>.ppf (empty: no cache)
-  std::filesystem::path poses_dir;        // every run's hypotheses, detect's schema (empty: none)
   double floor_margin_mm = 1.5;           // crop: cut this much off the bin floor and walls
   bool icp = true;
   pose::PpfConfig ppf;
-  // Throws binfuse::Error naming the field (inputs for an unknown input, floor_margin_mm, or a PPF
-  // setting: ppf.<field>, e.g. ppf.reference_point_step).
+  // Throws binfuse::Error naming the field after `prefix` (floor_margin_mm, or a PPF setting:
+  // ppf.<field>, e.g. ppf.reference_point_step).
+  void validate(const std::string& prefix = "") const;
+};
+
+struct DetectionBenchmarkConfig : DetectorSettings {
+  std::vector<std::string> inputs = detection_inputs();
+  std::filesystem::path fused;            // bench-recon's meshes (empty: the fused inputs are skipped)
+  std::filesystem::path poses_dir;        // every run's hypotheses, detect's schema (empty: none)
+  // Throws binfuse::Error naming the field (inputs for an unknown input, or as
+  // DetectorSettings::validate).
   void validate() const;
 };
 
@@ -70,6 +79,49 @@ struct SceneDetection {
   int k_05 = 0, k_01 = 0;
   std::vector<DetectionRun> runs;
   std::vector<std::string> notes;  // skipped inputs, failures
+};
+
+// The part's PPF model: trained from scene.object_model_path() with settings.ppf.model, or read
+// from settings.model_cache_dir/<part>.ppf when that was trained from the same file with the same
+// settings (load_model); kept in `models` under `part`, so each part is loaded once.
+const LoadedModel& part_model(const io::RobiScene& scene, const std::string& part, const DetectorSettings& settings,
+                              std::map<std::string, LoadedModel>& models);
+
+// One scene's side of the protocol, set up once for any number of input clouds: the top-centre
+// view and its instances (k = those with visib_fract >= 0.5, and >= 0.1), the error (ADD, or
+// ADD-S when Sim/scene.json's part.symmetry is not "none"), and the detector's settings: the top
+// k_0.1 hypotheses, normals recomputed towards the top-centre camera, the crop to the bin interior
+// less floor_margin_mm (Sim/scene.json's bin_inner_mm), ICP unless settings.icp is off.
+// Holds a reference to `model`, which must outlive it.
+class SceneDetector {
+ public:
+  // Throws binfuse::Error as top_centre_view_index and read_ground_truth_instances do (naming the
+  // file that lacks the view or an object), and as settings.validate.
+  SceneDetector(const io::RobiScene& scene, const LoadedModel& model, const DetectorSettings& settings);
+  // The PPF detector on `cloud` (world frame, mm) and its top-k hypotheses matched greedily one to
+  // one to the instances (error < 0.1 d): visib_05 and visib_01. A detector error (e.g. no point in
+  // the crop box) is not thrown: it is run.failure, and the run has no hypotheses (no detection).
+  // `where` names the run in that error; `detection` (optional) receives the detector's output.
+  DetectionRun detect(const PointCloud& cloud, const std::string& input, const std::string& where,
+                      pose::PpfDetection* detection = nullptr) const;
+  size_t view() const { return view_; }
+  const std::string& view_name() const { return view_name_; }
+  const std::vector<GroundTruthInstance>& instances() const { return instances_; }
+  int k_05() const { return k_05_; }
+  int k_01() const { return k_01_; }
+  const pose::PpfConfig& ppf() const { return ppf_; }  // as the detector runs
+  const LoadedModel& model() const { return model_; }
+  const pose::PoseErrorMetric& metric() const { return metric_; }  // over the model's vertices
+
+ private:
+  const LoadedModel& model_;
+  pose::PoseErrorMetric metric_;
+  pose::PoseErrorKind kind_;
+  size_t view_ = 0;
+  std::string view_name_;
+  std::vector<GroundTruthInstance> instances_;
+  int k_05_ = 0, k_01_ = 0;
+  pose::PpfConfig ppf_;
 };
 
 // Runs every input of one scene. `models` caches the trained model per part across calls.

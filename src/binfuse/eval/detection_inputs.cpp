@@ -86,8 +86,9 @@ LoadedModel load_model(const std::filesystem::path& model_file, double scale_to_
   return out;
 }
 
-PointCloud cloud_from_ply(const std::filesystem::path& path) {
-  const Mesh mesh = io::read_ply_mesh(path);
+PointCloud cloud_from_ply(const std::filesystem::path& path) { return cloud_from_mesh(io::read_ply_mesh(path)); }
+
+PointCloud cloud_from_mesh(const Mesh& mesh) {
   PointCloud cloud;
   cloud.points = mesh.vertices;
   if (mesh.normals.size() == mesh.vertices.size()) cloud.normals = mesh.normals;

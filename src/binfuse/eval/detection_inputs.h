@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "binfuse/core/mesh.h"
 #include "binfuse/core/point_cloud.h"
 #include "binfuse/eval/detection.h"
 #include "binfuse/io/robi.h"
@@ -33,8 +34,10 @@ LoadedModel load_model(const std::filesystem::path& model_file, double scale_to_
                        const pose::PpfModelConfig& config, const std::filesystem::path& cache = {});
 
 // The vertices (and normals when present) of a PLY cloud or mesh (SPEC §10: meshes are turned
-// into clouds by taking their vertices).
+// into clouds by taking their vertices): cloud_from_mesh of the file's mesh.
 PointCloud cloud_from_ply(const std::filesystem::path& path);
+// A mesh as a detection input: its vertices, and their normals when it has one per vertex.
+PointCloud cloud_from_mesh(const Mesh& mesh);
 
 // A ROBI view's raw depth (or GT depth) back-projected into the world frame (mm), no normals.
 PointCloud cloud_from_view(const io::RobiScene& scene, size_t view, bool gt_depth = false);

@@ -10,8 +10,9 @@
 #include <optional>
 #include <random>
 
+#include <fmt/format.h>
+
 #include "binfuse/core/error.h"
-#include "binfuse/eval/detection_benchmark.h"
 #include "binfuse/fusion/integrator.h"
 #include "binfuse/fusion/marching_cubes.h"
 #include "binfuse/io/json_util.h"
@@ -30,6 +31,7 @@ void NbvBenchmarkConfig::validate() const {
   utility.validate();
   truth.validate();
   metrics.validate();
+  detector.validate("detector.");
 }
 
 std::vector<size_t> coverage_order(const std::vector<Eigen::Vector3d>& centres, size_t start, size_t count) {
@@ -123,8 +125,29 @@ class CachedSource final : public nbv::ViewSource {
   std::vector<std::optional<fusion::Observation>> cache_;
 };
 
+// The detection of each checkpoint's mesh (SceneDetector on its vertices and normals), once per
+// sequence of fused views: the same views fused in the same order give the same mesh (the grid
+// allocates its blocks in sorted key order and each integration is deterministic).
+class CheckpointDetection {
+ public:
+  CheckpointDetection(const SceneDetector& detector, std::string scene) : detector_(detector), scene_(std::move(scene)) {}
+  PointDetection operator()(const std::vector<size_t>& fused, const Mesh& mesh) {
+    auto it = done_.find(fused);
+    if (it != done_.end()) return it->second;
+    const DetectionRun run =
+        detector_.detect(cloud_from_mesh(mesh), "psdf", fmt::format("{} PSDF of {} views", scene_, fused.size()));
+    return done_[fused] = {run.visib_05.matched, run.visib_05.counted, run.seconds, run.failure};
+  }
+
+ private:
+  const SceneDetector& detector_;
+  std::string scene_;
+  std::map<std::vector<size_t>, PointDetection> done_;
+};
+
 std::vector<CurvePoint> fuse_curve(const std::vector<size_t>& order, const std::vector<size_t>& checkpoints,
-                                   CachedSource& source, const NbvBenchmarkConfig& c, const TruthSurface& truth) {
+                                   CachedSource& source, const NbvBenchmarkConfig& c, const TruthSurface& truth,
+                                   CheckpointDetection* detection) {
   fusion::SparseGrid<fusion::PsdfVoxel> grid(c.fusion.grid);
   const fusion::PsdfConfig psdf = c.fusion.psdf_config();
   const fusion::PsdfSurface gate{static_cast<float>(c.fusion.sigma_threshold_mm), static_cast<float>(c.fusion.inlier_threshold)};
@@ -135,14 +158,17 @@ std::vector<CurvePoint> fuse_curve(const std::vector<size_t>& order, const std::
     fusion::integrate(grid, o.depth_mm, o.camera, o.T_world_camera, c.fusion.integration, policy);
     if (!std::binary_search(checkpoints.begin(), checkpoints.end(), k + 1)) continue;
     const Mesh mesh = fusion::extract_mesh(grid, gate);
-    points.push_back({k + 1, mesh.vertices.empty() ? empty_surface_metrics(truth) : evaluate_surface(mesh, truth, c.metrics)});
+    CurvePoint p{k + 1, mesh.vertices.empty() ? empty_surface_metrics(truth) : evaluate_surface(mesh, truth, c.metrics), {}};
+    if (detection) p.detection = (*detection)({order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k + 1)}, mesh);
+    points.push_back(std::move(p));
   }
   return points;
 }
 
 }  // namespace
 
-SceneNbvCurves nbv_curves(const io::RobiScene& scene, const NbvBenchmarkConfig& config) {
+SceneNbvCurves nbv_curves(const io::RobiScene& scene, const NbvBenchmarkConfig& config,
+                          std::map<std::string, LoadedModel>* models) {
   config.validate();
   const auto t0 = std::chrono::steady_clock::now();
   const size_t n = scene.views.size();
@@ -156,6 +182,16 @@ SceneNbvCurves nbv_curves(const io::RobiScene& scene, const NbvBenchmarkConfig& 
   std::vector<size_t> all(n);
   for (size_t i = 0; i < n; ++i) all[i] = i;
   const TruthSurface truth = load_truth(scene, all, config.truth);
+  // The detector before any fusion, so that a scene it cannot run on fails at once.
+  std::map<std::string, LoadedModel> own_models;
+  std::optional<SceneDetector> detector;
+  std::optional<CheckpointDetection> detection;
+  if (config.detection) {
+    detector.emplace(scene, part_model(scene, scene.object_name, config.detector, models ? *models : own_models),
+                     config.detector);
+    detection.emplace(*detector, out.scene);
+  }
+  CheckpointDetection* detect = detection ? &*detection : nullptr;
   const size_t last = std::min(n, config.checkpoints.back());
   std::vector<size_t> checkpoints;
   for (size_t k : config.checkpoints)
@@ -194,9 +230,9 @@ SceneNbvCurves nbv_curves(const io::RobiScene& scene, const NbvBenchmarkConfig& 
   orders.push_back({"coverage", 0, coverage_order(centres, 0, last), {}});
   orders.push_back({"oracle", 0, oracle_order(measured_samples(scene, truth, config.oracle_tolerance_mm), truth.samples.size(), 0, last), {}});
 
-  for (OrderCurve& c : orders) c.points = fuse_curve(c.order, checkpoints, source, config, truth);
+  for (OrderCurve& c : orders) c.points = fuse_curve(c.order, checkpoints, source, config, truth, detect);
   out.curves = std::move(orders);
-  out.all_views = fuse_curve(all, {n}, source, config, truth).front();
+  out.all_views = fuse_curve(all, {n}, source, config, truth, detect).front();
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
@@ -211,12 +247,44 @@ nlohmann::json point_json(size_t views, double completeness, double mean, double
           {"detection_pct", nullptr}};
 }
 
+// Detection counts summed over points; incomplete when one of them was not measured.
+struct DetectionSum {
+  long matched = 0, instances = 0;
+  size_t points = 0;
+  bool complete = true;
+  void add(const std::optional<PointDetection>& d) {
+    ++points;
+    if (!d) {
+      complete = false;
+      return;
+    }
+    matched += d->matched;
+    instances += d->instances;
+  }
+  // 100 matched / instances; none when incomplete, empty or no instance counted.
+  std::optional<double> percent() const {
+    if (!complete || points == 0 || instances <= 0) return std::nullopt;
+    return 100.0 * static_cast<double>(matched) / static_cast<double>(instances);
+  }
+  void write(nlohmann::json& j) const {
+    const auto pct = percent();
+    j["detection_pct"] = pct ? nlohmann::json(*pct) : nlohmann::json(nullptr);
+    if (complete && points > 0) {
+      j["detection_matched"] = matched;
+      j["detection_instances"] = instances;
+    }
+  }
+};
+
 struct Acc {
   std::vector<double> c, m, o;
-  void add(const SurfaceMetrics& s) {
+  DetectionSum d;
+  void add(const CurvePoint& p) {
+    const SurfaceMetrics& s = p.metrics;
     c.push_back(s.completeness_pct);
     if (std::isfinite(s.mean_distance_mm)) m.push_back(s.mean_distance_mm);
     if (std::isfinite(s.outlier_pct)) o.push_back(s.outlier_pct);
+    d.add(p.detection);
   }
 };
 
@@ -237,6 +305,13 @@ nlohmann::json metrics_json(const CurvePoint& p) {
   j["vertices"] = p.metrics.reconstructed_vertices;
   j["truth_samples"] = p.metrics.truth_samples;
   j["truth_samples_reached"] = p.metrics.truth_samples_reached;
+  if (p.detection) {
+    DetectionSum one;
+    one.add(p.detection);
+    one.write(j);
+    j["detection_seconds"] = p.detection->seconds;
+    if (!p.detection->failure.empty()) j["detection_failure"] = p.detection->failure;
+  }
   return j;
 }
 
@@ -250,6 +325,9 @@ CurvePoint point_from_json(const nlohmann::json& j) {
   p.metrics.reconstructed_vertices = j.value("vertices", size_t{0});
   p.metrics.truth_samples = j.value("truth_samples", size_t{0});
   p.metrics.truth_samples_reached = j.value("truth_samples_reached", size_t{0});
+  if (j.contains("detection_matched"))  // absent in files written before detection was measured
+    p.detection = PointDetection{j.at("detection_matched").get<int>(), j.at("detection_instances").get<int>(),
+                                 j.at("detection_seconds").get<double>(), j.value("detection_failure", std::string())};
   return p;
 }
 
@@ -295,6 +373,7 @@ std::vector<NbvSceneRun> run_nbv_benchmark(const std::filesystem::path& data, co
   const std::vector<SceneRef> refs = detection_scenes(data, {}, scenes);
   std::filesystem::create_directories(work);
   std::vector<NbvSceneRun> runs;
+  std::map<std::string, LoadedModel> models;  // each part's detection model, loaded once
   for (const SceneRef& s : refs) {
     NbvSceneRun r;
     r.id = s.id();
@@ -303,7 +382,7 @@ std::vector<NbvSceneRun> run_nbv_benchmark(const std::filesystem::path& data, co
       r.curves = scene_nbv_curves_from_json(io::read_json_file(r.file), r.file.string());
       r.reused = true;
     } else {
-      r.curves = nbv_curves(io::read_robi_scene(data / s.part / ("Scene_" + std::to_string(s.number))), config);
+      r.curves = nbv_curves(io::read_robi_scene(data / s.part / ("Scene_" + std::to_string(s.number))), config, &models);
       io::write_json_file(r.file, to_json(r.curves), 1);
     }
     runs.push_back(std::move(r));
@@ -325,24 +404,32 @@ nlohmann::json nbv_results_json(const std::vector<SceneNbvCurves>& scenes, const
         for (const auto& c : s.curves) {
           if (c.strategy != strategy) continue;
           for (const auto& p : c.points) {
-            acc[p.views].add(p.metrics);
-            by_seed[p.views][c.seed].add(p.metrics);
+            acc[p.views].add(p);
+            by_seed[p.views][c.seed].add(p);
           }
         }
       }
       nlohmann::json list = nlohmann::json::array();
       for (const auto& [views, a] : acc) {
         nlohmann::json j = point_json(views, mean_of(a.c), mean_of(a.m), mean_of(a.o));
+        a.d.write(j);
         if (strategy == "random") {
-          std::vector<double> cs, ms, os;
+          std::vector<double> cs, ms, os, ds;
+          bool every_seed = true;
           for (const auto& [seed, b] : by_seed[views]) {
             cs.push_back(mean_of(b.c));
             ms.push_back(mean_of(b.m));
             os.push_back(mean_of(b.o));
+            const auto pct = b.d.percent();
+            if (pct) ds.push_back(*pct);
+            every_seed = every_seed && pct.has_value();
           }
           j["completeness_pct_sd"] = sd_of(cs);
           j["mean_distance_mm_sd"] = sd_of(ms);
           j["outlier_pct_sd"] = sd_of(os);
+          // Each seed's rate pooled over the scenes, then the mean and spread over seeds.
+          j["detection_pct"] = every_seed && !ds.empty() ? nlohmann::json(mean_of(ds)) : nlohmann::json(nullptr);
+          j["detection_pct_sd"] = every_seed && !ds.empty() ? nlohmann::json(sd_of(ds)) : nlohmann::json(nullptr);
           j["seeds"] = cs.size();
         }
         list.push_back(j);
@@ -353,13 +440,34 @@ nlohmann::json nbv_results_json(const std::vector<SceneNbvCurves>& scenes, const
     size_t count = 0;
     for (const auto& s : scenes)
       if (in_bin(s)) {
-        a.add(s.all_views.metrics);
+        a.add(s.all_views);
         ++count;
       }
     all_views[bin] = count ? point_json(0, mean_of(a.c), mean_of(a.m), mean_of(a.o)) : nlohmann::json(nullptr);
-    if (count) all_views[bin]["scenes"] = count;
+    if (count) {
+      a.d.write(all_views[bin]);
+      all_views[bin]["scenes"] = count;
+    }
   }
-  for (const auto& s : scenes) rows.push_back(to_json(s));
+  std::vector<double> seconds;  // of every point with a detection (a run shared by orders at each of them)
+  for (const auto& s : scenes) {
+    rows.push_back(to_json(s));
+    for (const auto& c : s.curves)
+      for (const auto& p : c.points)
+        if (p.detection) seconds.push_back(p.detection->seconds);
+    if (s.all_views.detection) seconds.push_back(s.all_views.detection->seconds);
+  }
+  const pose::PpfConfig& ppf = config.detector.ppf;
+  nlohmann::json detection = {
+      {"measured", config.detection},
+      {"protocol", "bench-detect's (Table 2, SPEC §10.2) on the PSDF mesh of each checkpoint: top-k by score, greedy "
+                   "one-to-one, error < 0.1 d (ADD, ADD-S for symmetric parts), k = instances with visib_fract >= 0.5 "
+                   "in the top-centre view; detection_pct = matched / instances summed over the bin's scenes, null "
+                   "when a scene was not measured"},
+      {"sampling_ratio", ppf.model.sampling_ratio}, {"angle_bins", ppf.model.angle_bins},
+      {"reference_point_step", ppf.reference_point_step}, {"icp", config.detector.icp},
+      {"floor_margin_mm", config.detector.floor_margin_mm},
+      {"mean_seconds", seconds.empty() ? nlohmann::json(nullptr) : nlohmann::json(mean_of(seconds))}};
   return {{"curves", curves},
           {"all_views", all_views},
           {"scenes", rows},
@@ -369,7 +477,7 @@ nlohmann::json nbv_results_json(const std::vector<SceneNbvCurves>& scenes, const
             {"voxel_mm", config.fusion.grid.voxel_size_mm},
             {"truncation_mm", config.fusion.integration.truncation_mm},
             {"oracle_tolerance_mm", config.oracle_tolerance_mm},
-            {"detection", "not measured by this run (detection_pct null)"}}}};
+            {"detection", detection}}}};
 }
 
 }  // namespace binfuse::eval

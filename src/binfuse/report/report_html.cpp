@@ -179,9 +179,10 @@ std::string convergence_html(const nlohmann::json& conv) {
   return h;
 }
 
-// results.json's nbv section (bench-nbv, docs/nbv.md): per bin type, completeness against the
-// number of views for every strategy (random: mean over seeds) with the all-view value as a flat
-// line; for all bins together also mean distance and outliers.
+// results.json's nbv section (bench-nbv, docs/nbv.md): per bin type, completeness and the PPF
+// detection rate against the number of views for every strategy (random: mean over seeds) with the
+// all-view value as a flat line; for all bins together also mean distance and outliers. A plot
+// whose points have no number (detection not measured: detection_pct null) is left out.
 std::string nbv_html(const nlohmann::json& nbv) {
   if (!nbv.is_object() || !nbv.contains("curves") || !nbv["curves"].is_object()) return {};
   const std::vector<std::pair<std::string, std::string>> strategies = {
@@ -190,7 +191,7 @@ std::string nbv_html(const nlohmann::json& nbv) {
   const std::vector<std::string> colours = {"#d62728", "#7f7f7f", "#1f77b4", "#2ca02c", "#000000"};
   const std::vector<std::tuple<std::string, std::string, bool>> metrics = {
       {"completeness_pct", "completeness (%)", true}, {"mean_distance_mm", "mean distance (mm)", false},
-      {"outlier_pct", "outliers (% of truth)", false}};
+      {"outlier_pct", "outliers (% of truth)", false}, {"detection_pct", "detection rate (%)", true}};
   std::string h;
   for (const std::string bin : {"full", "low", "total"}) {
     for (const auto& [metric, label, always] : metrics) {
@@ -202,6 +203,7 @@ std::string nbv_html(const nlohmann::json& nbv) {
       p.y_from_zero = metric != "completeness_pct";
       p.legend_width_px = 190;
       double x_max = 0.0;
+      bool any_number = false;
       for (size_t k = 0; k < strategies.size(); ++k) {
         const auto& c = nbv["curves"];
         if (!c.contains(strategies[k].first) || !c[strategies[k].first].contains(bin)) continue;
@@ -210,11 +212,12 @@ std::string nbv_html(const nlohmann::json& nbv) {
           const auto& y = pt.contains(metric) ? pt[metric] : nlohmann::json();
           series.x.push_back(pt.value("views", 0.0));
           series.y.push_back(y.is_number() ? y.get<double>() : std::nan(""));
+          any_number = any_number || y.is_number();
           x_max = std::max(x_max, series.x.back());
         }
         if (!series.x.empty()) p.series.push_back(series);
       }
-      if (p.series.empty()) continue;
+      if (p.series.empty() || !any_number) continue;
       const auto& all = nbv.contains("all_views") && nbv["all_views"].contains(bin) ? nbv["all_views"][bin] : nlohmann::json();
       if (all.is_object() && all.contains(metric) && all[metric].is_number())
         p.series.push_back({"all views", {1.0, x_max}, {all[metric].get<double>(), all[metric].get<double>()}, "#9467bd", true});
@@ -402,7 +405,12 @@ ReportSummary write_html_report(const ReportInputs& inputs, const fs::path& out,
     if (!plots.empty())
       body += "<h2 id=\"nbv\">Next-best-view (bench-nbv)</h2>\n<div class=\"plots\">" + plots +
               "</div><p class=\"caption\">Metrics of the PSDF fused from the first N views of each order, pooled over "
-              "the test scenes (docs/nbv.md); the dashed purple line is every view fused.</p>\n";
+              "the test scenes (docs/nbv.md); the dashed purple line is every view fused." +
+              std::string(plots.find("detection rate (%)") == std::string::npos
+                              ? ""
+                              : " Detection rate: the instances the PPF detector finds in that mesh (bench-detect's "
+                                "protocol, visib_fract &gt;= 0.5) over the bin's instances.") +
+              "</p>\n";
   }
   const nlohmann::json& detection =
       inputs.detection.is_object() || !inputs.results.is_object() || !inputs.results.contains("detection")
