@@ -45,6 +45,7 @@ void run(ReportArgs& a) {
     require(fs::is_regular_file(a.config.viewer_js), "no such file", "--viewer-js",
             "pass the bundle that the build writes to build/release/share/binfuse/report_viewer.js");
   const report::ReportInputs inputs = report::discover_report_inputs(a.results);
+  report::check_picture_view(inputs, a.config.view, a.config.figure_scenes);  // before the report is built (F11)
   const report::ReportSummary s = report::write_html_report(inputs, a.out, a.config);
   std::cout << fmt::format("report: {} scenes ({} with pictures, {} with a 3D viewer), {:.1f} MB -> {}\n", s.scenes,
                            s.figure_scenes, s.viewers, static_cast<double>(s.bytes) / 1e6, a.out);

@@ -225,6 +225,30 @@ TEST_F(CliMessages, ANegativeOutlierRangeIsRefused) {
   EXPECT_FALSE(fs::exists(path("analytic")));
 }
 
+// F11: report --view 99 on a folder whose scenes have fewer views gave a report without pictures
+// (listed as "no view 99 (it has 2): no pictures") and exit 0. Refused naming --view and the most
+// views a scene has, before the report is built; an existing report is kept.
+TEST_F(CliMessages, AReportViewThatNoSceneHasIsRefused) {
+  const fs::path results = dir_ / "results";
+  fs::create_directories(results / "data/Obj");
+  fs::copy(dir_ / "cam", results / "data/cam", fs::copy_options::recursive);
+  fs::copy(scene(), results / "data/Obj/Scene_1", fs::copy_options::recursive);
+  write_text(dir_ / "r.html", "precious");
+  const std::string report = "report " + results.string() + " --out " + path("r.html");
+  for (const char* view : {"1", "99"})
+    expect_only_the_error(run_binfuse(report + " --view " + view),
+                          std::string("--view: no scene has a view ") + view +
+                              ": the most views a scene has is 1 (Obj/Scene_1) (give a view index below 1 (0: the "
+                              "top-centre view of simulated scenes))");
+  std::ifstream kept(dir_ / "r.html");
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(kept)), std::istreambuf_iterator<char>()), "precious");
+  // The view it has; and without pictures any view is fine.
+  for (const std::string flags : {" --view 0", " --view 99 --figure-scenes 0"}) {
+    const auto r = run_binfuse(report + flags);
+    EXPECT_EQ(r.status, 0) << flags << ": " << r.output;
+  }
+}
+
 // F12, F14: detect's --out and --model-cache are checked before the model or the scene is read.
 // The model does not exist, so a check after the model was read would fail with another message.
 TEST_F(CliMessages, DetectOutputPathsAreCheckedBeforeTheModelIsRead) {

@@ -146,6 +146,10 @@ bool looks_like_robi_scene(const fs::path& dir) {
   return fs::is_regular_file(dir / kEnsenso / "list.txt", ec);
 }
 
+std::vector<std::string> read_robi_view_names(const fs::path& scene_dir) {
+  return read_view_list(scene_dir / kEnsenso / "list.txt");
+}
+
 StereoRig read_rig_from_camera_dir(const fs::path& dir) {
   const CameraFile left = read_camera_yaml(dir / "Ensenso_LEFT.yml");
   CameraFile right = left;

@@ -71,6 +71,9 @@ struct RobiReadOptions {
 RobiScene read_robi_scene(const std::filesystem::path& scene_dir, const RobiReadOptions& = {});
 // True when dir/Ensenso/list.txt exists.
 bool looks_like_robi_scene(const std::filesystem::path& dir);
+// The view names of list.txt, in order, as read_robi_scene reads them (and with its errors),
+// without reading the views or the cameras (no warning is logged).
+std::vector<std::string> read_robi_view_names(const std::filesystem::path& scene_dir);
 
 // Reads <dir>/Ensenso_{LEFT,RIGHT,DEPTH}.yml into a rig. DEPTH is optional and supplies
 // depth_unit, baseline and disparity_shift when present. RIGHT is optional (some toolkit versions

@@ -192,4 +192,24 @@ ReportInputs discover_report_inputs(const fs::path& root) {
   return in;
 }
 
+void check_picture_view(const ReportInputs& inputs, int view, size_t figure_scenes) {
+  if (figure_scenes == 0 || view < 0) return;
+  size_t most = 0;
+  std::string with_most;
+  for (const ReportScene& s : inputs.scenes) {
+    if (s.data_only || s.scene_dir.empty()) continue;
+    size_t views = 0;
+    try {
+      views = io::read_robi_view_names(s.scene_dir).size();  // list.txt only: the report reads the scene
+    } catch (const Error&) {
+      continue;  // the report lists the scene as unreadable
+    }
+    if (views > static_cast<size_t>(view)) return;
+    if (views > most || with_most.empty()) most = views, with_most = s.key();
+  }
+  if (with_most.empty()) return;
+  throw Error(fmt::format("no scene has a view {}: the most views a scene has is {} ({})", view, most, with_most), "view",
+              fmt::format("give a view index below {} (0: the top-centre view of simulated scenes)", most));
+}
+
 }  // namespace binfuse::report

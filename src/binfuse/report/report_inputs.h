@@ -39,4 +39,11 @@ struct ReportInputs {
 // Throws binfuse::Error when root is not a folder.
 ReportInputs discover_report_inputs(const std::filesystem::path& root);
 
+// The view of the pictures (ReportConfig::view) against the scenes that can have pictures (a ROBI
+// scene folder, not data_only): throws binfuse::Error naming "view" and the most views a scene has
+// when no readable scene has that view, so that the report would have no picture at all (F11). A
+// view that only some scenes lack is left to the report, which lists those scenes as missing.
+// Nothing is checked when figure_scenes is 0 or no scene can be read (the report lists why).
+void check_picture_view(const ReportInputs& inputs, int view, size_t figure_scenes);
+
 }  // namespace binfuse::report
