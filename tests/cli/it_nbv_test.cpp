@@ -146,8 +146,13 @@ TEST_F(CliNbv, BenchNbvCurvesStartAtTheTopViewAndTheDomeCurveIsTheFusionOfItsFir
   const auto d = test::run_binfuse("bench-detect --data " + (dir_->path() / "sim").string() + " --fused " +
                                    (dir_->path() / "fused").string() + " --inputs psdf --out-json " + dj.string() + cache);
   ASSERT_EQ(d.status, 0) << d.output;
+  EXPECT_TRUE(io::read_json_file(dj)["failed_runs"].empty()) << io::read_json_file(dj)["failed_runs"];
   const nlohmann::json det = io::read_json_file(dj)["scenes"][0];
   ASSERT_TRUE(dome["points"][1].contains("detection_matched")) << dome["points"][1];
+  // Both ran the detector (at this scale both find none, so a detector that failed would look the
+  // same by its counts): no failure on either side.
+  EXPECT_FALSE(dome["points"][1].contains("detection_failure")) << dome["points"][1];
+  EXPECT_FALSE(dome["points"][0].contains("detection_failure")) << dome["points"][0];
   EXPECT_EQ(dome["points"][1]["detection_matched"].get<int>(), det["psdf"]["matched_0.5"].get<int>());
   EXPECT_EQ(dome["points"][1]["detection_instances"].get<int>(), det["k_0.5"].get<int>());
   // k by hand: the instances with visib_fract >= 0.5 in the top-centre view.

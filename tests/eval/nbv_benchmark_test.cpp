@@ -119,6 +119,8 @@ TEST(NbvBenchmark, DetectionCountsRoundTripAndAFileWithoutThemReadsAsNotMeasured
   EXPECT_TRUE(pooled["curves"]["dome"]["full"][0]["detection_pct"].is_null());
   EXPECT_FALSE(pooled["curves"]["dome"]["full"][0].contains("detection_matched"));
   EXPECT_TRUE(pooled["all_views"]["full"]["detection_pct"].is_null());
+  // The settings say so, though the config has detection on (the files predate it).
+  EXPECT_FALSE(pooled["settings"]["detection"]["measured"].get<bool>());
   // Written back, it is still without detection.
   EXPECT_FALSE(scene_nbv_curves_from_json(to_json(o), "again").curves[0].points[0].detection);
   // Counts without their seconds are malformed.

@@ -459,7 +459,7 @@ nlohmann::json nbv_results_json(const std::vector<SceneNbvCurves>& scenes, const
   }
   const pose::PpfConfig& ppf = config.detector.ppf;
   nlohmann::json detection = {
-      {"measured", config.detection},
+      {"measured", !seconds.empty()},  // what the per-scene results hold (reused files may predate it)
       {"protocol", "bench-detect's (Table 2, SPEC §10.2) on the PSDF mesh of each checkpoint: top-k by score, greedy "
                    "one-to-one, error < 0.1 d (ADD, ADD-S for symmetric parts), k = instances with visib_fract >= 0.5 "
                    "in the top-centre view; detection_pct = matched / instances summed over the bin's scenes, null "
