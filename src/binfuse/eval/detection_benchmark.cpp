@@ -146,7 +146,7 @@ SceneDetector::SceneDetector(const io::RobiScene& scene, const LoadedModel& mode
   ppf_.recompute_normals = true;  // SPEC §10.1: the same normals for every input
   ppf_.viewpoint = scene.views[view_].T_world_camera.translation();
   const auto sim_file = scene.scene_dir / "Sim" / "scene.json";
-  const nlohmann::json sim = std::filesystem::exists(sim_file) ? io::read_json_file(sim_file) : nlohmann::json::object();
+  const nlohmann::json sim = io::read_json_file(sim_file);  // the bin's size for the crop; an Error names a missing file
   if (sim.contains("bin_inner_mm")) {
     const auto inner = sim["bin_inner_mm"].get<std::vector<double>>();
     const auto m = static_cast<float>(settings.floor_margin_mm);
