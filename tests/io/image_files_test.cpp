@@ -66,8 +66,11 @@ TEST(ImageFiles, WrongKindsAreRefused) {
 }
 
 // A float TIFF as other tools write it: the directory (IFD) right after the header, then the strip
-// arrays, then uncompressed strips of `rows_per_strip` rows; in the byte order "II" or "MM".
-std::string float_tiff_directory_first(const FloatImage& image, int rows_per_strip, bool big_endian) {
+// arrays, then uncompressed strips of `rows_per_strip` rows; in the byte order "II" or "MM", classic
+// (42: 4-byte offsets, 12-byte entries) or BigTIFF (43: 8-byte offsets and counts, 20-byte entries,
+// the strip arrays as LONG8), written by hand from the TIFF 6.0 and BigTIFF layouts.
+std::string float_tiff_directory_first(const FloatImage& image, int rows_per_strip, bool big_endian,
+                                       bool bigtiff = false) {
   std::string b;
   const auto put = [&](uint64_t v, int bytes) {
     for (int k = 0; k < bytes; ++k) {
@@ -75,37 +78,50 @@ std::string float_tiff_directory_first(const FloatImage& image, int rows_per_str
       b.push_back(static_cast<char>(v >> shift & 0xff));
     }
   };
+  const int word = bigtiff ? 8 : 4;  // offsets, counts, the value field of an entry
   const auto width = static_cast<uint32_t>(image.cols), height = static_cast<uint32_t>(image.rows);
   const auto strips = (height + static_cast<uint32_t>(rows_per_strip) - 1) / static_cast<uint32_t>(rows_per_strip);
-  const uint32_t entries = 11, arrays = 8 + 2 + entries * 12 + 4, data = arrays + 8 * strips;
+  const uint32_t entries = 11;
+  const uint32_t header = bigtiff ? 16 : 8, count_bytes = bigtiff ? 8 : 2, entry_bytes = bigtiff ? 20 : 12;
+  const uint32_t arrays = header + count_bytes + entries * entry_bytes + static_cast<uint32_t>(word);
+  const uint32_t data = arrays + 2 * static_cast<uint32_t>(word) * strips;
   b += big_endian ? "MM" : "II";
-  put(42, 2);
-  put(8, 4);
-  put(entries, 2);
-  const auto entry = [&](uint32_t tag, uint32_t type, uint32_t count, uint32_t value) {
+  if (bigtiff) {
+    put(43, 2);
+    put(8, 2);  // the size of an offset
+    put(0, 2);
+    put(header, 8);
+  } else {
+    put(42, 2);
+    put(header, 4);
+  }
+  put(entries, static_cast<int>(count_bytes));
+  const auto entry = [&](uint32_t tag, uint32_t type, uint32_t count, uint64_t value) {
     put(tag, 2);
     put(type, 2);
-    put(count, 4);
-    if (type == 3 && count == 1) put(value, 2), put(0, 2);  // a SHORT sits in the first two bytes
-    else put(value, 4);
+    put(count, word);
+    const int size = type == 3 && count == 1 ? 2 : type == 4 && count == 1 ? 4 : word;
+    put(value, size);  // a value shorter than the field sits in its first bytes
+    put(0, word - size);
   };
+  const uint32_t array_type = bigtiff ? 16 : 4;  // LONG8 or LONG
   entry(256, 3, 1, width);                 // ImageWidth
   entry(257, 3, 1, height);                // ImageLength
   entry(258, 3, 1, 32);                    // BitsPerSample
   entry(259, 3, 1, 1);                     // Compression: none
   entry(262, 3, 1, 1);                     // PhotometricInterpretation: black is zero
-  entry(273, 4, strips, arrays);           // StripOffsets
+  entry(273, array_type, strips, arrays);  // StripOffsets
   entry(277, 3, 1, 1);                     // SamplesPerPixel
   entry(278, 3, 1, static_cast<uint32_t>(rows_per_strip));  // RowsPerStrip
-  entry(279, 4, strips, arrays + 4 * strips);                // StripByteCounts
+  entry(279, array_type, strips, arrays + static_cast<uint32_t>(word) * strips);  // StripByteCounts
   entry(284, 3, 1, 1);                     // PlanarConfiguration: contiguous
   entry(339, 3, 1, 3);                     // SampleFormat: IEEE float
-  put(0, 4);                               // no next directory
-  for (uint32_t s = 0; s < strips; ++s) put(data + s * static_cast<uint32_t>(rows_per_strip) * width * 4, 4);
+  put(0, word);                            // no next directory
+  for (uint32_t s = 0; s < strips; ++s) put(data + s * static_cast<uint32_t>(rows_per_strip) * width * 4, word);
   for (uint32_t s = 0; s < strips; ++s)
     put(std::min<uint32_t>(static_cast<uint32_t>(rows_per_strip), height - s * static_cast<uint32_t>(rows_per_strip)) *
             width * 4,
-        4);
+        word);
   for (int r = 0; r < image.rows; ++r)
     for (int c = 0; c < image.cols; ++c) {
       uint32_t bits = 0;
@@ -182,6 +198,59 @@ TEST(ImageFiles, TruncatedFloatTiffsAreRefusedNamingTheFileWithNothingPrintedBef
     EXPECT_NE(std::string(e.what()).find("strip 4 of 5 needs"), std::string::npos) << e.what();
   }
   EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+}
+
+// A BigTIFF float map (8-byte offsets, as libtiff writes files over 4 GB, or when asked) reads
+// back bit for bit in both byte orders; one cut short anywhere, or with a header that announces
+// offsets of 4 bytes, is refused naming the file, with nothing printed before the error.
+TEST(ImageFiles, BigTiffFloatMapsReadBackAndTruncatedOnesAreRefused) {
+  test::TempDir dir;
+  FloatImage image(20, 30);
+  cv::randu(image, -500.0f, 2000.0f);
+  image(7, 2) = std::numeric_limits<float>::quiet_NaN();
+  size_t refused = 0;
+  for (const bool big_endian : {false, true}) {
+    const std::string name = big_endian ? "big_mm.tif" : "big_ii.tif";
+    const std::string whole = float_tiff_directory_first(image, 4, big_endian, true);
+    ASSERT_EQ(whole.substr(0, 4), big_endian ? std::string("MM\0+", 4) : std::string("II+\0", 4));
+    write_bytes_atomically(dir / name, whole);
+    const cv::Mat back = read_depth_any(dir / name, 1.0);
+    ASSERT_EQ(back.type(), CV_32FC1) << name;
+    ASSERT_EQ(back.size(), image.size()) << name;
+    for (int r = 0; r < image.rows; ++r)
+      for (int c = 0; c < image.cols; ++c) {
+        if (std::isnan(image(r, c))) EXPECT_TRUE(std::isnan(back.at<float>(r, c))) << name;
+        else EXPECT_EQ(back.at<float>(r, c), image(r, c)) << name << " (" << r << ", " << c << ")";
+      }
+    std::string four_byte_offsets = whole;
+    four_byte_offsets[big_endian ? 5 : 4] = 4;
+    // Inside the 16-byte header, inside the directory (8 + 11 x 20 bytes), inside the strip arrays,
+    // half, one byte short; then the header that says offsets are 4 bytes.
+    std::vector<std::pair<std::string, std::string>> bad;
+    for (const size_t keep : {size_t{10}, size_t{120}, size_t{260}, whole.size() / 2, whole.size() - 1})
+      bad.emplace_back("cut_" + std::to_string(keep) + "_" + name, whole.substr(0, keep));
+    bad.emplace_back("word4_" + name, four_byte_offsets);
+    for (const auto& [file, bytes] : bad) {
+      write_bytes_atomically(dir / file, bytes);
+      ::testing::internal::CaptureStderr();
+      std::string where, message;
+      try {
+        read_depth_any(dir / file, 1.0);
+      } catch (const Error& e) {
+        where = e.where();
+        message = e.what();
+      }
+      EXPECT_EQ(::testing::internal::GetCapturedStderr(), "") << file;
+      ASSERT_FALSE(message.empty()) << file << " was read";
+      EXPECT_EQ(where, (dir / file).string()) << message;
+      EXPECT_NE(message.find("depth image is truncated or corrupt"), std::string::npos) << message;
+      if (file.rfind("word4_", 0) == 0) {
+        EXPECT_NE(message.find("BigTIFF header is invalid"), std::string::npos) << message;
+      }
+      ++refused;
+    }
+  }
+  EXPECT_EQ(refused, 12u);
 }
 
 }  // namespace
