@@ -108,14 +108,18 @@ const RegisterCommand reg("detect", [](CLI::App& app) {
   sub->add_option("--model-scale", a->model_scale, "multiply the model's coordinates (1000 for a model in metres)")
       ->capture_default_str();
   sub->add_option("--crop", a->crop, "crop box xmin,ymin,zmin,xmax,ymax,zmax (mm, scene frame)");
-  sub->add_option("--viewpoint", a->viewpoint, "PLY scene: x,y,z that estimated normals point to (default: origin)");
+  sub->add_option("--viewpoint", a->viewpoint,
+                  "PLY scene: x,y,z that estimated normals point to (default: origin); a ROBI view's is its camera "
+                  "centre, and --viewpoint with a ROBI scene folder is an error");
   sub->add_flag("--no-icp", a->no_icp, "skip the ICP refinement");
   sub->add_option("--sampling-ratio", a->config.model.sampling_ratio, "tau_d / d")->capture_default_str();
   sub->add_option("--reference-step", a->config.reference_point_step, "every N-th scene point is a reference point")
       ->capture_default_str();
   sub->add_option("--threads", a->threads, "worker threads (0 = all)")->capture_default_str();
   sub->callback([a] { run_detect(*a); });
-});
+}, {{"PPF config.crop_box", "--crop"}, {"PPF config.viewpoint", "--viewpoint"},
+      {"PPF config.reference_point_step", "--reference-step"}, {"PPF config.model.sampling_ratio", "--sampling-ratio"},
+      {"scale_to_mm", "--model-scale"}});
 
 }  // namespace
 }  // namespace binfuse::cli

@@ -37,6 +37,10 @@ void run_eval(EvalArgs& a) {
   if (!a.json.empty()) io::check_output_file(a.json, "--json");
   if (!a.mesh_dir.empty()) io::check_output_folder(a.mesh_dir, "--mesh-dir");
   a.truth.visibility = eval::truth_visibility_from_string(a.truth_visibility, "--truth-visibility");
+  // The truth and metric settings before the scene is read: --inlier-distance-mm 0 on a scene without
+  // ground truth was reported as the missing ground truth.
+  a.truth.validate();
+  a.metrics.validate();
   const io::RobiScene scene = io::read_robi_scene(a.scene, a.robi);
   const std::vector<size_t> views = io::select_views(a.config.views, scene, "--views " + a.config.views);
   ThreadLimit threads(a.config.threads);

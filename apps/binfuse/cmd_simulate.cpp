@@ -77,7 +77,7 @@ const RegisterCommand reg("simulate", [](CLI::App& app) {
   sub->add_option("--matcher", c.matcher.mode, "SGBM mode: sgbm, hh or 3way")->capture_default_str();
   sub->add_option("--threads", a->threads, "worker threads (0 = all cores)")->capture_default_str();
   sub->callback([a] { run(*a); });
-}, {{"out_dir", "--out"}, {"num_parts", "--parts"}});
+}, {{"out_dir", "--out"}, {"num_parts", "--parts"}, {"matcher mode", "--matcher"}});
 
 }  // namespace
 }  // namespace binfuse::cli

@@ -52,7 +52,8 @@ const RegisterCommand reg("train-inlier-model", [](CLI::App& app) {
   sub->add_option("--threads", a->threads, "worker threads (0 = all)")->capture_default_str();
   add_confidence_flags(*sub, a->config.confidence);
   sub->callback([a] { run_train(*a); });
-}, confidence_field_flags());
+}, confidence_field_flags({{"InlierTrainingConfig::middlebury_max_shift", "--middlebury-max-shift"},
+                           {"InlierTrainingConfig::inputs", "inputs"}}));
 
 }  // namespace
 }  // namespace binfuse::cli

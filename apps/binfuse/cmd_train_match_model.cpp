@@ -40,7 +40,7 @@ const RegisterCommand reg("train-match-model", [](CLI::App& app) {
                              t.stats.visible, 100.0 * static_cast<double>(t.stats.good) / static_cast<double>(t.stats.visible),
                              a->out);
   });
-});
+}, {{"match model bin_deg", "--bin-deg"}, {"match model good_tolerance_mm", "--good-tolerance-mm"}});
 
 }  // namespace
 }  // namespace binfuse::cli

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cctype>
 #include <exception>
 #include <filesystem>
 #include <new>
@@ -104,6 +105,34 @@ std::string flag_of_error_field(const std::string& field, const CLI::App* sub, c
   return sub->get_option_no_throw(option) != nullptr ? option : field;
 }
 
+// The fields that the fix text of an error about a flag names ("use a larger voxel_size_mm, raise
+// max_memory_mb"), written as that subcommand's flags (F10): each word of lower-case letters, digits
+// and underscores with an underscore in it that flag_of_error_field maps to a flag. A word in
+// quotes is a config key or a value and is kept, and so is a word inside a path or a longer name.
+std::string fix_in_flags(const std::string& fix, const CLI::App* sub, const std::vector<Command>& registry) {
+  const auto in_word = [](char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'; };
+  const auto joins = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-' || c == '/' || c == '\'' || c == '"';
+  };
+  std::string out;
+  for (size_t i = 0; i < fix.size();) {
+    if (!in_word(fix[i])) {
+      out += fix[i++];
+      continue;
+    }
+    size_t end = i;
+    while (end < fix.size() && in_word(fix[end])) ++end;
+    const std::string word = fix.substr(i, end - i);
+    const bool alone = (i == 0 || (!joins(fix[i - 1]) && fix[i - 1] != '.')) &&
+                       (end == fix.size() || (!joins(fix[end]) && (fix[end] != '.' || end + 1 == fix.size() ||
+                                                                   fix[end + 1] == ' ')));
+    const std::string flag = alone && word.find('_') != std::string::npos ? flag_of_error_field(word, sub, registry) : word;
+    out += flag.rfind("--", 0) == 0 ? flag : word;
+    i = end;
+  }
+  return out;
+}
+
 // std::bad_alloc in subcommand `sub`: what ran out, and the flags of `sub` that need less memory.
 Error out_of_memory_error(const CLI::App* sub) {
   const std::string name = sub == nullptr ? "binfuse" : "binfuse " + sub->get_name();
@@ -167,8 +196,14 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const binfuse::Error& e) {
     // An error the library raised while running names its field; the user typed the flag.
-    const std::string flag = binfuse::cli::flag_of_error_field(e.where(), binfuse::cli::find_subcommand(app, subcommand), registry);
-    std::cerr << "error: " << (flag == e.where() ? e.what() : binfuse::Error(e.problem(), flag, e.fix()).what()) << "\n";
+    // Its fix text names fields too ("raise max_memory_mb"): those become flags when the error is a flag's.
+    const CLI::App* sub = binfuse::cli::find_subcommand(app, subcommand);
+    const std::string flag = binfuse::cli::flag_of_error_field(e.where(), sub, registry);
+    std::cerr << "error: "
+              << (flag == e.where()
+                      ? e.what()
+                      : binfuse::Error(e.problem(), flag, binfuse::cli::fix_in_flags(e.fix(), sub, registry)).what())
+              << "\n";
     return 2;
   } catch (const std::bad_alloc&) {
     // A parameter or an input asked for more memory than the machine gives (F6): say so and name the

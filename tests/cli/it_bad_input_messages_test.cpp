@@ -187,6 +187,147 @@ TEST_F(CliMessages, ConfidenceAndFusionMessagesNameTheFlag) {
   EXPECT_FALSE(fs::exists(path("m.ply")));
 }
 
+// The run failed with exit status 2 and the only error line, `error: <error>...`, names none of
+// `fields` (the library's names of the settings the user gave as flags).
+void expect_the_error_without_fields(const binfuse::test::CliResult& r, const std::string& error,
+                                     const std::vector<std::string>& fields, const std::string& args) {
+  EXPECT_EQ(r.status, 2) << args << ": " << r.output;
+  const size_t at = r.output.find("error: ");
+  ASSERT_NE(at, std::string::npos) << args << ": " << r.output;
+  const std::string line = r.output.substr(at, r.output.find('\n', at) - at);
+  EXPECT_EQ(line.rfind("error: " + error, 0), 0u) << args << ": " << line;
+  EXPECT_EQ(r.output.find("error: ", at + 1), std::string::npos) << args << ": " << r.output;
+  for (const std::string& field : fields) EXPECT_EQ(line.find(field), std::string::npos) << args << ": " << line;
+}
+
+// F10: the messages of detect, eval, train-inlier-model, train-match-model, simulate, bench-detect
+// and bench-nbv name the flag the user typed, not the library's field or config path (PPF
+// config.crop_box, scale_to_mm, <model>.stl.sampling_ratio, inlier_distance_mm, match model bin_deg,
+// InlierTrainingConfig::middlebury_max_shift, matcher mode, oracle_tolerance_mm, ...), and the
+// settings are checked before any input is read (the inputs here need not be valid, apart from the
+// scene --model-scale and train-inlier-model's inputs reach).
+TEST_F(CliMessages, DetectionTrainingAndBenchmarkMessagesNameTheFlag) {
+  write_text(dir_ / "part.ply",
+             "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+             "element face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n40 0 0\n0 30 0\n0 0 20\n"
+             "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  write_text(dir_ / "cloud.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                 "property float z\nend_header\n0 0 0\n100 0 0\n0 100 0\n");
+  const std::vector<std::string> ppf_fields = {"PPF config", "crop_box", "sampling_ratio", "reference_point_step",
+                                               "scale_to_mm"};
+  const std::string detect = "detect --model " + path("part.ply") + " --out " + path("d.json") + " --scene ";
+  const std::vector<std::pair<std::string, std::string>> detect_cases = {
+      {" --crop 1,1,1,0,0,0", "--crop: the crop box is empty (min > max) (give min <= max on every axis)"},
+      {" --viewpoint nan,0,0", "--viewpoint: the viewpoint must be finite"},
+      {" --sampling-ratio 0", "--sampling-ratio: the PPF sampling ratio tau_d / d must be in [0.005, 0.5]"},
+      {" --sampling-ratio 2", "--sampling-ratio: the PPF sampling ratio tau_d / d must be in [0.005, 0.5]"},
+      {" --reference-step 0", "--reference-step: the reference point step must be >= 1"},
+      {" --reference-step -1", "--reference-step: the reference point step must be >= 1"},
+      {" --model-scale 0", "--model-scale: the model scale must be positive (use 1 for mm, 1000 for a model in metres)"},
+      {" --model-scale nan", "--model-scale: the model scale must be positive"},
+  };
+  for (const std::string& scene_arg : {path("cloud.ply"), scene().string()})
+    for (const auto& [flags, error] : detect_cases)
+      if (scene_arg == path("cloud.ply") || flags.find("--viewpoint") == std::string::npos)
+        expect_the_error_without_fields(run_binfuse(detect + scene_arg + flags), error, ppf_fields, scene_arg + flags);
+  // A ROBI view's normals point to its camera centre: --viewpoint with a scene folder was dropped
+  // without a word; it is refused before the scene is read.
+  expect_only_the_error(run_binfuse(detect + scene().string() + " --viewpoint 0,0,500"),
+                        "--viewpoint: a viewpoint cannot be given with a ROBI scene folder: the view's estimated "
+                        "normals point to its camera centre, taken from the view's pose (leave the viewpoint out for "
+                        "a ROBI scene folder, or give it with a PLY cloud of the view)");
+  EXPECT_FALSE(fs::exists(path("d.json")));
+
+  // eval: checked before the scene is read (it has no ground truth, which was reported first).
+  const std::string eval = "eval " + scene().string() + " --methods tsdf --voxel-mm 4 --truncation-mm 12";
+  for (const auto& [flags, error] : std::vector<std::pair<std::string, std::string>>{
+           {" --inlier-distance-mm 0", "--inlier-distance-mm: the inlier distance must be a positive number of mm (use 2"},
+           {" --inlier-distance-mm -2", "--inlier-distance-mm: the inlier distance must be a positive number of mm"},
+           {" --sample-spacing-mm 0", "--sample-spacing-mm: the truth sample spacing must be a positive number of mm, "
+                                      "got 0.000000 (use 0.25 (SPEC §9)"},
+           {" --sample-spacing-mm -1", "--sample-spacing-mm: the truth sample spacing must be a positive number of mm"}})
+    expect_the_error_without_fields(run_binfuse(eval + flags), error, {"inlier_distance_mm", "sample_spacing_mm"},
+                                    flags);
+
+  // train-inlier-model: the settings, and inputs without ground truth (after a warning per input).
+  const std::string inlier = "train-inlier-model " + scene().string() + " --out " + path("t.json");
+  for (const auto& [flags, error] : std::vector<std::pair<std::string, std::string>>{
+           {" --middlebury-max-shift -1", "--middlebury-max-shift: the Middlebury shift range [0, -1] is unusable"},
+           {" --middlebury-max-shift 0", "--middlebury-max-shift: the Middlebury shift range [0, 0] is unusable"},
+           {" --bins 0", "--bins: histogram bins must be in 2..4096"},
+           {" --inlier-threshold-px 0", "--inlier-threshold-px: inlier threshold must be positive"},
+           {"", "inputs: no view with ground truth among the inputs (pass scenes with GT_Depth_Raw"}})
+    expect_the_error_without_fields(run_binfuse(inlier + flags), error,
+                                    {"InlierTrainingConfig", "inlier_threshold_px"}, flags);
+  EXPECT_FALSE(fs::exists(path("t.json")));
+
+  // train-match-model.
+  const std::string match = "train-match-model " + scene().string() + " --out " + path("mm.json");
+  for (const auto& [flags, error] : std::vector<std::pair<std::string, std::string>>{
+           {" --pixel-stride 0", "--pixel-stride: the pixel stride must be 1..64 (use e.g. 4)"},
+           {" --view-stride 0", "--view-stride: the view stride must be >= 1"},
+           {" --bin-deg 0", "--bin-deg: the angle bin must be in [1, 90] degrees"},
+           {" --bin-deg 200", "--bin-deg: the angle bin must be in [1, 90] degrees"},
+           {" --bin-deg nan", "--bin-deg: the angle bin must be in [1, 90] degrees"},
+           {" --good-tolerance-mm -1", "--good-tolerance-mm: the good-match tolerance must be > 0 mm"}})
+    expect_the_error_without_fields(run_binfuse(match + flags), error,
+                                    {"match model", "pixel_stride", "view_stride", "bin_deg", "good_tolerance_mm"}, flags);
+  EXPECT_FALSE(fs::exists(path("mm.json")));
+
+  // simulate, before the dataset folder is made.
+  expect_the_error_without_fields(run_binfuse("simulate --out " + path("sim") + " --matcher bm"),
+                                  "--matcher: unknown matcher mode 'bm' (use sgbm, hh or 3way)", {"error: matcher"},
+                                  "--matcher bm");
+  EXPECT_FALSE(fs::exists(path("sim")));
+
+  // bench-detect and bench-nbv, before the data folder (which does not exist) is looked at.
+  const std::string bench_detect = "bench-detect --data " + path("no_data") + " --scenes all --out-json " +
+                                   path("t2.json") + " --cache-dir " + path("models");
+  for (const auto& [flags, error] : std::vector<std::pair<std::string, std::string>>{
+           {" --inputs mesh", "--inputs: unknown detection input 'mesh' (use some of single-view, tsdf"},
+           {" --inputs ''", "--inputs: no detection input given"},
+           {" --floor-margin-mm -1", "--floor-margin-mm: the floor margin must be >= 0 mm"},
+           {" --floor-margin-mm nan", "--floor-margin-mm: the floor margin must be >= 0 mm"},
+           {" --reference-step 0", "--reference-step: the reference point step must be >= 1"}})
+    expect_the_error_without_fields(run_binfuse(bench_detect + flags), error,
+                                    {"DetectionBenchmarkConfig", "floor_margin_mm", "reference_point_step"}, flags);
+  const std::string bench_nbv =
+      "bench-nbv --data " + path("no_data") + " --work " + path("w") + " --out-json " + path("nbv.json");
+  for (const auto& [flags, error] : std::vector<std::pair<std::string, std::string>>{
+           {" --checkpoints 3,2", "--checkpoints: checkpoints must be an increasing list of view counts >= 1"},
+           {" --checkpoints 0", "--checkpoints: checkpoints must be an increasing list of view counts >= 1"},
+           {" --oracle-tolerance-mm -1", "--oracle-tolerance-mm: the oracle tolerance must be > 0 mm (use e.g. 1)"},
+           {" --oracle-tolerance-mm nan", "--oracle-tolerance-mm: the oracle tolerance must be > 0 mm"},
+           {" --ray-stride-px 0", "--ray-stride-px: the candidate ray stride must be 1..256 pixels"}})
+    expect_the_error_without_fields(run_binfuse(bench_nbv + flags), error,
+                                    {"error: checkpoints", "oracle_tolerance_mm", "ray_stride_px"}, flags);
+  EXPECT_FALSE(fs::exists(path("t2.json")));
+  EXPECT_FALSE(fs::exists(path("nbv.json")));
+  EXPECT_FALSE(fs::exists(path("w")));
+}
+
+// F10: the memory budget's fix text named the fields (use a larger voxel_size_mm, raise
+// max_memory_mb); it names the flags, also when the budget comes from --config. A fix text that
+// lists the config keys (an unknown key in --config) keeps them.
+TEST_F(CliMessages, TheMemoryBudgetsFixNamesTheFlags) {
+  const std::string error =
+      "--max-memory-mb: fusing this view would take the volume to 1.9 MB (0 + 490 new blocks of 4140 bytes at 4 mm "
+      "voxels), over the memory budget of 0.0 MB (use a larger --voxel-mm (a surface's memory grows with 1 / voxel^2), "
+      "raise --max-memory-mb, or fuse fewer views)";
+  const std::string fuse = "fuse " + scene().string() + " --voxel-mm 4 --truncation-mm 12 --out " + path("m.ply");
+  write_text(dir_ / "budget.json", "{\"max_memory_mb\": 0.001}");
+  for (const std::string& args : {fuse + " --max-memory-mb 0.001", fuse + " --config " + path("budget.json")})
+    expect_the_error_without_fields(run_binfuse(args), error, {"voxel_size_mm", "max_memory_mb"}, args);
+  EXPECT_FALSE(fs::exists(path("m.ply")));
+  write_text(dir_ / "unknown.json", "{\"voxel\": 4}");
+  const auto unknown = run_binfuse(fuse + " --config " + path("unknown.json"));
+  EXPECT_EQ(unknown.status, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find(path("unknown.json") + ": unknown key 'voxel' (known keys: method, voxel_size_mm, "
+                                                        "block_size, truncation_mm"),
+            std::string::npos)
+      << unknown.output;
+}
+
 // F11: a truncation thinner than one voxel (2 mm with 20 mm voxels gave a mesh of holes) is refused
 // by every command that takes the fusion flags, naming both flags and what to give instead, before
 // any input is read (the scene, the data folder and the work folder need not exist).

@@ -1,8 +1,10 @@
 #include "binfuse/eval/detection_report.h"
 
 #include <chrono>
+#include <filesystem>
 #include <utility>
 
+#include "binfuse/core/error.h"
 #include "binfuse/eval/detection_scene.h"
 #include "binfuse/io/json_util.h"
 
@@ -30,10 +32,19 @@ nlohmann::json DetectionReport::to_json() const {
 }
 
 DetectionReport run_detection(const DetectionRequest& r) {
+  // A ROBI view's normals point to its camera centre (the view's pose): a viewpoint given with such a
+  // scene used to be dropped without a word (docs/reliability.md, F10).
+  require(!r.viewpoint || !std::filesystem::is_directory(r.scene),
+          "a viewpoint cannot be given with a ROBI scene folder: the view's estimated normals point to its camera "
+          "centre, taken from the view's pose",
+          "viewpoint", "leave the viewpoint out for a ROBI scene folder, or give it with a PLY cloud of the view");
   pose::PpfConfig config = r.ppf;
+  if (r.viewpoint) config.viewpoint = *r.viewpoint;
+  // The detector's settings before the scene or the model is read (pose::detect checks them again,
+  // under the same name, "PPF config").
+  config.validate("PPF config");
   const DetectionScene scene = load_detection_scene(r.scene, r.view, r.gt_depth);
   if (scene.viewpoint) config.viewpoint = *scene.viewpoint;
-  else if (!scene.robi && r.viewpoint) config.viewpoint = *r.viewpoint;
   DetectionReport out;
   out.truth = detection_truth(scene, r.truth);
   const LoadedModel model = load_model(r.model, r.model_scale, config.model, r.model_cache);

@@ -26,7 +26,8 @@ struct DetectionRequest {
   std::filesystem::path truth;           // ROBI folder with GT_world2obj.json (empty: the scene's own, if any)
   std::filesystem::path model_cache;     // reused .ppf file (empty: none)
   double model_scale = 1.0;              // model coordinates x this = mm
-  // PLY scene: the point estimated normals face (a ROBI view's is its camera centre). None: origin.
+  // PLY scene: the point estimated normals face (a ROBI view's is its camera centre, and giving one
+  // with a ROBI scene folder is an error). None: origin.
   std::optional<Eigen::Vector3d> viewpoint;
   pose::PpfConfig ppf;                   // max_hypotheses = K, refine_icp, crop_box, model sampling ...
 };
@@ -50,8 +51,10 @@ struct DetectionReport {
   nlohmann::json to_json() const;
 };
 
-// Loads the scene, its truth and the model, warns on a unit mismatch and detects. Throws
-// binfuse::Error as load_detection_scene, detection_truth, load_model and pose::detect do.
+// Checks the request's detector settings (ppf with the viewpoint, as "PPF config"; a viewpoint with
+// a ROBI scene folder is refused), loads the scene, its truth and the model, warns on a unit
+// mismatch and detects. Throws binfuse::Error as load_detection_scene, detection_truth, load_model
+// and pose::detect do.
 DetectionReport run_detection(const DetectionRequest& request);
 
 }  // namespace binfuse::eval

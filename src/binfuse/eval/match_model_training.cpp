@@ -14,8 +14,8 @@
 namespace binfuse::eval {
 
 void MatchTrainingConfig::validate() const {
-  require(pixel_stride >= 1 && pixel_stride <= 64, "pixel_stride must be 1..64", "pixel_stride", "use e.g. 4");
-  require(view_stride >= 1, "view_stride must be >= 1", "view_stride", "use 1 for every view");
+  require(pixel_stride >= 1 && pixel_stride <= 64, "the pixel stride must be 1..64", "pixel_stride", "use e.g. 4");
+  require(view_stride >= 1, "the view stride must be >= 1", "view_stride", "use 1 for every view");
   require(std::isfinite(max_depth_step_mm) && max_depth_step_mm > 0.0, "max_depth_step_mm must be > 0",
           "max_depth_step_mm", "use e.g. 2");
 }

@@ -23,7 +23,7 @@ namespace binfuse::eval {
 void NbvBenchmarkConfig::validate() const {
   require(!checkpoints.empty() && std::is_sorted(checkpoints.begin(), checkpoints.end()) && checkpoints.front() >= 1,
           "checkpoints must be an increasing list of view counts >= 1", "checkpoints", "use e.g. 1,2,4,8,12,20,30");
-  require(std::isfinite(oracle_tolerance_mm) && oracle_tolerance_mm > 0.0, "oracle_tolerance_mm must be > 0",
+  require(std::isfinite(oracle_tolerance_mm) && oracle_tolerance_mm > 0.0, "the oracle tolerance must be > 0 mm",
           "oracle_tolerance_mm", "use e.g. 1");
   require(fusion::is_psdf(fusion.method), "the curves are of PSDF fusion; " + fusion::to_string(fusion.method) + " is not",
           "method", "use psdf");

@@ -35,7 +35,9 @@ void TruthConfig::validate() const {
   auto positive = [](double v, const std::string& name, const std::string& hint) {
     require(std::isfinite(v) && v > 0.0, name + " must be a positive number, got " + std::to_string(v), name, hint);
   };
-  positive(sample_spacing_mm, "sample_spacing_mm", "use 0.25 (SPEC §9) or 0.5 for quick checks");
+  require(std::isfinite(sample_spacing_mm) && sample_spacing_mm > 0.0,
+          "the truth sample spacing must be a positive number of mm, got " + std::to_string(sample_spacing_mm),
+          "sample_spacing_mm", "use 0.25 (SPEC §9) or 0.5 for quick checks");
   require(std::isfinite(seen_tolerance_mm) && seen_tolerance_mm >= 0.0, "seen_tolerance_mm must be >= 0",
           "seen_tolerance_mm", "the default 0.5 suits any scale");
   positive(gt_voxel_size_mm, "gt_voxel_size_mm", "use 0.5");
