@@ -93,6 +93,9 @@ CLI::App* find_subcommand(CLI::App& app, const std::string& name) {
 // subcommand's option named like the field (sample_spacing_mm -> --sample-spacing-mm) when it has
 // one, else the field.
 std::string flag_of_error_field(const std::string& field, const CLI::App* sub, const std::vector<Command>& registry) {
+  // An error about a file names the file (a --config given as `config` is no field).
+  std::error_code ec;
+  if (!field.empty() && std::filesystem::exists(field, ec)) return field;
   for (const Command& c : registry)
     if (sub != nullptr && c.name == sub->get_name())
       if (const auto it = c.field_flags.find(field); it != c.field_flags.end()) return it->second;
@@ -112,7 +115,8 @@ std::string flag_of_error_field(const std::string& field, const CLI::App* sub, c
 std::string fix_in_flags(const std::string& fix, const CLI::App* sub, const std::vector<Command>& registry) {
   const auto in_word = [](char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'; };
   const auto joins = [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-' || c == '/' || c == '\'' || c == '"';
+    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-' || c == '/' || c == '\'' ||
+           c == '"' || c == ':';
   };
   std::string out;
   for (size_t i = 0; i < fix.size();) {

@@ -230,8 +230,30 @@ TEST_F(CliMessages, DetectionTrainingAndBenchmarkMessagesNameTheFlag) {
     for (const auto& [flags, error] : detect_cases)
       if (scene_arg == path("cloud.ply") || flags.find("--viewpoint") == std::string::npos)
         expect_the_error_without_fields(run_binfuse(detect + scene_arg + flags), error, ppf_fields, scene_arg + flags);
+  // The same settings are refused before the model or the scene is read: with neither on disk.
+  const std::string detect_nothing =
+      "detect --model " + path("missing.ply") + " --out " + path("d.json") + " --scene " + path("missing_cloud.ply");
+  for (const auto& [flags, error] : detect_cases)
+    if (flags.find("--model-scale") == std::string::npos)
+      expect_the_error_without_fields(run_binfuse(detect_nothing + flags), error, ppf_fields, "missing inputs" + flags);
+  // A --sampling-ratio inside the range the message names but finer than the ICP's default (0.01)
+  // takes the ICP's along; it was refused as PPF config.model.icp_sampling_ratio, which no flag sets.
+  const auto fine = run_binfuse(detect + path("cloud.ply") + " --sampling-ratio 0.005");
+  EXPECT_EQ(fine.output.find("icp_sampling_ratio"), std::string::npos) << fine.output;
+  EXPECT_EQ(fine.status, 0) << fine.output;
+  fs::remove(path("d.json"));
+  // A folder that is no ROBI scene is named as such, not as a ROBI scene folder given a viewpoint.
+  fs::create_directories(dir_ / "not_robi");
+  const auto not_robi = run_binfuse(detect + path("not_robi") + " --viewpoint 0,0,500");
+  EXPECT_EQ(not_robi.status, 2) << not_robi.output;
+  EXPECT_EQ(not_robi.output.find("cannot be given with a ROBI scene folder"), std::string::npos) << not_robi.output;
   // A ROBI view's normals point to its camera centre: --viewpoint with a scene folder was dropped
-  // without a word; it is refused before the scene is read.
+  // without a word; it is refused before the scene is read (the model is not read either).
+  expect_only_the_error(run_binfuse(detect_nothing.substr(0, detect_nothing.find(" --scene ")) + " --scene " +
+                                    scene().string() + " --viewpoint 0,0,500"),
+                        "--viewpoint: a viewpoint cannot be given with a ROBI scene folder: the view's estimated "
+                        "normals point to its camera centre, taken from the view's pose (leave the viewpoint out for "
+                        "a ROBI scene folder, or give it with a PLY cloud of the view)");
   expect_only_the_error(run_binfuse(detect + scene().string() + " --viewpoint 0,0,500"),
                         "--viewpoint: a viewpoint cannot be given with a ROBI scene folder: the view's estimated "
                         "normals point to its camera centre, taken from the view's pose (leave the viewpoint out for "
@@ -326,6 +348,16 @@ TEST_F(CliMessages, TheMemoryBudgetsFixNamesTheFlags) {
                                                         "block_size, truncation_mm"),
             std::string::npos)
       << unknown.output;
+  // A config file named like an option (`--config views`, from its folder) is still a file: the
+  // error names it and its list of known keys stays as keys (it became "--voxel-mm, --block-size").
+  write_text(dir_ / "views", "{\"voxel\": 4}");
+  const auto bare = binfuse::test::run_shell("cd " + dir_.string() + " && " + BINFUSE_BINARY_PATH + " fuse " + scene().string() +
+                              " --voxel-mm 4 --truncation-mm 12 --out m.ply --config views 2>&1");
+  EXPECT_EQ(bare.status, 2) << bare.output;
+  EXPECT_NE(bare.output.find("error: views: unknown key 'voxel' (known keys: method, voxel_size_mm, block_size"),
+            std::string::npos)
+      << bare.output;
+  EXPECT_EQ(bare.output.find("--voxel-mm, --block-size"), std::string::npos) << bare.output;
 }
 
 // F11: a truncation thinner than one voxel (2 mm with 20 mm voxels gave a mesh of holes) is refused

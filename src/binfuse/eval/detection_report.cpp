@@ -7,6 +7,7 @@
 #include "binfuse/core/error.h"
 #include "binfuse/eval/detection_scene.h"
 #include "binfuse/io/json_util.h"
+#include "binfuse/io/robi.h"
 
 namespace binfuse::eval {
 
@@ -34,7 +35,7 @@ nlohmann::json DetectionReport::to_json() const {
 DetectionReport run_detection(const DetectionRequest& r) {
   // A ROBI view's normals point to its camera centre (the view's pose): a viewpoint given with such a
   // scene used to be dropped without a word (docs/reliability.md, F10).
-  require(!r.viewpoint || !std::filesystem::is_directory(r.scene),
+  require(!r.viewpoint || !std::filesystem::is_directory(r.scene) || !io::looks_like_robi_scene(r.scene),
           "a viewpoint cannot be given with a ROBI scene folder: the view's estimated normals point to its camera "
           "centre, taken from the view's pose",
           "viewpoint", "leave the viewpoint out for a ROBI scene folder, or give it with a PLY cloud of the view");
