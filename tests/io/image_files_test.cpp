@@ -131,6 +131,17 @@ std::string float_tiff_directory_first(const FloatImage& image, int rows_per_str
   return b;
 }
 
+// `back` holds `image` bit for bit (NaN where it is NaN).
+void expect_same_float_map(const cv::Mat& back, const FloatImage& image, const std::string& name) {
+  ASSERT_EQ(back.type(), CV_32FC1) << name;
+  ASSERT_EQ(back.size(), image.size()) << name;
+  for (int r = 0; r < image.rows; ++r)
+    for (int c = 0; c < image.cols; ++c) {
+      if (std::isnan(image(r, c))) EXPECT_TRUE(std::isnan(back.at<float>(r, c))) << name;
+      else EXPECT_EQ(back.at<float>(r, c), image(r, c)) << name << " (" << r << ", " << c << ")";
+    }
+}
+
 // A float TIFF cut short (a truncated download) or whose strips run past the end of the file is
 // refused by its structure before OpenCV / libtiff see it (docs/reliability.md, F13): a
 // binfuse::Error naming the file that says to regenerate it, and nothing on stderr before it (OpenCV
@@ -144,20 +155,11 @@ TEST(ImageFiles, TruncatedFloatTiffsAreRefusedNamingTheFileWithNothingPrintedBef
   write_float_tiff(dir / "opencv.tiff", image);  // OpenCV writes the pixels first, the directory last
   write_bytes_atomically(dir / "first_ii.tif", float_tiff_directory_first(image, 4, false));
   write_bytes_atomically(dir / "first_mm.tif", float_tiff_directory_first(image, 4, true));
-  const auto expect_equal = [&](const cv::Mat& back, const std::string& name) {
-    ASSERT_EQ(back.type(), CV_32FC1) << name;
-    ASSERT_EQ(back.size(), image.size()) << name;
-    for (int r = 0; r < image.rows; ++r)
-      for (int c = 0; c < image.cols; ++c) {
-        if (std::isnan(image(r, c))) EXPECT_TRUE(std::isnan(back.at<float>(r, c))) << name;
-        else EXPECT_EQ(back.at<float>(r, c), image(r, c)) << name << " (" << r << ", " << c << ")";
-      }
-  };
   size_t cases = 0;
   for (const char* name : {"opencv.tiff", "first_ii.tif", "first_mm.tif"}) {
     const std::string whole = read_file_bytes(dir / name, "test");
-    expect_equal(read_depth_any(dir / name, 1.0), name);
-    expect_equal(read_disparity(dir / name), name);
+    expect_same_float_map(read_depth_any(dir / name, 1.0), image, name);
+    expect_same_float_map(read_disparity(dir / name), image, name);
     // Inside the header, inside the directory, 300 bytes (the directory whole, the strips not:
     // they run past the end), half, and one byte short.
     for (const size_t keep : {size_t{6}, size_t{40}, size_t{300}, whole.size() / 2, whole.size() - 1}) {
@@ -214,14 +216,7 @@ TEST(ImageFiles, BigTiffFloatMapsReadBackAndTruncatedOnesAreRefused) {
     const std::string whole = float_tiff_directory_first(image, 4, big_endian, true);
     ASSERT_EQ(whole.substr(0, 4), big_endian ? std::string("MM\0+", 4) : std::string("II+\0", 4));
     write_bytes_atomically(dir / name, whole);
-    const cv::Mat back = read_depth_any(dir / name, 1.0);
-    ASSERT_EQ(back.type(), CV_32FC1) << name;
-    ASSERT_EQ(back.size(), image.size()) << name;
-    for (int r = 0; r < image.rows; ++r)
-      for (int c = 0; c < image.cols; ++c) {
-        if (std::isnan(image(r, c))) EXPECT_TRUE(std::isnan(back.at<float>(r, c))) << name;
-        else EXPECT_EQ(back.at<float>(r, c), image(r, c)) << name << " (" << r << ", " << c << ")";
-      }
+    expect_same_float_map(read_depth_any(dir / name, 1.0), image, name);
     std::string four_byte_offsets = whole;
     four_byte_offsets[big_endian ? 5 : 4] = 4;
     // Inside the 16-byte header, inside the directory (8 + 11 x 20 bytes), inside the strip arrays,
