@@ -169,6 +169,9 @@ TEST(NbvBenchmark, DetectionIsPooledAsMatchedOverInstancesSummedOverTheScenesOfA
   const auto& r = j["curves"]["random"]["full"][1];
   EXPECT_NEAR(r["detection_pct"].get<double>(), 100.0 * 11 / 30, 1e-12);
   EXPECT_NEAR(r["detection_pct_sd"].get<double>(), (100.0 / 15) / std::sqrt(2.0), 1e-12);
+  // Its counts are per seed (means over the seeds), not the sums over seeds: 5.5 of 15.
+  EXPECT_DOUBLE_EQ(r["detection_matched"].get<double>(), 5.5);
+  EXPECT_DOUBLE_EQ(r["detection_instances"].get<double>(), 15.0);
   EXPECT_TRUE(j["curves"]["random"]["full"][0]["detection_pct"].is_null());
   EXPECT_TRUE(j["curves"]["random"]["full"][0]["detection_pct_sd"].is_null());
   // All views: full 11 / 15; low and total lack C.

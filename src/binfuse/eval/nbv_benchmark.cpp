@@ -427,8 +427,14 @@ nlohmann::json nbv_results_json(const std::vector<SceneNbvCurves>& scenes, const
           j["completeness_pct_sd"] = sd_of(cs);
           j["mean_distance_mm_sd"] = sd_of(ms);
           j["outlier_pct_sd"] = sd_of(os);
-          // Each seed's rate pooled over the scenes, then the mean and spread over seeds.
+          // Each seed's rate pooled over the scenes, then the mean and spread over seeds; the counts
+          // are per seed too (their means: a.d summed every seed's).
           j["detection_pct"] = every_seed && !ds.empty() ? nlohmann::json(mean_of(ds)) : nlohmann::json(nullptr);
+          if (j.contains("detection_matched") && !cs.empty()) {
+            const auto seeds = static_cast<double>(cs.size());
+            j["detection_matched"] = static_cast<double>(a.d.matched) / seeds;
+            j["detection_instances"] = static_cast<double>(a.d.instances) / seeds;
+          }
           j["detection_pct_sd"] = every_seed && !ds.empty() ? nlohmann::json(sd_of(ds)) : nlohmann::json(nullptr);
           j["seeds"] = cs.size();
         }
