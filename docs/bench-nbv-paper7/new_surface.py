@@ -54,14 +54,13 @@ for f in sorted(glob.glob(f'{work}/*.json')):
     names = raw.view_names
     keys = {}
     for i, n in enumerate(names):
-        view = int(n.split('_')[1])
         r, e, m = raw.load_depth(i), exact.load_depth(i), mask.load_depth(i)
         good = (m > 0) & (r > 0) & (e > 0) & (np.abs(r - e) < 1.0)
         z = e[good].astype(np.float64)
         p = np.stack([(u[good] - cam.cx) / cam.fx * z, (v[good] - cam.cy) / cam.fy * z, z, np.ones_like(z)])
         w = (raw.pose(i) @ p)[:3]
         k = np.floor(w).astype(np.int64) + 4096
-        keys[view] = set(np.unique((k[0] << 26) | (k[1] << 13) | k[2]).tolist())
+        keys[i] = set(np.unique((k[0] << 26) | (k[1] << 13) | k[2]).tolist())
     for c in d['curves']:
         seen = set(keys[c['order'][0]])
         for i, view in enumerate(c['order']):

@@ -17,6 +17,9 @@ for f in sorted(glob.glob(f'{work}/*.json')):
     d = json.load(open(f))
     scene = d['scene']
     vis = json.load(open(f'{data}/{scene}/Sim/visibility.json'))
+    # The orders are indices into the scene's views (Ensenso/list.txt); this reads views by name.
+    listed = [l.split()[0] for l in open(f'{data}/{scene}/Ensenso/list.txt') if l.strip()]
+    assert listed == [f'view_{i}' for i in range(len(listed))], f'{scene}: list.txt is not view_0..view_N-1 in order'
     part_px = {int(k.split('_')[1]): sum(o['visible_px'] for o in v.values()) for k, v in vis.items()}
     pose = {}
     for j in glob.glob(f'{data}/{scene}/GT_Depth_Raw/DEPTH_view_*.json'):

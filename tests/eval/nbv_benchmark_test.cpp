@@ -172,6 +172,7 @@ TEST(NbvBenchmark, DetectionIsPooledAsMatchedOverInstancesSummedOverTheScenesOfA
   // Its counts are per seed (means over the seeds), not the sums over seeds: 5.5 of 15.
   EXPECT_DOUBLE_EQ(r["detection_matched"].get<double>(), 5.5);
   EXPECT_DOUBLE_EQ(r["detection_instances"].get<double>(), 15.0);
+  EXPECT_FALSE(j["curves"]["random"]["full"][0].contains("detection_matched"));  // B not measured at 1 view
   EXPECT_TRUE(j["curves"]["random"]["full"][0]["detection_pct"].is_null());
   EXPECT_TRUE(j["curves"]["random"]["full"][0]["detection_pct_sd"].is_null());
   // All views: full 11 / 15; low and total lack C.

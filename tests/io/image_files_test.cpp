@@ -216,7 +216,7 @@ TEST(ImageFiles, BigTiffFloatMapsReadBackAndTruncatedOnesAreRefused) {
     const std::string whole = float_tiff_directory_first(image, 4, big_endian, true);
     ASSERT_EQ(whole.substr(0, 4), big_endian ? std::string("MM\0+", 4) : std::string("II+\0", 4));
     write_bytes_atomically(dir / name, whole);
-    expect_same_float_map(read_depth_any(dir / name, 1.0), image, name);
+    ASSERT_NO_FATAL_FAILURE(expect_same_float_map(read_depth_any(dir / name, 1.0), image, name));
     std::string four_byte_offsets = whole;
     four_byte_offsets[big_endian ? 5 : 4] = 4;
     // Inside the 16-byte header, inside the directory (8 + 11 x 20 bytes), inside the strip arrays,
