@@ -7,6 +7,7 @@
 #include "binfuse/bench/recon_benchmark.h"
 #include "binfuse/core/error.h"
 #include "binfuse/io/atomic_file.h"
+#include "binfuse/io/number_list.h"
 #include "command.h"
 #include "fuse_config.h"
 
@@ -15,6 +16,7 @@ namespace {
 
 struct BenchArgs {
   std::string work = "out/bench-recon", out_dir = "docs", parts = "all", phase = "all", shard = "0/1";
+  std::string sweep_kappas, sweep_sigma, sweep_pi;  // empty: the defaults
   bench::ReconBenchmarkConfig bench;
   FuseConfig config;
 };
@@ -29,6 +31,14 @@ void run(BenchArgs& a) {
   a.bench.fusion = a.config;
   a.bench.threads = a.config.threads;
   a.bench.fusion_settings = to_json(a.config);
+  if (!a.sweep_kappas.empty())
+    a.bench.sweep_kappas = io::parse_numbers(a.sweep_kappas, 0, "--sweep-kappas", "give a list such as 5,10,20,40");
+  if (!a.sweep_sigma.empty())
+    a.bench.sweep_sigma_thresholds_mm =
+        io::parse_numbers(a.sweep_sigma, 0, "--sweep-sigma-thresholds-mm", "give a list in mm such as 0.75,1,1.5,2");
+  if (!a.sweep_pi.empty())
+    a.bench.sweep_inlier_thresholds =
+        io::parse_numbers(a.sweep_pi, 0, "--sweep-inlier-thresholds", "give a list in [0, 1) such as 0.3,0.4,0.5,0.6,0.7");
   a.bench.validate();
   io::check_output_folder(a.work, "--work");  // a file given as --work is named with the flag (F7)
   bench::run_recon_benchmark(a.bench, phases, std::cout, std::cerr);
@@ -61,6 +71,9 @@ const RegisterCommand reg("bench-recon", [](CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--commit", b.commit, "commit recorded in the report (default: git rev-parse in the cwd)");
   sub->add_flag("!--no-sweep", b.sweep, "train: use the given kappa / gate instead of sweeping");
+  sub->add_option("--sweep-kappas", a->sweep_kappas, "train: the kappas swept (default 5,10,20)");
+  sub->add_option("--sweep-sigma-thresholds-mm", a->sweep_sigma, "train: the sigma_thr swept, mm (default 0.75,1,1.5,2)");
+  sub->add_option("--sweep-inlier-thresholds", a->sweep_pi, "train: the pi_thr swept (default 0.3,0.5,0.7)");
   sub->add_flag("--keep-cache", b.keep_observation_cache,
                 "write and keep per-view observation caches in <work>/cache (default: none is written)");
   add_fuse_flags(*sub, a->config);
@@ -75,7 +88,9 @@ const RegisterCommand reg("bench-recon", [](CLI::App& app) {
     if (sub->count("--truncation-mm") == 0) a->config.integration.truncation_mm = preset.truncation_mm;
     run(*a);
   });
-}, {{"full_bins / low_bins", "--full-bins / --low-bins"}, {"views_per_scene", "--scene-views"}, {"image_scale", "--scale"},
+}, {{"GateSweepConfig::kappas", "--sweep-kappas"}, {"GateSweepConfig::sigma_thresholds_mm", "--sweep-sigma-thresholds-mm"},
+      {"GateSweepConfig::inlier_thresholds", "--sweep-inlier-thresholds"},
+      {"full_bins / low_bins", "--full-bins / --low-bins"}, {"views_per_scene", "--scene-views"}, {"image_scale", "--scale"},
       kDepthRangeFieldFlags, kTruncationBandFieldFlags});
 
 }  // namespace

@@ -114,6 +114,13 @@ TEST(ReconBenchmark, ValidateNamesTheField) {
   EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.shard_index = 2; c.shard_count = 2; }), "shard_index / shard_count");
   EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.parts = {"Cog"}; }), "parts");
   EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.fusion.grid.voxel_size_mm = 0; }), "voxel_size_mm");
+  // The train sweep's grid (checked only when the train phase sweeps).
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.sweep_kappas = {5, -1}; }), "GateSweepConfig::kappas");
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.sweep_sigma_thresholds_mm = {0}; }), "GateSweepConfig::sigma_thresholds_mm");
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.sweep_inlier_thresholds = {1.0}; }), "GateSweepConfig::inlier_thresholds");
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.sweep_kappas = {}; }), "GateSweepConfig");
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.sweep_kappas = {}, c.sweep = false; }), "valid");
+  EXPECT_EQ(where([](ReconBenchmarkConfig& c) { c.sweep_inlier_thresholds = {0.3, 0.4, 0.5, 0.6, 0.7}, c.sweep_kappas = {5, 10, 20, 40}; }), "valid");
   // F5 (docs/reliability.md): the image scale and a train split larger than a bin type.
   for (const double scale : {0.0, -0.5, 3.0, std::nan("")})
     EXPECT_EQ(where([scale](ReconBenchmarkConfig& c) { c.image_scale = scale; }), "image_scale") << scale;

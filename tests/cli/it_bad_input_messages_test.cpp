@@ -388,6 +388,20 @@ TEST_F(CliMessages, ATruncationThinnerThanAVoxelIsRefusedByEveryFusionCommand) {
   EXPECT_EQ(one_voxel.status, 0) << one_voxel.output;
 }
 
+// bench-recon's sweep grid: a bad list names its flag (not GateSweepConfig's field) before the work
+// folder is made.
+TEST_F(CliMessages, BenchReconSweepGridNamesItsFlag) {
+  const std::string bench = "bench-recon --work " + path("w") + " --phase report --out " + path("docs");
+  for (const auto& [flags, error] : std::vector<std::pair<std::string, std::string>>{
+           {" --sweep-kappas 5,-1", "--sweep-kappas: every kappa must be a positive number (use e.g. 5, 10, 20)"},
+           {" --sweep-sigma-thresholds-mm 0", "--sweep-sigma-thresholds-mm: every sigma threshold must be a positive number of mm"},
+           {" --sweep-inlier-thresholds 0.3,1", "--sweep-inlier-thresholds: every inlier threshold must lie in [0, 1)"},
+           {" --sweep-inlier-thresholds 0.3,x",
+            "--sweep-inlier-thresholds 0.3,x: 'x' is not a number (give a list in [0, 1) such as 0.3,0.4,0.5,0.6,0.7)"}})
+    expect_the_error_without_fields(run_binfuse(bench + flags), error, {"GateSweepConfig"}, flags);
+  EXPECT_FALSE(fs::exists(path("w")));
+}
+
 // F11: analytic-scene --outlier-range-mm -20 was accepted; refused naming the flag, before the
 // scene folder is made.
 TEST_F(CliMessages, ANegativeOutlierRangeIsRefused) {

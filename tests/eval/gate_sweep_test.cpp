@@ -96,6 +96,27 @@ TEST(GateSweep, SceneSweepJsonRoundTripAndMissingKeys) {
   EXPECT_THROW(SceneSweep::from_json(j), Error);
 }
 
+// A per-scene file is reused only when it holds exactly the grid's gates, in the sweep's order
+// (bench-recon sweeps a scene again after the grid changed, instead of mixing two grids).
+TEST(GateSweep, ASweepIsOnAGridOnlyWhenItHoldsExactlyItsGates) {
+  const SceneSweep a = scene("Gear_Scene_1", {metrics(100, 0.3, 10, 800), metrics(50, 0.2, 5, 600)});  // kappa 5, sigma 1, pi 0.3 / 0.5
+  const auto grid = [](std::vector<double> kappas, std::vector<double> sigmas, std::vector<double> pis) {
+    GateSweepConfig g;
+    g.kappas = std::move(kappas);
+    g.sigma_thresholds_mm = std::move(sigmas);
+    g.inlier_thresholds = std::move(pis);
+    return g;
+  };
+  EXPECT_TRUE(a.swept_on(grid({5}, {1}, {0.3, 0.5})));
+  EXPECT_FALSE(a.swept_on(grid({5}, {1}, {0.5, 0.3})));       // another order
+  EXPECT_FALSE(a.swept_on(grid({5}, {1}, {0.3, 0.4, 0.5})));  // a finer grid
+  EXPECT_FALSE(a.swept_on(grid({5}, {1}, {0.3})));            // a coarser one
+  EXPECT_FALSE(a.swept_on(grid({5, 40}, {1}, {0.3, 0.5})));   // another kappa
+  EXPECT_FALSE(a.swept_on(grid({10}, {1}, {0.3, 0.5})));
+  EXPECT_FALSE(a.swept_on(grid({5}, {2}, {0.3, 0.5})));
+  EXPECT_TRUE(SceneSweep::from_json(a.to_json()).swept_on(grid({5}, {1}, {0.3, 0.5})));  // read back from its file
+}
+
 TEST(GateSweep, ConfigRefusesNonsense) {
   GateSweepConfig c;
   EXPECT_NO_THROW(c.validate());

@@ -37,6 +37,14 @@ void ReconBenchmarkConfig::validate() const {
   require(shard_count >= 1 && shard_index >= 0 && shard_index < shard_count,
           fmt::format("{}/{} is not a shard i/n with 0 <= i < n", shard_index, shard_count),
           "shard_index / shard_count", "use e.g. 0/4 ... 3/4, or 0/1 for all");
+  if (sweep) {
+    eval::GateSweepConfig grid;
+    grid.fusion = fusion;
+    grid.kappas = sweep_kappas;
+    grid.sigma_thresholds_mm = sweep_sigma_thresholds_mm;
+    grid.inlier_thresholds = sweep_inlier_thresholds;
+    grid.validate();
+  }
   const auto names = sim::part_names();
   for (const auto& p : parts)
     require(std::find(names.begin(), names.end(), p) != names.end(), "unknown part '" + p + "'", "parts",

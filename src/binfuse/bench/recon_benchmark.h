@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "binfuse/eval/gate_sweep.h"
 #include "binfuse/fusion/scene_fusion.h"
 #include "binfuse/sim/parts.h"
 
@@ -42,6 +43,10 @@ struct ReconBenchmarkConfig {
   int shard_index = 0, shard_count = 1;   // test phase: the test scenes k with k % count == index
   size_t convergence_every_views = 8;     // convergence point every N views (0 = off)
   bool sweep = true;                      // train: sweep kappa and the gate; false: use `fusion`'s
+  // The train sweep's grid (eval::GateSweepConfig's defaults): kappas, sigma_thr (mm), pi_thr.
+  std::vector<double> sweep_kappas = eval::default_sweep_kappas();
+  std::vector<double> sweep_sigma_thresholds_mm = eval::default_sweep_sigma_thresholds_mm();
+  std::vector<double> sweep_inlier_thresholds = eval::default_sweep_inlier_thresholds();
   bool keep_observation_cache = false;    // write per-view observation caches into <work>/cache
   std::string commit;                     // recorded in the report; empty = `git rev-parse` in the cwd
   int threads = 0;                        // worker threads, 0 = all cores
@@ -50,7 +55,7 @@ struct ReconBenchmarkConfig {
 
   // Throws binfuse::Error naming the field (full_bins / low_bins, train_per_bin (>= 1 and no more
   // than the bins of each simulated bin type), image_scale (in (0, 1]), jobs, views_per_scene,
-  // shard_index / shard_count, parts, or the fusion field).
+  // shard_index / shard_count, parts, the sweep grid (GateSweepConfig::...), or the fusion field).
   void validate() const;
 };
 

@@ -203,6 +203,9 @@ void train_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
   sweep.fusion = c.fusion;
   sweep.fusion.inlier_model = model.string();
   sweep.truth = truth_config(c);
+  sweep.kappas = c.sweep_kappas;
+  sweep.sigma_thresholds_mm = c.sweep_sigma_thresholds_mm;
+  sweep.inlier_thresholds = c.sweep_inlier_thresholds;
   if (!c.sweep) {
     sweep.kappas = {c.fusion.psdf.kappa};
     sweep.sigma_thresholds_mm = {c.fusion.sigma_threshold_mm};
@@ -212,7 +215,10 @@ void train_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
   fs::create_directories(sweep_dir);
   auto swept = [&](const BenchmarkScene& s) {
     const fs::path done = sweep_dir / (s.id() + ".json");
-    return fs::exists(done) && io::read_json_file(done).contains("reference_tsdf");
+    // Swept, and on this grid (a file of another grid is swept again: choose_gate needs one grid).
+    if (!fs::exists(done)) return false;
+    const nlohmann::json j = io::read_json_file(done);
+    return j.contains("reference_tsdf") && eval::SceneSweep::from_json(j).swept_on(sweep);
   };
   const auto errors = run_claimed(c, "train", train, swept, [&](const BenchmarkScene& s) {
     const fs::path done = sweep_dir / (s.id() + ".json");

@@ -50,6 +50,19 @@ void GateSweepConfig::validate() const {
   fusion.validate();
 }
 
+bool SceneSweep::swept_on(const GateSweepConfig& grid) const {
+  size_t i = 0;
+  for (double k : grid.kappas)
+    for (double s : grid.sigma_thresholds_mm)
+      for (double p : grid.inlier_thresholds) {
+        if (i >= points.size() || points[i].kappa != k || points[i].sigma_threshold_mm != s ||
+            points[i].inlier_threshold != p)
+          return false;
+        ++i;
+      }
+  return i == points.size();
+}
+
 nlohmann::json SceneSweep::to_json() const {
   nlohmann::json p = nlohmann::json::array();
   for (const auto& g : points)

@@ -17,11 +17,16 @@
 
 namespace binfuse::eval {
 
+// The sweep's default grid (GateSweepConfig's, and bench-recon's unless --sweep-* is given).
+inline std::vector<double> default_sweep_kappas() { return {5, 10, 20}; }
+inline std::vector<double> default_sweep_sigma_thresholds_mm() { return {0.75, 1.0, 1.5, 2.0}; }
+inline std::vector<double> default_sweep_inlier_thresholds() { return {0.3, 0.5, 0.7}; }
+
 struct GateSweepConfig {
   fusion::MethodConfig fusion;  // grid, truncation, W_thr, inlier model; method, kappa and gate are swept
-  std::vector<double> kappas = {5, 10, 20};
-  std::vector<double> sigma_thresholds_mm = {0.75, 1.0, 1.5, 2.0};
-  std::vector<double> inlier_thresholds = {0.3, 0.5, 0.7};
+  std::vector<double> kappas = default_sweep_kappas();
+  std::vector<double> sigma_thresholds_mm = default_sweep_sigma_thresholds_mm();
+  std::vector<double> inlier_thresholds = default_sweep_inlier_thresholds();
   TruthConfig truth;
   SurfaceMetricsConfig metrics;
   // Throws binfuse::Error naming the field: empty lists, kappa <= 0, sigma_thr <= 0, pi_thr outside
@@ -42,6 +47,9 @@ struct SceneSweep {
   nlohmann::json to_json() const;
   // Throws binfuse::Error naming the missing key.
   static SceneSweep from_json(const nlohmann::json& j);
+  // Whether `points` are exactly the gates of `grid` (its kappas x sigma_thr x pi_thr, in
+  // sweep_scene's order): a per-scene file swept on another grid is swept again, not mixed in.
+  bool swept_on(const GateSweepConfig& grid) const;
 };
 
 // Fuses every view of `scene` (all of them) into the volumes and evaluates every gate; `id` names
