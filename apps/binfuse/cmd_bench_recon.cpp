@@ -88,7 +88,7 @@ const RegisterCommand reg("bench-recon", [](CLI::App& app) {
     if (sub->count("--truncation-mm") == 0) a->config.integration.truncation_mm = preset.truncation_mm;
     run(*a);
   });
-}, {{"GateSweepConfig::kappas", "--sweep-kappas"}, {"GateSweepConfig::sigma_thresholds_mm", "--sweep-sigma-thresholds-mm"},
+}, {{"GateSweepConfig", "--sweep-sigma-thresholds-mm x --sweep-inlier-thresholds"}, {"GateSweepConfig::kappas", "--sweep-kappas"}, {"GateSweepConfig::sigma_thresholds_mm", "--sweep-sigma-thresholds-mm"},
       {"GateSweepConfig::inlier_thresholds", "--sweep-inlier-thresholds"},
       {"full_bins / low_bins", "--full-bins / --low-bins"}, {"views_per_scene", "--scene-views"}, {"image_scale", "--scale"},
       kDepthRangeFieldFlags, kTruncationBandFieldFlags});

@@ -396,6 +396,8 @@ TEST_F(CliMessages, BenchReconSweepGridNamesItsFlag) {
            {" --sweep-kappas 5,-1", "--sweep-kappas: every kappa must be a positive number (use e.g. 5, 10, 20)"},
            {" --sweep-sigma-thresholds-mm 0", "--sweep-sigma-thresholds-mm: every sigma threshold must be a positive number of mm"},
            {" --sweep-inlier-thresholds 0.3,1", "--sweep-inlier-thresholds: every inlier threshold must lie in [0, 1)"},
+           {" --sweep-sigma-thresholds-mm 1,2,3,4,5,6,7,8,9 --sweep-inlier-thresholds 0,0.1,0.2,0.3,0.4,0.5,0.6,0.7",
+            "--sweep-sigma-thresholds-mm x --sweep-inlier-thresholds: at most 64 gates per kappa"},
            {" --sweep-inlier-thresholds 0.3,x",
             "--sweep-inlier-thresholds 0.3,x: 'x' is not a number (give a list in [0, 1) such as 0.3,0.4,0.5,0.6,0.7)"}})
     expect_the_error_without_fields(run_binfuse(bench + flags), error, {"GateSweepConfig"}, flags);

@@ -96,9 +96,10 @@ TEST(GateSweep, SceneSweepJsonRoundTripAndMissingKeys) {
   EXPECT_THROW(SceneSweep::from_json(j), Error);
 }
 
-// A per-scene file is reused only when it holds exactly the grid's gates, in the sweep's order
-// (bench-recon sweeps a scene again after the grid changed, instead of mixing two grids).
-TEST(GateSweep, ASweepIsOnAGridOnlyWhenItHoldsExactlyItsGates) {
+// A per-scene file is reused when it holds every gate of the grid, restricted to them in the
+// sweep's order (bench-recon sweeps a scene again when a gate is missing, and a --no-sweep run's
+// single gate is taken from a full sweep instead of replacing it).
+TEST(GateSweep, ASweepServesAGridWhenItHoldsEveryGateOfIt) {
   const SceneSweep a = scene("Gear_Scene_1", {metrics(100, 0.3, 10, 800), metrics(50, 0.2, 5, 600)});  // kappa 5, sigma 1, pi 0.3 / 0.5
   const auto grid = [](std::vector<double> kappas, std::vector<double> sigmas, std::vector<double> pis) {
     GateSweepConfig g;
@@ -107,14 +108,23 @@ TEST(GateSweep, ASweepIsOnAGridOnlyWhenItHoldsExactlyItsGates) {
     g.inlier_thresholds = std::move(pis);
     return g;
   };
-  EXPECT_TRUE(a.swept_on(grid({5}, {1}, {0.3, 0.5})));
-  EXPECT_FALSE(a.swept_on(grid({5}, {1}, {0.5, 0.3})));       // another order
-  EXPECT_FALSE(a.swept_on(grid({5}, {1}, {0.3, 0.4, 0.5})));  // a finer grid
-  EXPECT_FALSE(a.swept_on(grid({5}, {1}, {0.3})));            // a coarser one
-  EXPECT_FALSE(a.swept_on(grid({5, 40}, {1}, {0.3, 0.5})));   // another kappa
-  EXPECT_FALSE(a.swept_on(grid({10}, {1}, {0.3, 0.5})));
-  EXPECT_FALSE(a.swept_on(grid({5}, {2}, {0.3, 0.5})));
-  EXPECT_TRUE(SceneSweep::from_json(a.to_json()).swept_on(grid({5}, {1}, {0.3, 0.5})));  // read back from its file
+  const auto same = a.on_grid(grid({5}, {1}, {0.3, 0.5}));
+  ASSERT_TRUE(same.has_value());
+  ASSERT_EQ(same->points.size(), 2u);
+  EXPECT_EQ(same->points[1].metrics.truth_samples_reached, 600u);
+  const auto reversed = a.on_grid(grid({5}, {1}, {0.5, 0.3}));  // the grid's order
+  ASSERT_TRUE(reversed.has_value());
+  EXPECT_DOUBLE_EQ(reversed->points[0].inlier_threshold, 0.5);
+  const auto one = a.on_grid(grid({5}, {1}, {0.5}));  // a subset, as --no-sweep asks
+  ASSERT_TRUE(one.has_value());
+  ASSERT_EQ(one->points.size(), 1u);
+  EXPECT_EQ(one->points[0].metrics.inliers, 50u);
+  EXPECT_EQ(one->scene, "Gear_Scene_1");
+  EXPECT_FALSE(a.on_grid(grid({5}, {1}, {0.3, 0.4, 0.5})));  // a gate missing
+  EXPECT_FALSE(a.on_grid(grid({5, 40}, {1}, {0.3, 0.5})));
+  EXPECT_FALSE(a.on_grid(grid({10}, {1}, {0.3})));
+  EXPECT_FALSE(a.on_grid(grid({5}, {2}, {0.3})));
+  EXPECT_TRUE(SceneSweep::from_json(a.to_json()).on_grid(grid({5}, {1}, {0.3, 0.5})));  // read back from its file
 }
 
 TEST(GateSweep, ConfigRefusesNonsense) {

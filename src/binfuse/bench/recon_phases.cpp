@@ -215,10 +215,11 @@ void train_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
   fs::create_directories(sweep_dir);
   auto swept = [&](const BenchmarkScene& s) {
     const fs::path done = sweep_dir / (s.id() + ".json");
-    // Swept, and on this grid (a file of another grid is swept again: choose_gate needs one grid).
+    // Swept, with every gate of this grid (eval::SceneSweep::on_grid; one that lacks a gate is
+    // swept again, one that holds more is kept whole and only this grid's gates are chosen from).
     if (!fs::exists(done)) return false;
     const nlohmann::json j = io::read_json_file(done);
-    return j.contains("reference_tsdf") && eval::SceneSweep::from_json(j).swept_on(sweep);
+    return j.contains("reference_tsdf") && eval::SceneSweep::from_json(j).on_grid(sweep).has_value();
   };
   const auto errors = run_claimed(c, "train", train, swept, [&](const BenchmarkScene& s) {
     const fs::path done = sweep_dir / (s.id() + ".json");
@@ -235,7 +236,7 @@ void train_benchmark(const ReconBenchmarkConfig& c, std::ostream& log) {
   // 3. The choice on the pooled train metrics (eval::choose_gate).
   std::vector<eval::SceneSweep> sweeps;
   for (const auto& s : train)
-    sweeps.push_back(eval::SceneSweep::from_json(io::read_json_file(sweep_dir / (s.id() + ".json"))));
+    sweeps.push_back(*eval::SceneSweep::from_json(io::read_json_file(sweep_dir / (s.id() + ".json"))).on_grid(sweep));
   const eval::GateChoice choice = eval::choose_gate(sweeps);
   nlohmann::json params = choice.to_json();
   params["inlier_model"] = fs::absolute(model).string();

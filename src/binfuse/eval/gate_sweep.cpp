@@ -1,5 +1,7 @@
 #include "binfuse/eval/gate_sweep.h"
 
+#include <algorithm>
+
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -50,17 +52,19 @@ void GateSweepConfig::validate() const {
   fusion.validate();
 }
 
-bool SceneSweep::swept_on(const GateSweepConfig& grid) const {
-  size_t i = 0;
+std::optional<SceneSweep> SceneSweep::on_grid(const GateSweepConfig& grid) const {
+  SceneSweep out = *this;
+  out.points.clear();
   for (double k : grid.kappas)
     for (double s : grid.sigma_thresholds_mm)
       for (double p : grid.inlier_thresholds) {
-        if (i >= points.size() || points[i].kappa != k || points[i].sigma_threshold_mm != s ||
-            points[i].inlier_threshold != p)
-          return false;
-        ++i;
+        const auto it = std::find_if(points.begin(), points.end(), [&](const GatePoint& g) {
+          return g.kappa == k && g.sigma_threshold_mm == s && g.inlier_threshold == p;
+        });
+        if (it == points.end()) return std::nullopt;
+        out.points.push_back(*it);
       }
-  return i == points.size();
+  return out;
 }
 
 nlohmann::json SceneSweep::to_json() const {

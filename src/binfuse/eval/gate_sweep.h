@@ -7,6 +7,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,9 +48,11 @@ struct SceneSweep {
   nlohmann::json to_json() const;
   // Throws binfuse::Error naming the missing key.
   static SceneSweep from_json(const nlohmann::json& j);
-  // Whether `points` are exactly the gates of `grid` (its kappas x sigma_thr x pi_thr, in
-  // sweep_scene's order): a per-scene file swept on another grid is swept again, not mixed in.
-  bool swept_on(const GateSweepConfig& grid) const;
+  // This sweep restricted to the gates of `grid` (its kappas x sigma_thr x pi_thr, in sweep_scene's
+  // order), or nothing when one of them is missing: a per-scene file swept on a grid that holds the
+  // requested one is reused (a --no-sweep run does not replace a full sweep), one that lacks a
+  // gate is swept again, and the choice never mixes two grids.
+  std::optional<SceneSweep> on_grid(const GateSweepConfig& grid) const;
 };
 
 // Fuses every view of `scene` (all of them) into the volumes and evaluates every gate; `id` names
