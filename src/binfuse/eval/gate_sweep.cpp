@@ -1,7 +1,6 @@
 #include "binfuse/eval/gate_sweep.h"
 
 #include <algorithm>
-
 #include <chrono>
 #include <cmath>
 #include <limits>
