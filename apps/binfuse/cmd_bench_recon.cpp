@@ -2,6 +2,7 @@
 // simulated ROBI-like benchmark; the phases, the work folder and its resume rules are
 // bench::run_recon_benchmark's (src/binfuse/bench/recon_benchmark.h).
 #include <iostream>
+#include <string>
 #include <utility>
 
 #include "binfuse/bench/recon_benchmark.h"
@@ -31,6 +32,12 @@ void run(BenchArgs& a) {
   a.bench.fusion = a.config;
   a.bench.threads = a.config.threads;
   a.bench.fusion_settings = to_json(a.config);
+  // A grid given with --no-sweep would be ignored: the train phase does not sweep then.
+  for (const auto& [flag, list] : {std::pair{"--sweep-kappas", &a.sweep_kappas},
+                                   std::pair{"--sweep-sigma-thresholds-mm", &a.sweep_sigma},
+                                   std::pair{"--sweep-inlier-thresholds", &a.sweep_pi}})
+    require(a.bench.sweep || list->empty(), "a sweep grid was given with --no-sweep, which does not sweep", flag,
+            std::string("drop --no-sweep to sweep this grid, or drop ") + flag + " to use the given kappa and gate");
   if (!a.sweep_kappas.empty())
     a.bench.sweep_kappas = io::parse_numbers(a.sweep_kappas, 0, "--sweep-kappas", "give a list such as 5,10,20,40");
   if (!a.sweep_sigma.empty())

@@ -402,6 +402,13 @@ TEST_F(CliMessages, BenchReconSweepGridNamesItsFlag) {
             "--sweep-inlier-thresholds 0.3,x: 'x' is not a number (give a list in [0, 1) such as 0.3,0.4,0.5,0.6,0.7)"}})
     expect_the_error_without_fields(run_binfuse(bench + flags), error, {"GateSweepConfig"}, flags);
   EXPECT_FALSE(fs::exists(path("w")));
+  // With --no-sweep the train phase does not sweep: a grid beside it was ignored without a word.
+  for (const std::string flag : {"--sweep-kappas 5,10", "--sweep-sigma-thresholds-mm 1", "--sweep-inlier-thresholds 0.4"})
+    expect_only_the_error(run_binfuse(bench + " --no-sweep " + flag),
+                          flag.substr(0, flag.find(' ')) + ": a sweep grid was given with --no-sweep, which does not sweep "
+                          "(drop --no-sweep to sweep this grid, or drop " + flag.substr(0, flag.find(' ')) +
+                          " to use the given kappa and gate)");
+  EXPECT_FALSE(fs::exists(path("w")));
 }
 
 // F11: analytic-scene --outlier-range-mm -20 was accepted; refused naming the flag, before the

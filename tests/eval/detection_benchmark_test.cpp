@@ -24,8 +24,16 @@ TEST(DetectionBenchmark, ScenesFromFoldersAndLists) {
   ASSERT_EQ(test.size(), 1u);
   EXPECT_EQ(test[0].id(), "Gear/Scene_3");
   const auto listed = detection_scenes(dir / "data", {}, "Gear/Scene_10,DIN/Scene_1");
-  ASSERT_EQ(listed.size(), 2u);
-  EXPECT_EQ(listed[0].id(), "DIN/Scene_1");
+  ASSERT_EQ(listed.size(), 2u);  // a list keeps its order
+  EXPECT_EQ(listed[0].id(), "Gear/Scene_10");
+  EXPECT_EQ(listed[1].id(), "DIN/Scene_1");
+  try {
+    detection_scenes(dir / "data", {}, "Gear/Scene_3,DIN/Scene_1,Gear/Scene_3");
+    ADD_FAILURE() << "Gear/Scene_3 twice was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "scenes");
+    EXPECT_EQ(e.problem(), "the scene 'Gear/Scene_3' is listed twice");
+  }
   EXPECT_THROW(detection_scenes(dir / "data", {}, "Gear/3"), Error);
   EXPECT_THROW(detection_scenes(dir / "data", {}, "test"), Error);  // no fused folder
   EXPECT_THROW(detection_scenes(dir / "nowhere", {}, "all"), Error);

@@ -60,6 +60,12 @@ PointCloud gt_mesh_cloud(const io::RobiScene& scene, const Mesh& part, double sp
   return out;
 }
 
+void sort_scenes(std::vector<SceneRef>& scenes) {
+  std::sort(scenes.begin(), scenes.end(), [](const SceneRef& x, const SceneRef& y) {
+    return x.part < y.part || (x.part == y.part && x.number < y.number);
+  });
+}
+
 }  // namespace
 
 const std::vector<std::string>& detection_inputs() {
@@ -95,16 +101,22 @@ std::vector<SceneRef> detection_scenes(const std::filesystem::path& data, const 
     require(!fused.empty(), "the test scenes are those under the fused meshes' folder, and none was given", "fused",
             "pass bench-recon's <work>/fused or list the scenes");
     out = scan(fused);
+    sort_scenes(out);
   } else if (spec == "all") {
     out = scan(data);
-  } else {
+    sort_scenes(out);
+  } else {  // a list runs in its order (a long run can interleave the parts)
     std::stringstream ss(spec);
     for (std::string item; std::getline(ss, item, ',');) {
       const auto slash = item.find('/');
       const int number = slash == std::string::npos ? -1 : scene_number(item.substr(slash + 1));
       require(number >= 0, "'" + item + "' is not <Object>/Scene_<n>", "scenes",
               "use test, all or a comma-separated list like Gear/Scene_2,Zigzag/Scene_3");
-      out.push_back({item.substr(0, slash), number});
+      const SceneRef ref{item.substr(0, slash), number};
+      // Twice in the list would run it twice and count it twice in the pooled rates.
+      require(std::none_of(out.begin(), out.end(), [&](const SceneRef& r) { return r.id() == ref.id(); }),
+              "the scene '" + ref.id() + "' is listed twice", "scenes", "list each scene once");
+      out.push_back(ref);
       // A listed scene that is not there is a mistake, not a scene to skip (F4).
       const auto dir = data / out.back().part / ("Scene_" + std::to_string(number));
       require(std::filesystem::is_directory(dir), "the listed scene '" + item + "' does not exist (no folder " +
@@ -112,9 +124,6 @@ std::vector<SceneRef> detection_scenes(const std::filesystem::path& data, const 
               "scenes", "list scenes that are under the dataset root, or use all");
     }
   }
-  std::sort(out.begin(), out.end(), [](const SceneRef& x, const SceneRef& y) {
-    return x.part < y.part || (x.part == y.part && x.number < y.number);
-  });
   require(!out.empty(), "no scenes to run", "scenes " + spec, "check the dataset and fused folders");
   return out;
 }

@@ -55,9 +55,9 @@ struct SceneRef {
 };
 
 // The scenes: "test" (the scenes with a folder under `fused`), "all" (every <Object>/Scene_<n>
-// under `data`) or a list "Gear/Scene_2,Zigzag/Scene_3"; sorted by part, then number. Throws
-// binfuse::Error naming `data` / the spec when there is nothing to run, and naming "scenes" for a
-// listed scene that has no folder under `data`.
+// under `data`), both sorted by part, then number, or a list "Gear/Scene_2,Zigzag/Scene_3" in its
+// order. Throws binfuse::Error naming `data` / the spec when there is nothing to run, and naming
+// "scenes" for a listed scene that has no folder under `data` or is listed twice.
 std::vector<SceneRef> detection_scenes(const std::filesystem::path& data, const std::filesystem::path& fused,
                                        const std::string& spec);
 
