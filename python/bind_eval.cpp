@@ -38,7 +38,7 @@ py::array_t<float> points_to_array(const std::vector<Eigen::Vector3f>& points) {
 
 pose::PpfModelConfig model_config(double sampling_ratio, int angle_bins) {
   pose::PpfModelConfig c;
-  c.sampling_ratio = sampling_ratio;
+  c.set_sampling_ratio(sampling_ratio);  // a ratio under the ICP's 0.01 takes the ICP's with it
   c.angle_bins = angle_bins;
   c.validate("PpfModel");
   return c;

@@ -54,12 +54,10 @@ void run_detect(DetectArgs& a) {
                    "GT_Depth_Raw)",
                    a.scene);
   }
-  // The ICP's model samples are at least as dense as the voting's (pose::PpfModelConfig::validate):
-  // a --sampling-ratio finer than the ICP's default 0.01 takes the ICP's with it, so that every value
+  // A --sampling-ratio finer than the ICP's default 0.01 takes the ICP's with it, so that every value
   // the flag's range names works (it was refused as PPF config.model.icp_sampling_ratio, which no
   // flag sets).
-  if (std::isfinite(a.config.model.sampling_ratio) && a.config.model.sampling_ratio >= 0.001)
-    a.config.model.icp_sampling_ratio = std::min(a.config.model.icp_sampling_ratio, a.config.model.sampling_ratio);
+  a.config.model.set_sampling_ratio(a.config.model.sampling_ratio);
   ThreadLimit threads(a.threads);
   eval::DetectionRequest r;
   r.model = a.model;

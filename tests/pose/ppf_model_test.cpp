@@ -144,5 +144,42 @@ TEST(PpfModel, BadInput) {
   EXPECT_THROW(train_ppf_model(sim::make_part("Gear").mesh, c), Error);
 }
 
+// set_sampling_ratio: a voting ratio under the ICP's 0.01 takes the ICP's with it, so every ratio
+// validate accepts for the voting ([0.005, 0.5]) can be set alone; above 0.01 the ICP's stays.
+TEST(PpfModel, SettingTheSamplingRatioKeepsTheIcpSamplesAtLeastAsDense) {
+  for (const double r : {0.005, 0.008, 0.0099}) {
+    PpfModelConfig c;
+    c.set_sampling_ratio(r);
+    EXPECT_EQ(c.sampling_ratio, r);
+    EXPECT_EQ(c.icp_sampling_ratio, r);
+    EXPECT_NO_THROW(c.validate("PpfModel"));
+    PpfModelConfig plain;  // the same ratio set as a field is refused, naming the ICP's
+    plain.sampling_ratio = r;
+    try {
+      plain.validate("PpfModel");
+      ADD_FAILURE() << r << " with the ICP's 0.01 was accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where(), "PpfModel.icp_sampling_ratio");
+    }
+  }
+  for (const double r : {0.01, 0.05, 0.5}) {
+    PpfModelConfig c;
+    c.set_sampling_ratio(r);
+    EXPECT_EQ(c.icp_sampling_ratio, 0.01);
+    EXPECT_NO_THROW(c.validate("PpfModel"));
+  }
+  // A ratio validate refuses is refused naming the voting ratio, not the ICP's.
+  for (const double r : {0.004, 0.0, -1.0, std::nan(""), 0.6}) {
+    PpfModelConfig c;
+    c.set_sampling_ratio(r);
+    try {
+      c.validate("PpfModel");
+      ADD_FAILURE() << r << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where(), "PpfModel.sampling_ratio") << r;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace binfuse::pose

@@ -256,6 +256,11 @@ def test_bad_inputs_of_detect_and_train(simulated):
     # A crop box that leaves nothing: the detector's own error.
     expect_error(lambda: binfuse.detect(model, pts, crop_min=(1e5, 1e5, 1e5), crop_max=(1e5 + 1, 1e5 + 1, 1e5 + 1)))
     expect_error(lambda: binfuse.PpfModel.train(pts, sampling_ratio=0.0))
+    # A voting ratio finer than the ICP's 0.01 takes the ICP's with it (it was refused naming
+    # icp_sampling_ratio, which the module does not expose); finer samples, not fewer.
+    fine = binfuse.PpfModel.train(pts, sampling_ratio=0.008)
+    assert len(fine.points) >= len(binfuse.PpfModel.train(pts).points)
+    expect_error(lambda: binfuse.PpfModel.train(pts, sampling_ratio=0.004), "sampling ratio", where="PpfModel.sampling_ratio")
     expect_error(lambda: binfuse.PpfModel.from_file(py / "nothing.stl"))
 
 

@@ -43,6 +43,13 @@ struct PpfModelConfig {
   double max_pair_normal_angle_deg = 150.0;
   // Dense samples for ICP (the model side of the point-to-plane refinement), spacing x d.
   double icp_sampling_ratio = 0.01;
+  // Sets the voting samples' ratio; the ICP's samples follow a finer one (validate wants them at
+  // least as dense), so every ratio validate accepts can be set alone, as --sampling-ratio and the
+  // Python module's sampling_ratio do. A ratio validate refuses is kept, to be refused there.
+  void set_sampling_ratio(double ratio) {
+    sampling_ratio = ratio;
+    if (ratio >= 0.001 && ratio < icp_sampling_ratio) icp_sampling_ratio = ratio;  // false for NaN
+  }
   void validate(const std::string& where) const;
 };
 
