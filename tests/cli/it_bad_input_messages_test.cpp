@@ -174,7 +174,7 @@ TEST_F(CliMessages, ConfidenceAndFusionMessagesNameTheFlag) {
     expect_only_the_error(run_binfuse("train-inlier-model " + path("mb") + flags + " --out " + path("m.json")), error);
   EXPECT_FALSE(fs::exists(path("m.json")));
   // The depth range of the fusion flags, given as flags or in fuse's --config.
-  const std::string range = "--depth-min-mm / --depth-max-mm: depth range must satisfy 0 <= depth_min_mm < depth_max_mm";
+  const std::string range = "--depth-min-mm / --depth-max-mm: the depth range must satisfy 0 <= minimum < maximum (it is ";
   const std::string grid = " --voxel-mm 4 --truncation-mm 12";
   write_text(dir_ / "range.json", "{\"depth_min_mm\": -1}");
   for (const std::string& args :
@@ -408,6 +408,8 @@ TEST_F(CliMessages, BenchReconSweepGridNamesItsFlag) {
                           flag.substr(0, flag.find(' ')) + ": a sweep grid was given with --no-sweep, which does not sweep "
                           "(drop --no-sweep to sweep this grid, or drop " + flag.substr(0, flag.find(' ')) +
                           " to use the given kappa and gate)");
+  expect_only_the_error(run_binfuse(bench + " --scene-views -1"),
+                        "--scene-views: the number of views per scene must be >= 0 (0 = the whole dome) (use 0)");
   EXPECT_FALSE(fs::exists(path("w")));
 }
 

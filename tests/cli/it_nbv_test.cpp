@@ -189,6 +189,10 @@ TEST_F(CliNbv, BadInputIsRefusedWithTheFlagNamedAndNothingWritten) {
     EXPECT_NE(r.output.find(c.flag), std::string::npos) << c.args << "\n" << r.output;
     EXPECT_EQ(r.output.find("terminate"), std::string::npos) << r.output;
     EXPECT_FALSE(std::filesystem::exists(out)) << c.args;
+    if (c.flag == "--min-baseline-mm") {  // in words, not the field's name (F10)
+      EXPECT_NE(r.output.find("--min-baseline-mm: the minimum baseline between views must be >= 0 mm"), std::string::npos)
+          << r.output;
+    }
   }
   const auto r = test::run_binfuse("nbv " + (dir_->path() / "missing").string() + " --out " + out.string());
   EXPECT_EQ(r.status, 2) << r.output;

@@ -129,7 +129,9 @@ TEST_F(CliNewUser, AVoxelSizeInMetresIsRefusedInsteadOfRunningForever) {
   const auto out = dir() / "metres.ply";
   const auto r = run_binfuse("fuse " + scene() + " --voxel-mm 0.0005 --out " + out.string());
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("error: --voxel-mm: the truncation band is 3000 voxels deep"), std::string::npos)
+  EXPECT_NE(r.output.find("error: --voxel-mm: the truncation band is 3000 voxels deep (a truncation of 1.5 mm over "
+                          "voxels of 0.0005 mm)"),
+            std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("in millimetres"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(out));

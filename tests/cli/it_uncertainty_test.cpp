@@ -84,11 +84,11 @@ TEST_F(UncertaintyCli, BadInputExitsWithTwoAndSaysWhy) {
   EXPECT_NE(r.output.find("--direction"), std::string::npos) << r.output;
   r = run(base + " --sigma-min-mm 0");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("error: --sigma-min-mm: sigma_min_mm must be a positive number"), std::string::npos)
+  EXPECT_NE(r.output.find("error: --sigma-min-mm: the sigma floor must be a positive number"), std::string::npos)
       << r.output;
   r = run(base + " --max-window-radius-px 0");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("error: --max-window-radius-px: window radii must satisfy"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("error: --max-window-radius-px: the kNN window radii must satisfy 1 <= initial <= largest <= 256 px (got 3, 0)"), std::string::npos) << r.output;
   r = run(base + " --view view_7");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("view_7"), std::string::npos) << r.output;

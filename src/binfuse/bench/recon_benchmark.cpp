@@ -33,7 +33,7 @@ void ReconBenchmarkConfig::validate() const {
           fmt::format("image scale must be in (0, 1], got {}", image_scale), "image_scale",
           "use 1 (the full 1280x1024 images, the paper's) or e.g. 0.25 (--preset quick)");
   require(jobs >= 1, "jobs must be at least 1", "jobs", "use 1 or the number of scenes to run at once");
-  require(views_per_scene >= 0, "views_per_scene must be >= 0 (0 = the whole dome)", "views_per_scene", "use 0");
+  require(views_per_scene >= 0, "the number of views per scene must be >= 0 (0 = the whole dome)", "views_per_scene", "use 0");
   require(shard_count >= 1 && shard_index >= 0 && shard_index < shard_count,
           fmt::format("{}/{} is not a shard i/n with 0 <= i < n", shard_index, shard_count),
           "shard_index / shard_count", "use e.g. 0/4 ... 3/4, or 0/1 for all");

@@ -13,7 +13,8 @@ void IntegrationConfig::validate() const {
           "truncation_mm", "use about 3 voxel sizes, e.g. 1.5 for 0.5 mm voxels");
   require(!std::isnan(depth_min_mm) && !std::isnan(depth_max_mm) && depth_min_mm >= 0.0 &&
               depth_max_mm > depth_min_mm,
-          "depth range must satisfy 0 <= depth_min_mm < depth_max_mm", "depth_min_mm / depth_max_mm",
+          fmt::format("the depth range must satisfy 0 <= minimum < maximum (it is {} to {} mm)", depth_min_mm, depth_max_mm),
+          "depth_min_mm / depth_max_mm",
           "leave them at their defaults (0, infinity) or give a valid range");
 }
 
@@ -26,7 +27,7 @@ bool budget_exceeded(double needed_mb, double budget_mb, double voxel_size_mm, s
       "memory budget of {:.1f} MB",
       needed_mb, blocks, new_blocks, block_bytes, voxel_size_mm, budget_mb);
   if (skip) {
-    spdlog::warn("{}: view left out (skip_views_over_budget)", what);
+    spdlog::warn("{}: view left out (views over the budget are skipped)", what);
     return true;
   }
   throw Error(what, "max_memory_mb",

@@ -38,7 +38,7 @@ void validate_truncation_band(double truncation_mm, double voxel_size_mm) {
   // A band hundreds of voxels deep (a voxel size given in metres, --voxel-mm 0.0005) makes every
   // pixel's ray touch that many voxels: a run that never ends or exhausts memory, not a result.
   require(band_voxels <= kMaxTruncationVoxels,
-          fmt::format("the truncation band is {:.0f} voxels deep (truncation_mm {} / voxel_size_mm {}); more than {:.0f} "
+          fmt::format("the truncation band is {:.0f} voxels deep (a truncation of {} mm over voxels of {} mm); more than {:.0f} "
                       "makes every depth pixel update that many voxels",
                       band_voxels, truncation_mm, voxel_size_mm, kMaxTruncationVoxels),
           "voxel_size_mm", "give the voxel size in millimetres with a truncation of about 3 voxels (the paper: 0.5 mm "

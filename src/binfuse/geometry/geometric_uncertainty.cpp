@@ -36,7 +36,7 @@ void GeometricUncertaintyConfig::validate(const std::string& where) const {
               "for the residuals to carry any information",
           where + ".neighbours", "use N >= 7 (the default is 24)");
   require(std::isfinite(sigma_min_mm) && sigma_min_mm > 0.0,
-          "sigma_min_mm must be a positive number of millimetres", where + ".sigma_min_mm",
+          "the sigma floor must be a positive number of millimetres", where + ".sigma_min_mm",
           "use e.g. 0.05");
   require(std::isfinite(max_incidence_deg) && max_incidence_deg >= 0.0 && max_incidence_deg <= 89.0,
           "max_incidence_deg must be in [0, 89]", where + ".max_incidence_deg", "use e.g. 80");

@@ -75,7 +75,7 @@ void WindowKnnConfig::validate(const std::string& where) const {
                                std::to_string(neighbours) + ")",
           where + ".neighbours", "use a positive count, e.g. 24");
   require(initial_radius_px >= 1 && max_radius_px >= initial_radius_px && max_radius_px <= 256,
-          "window radii must satisfy 1 <= initial_radius_px <= max_radius_px <= 256 (got " +
+          "the kNN window radii must satisfy 1 <= initial <= largest <= 256 px (got " +
               std::to_string(initial_radius_px) + ", " + std::to_string(max_radius_px) + ")",
           where + ".initial_radius_px / max_radius_px", "use e.g. 3 and 32");
 }

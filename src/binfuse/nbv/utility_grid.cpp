@@ -27,7 +27,7 @@ void UtilityConfig::validate() const {
   require(std::isfinite(converged_inlier) && converged_inlier >= 0.0 && converged_inlier < 1.0,
           "converged_inlier must be in [0, 1)", "converged_inlier", "use the surface gate's pi_thr, e.g. 0.3");
   require(occluder_min_voxels >= 1, "occluder_min_voxels must be >= 1", "occluder_min_voxels", "use e.g. 8");
-  require(std::isfinite(min_baseline_mm) && min_baseline_mm >= 0.0, "min_baseline_mm must be >= 0",
+  require(std::isfinite(min_baseline_mm) && min_baseline_mm >= 0.0, "the minimum baseline between views must be >= 0 mm",
           "min_baseline_mm", "use 0 (none) or a distance in mm");
 }
 
