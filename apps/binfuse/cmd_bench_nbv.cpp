@@ -11,6 +11,7 @@
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/eval/nbv_benchmark.h"
+#include "binfuse/eval/nbv_plots.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/number_list.h"
@@ -22,7 +23,7 @@ namespace binfuse::cli {
 namespace {
 
 struct BenchNbvArgs {
-  std::string data, scenes = "all", work = "out/bench-nbv", out_json, checkpoints, results;
+  std::string data, scenes = "all", work = "out/bench-nbv", out_json, checkpoints, results, plots;
   std::string cache_dir = "out/bench-detect/models";  // bench-detect's default: the same trained models
   bool no_detection = false;
   FuseConfig config;
@@ -43,6 +44,7 @@ void run(BenchNbvArgs& a) {
   // missing or stale); a missing one, or a file in its place, is checked as an output.
   if (a.bench.detection && !a.cache_dir.empty() && !std::filesystem::is_directory(a.cache_dir))
     io::check_output_folder(a.cache_dir, "--cache-dir");
+  if (!a.plots.empty()) io::check_output_folder(a.plots, "--plots");  // before hours of work
   const auto runs = eval::run_nbv_benchmark(a.data, a.scenes, a.work, a.bench, [](const eval::NbvSceneRun& r) {
     if (r.reused) std::cout << r.id << ": reused " << r.file.string() << "\n";
     else std::cout << fmt::format("{}: {} views, {:.0f} s{} -> {}\n", r.id, r.curves.views, r.curves.seconds,
@@ -62,6 +64,8 @@ void run(BenchNbvArgs& a) {
     report::merge_results_section(a.results, "nbv", j);
     std::cout << "-> " << a.results << " (nbv)\n";
   }
+  if (!a.plots.empty())
+    for (const auto& f : eval::write_nbv_plots(a.plots, j, a.out_json)) std::cout << "-> " << f.string() << "\n";
 }
 
 const RegisterCommand reg("bench-nbv", [](CLI::App& app) {
@@ -73,6 +77,7 @@ const RegisterCommand reg("bench-nbv", [](CLI::App& app) {
   sub->add_option("--work", a->work, "per-scene results (reused when present)")->capture_default_str();
   sub->add_option("--out-json", a->out_json, "the pooled curves (results.json's nbv section)")->required();
   sub->add_option("--results", a->results, "also store the curves as the nbv section of this results.json (docs/)");
+  sub->add_option("--plots", a->plots, "also draw the curves as PNG plots into this folder (docs/img: nbv_<metric>_<bin>.png)");
   sub->add_option("--checkpoints", a->checkpoints, "view counts to evaluate, e.g. 1,2,4,8,12,20,30 (default 1-4,6,8,10,12,15,20,25,30)");
   sub->add_option("--oracle-tolerance-mm", a->bench.oracle_tolerance_mm, "oracle: a sample is measured within this")
       ->capture_default_str();

@@ -170,10 +170,25 @@ TEST_F(CliNbv, BenchNbvCurvesStartAtTheTopViewAndTheDomeCurveIsTheFusionOfItsFir
   // A second run reuses the per-scene file as it is (with its detection, even with --no-detection).
   const auto again = test::run_binfuse("bench-nbv --data " + (dir_->path() / "sim").string() + " --work " +
                                        (dir_->path() / "bench_nbv_work").string() + " --out-json " + out.string() +
-                                       " --checkpoints 1,3 --voxel-mm 1.5 --truncation-mm 4.5 --no-detection");
+                                       " --checkpoints 1,3 --voxel-mm 1.5 --truncation-mm 4.5 --no-detection --plots " +
+                                       (dir_->path() / "img").string());
   EXPECT_NE(again.output.find("reused"), std::string::npos) << again.output;
   EXPECT_EQ(io::read_json_file(out)["curves"]["dome"]["total"][1]["detection_pct"],
             j["curves"]["dome"]["total"][1]["detection_pct"]);
+  // --plots: completeness and detection of the scene's bin type and of all bins (docs/nbv.md's pictures).
+  const std::string bin = row["bin"].get<std::string>();
+  for (const std::string& name : {"completeness_" + bin, "detection_" + bin, std::string("completeness_total"),
+                                 std::string("detection_total")})
+    EXPECT_TRUE(std::filesystem::exists(dir_->path() / "img" / ("nbv_" + name + ".png"))) << name << "\n" << again.output;
+  // A --plots that is a file is refused before any scene runs, naming the flag.
+  const auto file = dir_->path() / "a_file";
+  { std::ofstream(file) << "x"; }
+  const auto bad = test::run_binfuse("bench-nbv --data " + (dir_->path() / "sim").string() + " --work " +
+                                     (dir_->path() / "bench_nbv_work2").string() + " --out-json " +
+                                     (dir_->path() / "b.json").string() + " --plots " + file.string());
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--plots"), std::string::npos) << bad.output;
+  EXPECT_FALSE(std::filesystem::exists(dir_->path() / "bench_nbv_work2"));
 }
 
 TEST_F(CliNbv, BadInputIsRefusedWithTheFlagNamedAndNothingWritten) {
