@@ -12,11 +12,12 @@ namespace binfuse::eval {
 
 namespace {
 
+// Labels short enough for line_plot's legend box.
 const std::pair<const char*, const char*> kStrategies[] = {{"nbv", "next-best-view"},
                                                            {"dome", "dome order"},
-                                                           {"random", "random (mean of 5 seeds)"},
-                                                           {"coverage", "coverage (farthest view)"},
-                                                           {"oracle", "oracle (true gain)"}};
+                                                           {"random", "random (5 seeds)"},
+                                                           {"coverage", "coverage"},
+                                                           {"oracle", "oracle"}};
 
 // One metric of one bin: a series per strategy, and the all-view value as a flat line over the
 // checkpoints. Empty when no strategy has a number for it.
