@@ -184,6 +184,10 @@ TEST_F(CliMessages, ConfidenceAndFusionMessagesNameTheFlag) {
         "eval " + scene().string() + " --methods tsdf" + grid + " --depth-min-mm -1",
         "nbv " + scene().string() + grid + " --depth-min-mm -1 --out " + path("plan.json")})
     expect_only_the_error(run_binfuse(args), range);
+  // The values given are in the text.
+  expect_only_the_error(run_binfuse("fuse " + scene().string() + grid + " --depth-min-mm 500 --depth-max-mm 100 --out " +
+                                    path("m.ply")),
+                        range + "500 to 100 mm)");
   EXPECT_FALSE(fs::exists(path("m.ply")));
 }
 

@@ -180,6 +180,8 @@ TEST_F(CliNbv, BenchNbvCurvesStartAtTheTopViewAndTheDomeCurveIsTheFusionOfItsFir
   for (const std::string& name : {"completeness_" + bin, "detection_" + bin, std::string("completeness_total"),
                                  std::string("detection_total")})
     EXPECT_TRUE(std::filesystem::exists(dir_->path() / "img" / ("nbv_" + name + ".png"))) << name << "\n" << again.output;
+  const std::string other = bin == "full" ? "low" : "full";  // no scene of the other bin type: no plot of it
+  EXPECT_FALSE(std::filesystem::exists(dir_->path() / "img" / ("nbv_completeness_" + other + ".png")));
   // A --plots that is a file is refused before any scene runs, naming the flag.
   const auto file = dir_->path() / "a_file";
   { std::ofstream(file) << "x"; }

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "binfuse/core/error.h"
@@ -46,15 +47,33 @@ TEST(NbvPlots, OnePlotPerMetricAndBinWithNumbers) {
     ASSERT_FALSE(m.empty()) << f;
     EXPECT_EQ(m.cols, 720);
     EXPECT_EQ(m.rows, 440);
-    EXPECT_GT(count_colour(m, first), 50) << f;  // the nbv polyline
+    // The nbv polyline: more pixels of its colour than its legend swatch and markers (under 150)
+    // could give; the line spans most of the 630 px plot width.
+    EXPECT_GT(count_colour(m, first), 300) << f;
   }
-  // Full bins: nbv, dome and the all-view line; low bins: nbv alone (no all-view value there).
+  // Full bins: nbv, dome and the all-view line (the sixth colour); low bins: nbv alone (no all-view
+  // value there).
+  const cv::Vec3b all_views(75, 86, 140);
   const cv::Mat full = cv::imread(files[0].string(), cv::IMREAD_COLOR);
-  EXPECT_GT(count_colour(full, second), 50);
-  EXPECT_GT(count_colour(full, third), 50);
+  EXPECT_GT(count_colour(full, second), 300);
+  EXPECT_GT(count_colour(full, all_views), 300);
+  EXPECT_EQ(count_colour(full, third), 0);  // no random series in this file
   const cv::Mat low = cv::imread(files[2].string(), cv::IMREAD_COLOR);
   EXPECT_EQ(count_colour(low, second), 0);
-  EXPECT_EQ(count_colour(low, third), 0);
+  EXPECT_EQ(count_colour(low, all_views), 0);
+}
+
+// A strategy keeps its colour when the strategies before it are missing: coverage alone is drawn
+// in coverage's colour (the fourth), not the first.
+TEST(NbvPlots, EachStrategyKeepsItsColour) {
+  test::TempDir dir;
+  nlohmann::json pooled;
+  pooled["curves"]["coverage"]["total"] = {point(1, 40, nullptr), point(10, 80, nullptr)};
+  const auto files = write_nbv_plots(dir.path(), pooled, "nbv.json");
+  ASSERT_EQ(files.size(), 1u);
+  const cv::Mat m = cv::imread(files[0].string(), cv::IMREAD_COLOR);
+  EXPECT_GT(count_colour(m, cv::Vec3b(40, 39, 214)), 300);
+  EXPECT_EQ(count_colour(m, cv::Vec3b(180, 119, 31)), 0);
 }
 
 TEST(NbvPlots, ResultsWithoutCurvesOrPointsAreRefusedNamingTheirFile) {
@@ -68,7 +87,22 @@ TEST(NbvPlots, ResultsWithoutCurvesOrPointsAreRefusedNamingTheirFile) {
       EXPECT_EQ(e.where(), "nbv.json") << bad.dump();
     }
   }
-  EXPECT_TRUE(std::filesystem::is_empty(dir.path() / "img") || !std::filesystem::exists(dir.path() / "img"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "img"));  // nothing to draw: no folder made
+  // A file where the folder should be: a binfuse::Error naming it (not a filesystem_error).
+  nlohmann::json pooled;
+  pooled["curves"]["nbv"]["full"] = {point(1, 40, nullptr), point(4, 60, nullptr)};
+  const auto file = dir.path() / "a_file";
+  { std::ofstream(file) << "x"; }
+  try {
+    write_nbv_plots(file, pooled, "nbv.json");
+    ADD_FAILURE() << "a file as the folder was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(e.where().find(file.string()), std::string::npos) << e.what();
+  }
+  // Points without a numeric views are left out, not read.
+  pooled["curves"]["nbv"]["full"].push_back({{"completeness_pct", 70.0}});
+  pooled["curves"]["nbv"]["full"].push_back({{"views", "x"}, {"completeness_pct", 70.0}});
+  EXPECT_EQ(write_nbv_plots(dir.path() / "img2", pooled, "nbv.json").size(), 1u);
 }
 
 }  // namespace

@@ -66,21 +66,26 @@ void write_line_plot(const std::filesystem::path& path, const std::vector<PlotSe
   cv::putText(img, config.title, {left, 22}, font, 0.6, black, 1, cv::LINE_AA);
   cv::putText(img, config.x_label, {left + w / 2 - 40, config.height_px - 10}, font, 0.5, black, 1, cv::LINE_AA);
   cv::putText(img, config.y_label, {8, top - 10}, font, 0.45, black, 1, cv::LINE_AA);
+  const auto colour_of = [&](size_t k) {
+    const size_t c = series[k].colour >= 0 ? static_cast<size_t>(series[k].colour) : k;
+    return kColours[c % std::size(kColours)];
+  };
   for (size_t k = 0; k < series.size(); ++k) {
-    const cv::Scalar colour = kColours[k % std::size(kColours)];
+    const cv::Scalar colour = colour_of(k);
     std::vector<cv::Point> points;
     for (size_t i = 0; i < std::min(series[k].x.size(), series[k].y.size()); ++i)
       if (std::isfinite(series[k].x[i]) && std::isfinite(series[k].y[i])) points.push_back(px(series[k].x[i], series[k].y[i]));
     if (points.size() > 1) cv::polylines(img, points, false, colour, 2, cv::LINE_AA);
     for (const auto& p : points) cv::circle(img, p, 3, colour, cv::FILLED, cv::LINE_AA);
   }
-  // Legend in the upper right, on white so that it stays readable over the curves.
-  const cv::Rect box(left + w - 158, top + 4, 154, 8 + 18 * static_cast<int>(series.size()));
+  // Legend in the upper (or lower) right, on white so that it stays readable over the curves.
+  const int box_h = 8 + 18 * static_cast<int>(series.size());
+  const cv::Rect box(left + w - 158, config.legend_bottom ? top + h - 4 - box_h : top + 4, 154, box_h);
   cv::rectangle(img, box, cv::Scalar(255, 255, 255), cv::FILLED);
   cv::rectangle(img, box, grey, 1);
-  int legend_y = top + 22;
+  int legend_y = box.y + 18;
   for (size_t k = 0; k < series.size(); ++k) {
-    const cv::Scalar colour = kColours[k % std::size(kColours)];
+    const cv::Scalar colour = colour_of(k);
     cv::line(img, {box.x + 8, legend_y - 4}, {box.x + 33, legend_y - 4}, colour, 2, cv::LINE_AA);
     cv::putText(img, series[k].name, {box.x + 40, legend_y}, font, 0.45, black, 1, cv::LINE_AA);
     legend_y += 18;

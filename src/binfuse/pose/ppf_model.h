@@ -45,7 +45,8 @@ struct PpfModelConfig {
   double icp_sampling_ratio = 0.01;
   // Sets the voting samples' ratio; the ICP's samples follow a finer one (validate wants them at
   // least as dense), so every ratio validate accepts can be set alone, as --sampling-ratio and the
-  // Python module's sampling_ratio do. A ratio validate refuses is kept, to be refused there.
+  // Python module's sampling_ratio do. The ICP's ratio is only ever lowered (a coarser voting ratio
+  // set afterwards keeps it). A ratio validate refuses is kept, to be refused there.
   void set_sampling_ratio(double ratio) {
     sampling_ratio = ratio;
     if (ratio >= 0.001 && ratio < icp_sampling_ratio) icp_sampling_ratio = ratio;  // false for NaN
