@@ -395,7 +395,8 @@ nlohmann::json nbv_results_json(const std::vector<SceneNbvCurves>& scenes, const
   nlohmann::json curves, all_views, rows = nlohmann::json::array();
   for (const std::string bin : {"full", "low", "total"}) {
     auto in_bin = [&](const SceneNbvCurves& s) { return bin == "total" || s.bin == bin; };
-    for (const std::string strategy : {"nbv", "dome", "random", "coverage", "oracle"}) {
+    for (const NbvStrategy& kind : kNbvStrategies) {
+      const std::string strategy = kind.name;
       // (views -> metrics of every scene and seed), random: per-seed means first, then over seeds.
       std::map<size_t, Acc> acc;
       std::map<size_t, std::map<uint64_t, Acc>> by_seed;

@@ -70,8 +70,21 @@ struct CurvePoint {
   std::optional<PointDetection> detection;  // none: not measured (detection off, or an older per-scene file)
 };
 
+// The view orders bench-nbv compares, in the order its results, the HTML report and the plots list
+// them, with the label a reader sees (short enough for the PNG plots' legend box). A strategy's
+// index here is its colour in both drawings.
+struct NbvStrategy {
+  const char* name;   // the key in OrderCurve::strategy and in the pooled results' curves
+  const char* label;  // legends
+};
+inline constexpr NbvStrategy kNbvStrategies[] = {{"nbv", "next-best-view"},
+                                                 {"dome", "dome order"},
+                                                 {"random", "random"},
+                                                 {"coverage", "coverage"},
+                                                 {"oracle", "oracle"}};
+
 struct OrderCurve {
-  std::string strategy;  // nbv, dome, random, coverage, oracle
+  std::string strategy;  // a name of kNbvStrategies
   uint64_t seed = 0;     // random only
   std::vector<size_t> order;  // the views in fusion order (up to the last checkpoint)
   std::vector<CurvePoint> points;

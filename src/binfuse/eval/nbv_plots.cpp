@@ -7,17 +7,15 @@
 
 #include "binfuse/core/error.h"
 #include "binfuse/eval/line_plot.h"
+#include "binfuse/eval/nbv_benchmark.h"
 #include "binfuse/io/atomic_file.h"
 
 namespace binfuse::eval {
 
 namespace {
 
-// Labels short enough for line_plot's legend box; each strategy keeps its colour (its index here)
-// whichever strategies a file holds.
-const std::pair<const char*, const char*> kStrategies[] = {
-    {"nbv", "next-best-view"}, {"dome", "dome order"}, {"random", "random"}, {"coverage", "coverage"}, {"oracle", "oracle"}};
-constexpr int kAllViewsColour = 5;
+// Each strategy keeps its colour (its index in kNbvStrategies) whichever strategies a file holds.
+constexpr int kAllViewsColour = static_cast<int>(std::size(kNbvStrategies));
 
 // One metric of one bin: a series per strategy, and the all-view value as a flat line over the
 // checkpoints. Empty when no strategy has a number for it. Points without a numeric views or value
@@ -31,8 +29,8 @@ std::vector<PlotSeries> metric_series(const nlohmann::json& pooled, const std::s
       pooled.contains("settings") && pooled["settings"].contains("random_seeds") && pooled["settings"]["random_seeds"].is_array()
           ? pooled["settings"]["random_seeds"].size()
           : 0;
-  for (int k = 0; k < static_cast<int>(std::size(kStrategies)); ++k) {
-    const auto& [strategy, label] = kStrategies[k];
+  for (int k = 0; k < static_cast<int>(std::size(kNbvStrategies)); ++k) {
+    const auto& [strategy, label] = kNbvStrategies[k];
     if (!curves.contains(strategy) || !curves[strategy].is_object() || !curves[strategy].contains(bin) ||
         !curves[strategy][bin].is_array())
       continue;

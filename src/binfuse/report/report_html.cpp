@@ -11,6 +11,7 @@
 
 #include "binfuse/fusion/method.h"
 #include "binfuse/eval/detection_benchmark.h"
+#include "binfuse/eval/nbv_benchmark.h"
 #include "binfuse/eval/table1.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
@@ -185,10 +186,9 @@ std::string convergence_html(const nlohmann::json& conv) {
 // whose points have no number (detection not measured: detection_pct null) is left out.
 std::string nbv_html(const nlohmann::json& nbv) {
   if (!nbv.is_object() || !nbv.contains("curves") || !nbv["curves"].is_object()) return {};
-  const std::vector<std::pair<std::string, std::string>> strategies = {
-      {"nbv", "next-best-view"}, {"dome", "dome order"}, {"random", "random (mean of seeds)"},
-      {"coverage", "farthest viewpoint"}, {"oracle", "oracle (truth)"}};
+  // One colour per entry of eval::kNbvStrategies.
   const std::vector<std::string> colours = {"#d62728", "#7f7f7f", "#1f77b4", "#2ca02c", "#000000"};
+  static_assert(std::size(eval::kNbvStrategies) == 5);
   const std::vector<std::tuple<std::string, std::string, bool>> metrics = {
       {"completeness_pct", "completeness (%)", true}, {"mean_distance_mm", "mean distance (mm)", false},
       {"outlier_pct", "outliers (% of truth)", false}, {"detection_pct", "detection rate (%)", true}};
@@ -204,11 +204,13 @@ std::string nbv_html(const nlohmann::json& nbv) {
       p.legend_width_px = 190;
       double x_max = 0.0;
       bool any_number = false;
-      for (size_t k = 0; k < strategies.size(); ++k) {
+      for (size_t k = 0; k < std::size(eval::kNbvStrategies); ++k) {
         const auto& c = nbv["curves"];
-        if (!c.contains(strategies[k].first) || !c[strategies[k].first].contains(bin)) continue;
-        SvgSeries series{strategies[k].second, {}, {}, colours[k], strategies[k].first == "oracle"};
-        for (const auto& pt : c[strategies[k].first][bin]) {
+        const std::string name = eval::kNbvStrategies[k].name;
+        if (!c.contains(name) || !c[name].contains(bin)) continue;
+        const std::string legend = name == "random" ? "random (mean of seeds)" : eval::kNbvStrategies[k].label;
+        SvgSeries series{legend, {}, {}, colours[k], name == "oracle"};
+        for (const auto& pt : c[name][bin]) {
           const auto& y = pt.contains(metric) ? pt[metric] : nlohmann::json();
           series.x.push_back(pt.value("views", 0.0));
           series.y.push_back(y.is_number() ? y.get<double>() : std::nan(""));
