@@ -8,8 +8,11 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "binfuse/eval/match_model_training.h"
+#include "binfuse/eval/nbv_benchmark.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/nbv/scene_plan.h"
@@ -118,6 +121,15 @@ TEST_F(CliNbv, BenchNbvCurvesStartAtTheTopViewAndTheDomeCurveIsTheFusionOfItsFir
   const nlohmann::json j = io::read_json_file(out);
   const auto& row = j["scenes"][0];
   ASSERT_EQ(row["curves"].size(), 9u);  // nbv, dome, 5 random, coverage, oracle
+  // Every order the run made is pooled under its name of eval::kNbvStrategies, in that list's order.
+  std::vector<std::string> made, listed;
+  for (const auto& c : row["curves"])
+    if (made.empty() || made.back() != c["strategy"].get<std::string>()) made.push_back(c["strategy"].get<std::string>());
+  for (const auto& s : eval::kNbvStrategies) {
+    listed.emplace_back(s.name);
+    EXPECT_FALSE(j["curves"][s.name]["total"].empty()) << s.name;
+  }
+  EXPECT_EQ(made, listed);
   for (const auto& c : row["curves"]) {
     EXPECT_EQ(c["order"][0], 0) << c["strategy"];
     ASSERT_EQ(c["points"].size(), 2u);

@@ -255,6 +255,7 @@ TEST(CliReportBadInput, MissingPartsAndNonsense) {
   EXPECT_NE(dh.find("mean distance (mm), all bins"), std::string::npos);
   EXPECT_NE(dh.find("next-best-view"), std::string::npos);
   EXPECT_NE(dh.find("random (mean of seeds)"), std::string::npos);
+  EXPECT_NE(dh.find("dome order"), std::string::npos);  // eval::kNbvStrategies' label
   EXPECT_EQ(dh.find("completeness (%), low bins"), std::string::npos);  // no low-bin curves given
   // Detection where the curves have its numbers (all bins), not where they are null (full bins).
   EXPECT_NE(dh.find("detection rate (%), all bins"), std::string::npos);

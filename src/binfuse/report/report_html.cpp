@@ -187,8 +187,8 @@ std::string convergence_html(const nlohmann::json& conv) {
 std::string nbv_html(const nlohmann::json& nbv) {
   if (!nbv.is_object() || !nbv.contains("curves") || !nbv["curves"].is_object()) return {};
   // One colour per entry of eval::kNbvStrategies.
-  const std::vector<std::string> colours = {"#d62728", "#7f7f7f", "#1f77b4", "#2ca02c", "#000000"};
-  static_assert(std::size(eval::kNbvStrategies) == 5);
+  constexpr const char* colours[] = {"#d62728", "#7f7f7f", "#1f77b4", "#2ca02c", "#000000"};
+  static_assert(std::size(colours) == std::size(eval::kNbvStrategies));
   const std::vector<std::tuple<std::string, std::string, bool>> metrics = {
       {"completeness_pct", "completeness (%)", true}, {"mean_distance_mm", "mean distance (mm)", false},
       {"outlier_pct", "outliers (% of truth)", false}, {"detection_pct", "detection rate (%)", true}};
