@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <string>
 
 #include "binfuse/core/error.h"
+#include "binfuse/eval/scene_evaluation.h"
 #include "binfuse/io/json_util.h"
 #include "test_support.h"
 #include "two_point_model.h"
@@ -103,6 +106,43 @@ TEST(Detection, ReadsSimulatorGroundTruth) {
   EXPECT_EQ(error_kind_of(scene), pose::PoseErrorKind::add_s);
   EXPECT_THROW(read_ground_truth_instances(scene, "view_9"), Error);
   EXPECT_THROW(top_centre_view(tmp.path()), Error);
+}
+
+// Fuzz finding (sim_scene_json, 2026-12-24): an entry of Sim/scene.json or Sim/visibility.json with
+// the wrong type escaped as nlohmann's type_error (the fuzzer's process aborted); it is a
+// binfuse::Error naming the file and the entry.
+TEST(Detection, WrongTypedSimulatorEntriesAreErrorsNamingTheFileAndEntry) {
+  test::TempDir tmp;
+  const auto scene_dir = tmp / "Gear" / "Scene_1";
+  std::filesystem::create_directories(scene_dir / "Sim");
+  io::RobiScene scene;
+  scene.scene_dir = scene_dir;
+  scene.objects = {{"Object_1", at(1)}};
+  io::RobiView view;
+  view.name = "view_0";
+  scene.views.push_back(view);
+  const std::string file = (scene_dir / "Sim" / "scene.json").string();
+  const auto expect_error = [&](const std::function<void()>& read, const std::string& says) {
+    try {
+      read();
+      ADD_FAILURE() << "no error; expected one saying " << says;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  };
+  io::write_json_file(scene_dir / "Sim" / "scene.json",
+                      {{"bin", 3}, {"part", {{"category", true}, {"symmetry", {1, 2}}}}, {"bin_inner_mm", {1, 2}}});
+  expect_error([&] { (void)category_of(scene); }, "'part.category' must be a string, not boolean");
+  expect_error([&] { (void)bin_of(scene); }, "'bin' must be a string, not number");
+  expect_error([&] { (void)error_kind_of(scene); }, "'part.symmetry' must be a string, not array");
+  expect_error([&] { (void)category_of(scene); }, file);
+  // Absent entries keep their defaults; a "part" that is no object has no category.
+  io::write_json_file(scene_dir / "Sim" / "scene.json", {{"part", 7}, {"top_centre_view", "view_0"}});
+  EXPECT_EQ(bin_of(scene), "unknown");
+  EXPECT_EQ(category_of(scene), "other");
+  EXPECT_EQ(error_kind_of(scene), pose::PoseErrorKind::add);
+  io::write_json_file(scene_dir / "Sim" / "visibility.json", {{"view_0", {{"Object_1", {{"visib_fract", "most"}}}}}});
+  expect_error([&] { (void)read_ground_truth_instances(scene, "view_0"); }, "visib_fract of Object_1 in view view_0 is not a number");
 }
 
 }  // namespace

@@ -96,6 +96,8 @@ std::vector<GroundTruthInstance> read_ground_truth_instances(const io::RobiScene
   for (const auto& [name, pose] : scene.objects) {
     require(j[view].contains(name) && j[view][name].contains("visib_fract"),
             "no visib_fract for " + name + " in view " + view, file.string(), "re-simulate the scene");
+    require(j[view][name]["visib_fract"].is_number(), "visib_fract of " + name + " in view " + view + " is not a number",
+            file.string(), "re-simulate the scene");
     out.push_back({name, pose, j[view][name]["visib_fract"].get<double>()});
   }
   return out;
@@ -105,10 +107,8 @@ pose::PoseErrorKind error_kind_of(const io::RobiScene& scene) {
   const auto file = scene.scene_dir / "Sim" / "scene.json";
   if (!std::filesystem::exists(file)) return pose::PoseErrorKind::add;
   const nlohmann::json j = io::read_json_file(file);
-  if (j.contains("part") && j["part"].contains("symmetry") && j["part"]["symmetry"].is_string())
-    return j["part"]["symmetry"].get<std::string>() == "none" ? pose::PoseErrorKind::add
-                                                              : pose::PoseErrorKind::add_s;
-  return pose::PoseErrorKind::add;
+  const auto symmetry = io::optional_string(j, {"part", "symmetry"}, file.string(), "re-simulate the scene with binfuse simulate");
+  return symmetry && *symmetry != "none" ? pose::PoseErrorKind::add_s : pose::PoseErrorKind::add;
 }
 
 }  // namespace binfuse::eval

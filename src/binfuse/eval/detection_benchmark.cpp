@@ -156,8 +156,10 @@ SceneDetector::SceneDetector(const io::RobiScene& scene, const LoadedModel& mode
   ppf_.viewpoint = scene.views[view_].T_world_camera.translation();
   const auto sim_file = scene.scene_dir / "Sim" / "scene.json";
   const nlohmann::json sim = io::read_json_file(sim_file);  // the bin's size for the crop; an Error names a missing file
-  if (sim.contains("bin_inner_mm")) {
-    const auto inner = sim["bin_inner_mm"].get<std::vector<double>>();
+  if (const auto box = io::optional_numbers(sim, "bin_inner_mm", 3, sim_file.string(), "re-simulate the scene")) {
+    const std::vector<double>& inner = *box;
+    require(inner[0] > 0 && inner[1] > 0 && inner[2] > 0, "bin_inner_mm must be 3 positive numbers",
+            sim_file.string(), "re-simulate the scene");
     const auto m = static_cast<float>(settings.floor_margin_mm);
     ppf_.crop_box = Eigen::AlignedBox3f(
         Eigen::Vector3f(static_cast<float>(-inner[0] / 2) + m, static_cast<float>(-inner[1] / 2) + m, m),

@@ -15,6 +15,7 @@
 #include "binfuse/core/error.h"
 #include "binfuse/fusion/integrator.h"
 #include "binfuse/fusion/marching_cubes.h"
+#include "binfuse/eval/scene_evaluation.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/nbv/view_source.h"
 
@@ -177,8 +178,7 @@ SceneNbvCurves nbv_curves(const io::RobiScene& scene, const NbvBenchmarkConfig& 
   SceneNbvCurves out;
   out.scene = scene.object_name + "/" + scene.scene_dir.filename().string();
   out.views = n;
-  const auto sim_json = scene.scene_dir / "Sim" / "scene.json";
-  out.bin = std::filesystem::exists(sim_json) ? io::read_json_file(sim_json).value("bin", std::string("unknown")) : "unknown";
+  out.bin = bin_of(scene);
   std::vector<size_t> all(n);
   for (size_t i = 0; i < n; ++i) all[i] = i;
   const TruthSurface truth = load_truth(scene, all, config.truth);

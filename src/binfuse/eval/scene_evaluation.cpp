@@ -56,8 +56,9 @@ std::string category_key(const std::string& name) {
 
 std::string category_of(const io::RobiScene& scene) {
   const nlohmann::json sim = sim_scene_json(scene);
-  if (sim.contains("part") && sim["part"].contains("category"))
-    return category_key(sim["part"]["category"].get<std::string>());
+  if (const auto c = io::optional_string(sim, {"part", "category"}, (scene.scene_dir / "Sim" / "scene.json").string(),
+                                         "re-simulate the scene with binfuse simulate"))
+    return category_key(*c);
   const std::string& n = scene.object_name;
   if (n == "Zigzag") return "large_size";
   if (n == "DIN_connector" || n == "DSub_connector") return "complex_shape";
@@ -66,8 +67,9 @@ std::string category_of(const io::RobiScene& scene) {
 }
 
 std::string bin_of(const io::RobiScene& scene) {
-  const nlohmann::json sim = sim_scene_json(scene);
-  return sim.value("bin", std::string("unknown"));
+  return io::optional_string(sim_scene_json(scene), {"bin"}, (scene.scene_dir / "Sim" / "scene.json").string(),
+                             "re-simulate the scene with binfuse simulate")
+      .value_or("unknown");
 }
 
 nlohmann::json SceneEvaluation::to_json() const {

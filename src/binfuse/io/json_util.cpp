@@ -1,5 +1,7 @@
 #include "binfuse/io/json_util.h"
 
+#include <cmath>
+
 #include "binfuse/core/error.h"
 #include "binfuse/io/atomic_file.h"
 
@@ -19,6 +21,33 @@ void write_json_file(const std::filesystem::path& path, const nlohmann::json& va
   std::string text = value.dump(indent);
   text += '\n';
   write_bytes_atomically(path, text);
+}
+
+std::optional<std::string> optional_string(const nlohmann::json& j, const std::vector<std::string>& keys,
+                                           const std::string& file, const std::string& fix) {
+  const nlohmann::json* at = &j;
+  std::string name;
+  for (const std::string& key : keys) {
+    if (!at->is_object() || !at->contains(key)) return std::nullopt;
+    at = &(*at)[key];
+    name += (name.empty() ? "" : ".") + key;
+  }
+  require(at->is_string(), "the entry '" + name + "' must be a string, not " + std::string(at->type_name()), file, fix);
+  return at->get<std::string>();
+}
+
+std::optional<std::vector<double>> optional_numbers(const nlohmann::json& j, const std::string& key, size_t count,
+                                                    const std::string& file, const std::string& fix) {
+  if (!j.is_object() || !j.contains(key)) return std::nullopt;
+  const nlohmann::json& v = j[key];
+  bool ok = v.is_array() && v.size() == count;
+  std::vector<double> out;
+  for (size_t i = 0; ok && i < count; ++i) {
+    ok = v[i].is_number() && std::isfinite(v[i].get<double>());
+    if (ok) out.push_back(v[i].get<double>());
+  }
+  require(ok, "the entry '" + key + "' must be " + std::to_string(count) + " finite numbers", file, fix);
+  return out;
 }
 
 Pose pose_from_matrix_exact(const Eigen::Matrix4d& m, const std::string& where) {

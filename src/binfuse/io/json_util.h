@@ -4,7 +4,9 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "binfuse/core/pose.h"
 
@@ -14,6 +16,15 @@ namespace binfuse::io {
 nlohmann::json read_json_file(const std::filesystem::path& path);
 // Writes JSON atomically (numbers with round-trip precision). indent < 0: one line.
 void write_json_file(const std::filesystem::path& path, const nlohmann::json& value, int indent = -1);
+
+// Typed reads of an optional entry of a JSON file's object (Sim/scene.json, for one): nothing when
+// `j` is not an object or lacks the key (for a nested key such as {"part", "category"}: any level),
+// and a binfuse::Error naming `file`, the key and `fix` when the entry is there with another type
+// (a string; `count` finite numbers).
+std::optional<std::string> optional_string(const nlohmann::json& j, const std::vector<std::string>& keys,
+                                           const std::string& file, const std::string& fix);
+std::optional<std::vector<double>> optional_numbers(const nlohmann::json& j, const std::string& key, size_t count,
+                                                    const std::string& file, const std::string& fix);
 
 // A pose from 16 numbers (row-major 4x4) or a nested 4x4 array. Throws binfuse::Error naming
 // `where` when it has the wrong shape, a non-number, or is not rigid (pose_from_matrix). A matrix

@@ -11,10 +11,11 @@ std::optional<Eigen::AlignedBox3d> simulated_bin_box(const io::RobiScene& scene,
   const auto path = scene.scene_dir / "Sim" / "scene.json";
   if (!std::filesystem::exists(path)) return std::nullopt;
   const nlohmann::json sim = io::read_json_file(path);
-  if (!sim.contains("bin_inner_mm")) return std::nullopt;
-  const auto inner = sim["bin_inner_mm"].get<std::vector<double>>();
-  require(inner.size() == 3 && inner[0] > 0 && inner[1] > 0 && inner[2] > 0, "bin_inner_mm must be 3 positive numbers",
-          path.string(), "regenerate the scene with binfuse simulate");
+  const auto box = io::optional_numbers(sim, "bin_inner_mm", 3, path.string(), "regenerate the scene with binfuse simulate");
+  if (!box) return std::nullopt;
+  const std::vector<double>& inner = *box;
+  require(inner[0] > 0 && inner[1] > 0 && inner[2] > 0, "bin_inner_mm must be 3 positive numbers", path.string(),
+          "regenerate the scene with binfuse simulate");
   // The floor surface (z = 0) lies inside the box, so rays stop on it.
   return Eigen::AlignedBox3d(Eigen::Vector3d(-inner[0] / 2, -inner[1] / 2, -2.0),
                              Eigen::Vector3d(inner[0] / 2, inner[1] / 2, inner[2] + above_rim_mm));
