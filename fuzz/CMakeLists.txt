@@ -7,7 +7,7 @@
 #  - BINFUSE_FUZZ=ON (the fuzz preset, clang): <name>_fuzzer, libFuzzer + ASan + UBSan, one per
 #    harness, run by `make fuzz` (scripts/fuzz.sh).
 file(GLOB harnesses CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cpp")
-set(fuzz_deps binfuse::core binfuse::io binfuse::stereo binfuse::fusion binfuse::pose binfuse::sim binfuse::eval)
+set(fuzz_deps binfuse::core binfuse::io binfuse::stereo binfuse::fusion binfuse::pose binfuse::sim binfuse::nbv binfuse::eval)
 if(BINFUSE_FUZZ)
   foreach(src ${harnesses})
     get_filename_component(stem ${src} NAME_WE)

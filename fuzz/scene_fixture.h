@@ -10,6 +10,7 @@
 #include "binfuse/eval/detection.h"
 #include "binfuse/eval/scene_evaluation.h"
 #include "binfuse/io/robi.h"
+#include "binfuse/nbv/view_source.h"
 #include "binfuse/sim/generator.h"
 #include "fuzz_support.h"
 
@@ -49,7 +50,8 @@ int with_scene_file(const std::string& relative, const uint8_t* data, size_t siz
 }
 
 // What the commands read of a scene: the views, poses and rig, the objects' poses, and the
-// simulator's extras (Table 2's top-centre view, visibility, bin type, category, error metric).
+// simulator's extras (Table 2's top-centre view, visibility, bin type, category, error metric,
+// the bin's box).
 inline void read_scene_like_the_commands() {
   const io::RobiScene scene = io::read_robi_scene(fixture_scene());
   const size_t view = eval::top_centre_view_index(scene);
@@ -57,6 +59,7 @@ inline void read_scene_like_the_commands() {
   (void)eval::error_kind_of(scene);
   (void)eval::bin_of(scene);
   (void)eval::category_of(scene);
+  (void)nbv::simulated_bin_box(scene, 40.0);  // bench-nbv's and (the same entry) bench-detect's bin box
 }
 
 }  // namespace binfuse::fuzz

@@ -10,6 +10,7 @@
 
 #include "binfuse/core/error.h"
 #include "binfuse/eval/scene_evaluation.h"
+#include "binfuse/nbv/view_source.h"
 #include "binfuse/io/json_util.h"
 #include "test_support.h"
 #include "two_point_model.h"
@@ -136,6 +137,7 @@ TEST(Detection, WrongTypedSimulatorEntriesAreErrorsNamingTheFileAndEntry) {
   expect_error([&] { (void)bin_of(scene); }, "'bin' must be a string, not number");
   expect_error([&] { (void)error_kind_of(scene); }, "'part.symmetry' must be a string, not array");
   expect_error([&] { (void)category_of(scene); }, file);
+  expect_error([&] { (void)nbv::simulated_bin_box(scene, 40.0); }, "'bin_inner_mm' must be 3 finite numbers");
   // Absent entries keep their defaults; a "part" that is no object has no category.
   io::write_json_file(scene_dir / "Sim" / "scene.json", {{"part", 7}, {"top_centre_view", "view_0"}});
   EXPECT_EQ(bin_of(scene), "unknown");

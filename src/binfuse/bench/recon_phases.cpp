@@ -115,8 +115,13 @@ bool scene_matches(const fs::path& dir, const ReconBenchmarkConfig& c, uint64_t 
   const nlohmann::json s = io::read_json_file(dir / "Sim" / "scene.json");
   const size_t expected_views =
       c.views_per_scene > 0 ? static_cast<size_t>(c.views_per_scene) : (bin == "full" ? 88u : 42u);
-  return s.value("seed", uint64_t{0}) == seed && s.value("bin", std::string()) == bin &&
-         s.value("scale", 0.0) == c.image_scale && s.value("views", nlohmann::json::array()).size() == expected_views;
+  // A damaged or foreign scene.json (wrong types included) is not a match: the scene is simulated again.
+  if (!s.is_object()) return false;
+  const auto is = [&](const char* key, auto&& test) { return s.contains(key) && test(s[key]); };
+  return is("seed", [&](const nlohmann::json& v) { return v.is_number_unsigned() && v.get<uint64_t>() == seed; }) &&
+         is("bin", [&](const nlohmann::json& v) { return v.is_string() && v.get<std::string>() == bin; }) &&
+         is("scale", [&](const nlohmann::json& v) { return v.is_number() && v.get<double>() == c.image_scale; }) &&
+         is("views", [&](const nlohmann::json& v) { return v.is_array() && v.size() == expected_views; });
 }
 
 // Ground-truth samples at half the voxel size (SPEC §9: 0.25 mm for the paper's 0.5 mm voxels),

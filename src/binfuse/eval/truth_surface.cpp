@@ -167,7 +167,10 @@ void keep_seen_samples(const io::RobiScene& scene, const std::vector<size_t>& vi
     poses = sensor_poses(scene, sim);
     truth.sensor_poses_source = poses.source;
   }
-  const nlohmann::json sim_views = sim.value("views", nlohmann::json::array());
+  const std::string sim_file = (scene.scene_dir / "Sim" / "scene.json").string();
+  const nlohmann::json sim_views =
+      sim.is_object() && sim.contains("views") ? sim["views"] : nlohmann::json::array();
+  require(sim_views.is_array(), "the entry 'views' must be an array", sim_file, "re-simulate the scene with binfuse simulate");
   const LineOfSightConfig line_of_sight{config.ray_offset_mm};
   auto mark = [n](const std::vector<uint8_t>& pass, std::vector<uint8_t>& ever) {
     for (size_t i = 0; i < n; ++i)
@@ -179,7 +182,8 @@ void keep_seen_samples(const io::RobiScene& scene, const std::vector<size_t>& vi
     // The exact depth is rendered from the true pose (recorded poses may carry calibration noise).
     Pose T_world_left = scene.views[v].T_world_camera;
     for (const auto& sv : sim_views)
-      if (sv.value("name", std::string()) == name && sv.contains("T_world_left_true"))
+      if (io::optional_string(sv, {"name"}, sim_file, "re-simulate the scene with binfuse simulate") == name &&
+          sv.contains("T_world_left_true"))
         T_world_left = io::pose_from_json(sv["T_world_left_true"], "Sim/scene.json " + name);
     left_camera_test(scene, name, T_world_left, config, truth, pending, seen);
     mark(seen, left_seen);
