@@ -4,7 +4,7 @@
 # low bin; 1280 x 1024, every dome view). Arguments: <Part>/Scene_<n> ...; default: all 21 test scenes.
 # Used to resume bench-nbv on a new machine with only the scenes whose curves are not yet measured.
 set -e
-B=/work/main/build/release/bin/binfuse
+B=${BINFUSE:-/work/main/build/release/bin/binfuse}
 D=/work/main/out/bench-recon-paper7/data
 scenes=("$@")
 if [ ${#scenes[@]} -eq 0 ]; then

@@ -138,13 +138,24 @@ TEST(Detection, WrongTypedSimulatorEntriesAreErrorsNamingTheFileAndEntry) {
   expect_error([&] { (void)error_kind_of(scene); }, "'part.symmetry' must be a string, not array");
   expect_error([&] { (void)category_of(scene); }, file);
   expect_error([&] { (void)nbv::simulated_bin_box(scene, 40.0); }, "'bin_inner_mm' must be 3 finite numbers");
-  // Absent entries keep their defaults; a "part" that is no object has no category.
+  // A "part" that is there but no object is an error too, for either entry read below it.
   io::write_json_file(scene_dir / "Sim" / "scene.json", {{"part", 7}, {"top_centre_view", "view_0"}});
+  expect_error([&] { (void)category_of(scene); }, "'part' must be an object, not number");
+  expect_error([&] { (void)error_kind_of(scene); }, "'part' must be an object, not number");
+  // Absent entries keep their defaults.
+  io::write_json_file(scene_dir / "Sim" / "scene.json", {{"top_centre_view", "view_0"}});
   EXPECT_EQ(bin_of(scene), "unknown");
   EXPECT_EQ(category_of(scene), "other");
   EXPECT_EQ(error_kind_of(scene), pose::PoseErrorKind::add);
   io::write_json_file(scene_dir / "Sim" / "visibility.json", {{"view_0", {{"Object_1", {{"visib_fract", "most"}}}}}});
   expect_error([&] { (void)read_ground_truth_instances(scene, "view_0"); }, "visib_fract of Object_1 in view view_0 is not a number");
+  // A visible fraction outside [0, 1] is no fraction (1.5 would count a part as more than visible).
+  for (const double bad : {-0.25, 1.5}) {
+    io::write_json_file(scene_dir / "Sim" / "visibility.json", {{"view_0", {{"Object_1", {{"visib_fract", bad}}}}}});
+    expect_error([&] { (void)read_ground_truth_instances(scene, "view_0"); }, "not a fraction in [0, 1]");
+  }
+  io::write_json_file(scene_dir / "Sim" / "visibility.json", {{"view_0", {{"Object_1", {{"visib_fract", 1.0}}}}}});
+  EXPECT_DOUBLE_EQ(read_ground_truth_instances(scene, "view_0").at(0).visib_fract, 1.0);
 }
 
 }  // namespace

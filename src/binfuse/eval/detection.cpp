@@ -96,9 +96,15 @@ std::vector<GroundTruthInstance> read_ground_truth_instances(const io::RobiScene
   for (const auto& [name, pose] : scene.objects) {
     require(j[view].contains(name) && j[view][name].contains("visib_fract"),
             "no visib_fract for " + name + " in view " + view, file.string(), "re-simulate the scene");
-    require(j[view][name]["visib_fract"].is_number(), "visib_fract of " + name + " in view " + view + " is not a number",
+    const nlohmann::json& v = j[view][name]["visib_fract"];
+    require(v.is_number(), "visib_fract of " + name + " in view " + view + " is not a number", file.string(),
+            "re-simulate the scene");
+    const double fraction = v.get<double>();
+    require(std::isfinite(fraction) && fraction >= 0.0 && fraction <= 1.0,
+            "visib_fract of " + name + " in view " + view + " is " + std::to_string(fraction) +
+                ", not a fraction in [0, 1]",
             file.string(), "re-simulate the scene");
-    out.push_back({name, pose, j[view][name]["visib_fract"].get<double>()});
+    out.push_back({name, pose, fraction});
   }
   return out;
 }

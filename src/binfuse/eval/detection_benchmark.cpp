@@ -11,6 +11,7 @@
 #include "binfuse/eval/scene_evaluation.h"
 #include "binfuse/io/cad_import.h"
 #include "binfuse/io/json_util.h"
+#include "binfuse/io/sim_scene_file.h"
 #include "binfuse/pose/sampling.h"
 
 namespace binfuse::eval {
@@ -154,17 +155,16 @@ SceneDetector::SceneDetector(const io::RobiScene& scene, const LoadedModel& mode
   ppf_.refine_icp = settings.icp;
   ppf_.recompute_normals = true;  // SPEC §10.1: the same normals for every input
   ppf_.viewpoint = scene.views[view_].T_world_camera.translation();
-  const auto sim_file = scene.scene_dir / "Sim" / "scene.json";
-  const nlohmann::json sim = io::read_json_file(sim_file);  // the bin's size for the crop; an Error names a missing file
-  if (const auto box = io::optional_numbers(sim, "bin_inner_mm", 3, sim_file.string(), "re-simulate the scene")) {
-    const std::vector<double>& inner = *box;
-    require(inner[0] > 0 && inner[1] > 0 && inner[2] > 0, "bin_inner_mm must be 3 positive numbers",
-            sim_file.string(), "re-simulate the scene");
+  // The bin's size for the crop; bench-detect runs on simulated scenes only (an Error names a missing file).
+  const auto sim_file = io::sim_scene_file(scene.scene_dir);
+  require(std::filesystem::exists(sim_file), "the scene has no Sim/scene.json (bench-detect needs simulated scenes)",
+          sim_file.string(), "re-simulate the scene with binfuse simulate");
+  if (const auto inner = io::read_sim_bin_inner_mm(scene.scene_dir)) {
+    const Eigen::Vector3f half = (*inner / 2).cast<float>();
     const auto m = static_cast<float>(settings.floor_margin_mm);
-    ppf_.crop_box = Eigen::AlignedBox3f(
-        Eigen::Vector3f(static_cast<float>(-inner[0] / 2) + m, static_cast<float>(-inner[1] / 2) + m, m),
-        Eigen::Vector3f(static_cast<float>(inner[0] / 2) - m, static_cast<float>(inner[1] / 2) - m,
-                        static_cast<float>(inner[2] + model.ppf.diameter_mm)));
+    ppf_.crop_box = Eigen::AlignedBox3f(Eigen::Vector3f(-half.x() + m, -half.y() + m, m),
+                                        Eigen::Vector3f(half.x() - m, half.y() - m,
+                                                        static_cast<float>(inner->z() + model.ppf.diameter_mm)));
   }
 }
 
@@ -197,7 +197,7 @@ SceneDetection detect_scene(const std::filesystem::path& data, const SceneRef& s
   SceneDetection out;
   out.scene = s;
   const auto dir = data / s.part / ("Scene_" + std::to_string(s.number));
-  if (!std::filesystem::exists(dir / "Sim" / "scene.json")) {
+  if (!std::filesystem::exists(io::sim_scene_file(dir))) {
     out.notes.push_back(s.id() + ": skipped, no Sim/ ground truth (visibility) in " + dir.string());
     return out;
   }

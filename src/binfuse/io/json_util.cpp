@@ -28,6 +28,10 @@ std::optional<std::string> optional_string(const nlohmann::json& j, const std::v
   const nlohmann::json* at = &j;
   std::string name;
   for (const std::string& key : keys) {
+    // A level above the key that is there with another type is an error, not an absent entry.
+    if (!name.empty())
+      require(at->is_object(), "the entry '" + name + "' must be an object, not " + std::string(at->type_name()), file,
+              fix);
     if (!at->is_object() || !at->contains(key)) return std::nullopt;
     at = &(*at)[key];
     name += (name.empty() ? "" : ".") + key;

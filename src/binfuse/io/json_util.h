@@ -20,7 +20,8 @@ void write_json_file(const std::filesystem::path& path, const nlohmann::json& va
 // Typed reads of an optional entry of a JSON file's object (Sim/scene.json, for one): nothing when
 // `j` is not an object or lacks the key (for a nested key such as {"part", "category"}: any level),
 // and a binfuse::Error naming `file`, the key and `fix` when the entry is there with another type
-// (a string; `count` finite numbers).
+// (a string; `count` finite numbers), or when a level above it is there and is not an object
+// ("part": 7 for {"part", "category"}).
 std::optional<std::string> optional_string(const nlohmann::json& j, const std::vector<std::string>& keys,
                                            const std::string& file, const std::string& fix);
 std::optional<std::vector<double>> optional_numbers(const nlohmann::json& j, const std::string& key, size_t count,

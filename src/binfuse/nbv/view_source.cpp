@@ -3,22 +3,16 @@
 #include <filesystem>
 
 #include "binfuse/core/error.h"
-#include "binfuse/io/json_util.h"
+#include "binfuse/io/sim_scene_file.h"
 
 namespace binfuse::nbv {
 
 std::optional<Eigen::AlignedBox3d> simulated_bin_box(const io::RobiScene& scene, double above_rim_mm) {
-  const auto path = scene.scene_dir / "Sim" / "scene.json";
-  if (!std::filesystem::exists(path)) return std::nullopt;
-  const nlohmann::json sim = io::read_json_file(path);
-  const auto box = io::optional_numbers(sim, "bin_inner_mm", 3, path.string(), "regenerate the scene with binfuse simulate");
-  if (!box) return std::nullopt;
-  const std::vector<double>& inner = *box;
-  require(inner[0] > 0 && inner[1] > 0 && inner[2] > 0, "bin_inner_mm must be 3 positive numbers", path.string(),
-          "regenerate the scene with binfuse simulate");
+  const auto inner = io::read_sim_bin_inner_mm(scene.scene_dir);
+  if (!inner) return std::nullopt;
   // The floor surface (z = 0) lies inside the box, so rays stop on it.
-  return Eigen::AlignedBox3d(Eigen::Vector3d(-inner[0] / 2, -inner[1] / 2, -2.0),
-                             Eigen::Vector3d(inner[0] / 2, inner[1] / 2, inner[2] + above_rim_mm));
+  return Eigen::AlignedBox3d(Eigen::Vector3d(-inner->x() / 2, -inner->y() / 2, -2.0),
+                             Eigen::Vector3d(inner->x() / 2, inner->y() / 2, inner->z() + above_rim_mm));
 }
 
 RobiViewSource::RobiViewSource(const io::RobiScene& scene, stereo::InlierModel model, fusion::ObservationConfig config)
