@@ -3,7 +3,7 @@
 # (Scenes 2, 3 full, 5 low), the only test scenes on the machine of 2026-12-24, in a work folder of
 # their own (--parts Zigzag,Tube_fitting) over the same data: what the new gate changes on the test
 # split before the whole test phase is run. The first run's results of these six scenes are in
-# docs/bench-recon-paper7/results/ (the gate kappa 5, sigma_thr 0.75 mm, pi_thr 0.3); TSDF and W_thr
+# docs/bench-recon-paper7/first-gate/results/ (the gate kappa 5, sigma_thr 0.75 mm, pi_thr 0.3); TSDF and W_thr
 # do not depend on the gate, so their numbers must come out the same.
 set -e
 cd /work/main
