@@ -78,9 +78,9 @@ const RegisterCommand reg("bench-recon", [](CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--commit", b.commit, "commit recorded in the report (default: git rev-parse in the cwd)");
   sub->add_flag("!--no-sweep", b.sweep, "train: use the given kappa / gate instead of sweeping");
-  sub->add_option("--sweep-kappas", a->sweep_kappas, "train: the kappas swept (default 5,10,20)");
+  sub->add_option("--sweep-kappas", a->sweep_kappas, "train: the kappas swept (default: paper 5,10,20,40, quick 5,10,20)");
   sub->add_option("--sweep-sigma-thresholds-mm", a->sweep_sigma, "train: the sigma_thr swept, mm (default 0.75,1,1.5,2)");
-  sub->add_option("--sweep-inlier-thresholds", a->sweep_pi, "train: the pi_thr swept (default 0.3,0.5,0.7)");
+  sub->add_option("--sweep-inlier-thresholds", a->sweep_pi, "train: the pi_thr swept (default: paper 0.3,0.4,0.5,0.6,0.7, quick 0.3,0.5,0.7)");
   sub->add_flag("--keep-cache", b.keep_observation_cache,
                 "write and keep per-view observation caches in <work>/cache (default: none is written)");
   add_fuse_flags(*sub, a->config);
@@ -93,6 +93,8 @@ const RegisterCommand reg("bench-recon", [](CLI::App& app) {
     if (sub->count("--scale") == 0) a->bench.image_scale = preset.image_scale;
     if (sub->count("--voxel-mm") == 0) a->config.grid.voxel_size_mm = preset.voxel_size_mm;
     if (sub->count("--truncation-mm") == 0) a->config.integration.truncation_mm = preset.truncation_mm;
+    a->bench.sweep_kappas = preset.sweep_kappas;  // --sweep-kappas / --sweep-inlier-thresholds override (run)
+    a->bench.sweep_inlier_thresholds = preset.sweep_inlier_thresholds;
     run(*a);
   });
 }, {{"GateSweepConfig", "--sweep-sigma-thresholds-mm x --sweep-inlier-thresholds"}, {"GateSweepConfig::kappas", "--sweep-kappas"}, {"GateSweepConfig::sigma_thresholds_mm", "--sweep-sigma-thresholds-mm"},

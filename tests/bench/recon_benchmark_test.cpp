@@ -66,6 +66,11 @@ TEST(ReconBenchmark, DefaultsAreEveryPartAtThePapersScale) {
   EXPECT_DOUBLE_EQ(quick.image_scale, 0.25);
   EXPECT_DOUBLE_EQ(quick.voxel_size_mm, 1.5);
   EXPECT_DOUBLE_EQ(quick.truncation_mm, 4.5);
+  // The paper preset sweeps the grid docs/results.md was chosen on; quick keeps the default grid.
+  EXPECT_EQ(paper.sweep_kappas, (std::vector<double>{5, 10, 20, 40}));
+  EXPECT_EQ(paper.sweep_inlier_thresholds, (std::vector<double>{0.3, 0.4, 0.5, 0.6, 0.7}));
+  EXPECT_EQ(quick.sweep_kappas, eval::default_sweep_kappas());
+  EXPECT_EQ(quick.sweep_inlier_thresholds, eval::default_sweep_inlier_thresholds());
   EXPECT_THROW(recon_preset("huge", "preset"), Error);
 }
 

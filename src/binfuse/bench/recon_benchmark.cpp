@@ -54,7 +54,9 @@ void ReconBenchmarkConfig::validate() const {
 ReconPreset recon_preset(const std::string& name, const std::string& where) {
   // At 0.25 scale a pixel covers about 1.7 mm at 450 mm; at full scale 0.43 mm (the paper's
   // 0.5 mm voxels, truncation 3 voxels).
-  if (name == "paper") return {1.0, 0.5, 1.5};
+  // The paper preset's finer grid: on the first grid (the default) the rule's closest pi_thr 0.5
+  // gate missed W_thr's train completeness by 0.01 point (docs/evaluation.md).
+  if (name == "paper") return {1.0, 0.5, 1.5, {5, 10, 20, 40}, {0.3, 0.4, 0.5, 0.6, 0.7}};
   if (name == "quick") return {0.25, 1.5, 4.5};
   throw Error("unknown preset '" + name + "'", where, "use paper or quick");
 }
