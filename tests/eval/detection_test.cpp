@@ -154,6 +154,8 @@ TEST(Detection, WrongTypedSimulatorEntriesAreErrorsNamingTheFileAndEntry) {
     io::write_json_file(scene_dir / "Sim" / "visibility.json", {{"view_0", {{"Object_1", {{"visib_fract", bad}}}}}});
     expect_error([&] { (void)read_ground_truth_instances(scene, "view_0"); }, "not a fraction in [0, 1]");
   }
+  io::write_json_file(scene_dir / "Sim" / "visibility.json", {{"view_0", {{"Object_1", {{"visib_fract", -1e-9}}}}}});
+  expect_error([&] { (void)read_ground_truth_instances(scene, "view_0"); }, "is -1e-09, not a fraction");
   io::write_json_file(scene_dir / "Sim" / "visibility.json", {{"view_0", {{"Object_1", {{"visib_fract", 1.0}}}}}});
   EXPECT_DOUBLE_EQ(read_ground_truth_instances(scene, "view_0").at(0).visib_fract, 1.0);
 }

@@ -50,7 +50,7 @@ TEST(SimSceneFile, MalformedBinInnerSizeIsAnErrorNamingTheFileAndEntry) {
     expect_error("'bin_inner_mm' must be 3 positive numbers");
   }
   std::ofstream(sim_scene_file(dir.path()), std::ios::trunc) << "{\"bin_inner_mm\": [1, 2";  // cut short
-  expect_error("");
+  expect_error("not valid JSON");
 }
 
 }  // namespace

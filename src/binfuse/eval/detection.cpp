@@ -1,5 +1,7 @@
 #include "binfuse/eval/detection.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -101,8 +103,7 @@ std::vector<GroundTruthInstance> read_ground_truth_instances(const io::RobiScene
             "re-simulate the scene");
     const double fraction = v.get<double>();
     require(std::isfinite(fraction) && fraction >= 0.0 && fraction <= 1.0,
-            "visib_fract of " + name + " in view " + view + " is " + std::to_string(fraction) +
-                ", not a fraction in [0, 1]",
+            fmt::format("visib_fract of {} in view {} is {}, not a fraction in [0, 1]", name, view, fraction),
             file.string(), "re-simulate the scene");
     out.push_back({name, pose, fraction});
   }
