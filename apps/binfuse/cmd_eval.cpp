@@ -21,7 +21,8 @@ namespace binfuse::cli {
 namespace {
 
 struct EvalArgs {
-  std::string scene, mesh, methods, json, mesh_dir, observation_cache, truth_visibility = "sensor";
+  std::vector<std::string> meshes;
+  std::string scene, methods, json, mesh_dir, observation_cache, truth_visibility = "sensor";
   io::RobiReadOptions robi;
   size_t convergence_every = 0;
   FuseConfig config;
@@ -30,8 +31,8 @@ struct EvalArgs {
 };
 
 void run_eval(EvalArgs& a) {
-  require(a.mesh.empty() != a.methods.empty(), "give exactly one of --mesh and --methods", "binfuse eval",
-          "--mesh m.ply evaluates a mesh; --methods tsdf,psdf fuses and evaluates");
+  require(a.meshes.empty() != a.methods.empty(), "give exactly one of --mesh and --methods", "binfuse eval",
+          "--mesh m.ply (or a.ply,b.ply) evaluates meshes; --methods tsdf,psdf fuses and evaluates");
   a.config.validate();
   // Output paths before any work (F14): a bad --json or --mesh-dir fails now, not after the evaluation.
   if (!a.json.empty()) io::check_output_file(a.json, "--json");
@@ -46,9 +47,9 @@ void run_eval(EvalArgs& a) {
   ThreadLimit threads(a.config.threads);
 
   eval::SceneEvaluation e;
-  if (!a.mesh.empty()) {
-    const Mesh mesh = io::read_ply_mesh(a.mesh);
-    e = eval::evaluate_mesh(scene, mesh, std::filesystem::path(a.mesh).stem().string(), views, a.truth, a.metrics);
+  if (!a.meshes.empty()) {
+    e = eval::evaluate_mesh_files(scene, std::vector<std::filesystem::path>(a.meshes.begin(), a.meshes.end()), views,
+                                  a.truth, a.metrics);
   } else {
     eval::SceneEvaluationConfig c;
     c.methods = fusion::fusion_methods_from_list(a.methods, "--methods " + a.methods);
@@ -77,7 +78,9 @@ const RegisterCommand reg("eval", [](CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
   CLI::App* sub = app.add_subcommand("eval", "accuracy / outliers / completeness of a mesh or of fusions against the truth");
   sub->add_option("scene", a->scene, "ROBI scene folder (simulated or real with GT_Depth_Raw)")->required();
-  sub->add_option("--mesh", a->mesh, "evaluate this mesh (.ply, mm, world frame)");
+  sub->add_option("--mesh", a->meshes,
+                  "evaluate this mesh (.ply, mm, world frame), or several against one truth: a.ply,b.ply")
+      ->delimiter(',');
   sub->add_option("--methods", a->methods, "fuse with these methods and evaluate each, e.g. tsdf,tsdf-wthr,psdf");
   sub->add_option("--json", a->json, "also write the results as JSON");
   sub->add_option("--mesh-dir", a->mesh_dir, "--methods: write <method>.ply into this folder");

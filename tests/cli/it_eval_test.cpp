@@ -50,6 +50,34 @@ TEST(CliEval, FusesEvaluatesAndRefusesBadInput) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NEAR(io::read_json_file(json2)["methods"]["tsdf"]["mean_distance_mm"].get<double>(),
               j["methods"]["tsdf"]["mean_distance_mm"].get<double>(), 1e-9);
+  // Per instance: every instance's samples and reached samples add up to the scene's.
+  for (const std::string m : {"tsdf", "psdf"}) {
+    const auto& mj = j["methods"][m];
+    size_t samples = 0, reached = 0;
+    ASSERT_FALSE(mj["instances"].empty()) << m;
+    for (const auto& i : mj["instances"]) {
+      samples += i["truth_samples"].get<size_t>();
+      reached += i["truth_samples_reached"].get<size_t>();
+      EXPECT_EQ(i["object"], "Object_" + std::to_string(i["label"].get<int>()));
+    }
+    EXPECT_EQ(samples, mj["truth_samples"].get<size_t>()) << m;
+    EXPECT_EQ(reached, mj["truth_samples_reached"].get<size_t>()) << m;
+  }
+  // Several meshes against one truth: each as evaluated alone, named after its file.
+  const std::string psdf_mesh = (dir.path() / "psdf.ply").string();
+  const std::string json3 = (dir.path() / "meshes.json").string();
+  r = run_binfuse("eval " + scene + " --mesh " + tsdf_mesh + "," + psdf_mesh + " --json " + json3);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json both = io::read_json_file(json3)["methods"];
+  ASSERT_EQ(both.size(), 2u);
+  for (const std::string m : {"tsdf", "psdf"}) {
+    EXPECT_NEAR(both[m]["mean_distance_mm"].get<double>(), j["methods"][m]["mean_distance_mm"].get<double>(), 1e-9);
+    EXPECT_EQ(both[m]["truth_samples_reached"], j["methods"][m]["truth_samples_reached"]) << m;
+  }
+  // A missing file in the list is named before any work.
+  r = run_binfuse("eval " + scene + " --mesh " + tsdf_mesh + "," + (dir.path() / "nope.ply").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("nope.ply"), std::string::npos) << r.output;
 
   // Bad input: a mesh in metres (warning), an empty mesh, no ground truth, both or neither option.
   Mesh metres = io::read_ply_mesh(tsdf_mesh);

@@ -163,3 +163,101 @@ TEST(SurfaceMetrics, JsonRoundTripKeepsEveryCountAndNaN) {
 
 }  // namespace
 }  // namespace binfuse::eval
+
+namespace binfuse::eval {
+namespace {
+
+// Two instances: object 1 the 100 x 100 mm square at the origin, object 2 a 40 x 40 mm square
+// centred at x = 200 (both at z = 0), the bin floor below (label 0).
+TruthSurface two_instance_truth() {
+  Mesh m;
+  std::vector<int32_t> labels;
+  add_square(m, labels, 50.0f, 0.0f, 1);
+  const auto b = static_cast<uint32_t>(m.vertices.size());
+  m.vertices.insert(m.vertices.end(), {{180, -20, 0}, {220, -20, 0}, {220, 20, 0}, {180, 20, 0}});
+  m.triangles.push_back({b, b + 1, b + 2});
+  m.triangles.push_back({b, b + 2, b + 3});
+  labels.insert(labels.end(), {2, 2});
+  add_square(m, labels, 400.0f, -30.0f, 0);
+  TruthSurface t;
+  t.source = "constructed";
+  sample_surface(m, labels, 0.5, 1, t.samples, t.sample_labels);
+  t.samples_drawn = t.samples.size();
+  t.object_extent_mm = 250.0;
+  t.surface = std::make_unique<ClosestPointSurface>(std::move(m), std::move(labels));
+  return t;
+}
+
+TEST(SurfaceMetrics, PerInstanceNumbersFollowEachInstanceAndAddUpToTheScene) {
+  const TruthSurface t = two_instance_truth();
+  // Instance 1 whole, 1 mm above; instance 2: x in [180, 200] only, 0.5 mm above, and 100
+  // vertices 6 mm above its centre (outliers of instance 2).
+  Mesh m = grid_mesh(-50, 50, 1.0f);
+  for (float x = 180.0f; x <= 200.0f + 1e-4f; x += 0.5f)
+    for (float y = -20.0f; y <= 20.0f + 1e-4f; y += 0.5f) m.vertices.emplace_back(x, y, 0.5f);
+  for (int k = 0; k < 100; ++k) m.vertices.emplace_back(195.0f + 0.1f * static_cast<float>(k), 0.0f, 6.0f);
+  const SurfaceMetrics r = evaluate_surface(m, t);
+  ASSERT_EQ(r.instances.size(), 2u);
+  const InstanceMetrics& one = r.instances[0];
+  const InstanceMetrics& two = r.instances[1];
+  EXPECT_EQ(one.label, 1);
+  EXPECT_EQ(two.label, 2);
+  // Samples: 16 per mm^2 of each square's area (+-2 rounding per triangle).
+  EXPECT_NEAR(static_cast<double>(one.truth_samples), 40000.0, 4.0);
+  EXPECT_NEAR(static_cast<double>(two.truth_samples), 6400.0, 4.0);
+  EXPECT_DOUBLE_EQ(one.completeness_pct, 100.0);
+  EXPECT_NEAR(one.mean_distance_mm, 1.0, 1e-5);
+  EXPECT_EQ(one.outliers, 0u);
+  // Instance 2: samples within 2 mm of the covered half: (20 + 2) / 40 of its area.
+  EXPECT_NEAR(two.completeness_pct, 55.0, 1.0);
+  EXPECT_NEAR(two.mean_distance_mm, 0.5, 1e-5);
+  EXPECT_EQ(two.outliers, 100u);
+  // The scene's counts are the instances' sums.
+  EXPECT_EQ(one.truth_samples + two.truth_samples, r.truth_samples);
+  EXPECT_EQ(one.truth_samples_reached + two.truth_samples_reached, r.truth_samples_reached);
+  EXPECT_EQ(one.inliers + two.inliers, r.inliers);
+  EXPECT_EQ(one.outliers + two.outliers, r.outliers);
+  const double pooled = (one.mean_distance_mm * static_cast<double>(one.inliers) +
+                         two.mean_distance_mm * static_cast<double>(two.inliers)) /
+                        static_cast<double>(r.inliers);
+  EXPECT_NEAR(pooled, r.mean_distance_mm, 1e-9);
+}
+
+TEST(SurfaceMetrics, AnInstanceWithoutVerticesHasZeroCompletenessAndNoMean) {
+  const TruthSurface t = two_instance_truth();
+  const SurfaceMetrics r = evaluate_surface(grid_mesh(-50, 50, 0.0f), t);
+  ASSERT_EQ(r.instances.size(), 2u);
+  EXPECT_EQ(r.instances[1].label, 2);
+  EXPECT_EQ(r.instances[1].truth_samples_reached, 0u);
+  EXPECT_DOUBLE_EQ(r.instances[1].completeness_pct, 0.0);
+  EXPECT_TRUE(std::isnan(r.instances[1].mean_distance_mm));
+  // A fusion without a surface: every instance with samples, none reached.
+  const SurfaceMetrics e = empty_surface_metrics(t);
+  ASSERT_EQ(e.instances.size(), 2u);
+  EXPECT_EQ(e.instances[0].truth_samples, r.instances[0].truth_samples);
+  EXPECT_EQ(e.instances[1].truth_samples_reached, 0u);
+}
+
+TEST(SurfaceMetrics, PerInstanceJsonRoundTrips) {
+  const TruthSurface t = two_instance_truth();
+  const SurfaceMetrics r = evaluate_surface(grid_mesh(-50, 50, 0.0f), t);
+  const nlohmann::json j = r.to_json();
+  ASSERT_EQ(j["instances"].size(), 2u);
+  EXPECT_EQ(j["instances"][1]["object"], "Object_2");
+  EXPECT_TRUE(j["instances"][1]["mean_distance_mm"].is_null());
+  const SurfaceMetrics back = SurfaceMetrics::from_json(j);
+  ASSERT_EQ(back.instances.size(), 2u);
+  EXPECT_EQ(back.instances[0].truth_samples, r.instances[0].truth_samples);
+  EXPECT_DOUBLE_EQ(back.instances[0].mean_distance_mm, r.instances[0].mean_distance_mm);
+  EXPECT_TRUE(std::isnan(back.instances[1].mean_distance_mm));
+  // Results written before the per-instance numbers read back without them.
+  nlohmann::json old = j;
+  old.erase("instances");
+  EXPECT_TRUE(SurfaceMetrics::from_json(old).instances.empty());
+  nlohmann::json broken = j;
+  broken["instances"][0].erase("inliers");
+  EXPECT_THROW(SurfaceMetrics::from_json(broken), Error);
+}
+
+}  // namespace
+}  // namespace binfuse::eval

@@ -214,18 +214,47 @@ SceneEvaluation evaluate_scene(const io::RobiScene& scene, const SceneEvaluation
   return e;
 }
 
+namespace {
+
+MethodEvaluation evaluate_named_mesh(const Mesh& mesh, const std::string& name, const TruthSurface& truth,
+                                     const SurfaceMetricsConfig& metrics) {
+  MethodEvaluation r;
+  r.method = name;
+  r.vertices = mesh.num_vertices();
+  r.triangles = mesh.num_triangles();
+  r.metrics = evaluate_surface(mesh, truth, metrics, name);
+  return r;
+}
+
+}  // namespace
+
 SceneEvaluation evaluate_mesh(const io::RobiScene& scene, const Mesh& mesh, const std::string& name,
                               const std::vector<size_t>& views, const TruthConfig& truth_config,
                               const SurfaceMetricsConfig& metrics) {
   const std::vector<size_t> v = all_views(scene, views);
   const TruthSurface truth = load_truth(scene, v, truth_config);
   SceneEvaluation e = describe(scene, truth, v.size());
-  MethodEvaluation r;
-  r.method = name;
-  r.vertices = mesh.num_vertices();
-  r.triangles = mesh.num_triangles();
-  r.metrics = evaluate_surface(mesh, truth, metrics, name);
-  e.methods.push_back(std::move(r));
+  e.methods.push_back(evaluate_named_mesh(mesh, name, truth, metrics));
+  return e;
+}
+
+SceneEvaluation evaluate_mesh_files(const io::RobiScene& scene, const std::vector<std::filesystem::path>& files,
+                                    const std::vector<size_t>& views, const TruthConfig& truth_config,
+                                    const SurfaceMetricsConfig& metrics) {
+  require(!files.empty(), "no mesh to evaluate", "--mesh", "give one or more PLY files, e.g. --mesh a.ply,b.ply");
+  std::map<std::string, size_t> stems;
+  for (const auto& f : files) ++stems[f.stem().string()];
+  // A missing file fails before the truth is drawn (minutes of visibility tests), not after it.
+  for (const auto& f : files)
+    require(std::filesystem::is_regular_file(f), "there is no such mesh file", f.string(),
+            "check the path (a PLY mesh, mm, world frame)");
+  const std::vector<size_t> v = all_views(scene, views);
+  const TruthSurface truth = load_truth(scene, v, truth_config);
+  SceneEvaluation e = describe(scene, truth, v.size());
+  for (const auto& f : files) {
+    const std::string name = stems[f.stem().string()] > 1 ? f.string() : f.stem().string();
+    e.methods.push_back(evaluate_named_mesh(io::read_ply_mesh(f), name, truth, metrics));
+  }
   return e;
 }
 

@@ -70,4 +70,12 @@ SceneEvaluation evaluate_mesh(const io::RobiScene& scene, const Mesh& mesh, cons
                               const std::vector<size_t>& views, const TruthConfig& truth_config = {},
                               const SurfaceMetricsConfig& metrics = {});
 
+// Evaluates several PLY meshes of one scene against one truth (drawn once: the visibility test is
+// most of an evaluation's time), read one at a time; each is a "method" named after its file's
+// stem, or the path as given where two stems are equal. A missing file is refused before the truth
+// is drawn (binfuse::Error naming it); a broken one when its turn comes (read_ply_mesh's error).
+SceneEvaluation evaluate_mesh_files(const io::RobiScene& scene, const std::vector<std::filesystem::path>& files,
+                                    const std::vector<size_t>& views, const TruthConfig& truth_config = {},
+                                    const SurfaceMetricsConfig& metrics = {});
+
 }  // namespace binfuse::eval

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,23 @@ struct SurfaceMetricsConfig {
   void validate() const;
 };
 
+// The metrics of one object instance (truth label k = Object_k): its own truth samples, and the
+// evaluated vertices whose closest truth point lies on it. Summed over the instances, the counts
+// give the scene's (SurfaceMetrics); where a part fails to be detected, these say whether its
+// surface was there (issue 13 item 4).
+struct InstanceMetrics {
+  int32_t label = 0;
+  size_t truth_samples = 0;
+  size_t truth_samples_reached = 0;
+  size_t inliers = 0;
+  size_t outliers = 0;
+  double mean_distance_mm = 0.0;  // over this instance's inliers; NaN when there are none
+  double completeness_pct = 0.0;  // NaN when the instance has no truth samples (never seen)
+
+  nlohmann::json to_json() const;  // adds "object": "Object_<label>"
+  static InstanceMetrics from_json(const nlohmann::json& j);
+};
+
 struct SurfaceMetrics {
   size_t reconstructed_vertices = 0;
   size_t evaluated_vertices = 0;  // closest truth point on an object
@@ -39,6 +57,9 @@ struct SurfaceMetrics {
   double completeness_pct = 0.0;
   double seconds = 0.0;
   std::vector<std::string> warnings;  // also logged
+  // Per object instance, by label, for every label that has truth samples or evaluated vertices
+  // (evaluate_surface only; empty from the gate sweep and in results written before issue 13).
+  std::vector<InstanceMetrics> instances;
 
   nlohmann::json to_json() const;
   // The inverse of to_json (null numbers read back as NaN); throws binfuse::Error naming the
