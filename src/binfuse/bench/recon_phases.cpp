@@ -16,6 +16,7 @@
 #include "binfuse/eval/table1.h"
 #include "binfuse/io/json_util.h"
 #include "binfuse/io/robi.h"
+#include "binfuse/io/sim_scene_file.h"
 #include "binfuse/io/task_claim.h"
 #include "binfuse/report/recon_table.h"
 #include "binfuse/report/results_report.h"
@@ -111,8 +112,8 @@ void fail_on(const std::vector<std::string>& errors, const std::string& phase) {
 
 // A scene already simulated with this seed, bin, scale and view count.
 bool scene_matches(const fs::path& dir, const ReconBenchmarkConfig& c, uint64_t seed, const std::string& bin) {
-  if (!io::looks_like_robi_scene(dir) || !fs::exists(dir / "Sim" / "scene.json")) return false;
-  const nlohmann::json s = io::read_json_file(dir / "Sim" / "scene.json");
+  if (!io::looks_like_robi_scene(dir) || !fs::exists(io::sim_scene_file(dir))) return false;
+  const nlohmann::json s = io::read_json_file(io::sim_scene_file(dir));
   const size_t expected_views =
       c.views_per_scene > 0 ? static_cast<size_t>(c.views_per_scene) : (bin == "full" ? 88u : 42u);
   // A damaged or foreign scene.json (wrong types included) is not a match: the scene is simulated again.

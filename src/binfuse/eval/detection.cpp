@@ -9,6 +9,7 @@
 
 #include "binfuse/core/error.h"
 #include "binfuse/io/json_util.h"
+#include "binfuse/io/sim_scene_file.h"
 
 namespace binfuse::eval {
 
@@ -60,22 +61,22 @@ double DetectionTally::rate_percent() const {
 }
 
 std::string top_centre_view(const std::filesystem::path& scene_dir) {
-  const auto file = scene_dir / "Sim" / "scene.json";
+  const auto file = io::sim_scene_file(scene_dir);
   const nlohmann::json j = io::read_json_file(file);
   require(j.contains("top_centre_view") && j["top_centre_view"].is_string() &&
               !j["top_centre_view"].get<std::string>().empty(),
-          "no top_centre_view entry", file.string(), "re-simulate the scene with binfuse simulate");
+          "no top_centre_view entry", file.string(), io::kResimulateFix);
   return j["top_centre_view"].get<std::string>();
 }
 
 size_t top_centre_view_index(const io::RobiScene& scene) {
   require(!scene.views.empty(), "the scene has no views", scene.scene_dir.string(), "check Ensenso/list.txt");
-  if (std::filesystem::exists(scene.scene_dir / "Sim" / "scene.json")) {
+  if (std::filesystem::exists(io::sim_scene_file(scene.scene_dir))) {
     const std::string name = top_centre_view(scene.scene_dir);
     for (size_t i = 0; i < scene.views.size(); ++i)
       if (scene.views[i].name == name) return i;
-    throw Error("the top-centre view '" + name + "' is not in list.txt", (scene.scene_dir / "Sim" / "scene.json").string(),
-                "re-simulate the scene");
+    throw Error("the top-centre view '" + name + "' is not in list.txt", io::sim_scene_file(scene.scene_dir).string(),
+                io::kResimulateFix);
   }
   size_t best = 0;
   double best_down = -2.0;
@@ -91,30 +92,30 @@ std::vector<GroundTruthInstance> read_ground_truth_instances(const io::RobiScene
   const auto file = scene.scene_dir / "Sim" / "visibility.json";
   const nlohmann::json j = io::read_json_file(file);
   require(j.contains(view), "no visibility entry for view '" + view + "'", file.string(),
-          "re-simulate the scene");
+          io::kResimulateFix);
   require(!scene.objects.empty(), "the scene has no ground-truth objects",
-          (scene.scene_dir / "GT_world2obj.json").string(), "re-simulate the scene");
+          (scene.scene_dir / "GT_world2obj.json").string(), io::kResimulateFix);
   std::vector<GroundTruthInstance> out;
   for (const auto& [name, pose] : scene.objects) {
     require(j[view].contains(name) && j[view][name].contains("visib_fract"),
-            "no visib_fract for " + name + " in view " + view, file.string(), "re-simulate the scene");
+            "no visib_fract for " + name + " in view " + view, file.string(), io::kResimulateFix);
     const nlohmann::json& v = j[view][name]["visib_fract"];
     require(v.is_number(), "visib_fract of " + name + " in view " + view + " is not a number", file.string(),
-            "re-simulate the scene");
+            io::kResimulateFix);
     const double fraction = v.get<double>();
     require(std::isfinite(fraction) && fraction >= 0.0 && fraction <= 1.0,
             fmt::format("visib_fract of {} in view {} is {}, not a fraction in [0, 1]", name, view, fraction),
-            file.string(), "re-simulate the scene");
+            file.string(), io::kResimulateFix);
     out.push_back({name, pose, fraction});
   }
   return out;
 }
 
 pose::PoseErrorKind error_kind_of(const io::RobiScene& scene) {
-  const auto file = scene.scene_dir / "Sim" / "scene.json";
+  const auto file = io::sim_scene_file(scene.scene_dir);
   if (!std::filesystem::exists(file)) return pose::PoseErrorKind::add;
   const nlohmann::json j = io::read_json_file(file);
-  const auto symmetry = io::optional_string(j, {"part", "symmetry"}, file.string(), "re-simulate the scene with binfuse simulate");
+  const auto symmetry = io::optional_string(j, {"part", "symmetry"}, file.string(), io::kResimulateFix);
   return symmetry && *symmetry != "none" ? pose::PoseErrorKind::add_s : pose::PoseErrorKind::add;
 }
 

@@ -158,7 +158,7 @@ SceneDetector::SceneDetector(const io::RobiScene& scene, const LoadedModel& mode
   // The bin's size for the crop; bench-detect runs on simulated scenes only (an Error names a missing file).
   const auto sim_file = io::sim_scene_file(scene.scene_dir);
   require(std::filesystem::exists(sim_file), "the scene has no Sim/scene.json (bench-detect needs simulated scenes)",
-          sim_file.string(), "re-simulate the scene with binfuse simulate");
+          sim_file.string(), io::kResimulateFix);
   if (const auto inner = io::read_sim_bin_inner_mm(scene.scene_dir)) {
     const Eigen::Vector3f half = (*inner / 2).cast<float>();
     const auto m = static_cast<float>(settings.floor_margin_mm);

@@ -9,6 +9,7 @@
 #include "binfuse/eval/sensor_visibility.h"
 #include "binfuse/eval/truth_surface.h"
 #include "binfuse/io/json_util.h"
+#include "binfuse/io/sim_scene_file.h"
 #include "binfuse/sim/sim_writer.h"
 
 namespace binfuse::eval {
@@ -25,7 +26,7 @@ MatchTrainingStats add_scene_to_match_model(const io::RobiScene& scene, const Ma
   config.validate();
   require(is_simulated_scene(scene), "the match model is learned against exact truth, which this scene lacks",
           scene.scene_dir.string(), "train on scenes written by binfuse simulate");
-  const nlohmann::json sim = io::read_json_file(scene.scene_dir / "Sim" / "scene.json");
+  const nlohmann::json sim = io::read_json_file(io::sim_scene_file(scene.scene_dir));
   std::vector<int32_t> labels;
   const OcclusionScene occluders(simulated_scene_mesh(scene, labels));
   const SensorPoses eyes = sensor_poses(scene, sim);

@@ -15,6 +15,7 @@
 #include "binfuse/fusion/observation.h"
 #include "binfuse/fusion/observation_cache.h"
 #include "binfuse/io/ply.h"
+#include "binfuse/io/sim_scene_file.h"
 #include "binfuse/stereo/inlier_model.h"
 
 namespace binfuse::eval {
@@ -22,7 +23,7 @@ namespace binfuse::eval {
 namespace {
 
 nlohmann::json sim_scene_json(const io::RobiScene& scene) {
-  const auto path = scene.scene_dir / "Sim" / "scene.json";
+  const auto path = io::sim_scene_file(scene.scene_dir);
   return std::filesystem::exists(path) ? io::read_json_file(path) : nlohmann::json::object();
 }
 
@@ -56,8 +57,8 @@ std::string category_key(const std::string& name) {
 
 std::string category_of(const io::RobiScene& scene) {
   const nlohmann::json sim = sim_scene_json(scene);
-  if (const auto c = io::optional_string(sim, {"part", "category"}, (scene.scene_dir / "Sim" / "scene.json").string(),
-                                         "re-simulate the scene with binfuse simulate"))
+  if (const auto c = io::optional_string(sim, {"part", "category"}, io::sim_scene_file(scene.scene_dir).string(),
+                                         io::kResimulateFix))
     return category_key(*c);
   const std::string& n = scene.object_name;
   if (n == "Zigzag") return "large_size";
@@ -67,8 +68,8 @@ std::string category_of(const io::RobiScene& scene) {
 }
 
 std::string bin_of(const io::RobiScene& scene) {
-  return io::optional_string(sim_scene_json(scene), {"bin"}, (scene.scene_dir / "Sim" / "scene.json").string(),
-                             "re-simulate the scene with binfuse simulate")
+  return io::optional_string(sim_scene_json(scene), {"bin"}, io::sim_scene_file(scene.scene_dir).string(),
+                             io::kResimulateFix)
       .value_or("unknown");
 }
 

@@ -17,6 +17,7 @@
 #include "binfuse/fusion/tsdf.h"
 #include "binfuse/io/cad_import.h"
 #include "binfuse/io/json_util.h"
+#include "binfuse/io/sim_scene_file.h"
 #include "binfuse/sim/renderer.h"
 #include "binfuse/sim/sim_writer.h"
 
@@ -100,7 +101,7 @@ SensorPoses sensor_poses(const io::RobiScene& scene, const nlohmann::json& sim) 
              : from_files == 0                ? "right camera: the rig's baseline along x"
                                               : "right camera: the right images' cam_pose where present, else the baseline";
   if (sim.contains("T_left_projector")) {
-    s.T_left_projector = io::pose_from_json(sim["T_left_projector"], (scene.scene_dir / "Sim" / "scene.json").string() +
+    s.T_left_projector = io::pose_from_json(sim["T_left_projector"], io::sim_scene_file(scene.scene_dir).string() +
                                                                          " T_left_projector");
     s.source += "; projector: Sim/scene.json T_left_projector";
   } else {
@@ -167,10 +168,10 @@ void keep_seen_samples(const io::RobiScene& scene, const std::vector<size_t>& vi
     poses = sensor_poses(scene, sim);
     truth.sensor_poses_source = poses.source;
   }
-  const std::string sim_file = (scene.scene_dir / "Sim" / "scene.json").string();
+  const std::string sim_file = io::sim_scene_file(scene.scene_dir).string();
   const nlohmann::json sim_views =
       sim.is_object() && sim.contains("views") ? sim["views"] : nlohmann::json::array();
-  require(sim_views.is_array(), "the entry 'views' must be an array", sim_file, "re-simulate the scene with binfuse simulate");
+  require(sim_views.is_array(), "the entry 'views' must be an array", sim_file, io::kResimulateFix);
   const LineOfSightConfig line_of_sight{config.ray_offset_mm};
   auto mark = [n](const std::vector<uint8_t>& pass, std::vector<uint8_t>& ever) {
     for (size_t i = 0; i < n; ++i)
@@ -182,7 +183,7 @@ void keep_seen_samples(const io::RobiScene& scene, const std::vector<size_t>& vi
     // The exact depth is rendered from the true pose (recorded poses may carry calibration noise).
     Pose T_world_left = scene.views[v].T_world_camera;
     for (const auto& sv : sim_views)
-      if (io::optional_string(sv, {"name"}, sim_file, "re-simulate the scene with binfuse simulate") == name &&
+      if (io::optional_string(sv, {"name"}, sim_file, io::kResimulateFix) == name &&
           sv.contains("T_world_left_true"))
         T_world_left = io::pose_from_json(sv["T_world_left_true"], "Sim/scene.json " + name);
     left_camera_test(scene, name, T_world_left, config, truth, pending, seen);
@@ -260,7 +261,7 @@ namespace {
 
 TruthSurface truth_from_simulation(const io::RobiScene& scene, const std::vector<size_t>& views,
                                    const TruthConfig& config) {
-  const nlohmann::json sim = io::read_json_file(scene.scene_dir / "Sim" / "scene.json");
+  const nlohmann::json sim = io::read_json_file(io::sim_scene_file(scene.scene_dir));
   require(!scene.objects.empty(), "the scene has no ground-truth object poses",
           (scene.scene_dir / "GT_world2obj.json").string(), "regenerate the scene with binfuse simulate");
   std::vector<int32_t> labels;
@@ -387,7 +388,7 @@ void sample_surface(const Mesh& mesh, const std::vector<int32_t>& labels, double
 }
 
 bool is_simulated_scene(const io::RobiScene& scene) {
-  return std::filesystem::exists(scene.scene_dir / "Sim" / "scene.json");
+  return std::filesystem::exists(io::sim_scene_file(scene.scene_dir));
 }
 
 TruthSurface load_truth(const io::RobiScene& scene, const std::vector<size_t>& views, const TruthConfig& config) {

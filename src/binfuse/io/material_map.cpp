@@ -6,13 +6,14 @@
 #include "binfuse/core/error.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/depth_png.h"
+#include "binfuse/io/sim_scene_file.h"
 
 namespace binfuse::io {
 
 MaterialMap load_material_map(const RobiScene& scene, size_t view) {
   MaterialMap m;
   const auto png = scene.scene_dir / "Sim" / "Material" / ("MATERIAL_" + scene.views[view].name + ".png");
-  const auto json = scene.scene_dir / "Sim" / "scene.json";
+  const auto json = sim_scene_file(scene.scene_dir);
   if (!std::filesystem::exists(png) || !std::filesystem::exists(json)) return m;
   const cv::Mat ids = read_image_file(png, "material map");
   require(!ids.empty() && ids.type() == CV_8UC1, "material map is not an 8-bit single-channel PNG", png.string(),

@@ -12,7 +12,7 @@ std::filesystem::path sim_scene_file(const std::filesystem::path& scene_dir) { r
 std::optional<Eigen::Vector3d> read_sim_bin_inner_mm(const std::filesystem::path& scene_dir) {
   const auto path = sim_scene_file(scene_dir);
   if (!std::filesystem::exists(path)) return std::nullopt;
-  const std::string fix = "re-simulate the scene with binfuse simulate";
+  const std::string fix = kResimulateFix;
   const auto inner = optional_numbers(read_json_file(path), "bin_inner_mm", 3, path.string(), fix);
   if (!inner) return std::nullopt;
   const Eigen::Vector3d size((*inner)[0], (*inner)[1], (*inner)[2]);

@@ -8,6 +8,9 @@
 
 namespace binfuse::io {
 
+// What to do about a missing or malformed entry of Sim/scene.json (every reader's fix text).
+inline constexpr const char* kResimulateFix = "re-simulate the scene with binfuse simulate";
+
 // <scene_dir>/Sim/scene.json.
 std::filesystem::path sim_scene_file(const std::filesystem::path& scene_dir);
 
