@@ -21,7 +21,12 @@ import os
 
 
 def found_instances(poses):
-    """Indices of the visible instances that the top-k hypotheses find (bench-detect's count)."""
+    """Indices of the visible instances that the top-k hypotheses find.
+
+    bench-detect labels each hypothesis with its nearest true instance among all of them (hidden
+    ones included) and counts matches one-to-one over the visible ones; taking the correct
+    hypotheses on visible instances in rank order, each instance once, gives the same count on
+    every scene and input of the paper-scale run (checked against table2.json's matched counts)."""
     k = poses["instances"]["visible"]
     visible = [t["visible"] for t in poses["truth_poses"]]
     taken = set()
@@ -92,7 +97,9 @@ def main():
     for lo, hi in zip(edges, edges[1:]):
         cells = []
         for i in inputs:
-            rs = [r for r in rows if lo <= (r["metrics"][i].get("completeness_pct") or 0.0) < hi]
+            # An instance without a completeness (no truth samples) is left out, as in the means.
+            rs = [r for r in rows if r["metrics"][i].get("completeness_pct") is not None
+                  and lo <= r["metrics"][i]["completeness_pct"] < hi]
             rate = 100.0 * sum(r["found"][i] for r in rs) / len(rs) if rs else float("nan")
             cells += [str(len(rs)), f"{rate:.1f}"]
         print(f"| {lo:g}-{min(hi, 100):g} | " + " | ".join(cells) + " |")

@@ -74,10 +74,13 @@ TEST(CliEval, FusesEvaluatesAndRefusesBadInput) {
     EXPECT_NEAR(both[m]["mean_distance_mm"].get<double>(), j["methods"][m]["mean_distance_mm"].get<double>(), 1e-9);
     EXPECT_EQ(both[m]["truth_samples_reached"], j["methods"][m]["truth_samples_reached"]) << m;
   }
-  // A missing file in the list is named before any work.
+  // A missing file in the list is named; a mesh given twice is refused (results are keyed by name).
   r = run_binfuse("eval " + scene + " --mesh " + tsdf_mesh + "," + (dir.path() / "nope.ply").string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("nope.ply"), std::string::npos) << r.output;
+  r = run_binfuse("eval " + scene + " --mesh " + tsdf_mesh + "," + tsdf_mesh);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("given twice"), std::string::npos) << r.output;
 
   // Bad input: a mesh in metres (warning), an empty mesh, no ground truth, both or neither option.
   Mesh metres = io::read_ply_mesh(tsdf_mesh);
@@ -101,6 +104,11 @@ TEST(CliEval, FusesEvaluatesAndRefusesBadInput) {
   r = run_binfuse("eval " + scene + " --mesh " + tsdf_mesh);
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("no ground truth"), std::string::npos) << r.output;
+  // The missing mesh is found before the truth is looked for.
+  r = run_binfuse("eval " + scene + " --mesh " + tsdf_mesh + "," + (dir.path() / "nope.ply").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("nope.ply"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("no ground truth"), std::string::npos) << r.output;
 }
 
 // F8 (docs/reliability.md): eval's warnings are printed once, on stderr. The wrong-units warning of a

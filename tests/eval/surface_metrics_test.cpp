@@ -167,9 +167,9 @@ TEST(SurfaceMetrics, JsonRoundTripKeepsEveryCountAndNaN) {
 namespace binfuse::eval {
 namespace {
 
-// Two instances: object 1 the 100 x 100 mm square at the origin, object 2 a 40 x 40 mm square
-// centred at x = 200 (both at z = 0), the bin floor below (label 0).
-TruthSurface two_instance_truth() {
+// Two instances: object 1 the 100 x 100 mm square at the origin, object `second` (2 unless given)
+// a 40 x 40 mm square centred at x = 200 (both at z = 0), the bin floor below (label 0).
+TruthSurface two_instance_truth(int32_t second = 2) {
   Mesh m;
   std::vector<int32_t> labels;
   add_square(m, labels, 50.0f, 0.0f, 1);
@@ -177,7 +177,7 @@ TruthSurface two_instance_truth() {
   m.vertices.insert(m.vertices.end(), {{180, -20, 0}, {220, -20, 0}, {220, 20, 0}, {180, 20, 0}});
   m.triangles.push_back({b, b + 1, b + 2});
   m.triangles.push_back({b, b + 2, b + 3});
-  labels.insert(labels.end(), {2, 2});
+  labels.insert(labels.end(), {second, second});
   add_square(m, labels, 400.0f, -30.0f, 0);
   TruthSurface t;
   t.source = "constructed";
@@ -212,6 +212,9 @@ TEST(SurfaceMetrics, PerInstanceNumbersFollowEachInstanceAndAddUpToTheScene) {
   EXPECT_NEAR(two.completeness_pct, 55.0, 1.0);
   EXPECT_NEAR(two.mean_distance_mm, 0.5, 1e-5);
   EXPECT_EQ(two.outliers, 100u);
+  // Inliers counted by hand: the 201 x 201 grid on instance 1, the 41 x 81 grid on instance 2.
+  EXPECT_EQ(one.inliers, 201u * 201u);
+  EXPECT_EQ(two.inliers, 41u * 81u);
   // The scene's counts are the instances' sums.
   EXPECT_EQ(one.truth_samples + two.truth_samples, r.truth_samples);
   EXPECT_EQ(one.truth_samples_reached + two.truth_samples_reached, r.truth_samples_reached);
@@ -236,6 +239,21 @@ TEST(SurfaceMetrics, AnInstanceWithoutVerticesHasZeroCompletenessAndNoMean) {
   ASSERT_EQ(e.instances.size(), 2u);
   EXPECT_EQ(e.instances[0].truth_samples, r.instances[0].truth_samples);
   EXPECT_EQ(e.instances[1].truth_samples_reached, 0u);
+}
+
+TEST(SurfaceMetrics, InstanceLabelsNeedNotBeConsecutiveOrSmall) {
+  // Labels 1 and 1000000 (a number from a file, Object_<k>): two instances, nothing in between.
+  const TruthSurface t = two_instance_truth(1000000);
+  Mesh m = grid_mesh(-50, 50, 0.0f);
+  for (float x = 180.0f; x <= 220.0f + 1e-4f; x += 0.5f) m.vertices.emplace_back(x, 0.0f, 0.0f);
+  const SurfaceMetrics r = evaluate_surface(m, t);
+  ASSERT_EQ(r.instances.size(), 2u);
+  EXPECT_EQ(r.instances[0].label, 1);
+  EXPECT_EQ(r.instances[1].label, 1000000);
+  EXPECT_EQ(r.instances[1].inliers, 81u);
+  EXPECT_DOUBLE_EQ(r.instances[0].completeness_pct, 100.0);
+  // A strip 40 mm long: samples within 2 mm of the line y = 0, 4 / 40 of the square.
+  EXPECT_NEAR(r.instances[1].completeness_pct, 10.0, 1.0);
 }
 
 TEST(SurfaceMetrics, PerInstanceJsonRoundTrips) {

@@ -245,6 +245,10 @@ SceneEvaluation evaluate_mesh_files(const io::RobiScene& scene, const std::vecto
   require(!files.empty(), "no mesh to evaluate", "--mesh", "give one or more PLY files, e.g. --mesh a.ply,b.ply");
   std::map<std::string, size_t> stems;
   for (const auto& f : files) ++stems[f.stem().string()];
+  for (size_t i = 0; i < files.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      require(files[i] != files[j], "the mesh is given twice", files[i].string(),
+              "name each mesh once (the results are keyed by name)");
   // A missing file fails before the truth is drawn (minutes of visibility tests), not after it.
   for (const auto& f : files)
     require(std::filesystem::is_regular_file(f), "there is no such mesh file", f.string(),

@@ -115,6 +115,32 @@ double extent(const std::vector<Eigen::Vector3f>& points) {
   return box.isEmpty() ? 0.0 : static_cast<double>(box.diagonal().norm());
 }
 
+// The object labels (> 0) of the truth's triangles and samples, sorted, each once.
+std::vector<int32_t> instance_labels(const TruthSurface& truth) {
+  std::vector<int32_t> labels;
+  for (const int32_t l : truth.sample_labels)
+    if (l > 0) labels.push_back(l);
+  if (truth.surface)
+    for (const int32_t l : truth.surface->labels())
+      if (l > 0) labels.push_back(l);
+  std::sort(labels.begin(), labels.end());
+  labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+  return labels;
+}
+
+InstanceMetrics instance_metrics(int32_t label, size_t samples, size_t reached, const SurfaceSums& v) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  InstanceMetrics i;
+  i.label = label;
+  i.truth_samples = samples;
+  i.truth_samples_reached = reached;
+  i.inliers = v.inliers;
+  i.outliers = v.outliers;
+  i.mean_distance_mm = v.inliers > 0 ? v.distance_sum / static_cast<double>(v.inliers) : nan;
+  i.completeness_pct = samples > 0 ? 100.0 * static_cast<double>(reached) / static_cast<double>(samples) : nan;
+  return i;
+}
+
 }  // namespace
 
 std::vector<std::string> check_surface_input(const Mesh& reconstruction, const TruthSurface& truth,
@@ -150,57 +176,53 @@ SurfaceMetrics evaluate_surface(const Mesh& reconstruction, const TruthSurface& 
 
   const float inlier = static_cast<float>(config.inlier_distance_mm);
   const ClosestPointSurface& surface = *truth.surface;
-  // The scene's sums and, by label, each instance's (label 0, the bin, is never evaluated).
+  // Slot 0 collects what is no instance (the bin, unlabelled samples); slot j > 0 instance
+  // labels[j - 1] (dense: a label is a number in a file, Object_<k>, not a size).
+  const std::vector<int32_t> labels = instance_labels(truth);
+  const size_t slots = labels.size() + 1;
+  const auto slot_of = [&labels](int32_t label) -> size_t {
+    const auto it = std::lower_bound(labels.begin(), labels.end(), label);
+    return it != labels.end() && *it == label ? static_cast<size_t>(it - labels.begin()) + 1 : 0;
+  };
   struct Sums {
     SurfaceSums all;
-    std::vector<SurfaceSums> by_label;
-    void add_vertex(const ClosestPoint& c, float inlier_mm) {
-      const bool on_object = c.found && c.label > 0;
-      all.add_vertex(on_object, c.distance, inlier_mm);
-      if (!on_object) return;
-      const auto k = static_cast<size_t>(c.label);
-      if (by_label.size() <= k) by_label.resize(k + 1);
-      by_label[k].add_vertex(true, c.distance, inlier_mm);
-    }
-    void add(const Sums& o) {
-      all.add(o.all);
-      if (by_label.size() < o.by_label.size()) by_label.resize(o.by_label.size());
-      for (size_t k = 0; k < o.by_label.size(); ++k) by_label[k].add(o.by_label[k]);
-    }
+    std::vector<SurfaceSums> by_slot;
   };
   const Sums sums = tbb::parallel_reduce(
-      tbb::blocked_range<size_t>(0, reconstruction.vertices.size(), 1024), Sums{},
+      tbb::blocked_range<size_t>(0, reconstruction.vertices.size(), 1024), Sums{{}, std::vector<SurfaceSums>(slots)},
       [&](const tbb::blocked_range<size_t>& r, Sums s) {
-        for (size_t i = r.begin(); i != r.end(); ++i) s.add_vertex(surface.closest(reconstruction.vertices[i]), inlier);
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          const ClosestPoint c = surface.closest(reconstruction.vertices[i]);
+          const bool on_object = c.found && c.label > 0;
+          s.all.add_vertex(on_object, c.distance, inlier);
+          if (on_object) s.by_slot[slot_of(c.label)].add_vertex(true, c.distance, inlier);
+        }
         return s;
       },
       [](Sums a, const Sums& b) {
-        a.add(b);
+        a.all.add(b.all);
+        for (size_t k = 0; k < a.by_slot.size(); ++k) a.by_slot[k].add(b.by_slot[k]);
         return a;
       });
 
   // Completeness: nearest reconstructed vertex of every truth sample (k-d tree, exact), counted by
-  // the sample's label too.
+  // the sample's instance too.
   const geometry::KdTree tree(reconstruction.vertices);
   const float inlier_sq = inlier * inlier;
-  int32_t top_label = 0;
-  for (const int32_t l : truth.sample_labels) top_label = std::max(top_label, l);
-  const size_t labels = std::max(sums.by_label.size(), static_cast<size_t>(top_label) + 1);
   struct Reached {
-    std::vector<size_t> samples, reached;  // by label
+    std::vector<size_t> samples, reached;  // by slot
   };
-  const auto empty = [labels] { return Reached{std::vector<size_t>(labels, 0), std::vector<size_t>(labels, 0)}; };
   const bool labelled = truth.sample_labels.size() == truth.samples.size();
   const Reached counts = tbb::parallel_reduce(
-      tbb::blocked_range<size_t>(0, truth.samples.size(), 4096), empty(),
+      tbb::blocked_range<size_t>(0, truth.samples.size(), 4096),
+      Reached{std::vector<size_t>(slots, 0), std::vector<size_t>(slots, 0)},
       [&](const tbb::blocked_range<size_t>& r, Reached c) {
         std::vector<geometry::Neighbour> nn;
         for (size_t i = r.begin(); i != r.end(); ++i) {
           tree.knn(truth.samples[i], 1, nn);
-          const bool hit = !nn.empty() && nn[0].sq_distance <= inlier_sq;
-          const size_t k = labelled && truth.sample_labels[i] > 0 ? static_cast<size_t>(truth.sample_labels[i]) : 0;
+          const size_t k = labelled ? slot_of(truth.sample_labels[i]) : 0;
           ++c.samples[k];
-          if (hit) ++c.reached[k];
+          if (!nn.empty() && nn[0].sq_distance <= inlier_sq) ++c.reached[k];
         }
         return c;
       },
@@ -211,23 +233,9 @@ SurfaceMetrics evaluate_surface(const Mesh& reconstruction, const TruthSurface& 
   size_t reached = 0;
   for (const size_t n : counts.reached) reached += n;
   SurfaceMetrics m = sums.all.metrics(truth.samples.size(), reached, std::move(warnings), 0.0);
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (size_t k = 1; k < labels; ++k) {
-    const SurfaceSums none;
-    const SurfaceSums& v = k < sums.by_label.size() ? sums.by_label[k] : none;
-    if (counts.samples[k] == 0 && v.evaluated == 0) continue;
-    InstanceMetrics i;
-    i.label = static_cast<int32_t>(k);
-    i.truth_samples = counts.samples[k];
-    i.truth_samples_reached = counts.reached[k];
-    i.inliers = v.inliers;
-    i.outliers = v.outliers;
-    i.mean_distance_mm = v.inliers > 0 ? v.distance_sum / static_cast<double>(v.inliers) : nan;
-    i.completeness_pct = i.truth_samples > 0
-                             ? 100.0 * static_cast<double>(i.truth_samples_reached) / static_cast<double>(i.truth_samples)
-                             : nan;
-    m.instances.push_back(i);
-  }
+  for (size_t j = 0; j < labels.size(); ++j)
+    if (counts.samples[j + 1] > 0 || sums.by_slot[j + 1].evaluated > 0)
+      m.instances.push_back(instance_metrics(labels[j], counts.samples[j + 1], counts.reached[j + 1], sums.by_slot[j + 1]));
   m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return m;
 }
@@ -236,19 +244,9 @@ SurfaceMetrics empty_surface_metrics(const TruthSurface& truth) {
   SurfaceMetrics m;
   m.truth_samples = truth.samples.size();
   m.mean_distance_mm = std::numeric_limits<double>::quiet_NaN();
-  std::vector<size_t> samples;
-  for (const int32_t l : truth.sample_labels) {
-    if (l <= 0) continue;
-    if (samples.size() <= static_cast<size_t>(l)) samples.resize(static_cast<size_t>(l) + 1, 0);
-    ++samples[static_cast<size_t>(l)];
-  }
-  for (size_t k = 1; k < samples.size(); ++k) {
-    if (samples[k] == 0) continue;
-    InstanceMetrics i;
-    i.label = static_cast<int32_t>(k);
-    i.truth_samples = samples[k];
-    i.mean_distance_mm = std::numeric_limits<double>::quiet_NaN();
-    m.instances.push_back(i);
+  for (const int32_t label : instance_labels(truth)) {
+    const size_t samples = static_cast<size_t>(std::count(truth.sample_labels.begin(), truth.sample_labels.end(), label));
+    if (samples > 0) m.instances.push_back(instance_metrics(label, samples, 0, SurfaceSums{}));
   }
   return m;
 }

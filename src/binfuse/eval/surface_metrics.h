@@ -8,8 +8,8 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <nlohmann/json.hpp>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -28,7 +28,7 @@ struct SurfaceMetricsConfig {
 
 // The metrics of one object instance (truth label k = Object_k): its own truth samples, and the
 // evaluated vertices whose closest truth point lies on it. Summed over the instances, the counts
-// give the scene's (SurfaceMetrics); where a part fails to be detected, these say whether its
+// (not the percentages or means) give the scene's (SurfaceMetrics); where a part fails to be detected, these say whether its
 // surface was there (issue 13 item 4).
 struct InstanceMetrics {
   int32_t label = 0;
@@ -57,8 +57,9 @@ struct SurfaceMetrics {
   double completeness_pct = 0.0;
   double seconds = 0.0;
   std::vector<std::string> warnings;  // also logged
-  // Per object instance, by label, for every label that has truth samples or evaluated vertices
-  // (evaluate_surface only; empty from the gate sweep and in results written before issue 13).
+  // Per object instance, by label, for every label that has truth samples or evaluated vertices.
+  // Filled by evaluate_surface and empty_surface_metrics; empty in evaluate_gated_surface's
+  // per-gate metrics and in results written before issue 13.
   std::vector<InstanceMetrics> instances;
 
   nlohmann::json to_json() const;
