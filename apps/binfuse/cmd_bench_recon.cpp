@@ -64,8 +64,9 @@ const RegisterCommand reg("bench-recon", [](CLI::App& app) {
   sub->add_option("--train-per-bin", b.train_per_bin, "train scenes per part and bin type")->capture_default_str();
   sub->add_option("--preset", b.preset,
                   "paper: the paper's scale (1280x1024 images, 0.5 mm voxels, 1.5 mm truncation); quick: 0.25-scale "
-                  "images, 1.5 mm voxels, 4.5 mm truncation (smoke runs, not the paper's scale); --scale, --voxel-mm "
-                  "and --truncation-mm override either")
+                  "images, 1.5 mm voxels, 4.5 mm truncation (smoke runs, not the paper's scale); the paper preset "
+                  "fuses with the incidence distance, quick with the projective one; --scale, --voxel-mm, "
+                  "--truncation-mm and --sdf-distance override either")
       ->check(CLI::IsMember({"paper", "quick"}))
       ->capture_default_str();
   sub->add_option("--scale", b.image_scale, "image scale (1 = full 1280x1024; default from --preset)");
@@ -87,12 +88,14 @@ const RegisterCommand reg("bench-recon", [](CLI::App& app) {
   // Every method runs and every view is fused: these two fuse flags do not apply.
   sub->remove_option(sub->get_option("--method"));
   sub->remove_option(sub->get_option("--views"));
+  sub->get_option("--sdf-distance")->default_str("from --preset");
   sub->callback([a, sub] {
     // The preset fills what the command line leaves open.
     const bench::ReconPreset preset = bench::recon_preset(a->bench.preset, "--preset");
     if (sub->count("--scale") == 0) a->bench.image_scale = preset.image_scale;
     if (sub->count("--voxel-mm") == 0) a->config.grid.voxel_size_mm = preset.voxel_size_mm;
     if (sub->count("--truncation-mm") == 0) a->config.integration.truncation_mm = preset.truncation_mm;
+    if (sub->count("--sdf-distance") == 0) a->config.integration.distance = preset.sdf_distance;
     a->bench.sweep_kappas = preset.sweep_kappas;  // --sweep-kappas / --sweep-inlier-thresholds override (run)
     a->bench.sweep_inlier_thresholds = preset.sweep_inlier_thresholds;
     run(*a);

@@ -8,11 +8,13 @@
 # Resumable: each scene's sweep is one file in $W/train/sweep (kept when its grid holds this one);
 # the inlier model of the first run (docs/bench-recon-paper7/train/inlier_model.json) is reused.
 # The test phase then needs the 21 test scenes simulated and `--phase test` with results/ removed.
+# --sdf-distance projective: this run was made before the paper preset fused with the incidence
+# distance (docs/convergence-incidence); without it bench-recon refuses the folder.
 set -e
 cd /work/main
 W=${W:-out/bench-recon-paper7}
 mkdir -p $W/train
 [ -f $W/bench.json ] || cp docs/bench-recon-paper7/bench.json $W/
 [ -f $W/train/inlier_model.json ] || cp docs/bench-recon-paper7/train/inlier_model.json $W/train/
-build/release/bin/binfuse bench-recon --preset paper --work $W --phase train \
+build/release/bin/binfuse bench-recon --preset paper --work $W --phase train --sdf-distance projective \
   --sweep-kappas 5,10,20,40 --sweep-inlier-thresholds 0.3,0.4,0.5,0.6,0.7

@@ -27,6 +27,7 @@ ReconBenchmarkConfig paper_config() {
   c.image_scale = p.image_scale;
   c.fusion.grid.voxel_size_mm = p.voxel_size_mm;
   c.fusion.integration.truncation_mm = p.truncation_mm;
+  c.fusion.integration.distance = p.sdf_distance;
   return c;
 }
 
@@ -66,6 +67,11 @@ TEST(ReconBenchmark, DefaultsAreEveryPartAtThePapersScale) {
   EXPECT_DOUBLE_EQ(quick.image_scale, 0.25);
   EXPECT_DOUBLE_EQ(quick.voxel_size_mm, 1.5);
   EXPECT_DOUBLE_EQ(quick.truncation_mm, 4.5);
+  // The paper preset fuses with the distance kept on the paper-scale train split (issue 13 item 5);
+  // quick keeps SPEC §6's projective one, the FuseConfig default.
+  EXPECT_EQ(paper.sdf_distance, fusion::SdfDistance::incidence);
+  EXPECT_EQ(quick.sdf_distance, fusion::SdfDistance::projective);
+  EXPECT_EQ(quick.sdf_distance, fusion::IntegrationConfig{}.distance);
   // The paper preset sweeps the grid docs/results.md was chosen on; quick keeps the default grid.
   EXPECT_EQ(paper.sweep_kappas, (std::vector<double>{5, 10, 20, 40}));
   EXPECT_EQ(paper.sweep_inlier_thresholds, (std::vector<double>{0.3, 0.4, 0.5, 0.6, 0.7}));
@@ -163,7 +169,8 @@ TEST(ReconBenchmark, AnInvalidConfigurationLeavesTheWorkFolderAlone) {
 }
 
 // bench.json of the paper-scale defaults, byte for byte as `binfuse bench-recon` wrote it before
-// issue 14 (out/bench-recon of the long benchmark run).
+// issue 14 (out/bench-recon of the long benchmark run), when the paper preset still fused with the
+// projective distance.
 constexpr const char* kOldBenchJson = R"({
   "full_bins": 3,
   "low_bins": 2,
@@ -192,6 +199,15 @@ TEST(ReconWorkFolder, AFolderOfTheOldProgramResumesAndAnotherConfigurationIsRefu
   c.work_dir = dir.path() / "work";
   std::filesystem::create_directories(c.work_dir);
   { std::ofstream(c.work_dir / "bench.json") << kOldBenchJson; }
+  // The paper preset's distance is now incidence: the old folder resumes only with --sdf-distance
+  // projective, and the refusal names the field.
+  try {
+    check_work_folder(c);
+    ADD_FAILURE() << "a projective folder was resumed with the incidence distance";
+  } catch (const Error& e) {
+    EXPECT_NE(e.problem().find(R"(sdf_distance "projective" (this run: "incidence"))"), std::string::npos) << e.what();
+  }
+  c.fusion.integration.distance = fusion::SdfDistance::projective;
   EXPECT_NO_THROW(check_work_folder(c));
   c.preset = "quick";  // only the values it fills count
   EXPECT_NO_THROW(check_work_folder(c));
@@ -213,8 +229,10 @@ TEST(ReconWorkFolder, ANewFolderRecordsTheConfiguration) {
   ReconBenchmarkConfig c = paper_config();
   c.work_dir = dir.path() / "new" / "work";
   check_work_folder(c);
-  EXPECT_EQ(io::read_json_file(c.work_dir / "bench.json"), nlohmann::json::parse(kOldBenchJson));
-  nlohmann::json without_seed = nlohmann::json::parse(kOldBenchJson);
+  nlohmann::json expected = nlohmann::json::parse(kOldBenchJson);
+  expected["sdf_distance"] = "incidence";
+  EXPECT_EQ(io::read_json_file(c.work_dir / "bench.json"), expected);
+  nlohmann::json without_seed = expected;
   without_seed.erase("seed");
   io::write_json_file(c.work_dir / "bench.json", without_seed, 2);
   try {

@@ -196,6 +196,42 @@ TEST(CliEval, RealLayoutSceneIsEvaluatedAgainstTheTsdfOfItsGtDepth) {
   EXPECT_NE(output.find("--max-memory-mb"), std::string::npos) << output;
 }
 
+// The preset fills what the command line leaves open, and a flag overrides it: read back from the
+// bench.json each run records before its phase (the report phase of an empty folder then stops).
+TEST(CliBenchRecon, ThePresetFillsWhatTheCommandLineLeavesOpen) {
+  test::TempDir dir;
+  const auto recorded = [&](const std::string& name, const std::string& flags) {
+    const std::string work = (dir.path() / name).string();
+    const auto r = run_binfuse("bench-recon --work " + work + " --out " + (dir.path() / "docs").string() +
+                               " --parts Gear --full-bins 1 --low-bins 0 --phase report " + flags);
+    EXPECT_NE(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("no per-scene results"), std::string::npos) << r.output;
+    return io::read_json_file(dir.path() / name / "bench.json");
+  };
+  const nlohmann::json paper = recorded("paper", "--preset paper");
+  EXPECT_EQ(paper["scale"], 1.0);
+  EXPECT_EQ(paper["voxel_size_mm"], 0.5);
+  EXPECT_EQ(paper["truncation_mm"], 1.5);
+  EXPECT_EQ(paper["sdf_distance"], "incidence");
+  const nlohmann::json quick = recorded("quick", "--preset quick");
+  EXPECT_EQ(quick["scale"], 0.25);
+  EXPECT_EQ(quick["voxel_size_mm"], 1.5);
+  EXPECT_EQ(quick["truncation_mm"], 4.5);
+  EXPECT_EQ(quick["sdf_distance"], "projective");
+  const nlohmann::json given =
+      recorded("given", "--preset paper --scale 0.5 --voxel-mm 1 --truncation-mm 3 --sdf-distance projective");
+  EXPECT_EQ(given["scale"], 0.5);
+  EXPECT_EQ(given["voxel_size_mm"], 1.0);
+  EXPECT_EQ(given["truncation_mm"], 3.0);
+  EXPECT_EQ(given["sdf_distance"], "projective");
+  // A folder of the paper preset's distance is not resumed with the other one.
+  const auto r = run_binfuse("bench-recon --work " + (dir.path() / "paper").string() +
+                             " --parts Gear --full-bins 1 --low-bins 0 --phase report --preset paper --sdf-distance projective");
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find(R"(sdf_distance "incidence" (this run: "projective"))"), std::string::npos) << r.output;
+  EXPECT_EQ(io::read_json_file(dir.path() / "paper" / "bench.json"), paper);
+}
+
 TEST(CliBenchRecon, TinyBenchmarkRunsEndToEnd) {
   test::TempDir dir;
   const std::string work = (dir.path() / "work").string(), out = (dir.path() / "docs").string();
@@ -223,6 +259,9 @@ TEST(CliBenchRecon, TinyBenchmarkRunsEndToEnd) {
   // The run time of every phase, as the phases measured it.
   const std::string md = io::read_file_bytes(dir.path() / "docs" / "results.md", "results.md");
   EXPECT_NE(md.find("## Run time per phase"), std::string::npos);
+  // The quick preset's distance is named with the fusion settings.
+  EXPECT_NE(md.find("Fusion: 1.5 mm voxels, truncation 4.5 mm, projective signed distance, W_thr 3.0;"), std::string::npos)
+      << md.substr(0, 2000);
   for (const std::string phase : {"simulate", "train", "test"}) {
     EXPECT_NE(md.find("| " + phase + " | 1 | "), std::string::npos) << phase;
     EXPECT_GT(j["recon_phase_seconds"][phase]["seconds"].get<double>(), 0.0) << phase;

@@ -56,8 +56,13 @@ ReconPreset recon_preset(const std::string& name, const std::string& where) {
   // 0.5 mm voxels, truncation 3 voxels).
   // The paper preset's finer grid: on the first grid (the default) the rule's closest pi_thr 0.5
   // gate missed W_thr's train completeness by 0.01 point (docs/evaluation.md).
-  if (name == "paper") return {1.0, 0.5, 1.5, {5, 10, 20, 40}, {0.3, 0.4, 0.5, 0.6, 0.7}};
-  if (name == "quick") return {0.25, 1.5, 4.5};
+  // The paper preset's distance: on the paper-scale train split the incidence-scaled one lowered
+  // every method's band error and, with its own sweep, met more of issue 13's targets than the
+  // projective one (docs/evaluation.md, "On the paper-scale train split"). The quick preset was
+  // not measured with it and keeps SPEC §6's projective distance.
+  if (name == "paper")
+    return {1.0, 0.5, 1.5, fusion::SdfDistance::incidence, {5, 10, 20, 40}, {0.3, 0.4, 0.5, 0.6, 0.7}};
+  if (name == "quick") return {0.25, 1.5, 4.5, fusion::SdfDistance::projective};
   throw Error("unknown preset '" + name + "'", where, "use paper or quick");
 }
 

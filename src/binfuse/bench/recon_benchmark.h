@@ -59,15 +59,18 @@ struct ReconBenchmarkConfig {
   void validate() const;
 };
 
-// The image scale, voxel size, truncation and train sweep grid of a preset: "paper" (1280x1024
-// images, 0.5 mm voxels, 1.5 mm truncation: the paper's scale; kappa 5, 10, 20, 40 x pi_thr 0.3 to
-// 0.7 by 0.1, the grid docs/results.md was chosen on) or "quick" (0.25-scale images, 1.5 mm voxels,
-// 4.5 mm truncation, the sweep's default grid: smoke runs and tests). sigma_thr is the default
-// grid's for both. Error naming `where` for another name.
+// The image scale, voxel size, truncation, signed distance and train sweep grid of a preset: "paper"
+// (1280x1024 images, 0.5 mm voxels, 1.5 mm truncation: the paper's scale; the incidence-scaled
+// distance, kept on the paper-scale train split for issue 13 item 5 (docs/evaluation.md); kappa 5,
+// 10, 20, 40 x pi_thr 0.3 to 0.7 by 0.1, the grid docs/results.md was chosen on) or "quick"
+// (0.25-scale images, 1.5 mm voxels, 4.5 mm truncation, the projective distance, the sweep's
+// default grid: smoke runs and tests). sigma_thr is the default grid's for both. Error naming
+// `where` for another name.
 struct ReconPreset {
   double image_scale = 1.0;
   double voxel_size_mm = 0.5;
   double truncation_mm = 1.5;
+  fusion::SdfDistance sdf_distance = fusion::SdfDistance::incidence;
   std::vector<double> sweep_kappas = eval::default_sweep_kappas();
   std::vector<double> sweep_inlier_thresholds = eval::default_sweep_inlier_thresholds();
 };

@@ -183,6 +183,15 @@ void write_plots(const std::filesystem::path& out, const nlohmann::json& converg
   }
 }
 
+// The signed distance the run fused with, in words; a results.json written before the setting
+// existed fused with SPEC §6's projective distance.
+std::string sdf_distance_words(const nlohmann::json& settings) {
+  const nlohmann::json& fusion = settings.value("fusion", nlohmann::json::object());
+  const std::string name = fusion.value("sdf_distance", std::string("projective"));
+  return name == "incidence" ? "incidence-scaled (F cos(theta), max " + at(fusion, {"max_incidence_deg"}).dump() + " deg)"
+                             : name;
+}
+
 }  // namespace
 
 std::string current_commit() {
@@ -235,7 +244,7 @@ void write_results_markdown(const std::filesystem::path& out) {
     md += fmt::format(
         "Commit `{}`. Simulated ROBI-like data set: parts {}, {} full + {} low bins each, the first {} of each "
         "bin type for training; views per scene: {}; image scale {} ({}); scene n simulated with seed {} + n. Fusion: {} "
-        "mm voxels, truncation {} mm, W_thr {}; PSDF gate and kappa from the train split (below). Ground truth: the "
+        "mm voxels, truncation {} mm, {} signed distance, W_thr {}; PSDF gate and kappa from the train split (below). Ground truth: the "
         "exact object meshes, object surface seen in at least one view, samples every {} mm (half a voxel, as SPEC §9's 0.25 mm for 0.5 mm voxels); inlier distance 2 mm. "
         "Metrics pooled over the scenes of a cell.\n\n",
         j.value("recon_commit", std::string("unknown")), fmt::join(st.value("parts", std::vector<std::string>{}), ", "),
@@ -246,7 +255,7 @@ void write_results_markdown(const std::filesystem::path& out) {
                                             " preset, below the paper's resolution: not comparable with the paper**",
         st.value("seed", 0),
         at(st, {"fusion", "voxel_size_mm"}).dump(), at(st, {"fusion", "truncation_mm"}).dump(),
-        at(st, {"fusion", "weight_threshold"}).dump(), at(st, {"truth_sample_spacing_mm"}).dump());
+        sdf_distance_words(st), at(st, {"fusion", "weight_threshold"}).dump(), at(st, {"truth_sample_spacing_mm"}).dump());
     md += table1_markdown(j["table1"]) + "\n" + comparison_markdown(j["table1"]) + "\n";
     md += "### Ablations (all test scenes)\n\n" + ablation_markdown(j["table1"]) + "\n";
     const auto missing = j.value("recon_missing", std::vector<std::string>{});
