@@ -43,7 +43,7 @@ if(TARGET binfuse_geometry)
   # docs/geometric-uncertainty.md; the simulator mode needs binfuse_sim.
   add_executable(validate_geometry EXCLUDE_FROM_ALL geometric_uncertainty_validation.cpp)
   add_dependencies(benchmarks validate_geometry)
-  target_link_libraries(validate_geometry PRIVATE binfuse::geometry fmt::fmt)
+  target_link_libraries(validate_geometry PRIVATE binfuse::geometry fmt::fmt binfuse_opencv_imgcodecs)
   target_include_directories(validate_geometry PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   binfuse_set_compiler_options(validate_geometry)
   if(TARGET binfuse_sim)

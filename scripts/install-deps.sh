@@ -6,7 +6,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake ninja-build pkg-config
-  libeigen3-dev libopencv-dev libtbb-dev zlib1g-dev
+  libeigen3-dev libopencv-dev libtbb-dev zlib1g-dev libpng-dev libtiff-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   libassimp-dev libnanoflann-dev libembree-dev libbullet-dev
   libgtest-dev libgmock-dev libbenchmark-dev

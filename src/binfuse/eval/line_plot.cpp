@@ -5,11 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "binfuse/core/error.h"
 #include "binfuse/io/atomic_file.h"
+#include "binfuse/io/image_codec.h"
 
 namespace binfuse::eval {
 
@@ -90,9 +90,7 @@ void write_line_plot(const std::filesystem::path& path, const std::vector<PlotSe
     cv::putText(img, series[k].name, {box.x + 40, legend_y}, font, 0.45, black, 1, cv::LINE_AA);
     legend_y += 18;
   }
-  std::vector<uint8_t> png;
-  require(cv::imencode(".png", img, png), "could not encode the plot as PNG", path.string(), "check OpenCV's PNG support");
-  io::write_bytes_atomically(path, png);
+  io::write_bytes_atomically(path, io::encode_png(img, path.string()));
 }
 
 }  // namespace binfuse::eval

@@ -7,13 +7,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
 #include "binfuse/core/error.h"
 #include "binfuse/io/atomic_file.h"
+#include "binfuse/io/image_codec.h"
 
 namespace binfuse::io {
 namespace {
@@ -213,35 +213,16 @@ void check_structure(const std::string& bytes, const std::filesystem::path& path
           "regenerate or re-download the file");
 }
 
-// Decodes with OpenCV from memory (so that missing / unreadable / undecodable are told apart).
+// Decodes from memory by content (so that missing / unreadable / undecodable are told apart).
 cv::Mat decode(const std::string& bytes, const std::filesystem::path& path, const std::string& what) {
   check_structure(bytes, path, what);
-  cv::Mat encoded(1, static_cast<int>(bytes.size()), CV_8UC1,
-                  const_cast<char*>(bytes.data()));  // NOLINT: imdecode does not write
-  cv::Mat image;
-  try {
-    image = cv::imdecode(encoded, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw Error(what + " cannot be decoded: " + e.what(), path.string(),
-                "the file is corrupt or truncated; regenerate it");
-  }
-  require(!image.empty(), what + " cannot be decoded (corrupt or truncated)", path.string(),
-          "regenerate or re-download the file");
-  return image;
-}
-
-std::vector<uint8_t> encode(const cv::Mat& image, const std::string& extension,
-                            const std::filesystem::path& path) {
-  std::vector<uint8_t> bytes;
-  bool ok = false;
-  try {
-    ok = cv::imencode(extension, image, bytes);
-  } catch (const cv::Exception& e) {
-    throw Error(std::string("cannot encode the image: ") + e.what(), path.string(),
-                "use a .png or .bmp file name");
-  }
-  require(ok, "cannot encode the image", path.string(), "use a .png or .bmp file name");
-  return bytes;
+  const bool png = has_png_signature(bytes), bmp = has_bmp_signature(bytes), tiff = has_tiff_signature(bytes);
+  require(png || bmp || tiff, what + " is not a PNG, BMP or TIFF file (unknown signature)", path.string(),
+          "convert it to PNG (16-bit grey for depth, 8-bit for pictures) or to TIFF (float maps)");
+  DecodedImage d = png ? decode_png(bytes) : bmp ? decode_bmp(bytes) : decode_tiff(bytes);
+  require(!d.image.empty(), what + " cannot be decoded (corrupt, truncated or an unsupported variant): " + d.problem,
+          path.string(), "regenerate or re-download the file, or convert it to a plain PNG or TIFF");
+  return std::move(d.image);
 }
 
 }  // namespace
@@ -333,7 +314,7 @@ void write_depth_png(const std::filesystem::path& path, const DepthImage& depth_
     spdlog::warn("{}: {} non-finite and {} negative depths written as 0 (no depth)", path.string(),
                  stats.non_finite, stats.negative);
   if (stats.valid == 0) spdlog::warn("{}: depth image has no valid pixel (empty view)", path.string());
-  write_bytes_atomically(path, encode(raw, ".png", path));
+  write_bytes_atomically(path, encode_png(raw, path.string()));
 }
 
 GrayImage read_gray_image(const std::filesystem::path& path) {
@@ -370,7 +351,7 @@ void write_gray_image(const std::filesystem::path& path, const GrayImage& image)
   require(extension == ".bmp" || extension == ".png",
           "grey images are written as .bmp or .png, not '" + extension + "'", path.string(),
           "use a .bmp or .png file name");
-  write_bytes_atomically(path, encode(image, extension, path));
+  write_bytes_atomically(path, extension == ".png" ? encode_png(image, path.string()) : encode_bmp(image, path.string()));
 }
 
 }  // namespace binfuse::io

@@ -1,13 +1,13 @@
 #include "binfuse/io/image_files.h"
 
 #include <cctype>
-#include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
 #include "binfuse/core/error.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/depth_png.h"
+#include "binfuse/io/image_codec.h"
 
 namespace binfuse::io {
 namespace {
@@ -39,16 +39,12 @@ cv::Mat read_disparity(const std::filesystem::path& path) {
 void write_float_tiff(const std::filesystem::path& path, const FloatImage& image) {
   const std::string ext = lower_extension(path);
   require(ext == ".tif" || ext == ".tiff", "float maps are written as TIFF", path.string(), "name the output *.tiff");
-  std::vector<uint8_t> bytes;
-  require(cv::imencode(".tiff", image, bytes), "TIFF encoding failed", path.string(), "check OpenCV's TIFF support");
-  write_bytes_atomically(path, bytes);
+  write_bytes_atomically(path, encode_tiff(image, path.string()));
 }
 
 void write_png(const std::filesystem::path& path, const cv::Mat& image) {
   require(lower_extension(path) == ".png", "pictures are written as PNG", path.string(), "name the output *.png");
-  std::vector<uint8_t> bytes;
-  require(cv::imencode(".png", image, bytes), "PNG encoding failed", path.string(), "");
-  write_bytes_atomically(path, bytes);
+  write_bytes_atomically(path, encode_png(image, path.string()));
 }
 
 }  // namespace binfuse::io

@@ -1,7 +1,6 @@
 #include "binfuse/io/material_map.h"
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "binfuse/core/error.h"
 #include "binfuse/io/atomic_file.h"

@@ -4,11 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "binfuse/core/error.h"
 #include "binfuse/geometry/geometric_uncertainty.h"
+#include "binfuse/io/image_codec.h"
 #include "binfuse/stereo/confidence.h"
 #include "binfuse/stereo/confidence_figure.h"
 #include "binfuse/stereo/sparsification.h"
@@ -41,8 +41,7 @@ std::string encode_png(const cv::Mat& image, int max_width) {
     const double f = static_cast<double>(max_width) / image.cols;
     cv::resize(image, shown, cv::Size(), f, f, cv::INTER_AREA);
   }
-  std::vector<uint8_t> bytes;
-  require(cv::imencode(".png", shown, bytes), "PNG encoding failed", "binfuse report", "report this as a bug");
+  const std::vector<uint8_t> bytes = io::encode_png(shown, "binfuse report");
   return {bytes.begin(), bytes.end()};
 }
 

@@ -2,12 +2,12 @@
 
 #include <cstring>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "binfuse/core/error.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/depth_png.h"
+#include "binfuse/io/image_codec.h"
 #include "binfuse/io/json_util.h"
 
 namespace binfuse::sim {
@@ -16,9 +16,7 @@ namespace {
 
 void write_png(const std::filesystem::path& path, const cv::Mat& image) {
   io::write_file_atomically(path, [&](const std::filesystem::path& tmp) {
-    std::vector<uint8_t> bytes;
-    require(cv::imencode(".png", image, bytes), "PNG encoding failed", path.string(),
-            "check the image type");
+    const std::vector<uint8_t> bytes = io::encode_png(image, path.string());
     std::ofstream out(tmp, std::ios::binary);
     out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
     require(out.good(), "could not write the file", path.string(), "check disk space and permissions");

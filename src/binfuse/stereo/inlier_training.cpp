@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "binfuse/core/error.h"
 #include "binfuse/io/depth_png.h"
