@@ -4,13 +4,21 @@
 #include "binfuse/io/image_codec.h"
 
 #include <gtest/gtest.h>
+#include <png.h>
+#include <tiffio.h>
 #include <zlib.h>
+
+#include <csetjmp>
+#include <cstdio>
+#include <fstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
 #include "binfuse/core/error.h"
+#include "binfuse/io/atomic_file.h"
+#include "test_support.h"
 
 namespace binfuse::io {
 namespace {
@@ -60,8 +68,10 @@ TEST(ImageCodec, PngRoundTripsWithOpenCvBothWays) {
 }
 
 // A PNG assembled by hand: IHDR, optional PLTE and tRNS, one IDAT of rows with filter 0, IEND.
+// `raw_idat` replaces the compressed rows (broken deflate data under a right CRC).
 std::string png_by_hand(uint32_t width, uint32_t height, int bit_depth, int colour, const std::vector<uint8_t>& rows,
-                        const std::vector<uint8_t>& palette = {}, const std::vector<uint8_t>& transparency = {}) {
+                        const std::vector<uint8_t>& palette = {}, const std::vector<uint8_t>& transparency = {},
+                        const std::string& raw_idat = "") {
   std::string out("\x89PNG\r\n\x1a\n", 8);
   const auto be32 = [](std::string& s, uint32_t v) {
     for (int k = 3; k >= 0; --k) s.push_back(static_cast<char>(v >> (8 * k)));
@@ -83,8 +93,31 @@ std::string png_by_hand(uint32_t width, uint32_t height, int bit_depth, int colo
   std::string z(size, '\0');
   EXPECT_EQ(compress(reinterpret_cast<Bytef*>(z.data()), &size, rows.data(), static_cast<uLong>(rows.size())), Z_OK);
   z.resize(size);
-  chunk("IDAT", z);
+  chunk("IDAT", raw_idat.empty() ? z : raw_idat);
   chunk("IEND", "");
+  return out;
+}
+
+// An Adam7-interlaced 8-bit RGB PNG of 13 x 11 random pixels, written with libpng.
+std::string interlaced_png() {
+  const cv::Mat image = random_image(11, 13, CV_8UC3, 21);
+  std::string out;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  png_set_write_fn(
+      png, &out, [](png_structp p, png_bytep d, png_size_t n) {
+        static_cast<std::string*>(png_get_io_ptr(p))->append(reinterpret_cast<const char*>(d), n);
+      },
+      nullptr);
+  png_set_IHDR(png, info, 13, 11, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_ADAM7, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  png_set_interlace_handling(png);
+  std::vector<png_bytep> rows;
+  for (int r = 0; r < image.rows; ++r) rows.push_back(const_cast<png_bytep>(image.ptr<png_byte>(r)));
+  png_write_image(png, rows.data());
+  png_write_end(png, info);
+  png_destroy_write_struct(&png, &info);
   return out;
 }
 
@@ -104,6 +137,9 @@ TEST(ImageCodec, HandMadePngsDecodeAsOpenCvDecodesThem) {
       {"palette 2 bit + tRNS",
        png_by_hand(4, 2, 2, 3, {0, 0b00011011, 0, 0b11100100}, {1, 2, 3, 4, 5, 6, 7, 8, 9, 250, 251, 252}, {0, 128})},
       {"RGB + tRNS", png_by_hand(2, 1, 8, 2, {0, 1, 2, 3, 9, 9, 9}, {}, {0, 9, 0, 9, 0, 9})},
+      {"grey + tRNS", png_by_hand(3, 1, 8, 0, {0, 5, 9, 200}, {}, {0, 9})},
+      {"RGB 16 bit + tRNS", png_by_hand(1, 2, 16, 2, {0, 1, 2, 3, 4, 5, 6, 0, 0, 9, 0, 9, 0, 9}, {}, {0, 9, 0, 9, 0, 9})},
+      {"interlaced (Adam7)", interlaced_png()},
   };
   for (const Case& c : cases) {
     const cv::Mat peer = opencv_decode(c.bytes);
@@ -116,6 +152,7 @@ TEST(ImageCodec, HandMadePngsDecodeAsOpenCvDecodesThem) {
 
 TEST(ImageCodec, BrokenPngIsAProblemNotACrash) {
   const std::string good = opencv_encode(random_image(64, 64, CV_8UC1, 3), ".png");
+  testing::internal::CaptureStderr();
   for (const size_t keep : {size_t{8}, size_t{30}, good.size() / 2, good.size() - 13}) {
     const DecodedImage d = decode_png(good.substr(0, keep));
     EXPECT_TRUE(d.image.empty()) << keep;
@@ -124,6 +161,11 @@ TEST(ImageCodec, BrokenPngIsAProblemNotACrash) {
   std::string flipped = good;
   flipped[good.size() / 2] = static_cast<char>(flipped[good.size() / 2] ^ 0x5a);  // inside the IDAT data
   EXPECT_FALSE(decode_png(flipped).problem.empty());
+  // Deflate data that is not deflate, under a right CRC: zlib's error, not libpng's CRC check.
+  const DecodedImage broken = decode_png(png_by_hand(4, 2, 8, 0, {0, 1, 2, 3, 4, 0, 5, 6, 7, 8}, {}, {}, "not deflate data"));
+  EXPECT_TRUE(broken.image.empty());
+  EXPECT_FALSE(broken.problem.empty());
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "") << "a decoder printed something";
   EXPECT_THROW(encode_png(cv::Mat(4, 4, CV_32FC1), "out.png"), Error);
   EXPECT_THROW(encode_png(cv::Mat(4, 4, CV_8UC2), "out.png"), Error);
 }
@@ -205,6 +247,8 @@ TEST(ImageCodec, HandMadeBmpsDecodeAsOpenCvDecodesThem) {
        bmp_by_hand(2, 1, 16, 3, {}, {0x00, 0xf8, 0, 0, 0xe0, 0x07, 0, 0, 0x1f, 0, 0, 0}, {0xff, 0xff, 0x1f, 0x08})},
       {"24 bit top-down", bmp_by_hand(2, -2, 24, 0, {}, {}, {1, 2, 3, 4, 5, 6, 0, 0, 7, 8, 9, 10, 11, 12, 0, 0})},
       {"32 bit", bmp_by_hand(2, 1, 32, 0, {}, {}, {1, 2, 3, 4, 5, 6, 7, 8})},
+      {"32 bit bit fields",
+       bmp_by_hand(2, 1, 32, 3, {}, {0, 0, 0xff, 0, 0, 0xff, 0, 0, 0xff, 0, 0, 0}, {1, 2, 3, 4, 5, 6, 7, 8})},
   };
   for (const Case& c : cases) {
     const cv::Mat peer = opencv_decode(c.bytes);
@@ -249,14 +293,66 @@ TEST(ImageCodec, TiffRoundTripsWithOpenCvBothWays) {
   EXPECT_THROW(encode_tiff(cv::Mat(4, 4, CV_64FC1), "out.tiff"), Error);
 }
 
+// A tiled TIFF (16 x 16 tiles) written with libtiff, through a file: partial tiles at the right and
+// bottom edges unless the size is a multiple of 16. tile_w / tile_h override the tile size tag.
+std::string tiled_tiff(const cv::Mat& image, uint32_t tile_w = 16, uint32_t tile_h = 16) {
+  test::TempDir dir;
+  const std::string path = (dir.path() / "tiled.tif").string();
+  TIFF* tif = TIFFOpen(path.c_str(), "w");
+  TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, static_cast<uint32_t>(image.cols));
+  TIFFSetField(tif, TIFFTAG_IMAGELENGTH, static_cast<uint32_t>(image.rows));
+  TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, static_cast<uint16_t>(image.channels()));
+  TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, static_cast<uint16_t>(8 * image.elemSize1()));
+  TIFFSetField(tif, TIFFTAG_SAMPLEFORMAT, image.depth() == CV_32F ? SAMPLEFORMAT_IEEEFP : SAMPLEFORMAT_UINT);
+  TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, image.channels() == 1 ? PHOTOMETRIC_MINISBLACK : PHOTOMETRIC_RGB);
+  TIFFSetField(tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
+  TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_ADOBE_DEFLATE);
+  TIFFSetField(tif, TIFFTAG_TILEWIDTH, tile_w);
+  TIFFSetField(tif, TIFFTAG_TILELENGTH, tile_h);
+  const size_t pixel = image.elemSize();
+  std::vector<uint8_t> tile(size_t{tile_w} * tile_h * pixel);
+  for (uint32_t y = 0; y < static_cast<uint32_t>(image.rows); y += tile_h)
+    for (uint32_t x = 0; x < static_cast<uint32_t>(image.cols); x += tile_w) {
+      std::fill(tile.begin(), tile.end(), uint8_t{0});
+      for (uint32_t r = 0; r < tile_h && y + r < static_cast<uint32_t>(image.rows); ++r)
+        for (uint32_t c = 0; c < tile_w && x + c < static_cast<uint32_t>(image.cols); ++c) {
+          const uint8_t* src = image.ptr<uint8_t>(static_cast<int>(y + r)) + (x + c) * pixel;
+          uint8_t* dst = tile.data() + (size_t{r} * tile_w + c) * pixel;
+          std::copy(src, src + pixel, dst);
+          if (image.channels() == 3) std::swap_ranges(dst, dst + image.elemSize1(), dst + 2 * image.elemSize1());  // BGR -> RGB
+        }
+      TIFFWriteTile(tif, tile.data(), x, y, 0, 0);
+    }
+  TIFFClose(tif);
+  return read_file_bytes(path, "tiled TIFF");
+}
+
+TEST(ImageCodec, TiledTiffsDecodeAsOpenCvDecodesThem) {
+  for (const int type : {CV_32FC1, CV_16UC1, CV_8UC3}) {
+    for (const cv::Size size : {cv::Size(41, 29), cv::Size(32, 16)}) {
+      const cv::Mat image = random_image(size.height, size.width, type, 31 + static_cast<uint64_t>(type));
+      const std::string bytes = tiled_tiff(image);
+      const DecodedImage ours = decode_tiff(bytes);
+      EXPECT_TRUE(ours.problem.empty()) << ours.problem;
+      EXPECT_TRUE(same(ours.image, image)) << "type " << type << ", " << size;
+      EXPECT_TRUE(same(ours.image, opencv_decode(bytes))) << "type " << type << ", " << size;
+    }
+  }
+  // A tile far larger than the image is refused before its buffer is made.
+  const std::string huge = tiled_tiff(random_image(1, 1, CV_8UC1, 1), 1u << 12, 1u << 12);
+  EXPECT_NE(decode_tiff(huge).problem.find("tile size"), std::string::npos) << decode_tiff(huge).problem;
+}
+
 TEST(ImageCodec, BrokenTiffIsAProblemNotACrash) {
   const std::string good = as_string(encode_tiff(random_image(64, 64, CV_32FC1, 9), "test"));
+  testing::internal::CaptureStderr();
   for (const size_t keep : {size_t{8}, size_t{100}, good.size() / 2, good.size() - 20}) {
     const DecodedImage d = decode_tiff(good.substr(0, keep));
     EXPECT_TRUE(d.image.empty()) << keep;
     EXPECT_FALSE(d.problem.empty()) << keep;
   }
   EXPECT_FALSE(decode_tiff(std::string("II*\0\x08\0\0\0garbage", 15)).problem.empty());
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "") << "a decoder printed something";
 }
 
 }  // namespace

@@ -152,7 +152,7 @@ TEST(ImageFiles, TruncatedFloatTiffsAreRefusedNamingTheFileWithNothingPrintedBef
   FloatImage image(20, 30);
   cv::randu(image, -500.0f, 2000.0f);
   image(3, 4) = std::numeric_limits<float>::quiet_NaN();
-  write_float_tiff(dir / "opencv.tiff", image);  // OpenCV writes the pixels first, the directory last
+  write_float_tiff(dir / "opencv.tiff", image);  // libtiff (as OpenCV) writes the pixels first, the directory last
   write_bytes_atomically(dir / "first_ii.tif", float_tiff_directory_first(image, 4, false));
   write_bytes_atomically(dir / "first_mm.tif", float_tiff_directory_first(image, 4, true));
   size_t cases = 0;

@@ -92,7 +92,8 @@ DecodedImage decode_bmp(const std::string& b) {
     }
   }
   const Field red(masks[0]), green(masks[1]), blue(masks[2]), alpha(masks[3]);
-  const int channels = bits <= 8 ? (grey ? 1 : 3) : (bits == 32 && masks[3] != 0 ? 4 : 3);
+  // 32 bits with bit fields: four channels, as OpenCV (the fourth byte as stored without an alpha mask).
+  const int channels = bits <= 8 ? (grey ? 1 : 3) : (bits == 32 && compression != 0 ? 4 : 3);
   DecodedImage out;
   out.image.create(static_cast<int>(height), static_cast<int>(width), CV_8UC(channels));
   for (int64_t r = 0; r < height; ++r) {
@@ -115,7 +116,7 @@ DecodedImage decode_bmp(const std::string& b) {
                                       : static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8 |
                                             static_cast<uint32_t>(p[2]) << 16 | static_cast<uint32_t>(p[3]) << 24;
         px[0] = blue(v), px[1] = green(v), px[2] = red(v);
-        if (channels == 4) px[3] = alpha(v);
+        if (channels == 4) px[3] = masks[3] != 0 ? alpha(v) : static_cast<uint8_t>(v >> 24);
         px += channels;
       }
     }

@@ -219,7 +219,15 @@ cv::Mat decode(const std::string& bytes, const std::filesystem::path& path, cons
   const bool png = has_png_signature(bytes), bmp = has_bmp_signature(bytes), tiff = has_tiff_signature(bytes);
   require(png || bmp || tiff, what + " is not a PNG, BMP or TIFF file (unknown signature)", path.string(),
           "convert it to PNG (16-bit grey for depth, 8-bit for pictures) or to TIFF (float maps)");
-  DecodedImage d = png ? decode_png(bytes) : bmp ? decode_bmp(bytes) : decode_tiff(bytes);
+  DecodedImage d;
+  try {
+    d = png ? decode_png(bytes) : bmp ? decode_bmp(bytes) : decode_tiff(bytes);
+  } catch (const std::bad_alloc&) {  // a header asking for more memory than there is
+    throw Error(what + " needs more memory than the machine has free (its header asks for a very large image)",
+                path.string(), "check that the file is what it should be; free memory or use a smaller image");
+  } catch (const cv::Exception& e) {
+    throw Error(what + " cannot be decoded: " + e.what(), path.string(), "regenerate or re-download the file");
+  }
   require(!d.image.empty(), what + " cannot be decoded (corrupt, truncated or an unsupported variant): " + d.problem,
           path.string(), "regenerate or re-download the file, or convert it to a plain PNG or TIFF");
   return std::move(d.image);

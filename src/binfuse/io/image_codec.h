@@ -6,8 +6,9 @@
 // a BMP whose palette is grey as one channel.
 //
 // Decoders take the whole file in memory and return an empty `problem`-carrying result instead of
-// throwing, so that the caller names the file; nothing is printed (libpng's and libtiff's own
-// messages are captured into `problem`).
+// throwing, so that the caller names the file (an allocation the header asks for and the machine
+// cannot give is a std::bad_alloc: io::read_image_file turns it into an error naming the file);
+// nothing is printed (libpng's and libtiff's own messages are captured into `problem`).
 #pragma once
 #include <cstdint>
 #include <opencv2/core.hpp>
@@ -24,8 +25,9 @@ struct DecodedImage {
 // PNG: 1, 2, 4, 8 or 16 bits; grey, grey + alpha (as BGRA), RGB (BGR; BGRA with a tRNS chunk),
 // RGBA (BGRA), palette (BGR, BGRA with a tRNS chunk); interlaced or not.
 DecodedImage decode_png(const std::string& bytes);
-// BMP: uncompressed 1, 4, 8 (palette), 16 (5-5-5 or bit fields), 24 and 32 bits per pixel,
-// bottom-up or top-down; RLE-compressed files are refused (`problem` says so).
+// BMP: uncompressed 1, 4, 8 (palette), 16 (5-5-5 or bit fields), 24 and 32 bits per pixel (BGR;
+// BGRA with bit fields), bottom-up or top-down; RLE-compressed files are refused (`problem` says
+// so), and so is a pixel naming a palette entry the file does not hold (OpenCV reads it as black).
 DecodedImage decode_bmp(const std::string& bytes);
 // TIFF (classic or BigTIFF, any compression libtiff decodes): the first directory; 8 / 16-bit
 // unsigned, 16 / 32-bit signed, 32 / 64-bit float samples, 1, 3 or 4 per pixel, interleaved, in
@@ -38,7 +40,8 @@ DecodedImage decode_tiff(const std::string& bytes);
 std::vector<uint8_t> encode_png(const cv::Mat& image, const std::string& where);
 // BMP of an 8-bit image with 1 (8 bits per pixel with a grey palette) or 3 channels (24 bits).
 std::vector<uint8_t> encode_bmp(const cv::Mat& image, const std::string& where);
-// TIFF (LZW) of an 8 / 16-bit unsigned or 32-bit float image with 1 or 3 (BGR) channels.
+// TIFF of an 8 / 16-bit unsigned (LZW, horizontal predictor) or 32-bit float (uncompressed) image
+// with 1 or 3 (BGR) channels, as OpenCV writes them.
 std::vector<uint8_t> encode_tiff(const cv::Mat& image, const std::string& where);
 
 }  // namespace binfuse::io

@@ -95,7 +95,13 @@ struct MemoryWriter {
 
 void write_to_memory(png_structp png, png_bytep data, png_size_t n) {
   auto* w = static_cast<MemoryWriter*>(png_get_io_ptr(png));
-  w->out->insert(w->out->end(), data, data + n);
+  bool failed = false;
+  try {  // nothing may unwind through libpng: a failed allocation is a libpng error
+    w->out->insert(w->out->end(), data, data + n);
+  } catch (const std::bad_alloc&) {
+    failed = true;
+  }
+  if (failed) png_error(png, "out of memory while writing the PNG");
 }
 void flush_memory(png_structp) {}
 

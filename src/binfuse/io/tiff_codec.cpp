@@ -35,7 +35,11 @@ tmsize_t write_proc(thandle_t h, void* buffer, tmsize_t n) {
   auto* m = static_cast<Memory*>(h);
   if (n < 0 || m->out == nullptr) return 0;
   const uint64_t end = m->at + static_cast<uint64_t>(n);
-  if (end > m->out->size()) m->out->resize(end);
+  try {  // nothing may unwind through libtiff: a failed allocation is a short write
+    if (end > m->out->size()) m->out->resize(end);
+  } catch (const std::bad_alloc&) {
+    return 0;
+  }
   std::memcpy(m->out->data() + m->at, buffer, static_cast<size_t>(n));
   m->at = end;
   m->size = std::max(m->size, end);
@@ -141,9 +145,14 @@ DecodedImage decode_tiff(const std::string& bytes) {
     TIFFGetField(tif.get(), TIFFTAG_TILEWIDTH, &tile_w);
     TIFFGetField(tif.get(), TIFFTAG_TILELENGTH, &tile_h);
     const tmsize_t tile_bytes = TIFFTileSize(tif.get());
-    if (tile_w == 0 || tile_h == 0 || tile_bytes <= 0 ||
-        static_cast<uint64_t>(tile_bytes) < static_cast<uint64_t>(tile_w) * tile_h * pixel)
-      return {{}, m.error.empty() ? "its tile size is invalid" : m.error};
+    // Tiles are multiples of 16 pixels: one larger than the image rounded up to 16 is refused
+    // before its buffer is allocated (a small file must not ask for gigabytes).
+    const auto up16 = [](uint32_t n) { return std::max<uint32_t>(16, (n + 15) / 16 * 16); };
+    if (tile_w == 0 || tile_h == 0 || tile_w > up16(width) || tile_h > up16(height) || tile_bytes <= 0 ||
+        static_cast<uint64_t>(tile_bytes) < uint64_t{tile_w} * tile_h * pixel)
+      return {{}, m.error.empty() ? "its tile size " + std::to_string(tile_w) + "x" + std::to_string(tile_h) +
+                                        " is invalid for a " + std::to_string(width) + "x" + std::to_string(height) + " image"
+                                  : m.error};
     std::vector<uint8_t> tile(static_cast<size_t>(tile_bytes));
     for (uint32_t y = 0; y < height; y += tile_h)
       for (uint32_t x = 0; x < width; x += tile_w) {
@@ -151,7 +160,8 @@ DecodedImage decode_tiff(const std::string& bytes) {
           return {{}, m.error.empty() ? "a tile cannot be decoded" : m.error};
         const uint32_t w = std::min(tile_w, width - x);
         for (uint32_t r = 0; r < tile_h && y + r < height; ++r)
-          std::memcpy(out.image.ptr<uint8_t>(static_cast<int>(y + r)) + x * pixel, tile.data() + r * tile_w * pixel, w * pixel);
+          std::memcpy(out.image.ptr<uint8_t>(static_cast<int>(y + r)) + size_t{x} * pixel,
+                      tile.data() + size_t{r} * tile_w * pixel, size_t{w} * pixel);
       }
   } else {
     const tmsize_t line = TIFFScanlineSize(tif.get());
@@ -187,7 +197,9 @@ std::vector<uint8_t> encode_tiff(const cv::Mat& image, const std::string& where)
     TIFFSetField(tif.get(), TIFFTAG_SAMPLEFORMAT, depth == CV_32F ? SAMPLEFORMAT_IEEEFP : SAMPLEFORMAT_UINT);
     TIFFSetField(tif.get(), TIFFTAG_PHOTOMETRIC, channels == 1 ? PHOTOMETRIC_MINISBLACK : PHOTOMETRIC_RGB);
     TIFFSetField(tif.get(), TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
-    TIFFSetField(tif.get(), TIFFTAG_COMPRESSION, COMPRESSION_LZW);
+    // As OpenCV writes them: floats uncompressed, integers LZW with the horizontal predictor.
+    TIFFSetField(tif.get(), TIFFTAG_COMPRESSION, depth == CV_32F ? COMPRESSION_NONE : COMPRESSION_LZW);
+    if (depth != CV_32F) TIFFSetField(tif.get(), TIFFTAG_PREDICTOR, PREDICTOR_HORIZONTAL);
     TIFFSetField(tif.get(), TIFFTAG_ROWSPERSTRIP, TIFFDefaultStripSize(tif.get(), 0));
     cv::Mat row(1, image.cols, image.type());
     for (int r = 0; r < image.rows; ++r) {
