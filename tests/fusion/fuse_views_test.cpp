@@ -16,8 +16,10 @@ class ScriptedFusion : public SceneFusion {
   std::pair<std::string, size_t> integrate(size_t view) override {
     require(view < valid_.size(), "no such view", "view", "");
     integrated.push_back(view);
+    events.push_back("integrate " + std::to_string(view));
     return {"view_" + std::to_string(view), valid_[view]};
   }
+  void prefetch(size_t view) override { events.push_back("prefetch " + std::to_string(view)); }
   std::pair<std::string, size_t> integrate(const Observation&) override { return {"obs", 0}; }
   // One vertex per view integrated so far.
   Mesh extract_mesh() const override {
@@ -34,6 +36,7 @@ class ScriptedFusion : public SceneFusion {
   void observed_sdf(size_t, std::span<float>) const override {}
 
   std::vector<size_t> integrated;
+  std::vector<std::string> events;  // integrate and prefetch calls in order
 
  private:
   std::vector<size_t> valid_;
@@ -54,6 +57,9 @@ TEST(FuseViews, IntegratesTheViewsInOrderAndCountsTheEmptyOnes) {
   EXPECT_EQ(steps[0], std::make_tuple(size_t{1}, size_t{4}, std::string("view_4")));
   EXPECT_EQ(steps[3], std::make_tuple(size_t{4}, size_t{4}, std::string("view_0")));
   EXPECT_TRUE(s.snapshot_views.empty());
+  // The next two views are hinted before each is integrated (SceneFusion::prefetch).
+  EXPECT_EQ(f.events, (std::vector<std::string>{"prefetch 4", "prefetch 1", "integrate 4", "prefetch 3", "integrate 1",
+                                                "prefetch 0", "integrate 3", "integrate 0"}));
 }
 
 TEST(FuseViews, SnapshotsAfterTheAskedCountsButNotAtZeroOrTheEnd) {

@@ -3,6 +3,8 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include <algorithm>
+
 #include "binfuse/core/error.h"
 
 namespace binfuse {
@@ -21,5 +23,10 @@ ThreadLimit::ThreadLimit(int threads) : impl_(std::make_unique<Impl>()) {
 ThreadLimit::~ThreadLimit() = default;
 
 int hardware_threads() { return tbb::info::default_concurrency(); }
+
+int allowed_threads() {
+  return static_cast<int>(std::min<size_t>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism),
+                                           static_cast<size_t>(hardware_threads())));
+}
 
 }  // namespace binfuse

@@ -20,5 +20,7 @@ class ThreadLimit {
 };
 
 int hardware_threads();
+// The threads oneTBB may use now: hardware_threads(), or fewer under a ThreadLimit.
+int allowed_threads();
 
 }  // namespace binfuse

@@ -6,8 +6,11 @@ namespace binfuse::fusion {
 
 FuseViewsSummary fuse_views(SceneFusion& fusion, const std::vector<size_t>& views, const FuseViewsOptions& options) {
   FuseViewsSummary s;
+  // The next two views are read while one is integrated (SceneFusion::prefetch).
+  for (size_t k = 0; k < std::min<size_t>(2, views.size()); ++k) fusion.prefetch(views[k]);
   for (size_t k = 0; k < views.size(); ++k) {
     const auto [name, valid_pixels] = fusion.integrate(views[k]);
+    if (k + 2 < views.size()) fusion.prefetch(views[k + 2]);
     ++s.views;
     if (valid_pixels == 0) ++s.empty_views;
     s.valid_pixels += valid_pixels;

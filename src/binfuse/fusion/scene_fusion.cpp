@@ -2,10 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <deque>
+#include <future>
 #include <limits>
 #include <optional>
 
 #include "binfuse/core/error.h"
+#include "binfuse/core/parallel.h"
 #include "binfuse/fusion/marching_cubes.h"
 #include "binfuse/fusion/observation.h"
 #include "binfuse/fusion/observation_cache.h"
@@ -125,8 +128,21 @@ class TsdfFusion final : public GridFusion<TsdfVoxel, TsdfSurface> {
             "use 1 (TSDF) or W_thr (TSDF w/ W_thr, the paper's 3)");
     surface_.min_weight = static_cast<float>(min_weight);
   }
+  void prefetch(size_t view) override {
+    if (allowed_threads() < 2) return;  // one thread: nothing runs beside the integration
+    if (pending_.size() == 2) pending_.pop_front();  // waits for it; a hint, not a queue
+    pending_.emplace_back(view, std::async(std::launch::async, [this, view] { return sequence_.load(view); }));
+  }
   std::pair<std::string, size_t> integrate(size_t view) override {
-    const io::DepthFrame frame = sequence_.load(view);
+    io::DepthFrame frame;
+    if (!pending_.empty() && pending_.front().first == view) {
+      std::future<io::DepthFrame> next = std::move(pending_.front().second);
+      pending_.pop_front();
+      frame = next.get();
+    } else {
+      pending_.clear();  // another order than hinted: read as without hints
+      frame = sequence_.load(view);
+    }
     const auto stats = fusion::integrate(*grid_, frame.depth_mm, sequence_.camera(), frame.T_world_camera,
                                          config_.integration, policy_);
     return {frame.name, stats.valid_pixels};
@@ -140,6 +156,7 @@ class TsdfFusion final : public GridFusion<TsdfVoxel, TsdfSurface> {
  private:
   const io::DepthSequence& sequence_;
   TsdfPolicy policy_;
+  std::deque<std::pair<size_t, std::future<io::DepthFrame>>> pending_;  // prefetch(): frames being read
 };
 
 class PsdfFusion final : public GridFusion<PsdfVoxel, PsdfSurface> {
