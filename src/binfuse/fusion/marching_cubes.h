@@ -77,11 +77,12 @@ Mesh extract_mesh(const SparseGrid<Voxel>& grid, const Surface& surface, const M
           n == 0 ? static_cast<uint32_t>(s)
                  : grid.find_slot(b + BlockIndex(n & 1, (n >> 1) & 1, (n >> 2) & 1));
   });
+  // x, y, z in [0, 2 bs): a subtraction, not a division, maps them into the neighbour.
   auto voxel_at = [&](size_t slot, int x, int y, int z) -> const Voxel* {
     const int n = (x >= bs ? 1 : 0) | (y >= bs ? 2 : 0) | (z >= bs ? 4 : 0);
     const uint32_t s = neighbours[slot][static_cast<size_t>(n)];
     if (s == BlockHashMap::kNotFound) return nullptr;
-    return grid.block(s) + grid.local_index(x % bs, y % bs, z % bs);
+    return grid.block(s) + grid.local_index(x - (n & 1) * bs, y - ((n >> 1) & 1) * bs, z - ((n >> 2) & 1) * bs);
   };
 
   // Pass 1: vertices on crossing edges, owned by the edge's lower voxel.
@@ -142,6 +143,11 @@ Mesh extract_mesh(const SparseGrid<Voxel>& grid, const Surface& surface, const M
   std::vector<std::vector<Triangle>> block_triangles(nb);
   std::vector<std::vector<float>> block_keys(want_keys ? nb : 0);  // kKeys per triangle
   tbb::parallel_for(size_t{0}, nb, [&](size_t s) {
+    // A cube's crossing edges are owned by the block or its + neighbours: with no vertex in any
+    // of them, no cube of the block has a triangle (the same mesh, without visiting its voxels).
+    bool any_vertex = false;
+    for (const uint32_t n : neighbours[s]) any_vertex = any_vertex || (n != BlockHashMap::kNotFound && !blocks[n].positions.empty());
+    if (!any_vertex) return;
     std::vector<Triangle>& tris = block_triangles[s];
     std::array<float, kKeys + 1> cube_key{};
     for (int z = 0; z < bs; ++z)
@@ -172,7 +178,8 @@ Mesh extract_mesh(const SparseGrid<Voxel>& grid, const Surface& surface, const M
             const BlockVertices& ob = blocks[owner];
             const uint32_t id = ob.edge_vertex.empty()
                                     ? kNone
-                                    : ob.edge_vertex[grid.local_index(cx % bs, cy % bs, cz % bs) * 3 + ce.axis];
+                                    : ob.edge_vertex[grid.local_index(cx - (n & 1) * bs, cy - ((n >> 1) & 1) * bs,
+                                                                      cz - ((n >> 2) & 1) * bs) * 3 + ce.axis];
             if (id == kNone) {
               gated = true;  // the gate rejected this edge: leave the cube out
             } else {
