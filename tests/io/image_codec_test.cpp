@@ -170,6 +170,20 @@ TEST(ImageCodec, BrokenPngIsAProblemNotACrash) {
   EXPECT_THROW(encode_png(cv::Mat(4, 4, CV_8UC2), "out.png"), Error);
 }
 
+// A wrong CRC on intact IDAT data: refused, unless the caller has checked the CRCs itself
+// (read_image_file's structure check), when libpng does not compute them again.
+TEST(ImageCodec, CrcsCheckedByTheCallerAreNotComputedAgain) {
+  const cv::Mat image = random_image(16, 16, CV_16UC1, 4);
+  std::string bytes = opencv_encode(image, ".png");
+  ASSERT_EQ(bytes.substr(bytes.size() - 8, 4), "IEND");
+  const size_t idat_crc = bytes.size() - 16;  // the 4 bytes before IEND's 12
+  bytes[idat_crc] = static_cast<char>(bytes[idat_crc] ^ 0x01);
+  EXPECT_NE(decode_png(bytes).problem.find("CRC"), std::string::npos) << decode_png(bytes).problem;
+  const DecodedImage trusted = decode_png(bytes, /*crcs_checked=*/true);
+  EXPECT_TRUE(trusted.problem.empty()) << trusted.problem;
+  EXPECT_TRUE(same(trusted.image, image));
+}
+
 TEST(ImageCodec, BmpRoundTripsWithOpenCvBothWays) {
   for (const int type : {CV_8UC1, CV_8UC3}) {
     for (const int cols : {53, 56}) {  // padded rows and unpadded ones

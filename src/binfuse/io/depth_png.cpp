@@ -221,7 +221,7 @@ cv::Mat decode(const std::string& bytes, const std::filesystem::path& path, cons
           "convert it to PNG (16-bit grey for depth, 8-bit for pictures) or to TIFF (float maps)");
   DecodedImage d;
   try {
-    d = png ? decode_png(bytes) : bmp ? decode_bmp(bytes) : decode_tiff(bytes);
+    d = png ? decode_png(bytes, /*crcs_checked=*/true) : bmp ? decode_bmp(bytes) : decode_tiff(bytes);
   } catch (const std::bad_alloc&) {  // a header asking for more memory than there is
     throw Error(what + " needs more memory than the machine has free (its header asks for a very large image)",
                 path.string(), "check that the file is what it should be; free memory or use a smaller image");

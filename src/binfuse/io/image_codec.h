@@ -24,7 +24,9 @@ struct DecodedImage {
 
 // PNG: 1, 2, 4, 8 or 16 bits; grey, grey + alpha (as BGRA), RGB (BGR; BGRA with a tRNS chunk),
 // RGBA (BGRA), palette (BGR, BGRA with a tRNS chunk); interlaced or not.
-DecodedImage decode_png(const std::string& bytes);
+// `crcs_checked`: the caller has checked the CRC of every critical chunk (io::read_image_file
+// does, before decoding): libpng then does not compute them a second time.
+DecodedImage decode_png(const std::string& bytes, bool crcs_checked = false);
 // BMP: uncompressed 1, 4, 8 (palette), 16 (5-5-5 or bit fields), 24 and 32 bits per pixel (BGR;
 // BGRA with bit fields), bottom-up or top-down; RLE-compressed files are refused (`problem` says
 // so), and so is a pixel naming a palette entry the file does not hold (OpenCV reads it as black).

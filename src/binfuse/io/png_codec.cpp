@@ -123,7 +123,7 @@ bool write_rows(png_structp png, png_infop info, png_uint_32 width, png_uint_32 
 
 }  // namespace
 
-DecodedImage decode_png(const std::string& bytes) {
+DecodedImage decode_png(const std::string& bytes, bool crcs_checked) {
   PngMessage message;
   ReadHandles h;
   h.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &message, on_error, on_warning);
@@ -131,6 +131,7 @@ DecodedImage decode_png(const std::string& bytes) {
   if (h.info == nullptr) return {{}, "libpng could not start (out of memory)"};
   MemoryReader reader{reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 0};
   png_set_read_fn(h.png, &reader, read_from_memory);
+  if (crcs_checked) png_set_crc_action(h.png, PNG_CRC_QUIET_USE, PNG_CRC_DEFAULT);
   PngLayout layout;
   if (!read_layout(h.png, h.info, &layout)) return {{}, message.text};
   // OpenCV's limit (CV_IO_MAX_IMAGE_PIXELS): a header asking for more is refused, not allocated.
