@@ -423,5 +423,15 @@ TEST_F(RobiBadInput, NotASceneFolder) {
   EXPECT_THROW(read_robi_scene(dir_ / "missing"), Error);
 }
 
+// The object names of GT_world2obj.json and the per-instance results, both ways.
+TEST(RobiObjectNames, NameAndLabelAreInverse) {
+  EXPECT_EQ(object_name(1), "Object_1");
+  EXPECT_EQ(object_name(1000000), "Object_1000000");
+  for (const int k : {1, 7, 42, 1000000}) EXPECT_EQ(object_label(object_name(k)), k);
+  EXPECT_EQ(object_label("Object_x"), -1);
+  EXPECT_EQ(object_label("Object"), -1);
+  EXPECT_EQ(object_label("Object_99999999999"), -1);  // out of int range
+}
+
 }  // namespace
 }  // namespace binfuse::io

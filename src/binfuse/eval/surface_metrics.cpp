@@ -9,10 +9,12 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "binfuse/core/error.h"
 #include "binfuse/eval/surface_sums.h"
 #include "binfuse/geometry/knn.h"
+#include "binfuse/io/robi.h"
 
 namespace binfuse::eval {
 
@@ -42,7 +44,7 @@ double number_of(const nlohmann::json& v) {
 
 nlohmann::json InstanceMetrics::to_json() const {
   return {{"label", label},
-          {"object", "Object_" + std::to_string(label)},
+          {"object", io::object_name(label)},
           {"truth_samples", truth_samples},
           {"truth_samples_reached", truth_samples_reached},
           {"inliers", inliers},
@@ -115,14 +117,17 @@ double extent(const std::vector<Eigen::Vector3f>& points) {
   return box.isEmpty() ? 0.0 : static_cast<double>(box.diagonal().norm());
 }
 
-// The object labels (> 0) of the truth's triangles and samples, sorted, each once.
+// The object labels (> 0) of the truth's triangles and samples, sorted, each once. Samples and
+// triangles come object by object, so a label equal to the last one kept is skipped at once (a
+// list of a few entries per object, not one per sample, is sorted).
 std::vector<int32_t> instance_labels(const TruthSurface& truth) {
   std::vector<int32_t> labels;
-  for (const int32_t l : truth.sample_labels)
-    if (l > 0) labels.push_back(l);
+  const auto keep = [&labels](int32_t l) {
+    if (l > 0 && (labels.empty() || labels.back() != l)) labels.push_back(l);
+  };
+  for (const int32_t l : truth.sample_labels) keep(l);
   if (truth.surface)
-    for (const int32_t l : truth.surface->labels())
-      if (l > 0) labels.push_back(l);
+    for (const int32_t l : truth.surface->labels()) keep(l);
   std::sort(labels.begin(), labels.end());
   labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
   return labels;
@@ -244,10 +249,10 @@ SurfaceMetrics empty_surface_metrics(const TruthSurface& truth) {
   SurfaceMetrics m;
   m.truth_samples = truth.samples.size();
   m.mean_distance_mm = std::numeric_limits<double>::quiet_NaN();
-  for (const int32_t label : instance_labels(truth)) {
-    const size_t samples = static_cast<size_t>(std::count(truth.sample_labels.begin(), truth.sample_labels.end(), label));
-    if (samples > 0) m.instances.push_back(instance_metrics(label, samples, 0, SurfaceSums{}));
-  }
+  std::map<int32_t, size_t> samples;  // one pass over the samples, not one per label
+  for (const int32_t l : truth.sample_labels)
+    if (l > 0) ++samples[l];
+  for (const auto& [label, count] : samples) m.instances.push_back(instance_metrics(label, count, 0, SurfaceSums{}));
   return m;
 }
 

@@ -67,16 +67,6 @@ void append_mesh(Mesh& into, std::vector<int32_t>& labels, const Mesh& part, con
   }
 }
 
-int32_t object_label(const std::string& name) {
-  // "Object_k" -> k
-  const auto pos = name.find_last_of('_');
-  try {
-    return pos == std::string::npos ? -1 : static_cast<int32_t>(std::stoi(name.substr(pos + 1)));
-  } catch (const std::exception&) {
-    return -1;
-  }
-}
-
 Mesh load_object_model(const io::RobiScene& scene) {
   const auto path = scene.object_model_path();
   require(std::filesystem::exists(path), "the object model is missing", path.string(),
@@ -247,7 +237,7 @@ Mesh simulated_scene_mesh(const io::RobiScene& scene, std::vector<int32_t>& labe
   Mesh all;
   labels.clear();
   for (const auto& [name, T] : scene.objects) {
-    const int32_t label = object_label(name);
+    const int32_t label = io::object_label(name);
     require(label > 0, "object name '" + name + "' is not of the form Object_<k>",
             (scene.scene_dir / "GT_world2obj.json").string(), "name the objects Object_1, Object_2, ...");
     append_mesh(all, labels, model, T, label);
@@ -303,7 +293,7 @@ TruthSurface truth_from_gt_depth(const io::RobiScene& scene, const std::vector<s
     const Mesh model = io::import_cad(scene.object_model_path());
     Mesh objects;
     std::vector<int32_t> object_labels;
-    for (const auto& [name, T] : scene.objects) append_mesh(objects, object_labels, model, T, object_label(name));
+    for (const auto& [name, T] : scene.objects) append_mesh(objects, object_labels, model, T, io::object_label(name));
     const ClosestPointSurface object_surface(std::move(objects), std::move(object_labels));
     tbb::parallel_for(size_t{0}, mesh.triangles.size(), [&](size_t t) {
       const auto& tri = mesh.triangles[t];

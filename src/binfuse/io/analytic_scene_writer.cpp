@@ -54,7 +54,7 @@ AnalyticSceneWritten write_analytic_scene(const std::filesystem::path& dataset_r
   writer.write_cameras(rig);
   std::map<std::string, Pose> objects;
   for (const auto& s : scene.shapes)
-    if (s.id > 0) objects["Object_" + std::to_string(s.id)] = s.T_world_shape;
+    if (s.id > 0) objects[object_name(s.id)] = s.T_world_shape;
   writer.write_objects(objects);
   Pose right_offset = Pose::Identity();
   right_offset.translation() = Eigen::Vector3d(rig.baseline_mm, 0, 0);

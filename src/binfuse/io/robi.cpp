@@ -548,4 +548,15 @@ void RobiWriter::finish() {
   finished_ = true;
 }
 
+std::string object_name(int label) { return "Object_" + std::to_string(label); }
+
+int object_label(const std::string& name) {
+  const auto pos = name.find_last_of('_');
+  try {
+    return pos == std::string::npos ? -1 : std::stoi(name.substr(pos + 1));
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
 }  // namespace binfuse::io

@@ -71,6 +71,12 @@ struct RobiReadOptions {
 RobiScene read_robi_scene(const std::filesystem::path& scene_dir, const RobiReadOptions& = {});
 // True when dir/Ensenso/list.txt exists.
 bool looks_like_robi_scene(const std::filesystem::path& dir);
+
+// "Object_<k>": object k's name in GT_world2obj.json, the visibility files and the evaluation's
+// per-instance results.
+std::string object_name(int label);
+// k of "Object_<k>" (the number after the last '_'); -1 when there is none.
+int object_label(const std::string& name);
 // The view names of list.txt, in order, as read_robi_scene reads them (and with its errors),
 // without reading the views or the cameras (no warning is logged).
 std::vector<std::string> read_robi_view_names(const std::filesystem::path& scene_dir);

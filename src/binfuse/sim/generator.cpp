@@ -47,7 +47,7 @@ SceneSummary simulate_scene(const SimulationConfig& c, const PartModel& part, in
   writer.write_cameras(rig);
   std::map<std::string, Pose> objects;
   for (size_t k = 0; k < scene.objects.size(); ++k)
-    objects["Object_" + std::to_string(k + 1)] = scene.objects[k].T_world_object;
+    objects[io::object_name(static_cast<int>(k + 1))] = scene.objects[k].T_world_object;
   writer.write_objects(objects);
 
   RealismReport realism;
@@ -72,7 +72,7 @@ SceneSummary simulate_scene(const SimulationConfig& c, const PartModel& part, in
     const Visibility& vis = sv.visibility;
     nlohmann::json vj = nlohmann::json::object();
     for (int k = 1; k <= rays.num_objects(); ++k)
-      vj["Object_" + std::to_string(k)] = {{"projected_px", vis.projected_px[static_cast<size_t>(k)]},
+      vj[io::object_name(k)] = {{"projected_px", vis.projected_px[static_cast<size_t>(k)]},
                                            {"visible_px", vis.visible_px[static_cast<size_t>(k)]},
                                            {"visib_fract", vis.fraction(k)}};
     visibility[v.name] = vj;
