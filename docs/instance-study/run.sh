@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Issue 13 item 4: per-instance accuracy and completeness of the test split's fused meshes
-# (out/bench-recon-paper7/fused, the published gate) against one truth per scene. MESHES picks the
+# (out/bench-recon-paper7/fused: the projective run and its gate) against one truth per scene. MESHES picks the
 # methods (default tsdf,tsdf-wthr,psdf; the ablations: MESHES=psdf-const-pi,psdf-const-tau).
 # Resumes: a scene whose JSON exists is skipped (written atomically).
 # Usage: BINFUSE=out/binfuse-<commit> bash docs/instance-study/run.sh [work]

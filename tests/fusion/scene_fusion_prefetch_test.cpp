@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <mutex>
+#include <set>
+#include <thread>
 
 #include "binfuse/core/analytic_scene.h"
 #include "binfuse/core/error.h"
@@ -27,16 +30,22 @@ class RenderedSequence final : public io::DepthSequence {
   const Camera& camera() const override { return kCamera; }
   io::DepthFrame load(size_t i) const override {
     ++loads;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      loader_threads.insert(std::this_thread::get_id());
+    }
     require(i != failing_, "frame " + std::to_string(i) + " is unreadable", "test sequence", "");
     return {"view_" + std::to_string(i), scene_.render_depth(kCamera, poses_[i], {0.3, 7 + static_cast<unsigned long long>(i)}), poses_[i]};
   }
   std::string description() const override { return "rendered test bin"; }
   mutable std::atomic<int> loads{0};
+  mutable std::set<std::thread::id> loader_threads;  // the threads load() ran on
 
  private:
   AnalyticScene scene_;
   std::vector<Pose> poses_;
   size_t failing_;
+  mutable std::mutex mutex_;
 };
 
 MethodConfig tsdf_config() {
@@ -77,9 +86,16 @@ TEST(ScenePrefetch, ReadingAheadGivesTheSameMeshOnAnyThreadCount) {
     ThreadLimit limit(threads);
     RenderedSequence sequence;
     const auto f = make_scene_fusion(tsdf_config(), inputs(sequence));
-    fuse_views(*f, views);
+    const FuseViewsSummary s = fuse_views(*f, views);
+    EXPECT_EQ(s.names, (std::vector<std::string>{"view_5", "view_0", "view_3", "view_1", "view_4", "view_2"}));
     expect_same_mesh(f->extract_mesh(), reference);
     EXPECT_EQ(sequence.loads, 6) << "every frame read once";
+    // Read ahead on a thread of its own, or (one thread) by the integrating thread alone.
+    const bool ahead = allowed_threads() >= 2;
+    EXPECT_EQ(sequence.loader_threads.count(std::this_thread::get_id()), ahead ? 0u : 1u);
+    if (!ahead) {
+      EXPECT_EQ(sequence.loader_threads.size(), 1u);
+    }
   }
 }
 
@@ -95,6 +111,9 @@ TEST(ScenePrefetch, HintsInAnotherOrderAreReadAgainNotMisused) {
   f->integrate(3);
   f->integrate(1);
   expect_same_mesh(f->extract_mesh(), fused_without_hints({2, 3, 1}));
+  // Read: 4 and 2 ahead, 2 again, 1 / 3 / 5 ahead, 1 again (its hint was dropped); no hints at all
+  // on one thread, so each frame once.
+  EXPECT_EQ(sequence.loads, allowed_threads() >= 2 ? 7 : 3);
 }
 
 TEST(ScenePrefetch, AFrameThatFailsToLoadFailsItsOwnIntegrate) {

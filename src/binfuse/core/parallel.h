@@ -20,7 +20,8 @@ class ThreadLimit {
 };
 
 int hardware_threads();
-// The threads oneTBB may use now: hardware_threads(), or fewer under a ThreadLimit.
+// The threads oneTBB may use now: hardware_threads(), or fewer under a ThreadLimit. (A TSDF
+// fusion's frame reader, SceneFusion::prefetch, runs on one thread more when this is >= 2.)
 int allowed_threads();
 
 }  // namespace binfuse

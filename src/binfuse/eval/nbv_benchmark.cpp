@@ -483,6 +483,7 @@ nlohmann::json nbv_results_json(const std::vector<SceneNbvCurves>& scenes, const
             {"random_seeds", config.random_seeds},
             {"voxel_mm", config.fusion.grid.voxel_size_mm},
             {"truncation_mm", config.fusion.integration.truncation_mm},
+            {"sdf_distance", fusion::to_string(config.fusion.integration.distance)},
             {"oracle_tolerance_mm", config.oracle_tolerance_mm},
             {"detection", detection}}}};
 }

@@ -6,7 +6,8 @@ namespace binfuse::fusion {
 
 FuseViewsSummary fuse_views(SceneFusion& fusion, const std::vector<size_t>& views, const FuseViewsOptions& options) {
   FuseViewsSummary s;
-  // The next two views are read while one is integrated (SceneFusion::prefetch).
+  // Hints (SceneFusion::prefetch): the first two views at the start, then after each view the one
+  // two ahead, so that the next view is being read while one is integrated.
   for (size_t k = 0; k < std::min<size_t>(2, views.size()); ++k) fusion.prefetch(views[k]);
   for (size_t k = 0; k < views.size(); ++k) {
     const auto [name, valid_pixels] = fusion.integrate(views[k]);

@@ -131,7 +131,11 @@ class TsdfFusion final : public GridFusion<TsdfVoxel, TsdfSurface> {
   void prefetch(size_t view) override {
     if (allowed_threads() < 2) return;  // one thread: nothing runs beside the integration
     if (pending_.size() == 2) pending_.pop_front();  // waits for it; a hint, not a queue
-    pending_.emplace_back(view, std::async(std::launch::async, [this, view] { return sequence_.load(view); }));
+    try {
+      pending_.emplace_back(view, std::async(std::launch::async, [this, view] { return sequence_.load(view); }));
+    } catch (const std::system_error&) {
+      // No thread to be had: integrate(view) reads the frame itself.
+    }
   }
   std::pair<std::string, size_t> integrate(size_t view) override {
     io::DepthFrame frame;

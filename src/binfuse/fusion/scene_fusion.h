@@ -70,9 +70,10 @@ class SceneFusion {
   // probability, which the caller computed once for every volume that fuses the view).
   virtual std::pair<std::string, size_t> integrate(const Observation& observation) = 0;
   // A hint that integrate(view) comes soon: a fusion that reads its own views may start reading
-  // this one in the background while the current view is integrated (TSDF: the depth frame, at
-  // most two ahead; nothing with a thread limit of 1). No effect on the result; an error of that
-  // read is thrown by integrate(view), as without the hint.
+  // this one in the background while the current view is integrated (TSDF: the depth frame, on a
+  // thread of its own beside oneTBB's, at most two hints kept; nothing with a thread limit of 1,
+  // or when no thread can be started). No effect on the result; an error of that read is thrown
+  // by integrate(view), as without the hint.
   virtual void prefetch(size_t /*view*/) {}
   virtual Mesh extract_mesh() const = 0;
   // PSDF methods: changes the surface gate of SPEC §8 for later extract_mesh() calls (a threshold

@@ -128,7 +128,7 @@ DecodedImage decode_tiff(const std::string& bytes) {
   const int depth = cv_depth(bits, format);
   if (depth < 0)
     return {{}, "its samples (" + std::to_string(bits) + " bits, sample format " + std::to_string(format) +
-                    ") are not 8 / 16-bit integers or 32 / 64-bit floats"};
+                    ") are not 8 / 16 / 32-bit integers or 32 / 64-bit floats"};
   if (samples != 1 && samples != 3 && samples != 4)
     return {{}, "it has " + std::to_string(samples) + " samples per pixel (1, 3 or 4 are read)"};
   if (samples > 1 && planar != PLANARCONFIG_CONTIG)
