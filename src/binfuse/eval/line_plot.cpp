@@ -79,8 +79,15 @@ void write_line_plot(const std::filesystem::path& path, const std::vector<PlotSe
     for (const auto& p : points) cv::circle(img, p, 3, colour, cv::FILLED, cv::LINE_AA);
   }
   // Legend in the upper (or lower) right, on white so that it stays readable over the curves.
+  // As wide as its longest name (at least 154 px), so that no name runs past the image's edge.
   const int box_h = 8 + 18 * static_cast<int>(series.size());
-  const cv::Rect box(left + w - 158, config.legend_bottom ? top + h - 4 - box_h : top + 4, 154, box_h);
+  int box_w = 154;
+  for (const auto& s : series) {
+    int baseline = 0;
+    box_w = std::max(box_w, 48 + cv::getTextSize(s.name, font, 0.45, 1, &baseline).width);
+  }
+  box_w = std::min(box_w, w - 8);
+  const cv::Rect box(left + w - box_w - 4, config.legend_bottom ? top + h - 4 - box_h : top + 4, box_w, box_h);
   cv::rectangle(img, box, cv::Scalar(255, 255, 255), cv::FILLED);
   cv::rectangle(img, box, grey, 1);
   int legend_y = box.y + 18;
