@@ -112,7 +112,8 @@ void add_fuse_flags(CLI::App& sub, FuseConfig& c) {
   sub.add_option_function<std::string>(
          "--sdf-distance",
          [&c](const std::string& name) { c.integration.distance = fusion::sdf_distance_from_string(name, "--sdf-distance"); },
-         "projective (F = Z(u) - z, SPEC §6) or incidence (F cos(theta) from the depth map's normals)")
+         "projective (F = Z(u) - z, SPEC §6), incidence (F cos(theta) from the depth map's normals) or "
+         "incidence-projective-band (F cos(theta), voxels skipped where F < -t)")
       ->default_str("projective");
   sub.add_option("--max-incidence-deg", c.integration.max_incidence_deg,
                  "incidence: cos(theta) is clamped at cos of this angle")

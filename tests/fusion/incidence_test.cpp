@@ -46,6 +46,9 @@ TEST(Incidence, CosineOfATiltedPlaneIsTheAngleBetweenRayAndNormal) {
   EXPECT_THROW(incidence_cosine(holes, kCamera, 90.0), Error);
   EXPECT_THROW(sdf_distance_from_string("euclid", "--sdf-distance"), Error);
   EXPECT_EQ(sdf_distance_from_string("incidence", "x"), SdfDistance::incidence);
+  EXPECT_EQ(sdf_distance_from_string("incidence-projective-band", "x"), SdfDistance::incidence_projective_band);
+  for (const SdfDistance d : {SdfDistance::projective, SdfDistance::incidence, SdfDistance::incidence_projective_band})
+    EXPECT_EQ(sdf_distance_from_string(to_string(d), "x"), d);
 }
 
 TEST(Incidence, ScaledDistanceIsEuclideanWhereTheProjectiveOneIsLonger) {
@@ -90,6 +93,53 @@ TEST(Incidence, ScaledDistanceIsEuclideanWhereTheProjectiveOneIsLonger) {
       EXPECT_GT(worst_ratio, 1.4) << "projective F is longer by 1 / cos(theta)";
     }
   }
+}
+
+TEST(Incidence, TheBandOnTheProjectiveDistanceStopsAtTBehindTheSurfaceAlongTheRay) {
+  // The 50-degree plane, t = 2 mm. The band tested on F cos(theta) lets the view update voxels up
+  // to t behind the plane (Euclidean), i.e. t / cos(theta) = 3.1 mm along the ray; tested on F it
+  // stops at t along the ray, t cos(theta) = 1.29 mm (1.20-1.36 over the rays checked) behind the
+  // plane. Where both update a voxel they store the same scaled F.
+  const double alpha = 50.0 * std::numbers::pi / 180.0;
+  const DepthImage depth = tilted_plane(400.0, alpha);
+  const Eigen::Vector3d n = Eigen::Vector3d(-std::tan(alpha), 0.0, 1.0).normalized();
+  auto euclidean = [&](const Eigen::Vector3f& p) { return n.dot(Eigen::Vector3d(0, 0, 400.0) - p.cast<double>()); };
+  auto fuse = [&](SdfDistance kind) {
+    SparseGrid<TsdfVoxel> grid(GridConfig{0.5, 8});
+    IntegrationConfig config;
+    config.truncation_mm = 2.0;
+    config.distance = kind;
+    config.max_incidence_deg = 89.0;
+    integrate(grid, depth, kCamera, Pose::Identity(), config, TsdfPolicy{});
+    return grid;
+  };
+  const SparseGrid<TsdfVoxel> scaled = fuse(SdfDistance::incidence);
+  const SparseGrid<TsdfVoxel> banded = fuse(SdfDistance::incidence_projective_band);
+  double deepest_scaled = 0.0, deepest_banded = 0.0;
+  size_t both = 0, differ = 0;
+  for (size_t slot = 0; slot < scaled.num_blocks(); ++slot) {
+    const BlockIndex b = scaled.block_indices()[slot];
+    const TsdfVoxel* a = scaled.block(slot);
+    const TsdfVoxel* c = banded.find_block(b);
+    for (int z = 0; z < 8; ++z)
+      for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 8; ++x) {
+          const Eigen::Vector3f p = scaled.voxel_centre(b * 8 + VoxelIndex(x, y, z));
+          if (std::abs(p.x()) > 20.0f || std::abs(p.y()) > 16.0f) continue;
+          const size_t i = scaled.local_index(x, y, z);
+          const double d = euclidean(p);
+          if (a[i].weight > 0.0f) deepest_scaled = std::min(deepest_scaled, d);
+          if (c != nullptr && c[i].weight > 0.0f) {
+            deepest_banded = std::min(deepest_banded, d);
+            if (a[i].weight > 0.0f) ++both, differ += a[i].sdf != c[i].sdf;
+          }
+        }
+  }
+  EXPECT_LT(deepest_scaled, -1.8);
+  EXPECT_GT(deepest_banded, -1.45);
+  EXPECT_LT(deepest_banded, -1.1);
+  EXPECT_GT(both, 1000u);
+  EXPECT_EQ(differ, 0u);
 }
 
 }  // namespace

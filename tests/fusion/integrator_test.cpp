@@ -314,6 +314,30 @@ TEST(Integrator, TouchedBlocksEqualTraversalAndBruteForce) {
   check_touched_blocks(plane, camera, Pose::Identity(), 16.0, 8.0);
 }
 
+TEST(Integrator, ADepthBeyondTheGridsRangeIsAnErrorNotAWrappedBlock) {
+  // 1e9 mm at 1 mm voxels, 8-voxel blocks: 1.25e8 blocks, past the +-2^20 a block key holds. The
+  // keys would wrap to blocks near the origin; the search refuses the frame, naming the depth and
+  // depth_max_mm, and ignoring such depths (depth_max_mm) fuses the rest.
+  const Camera camera{100.0, 100.0, 15.5, 11.5, 32, 24, 1.0};
+  DepthImage depth(camera.height, camera.width, 500.0f);
+  depth(3, 4) = 1e9f;
+  SparseGrid<TsdfVoxel> grid(GridConfig{1.0, 8});
+  IntegrationConfig config;
+  config.truncation_mm = 3.0;
+  try {
+    integrate(grid, depth, camera, Pose::Identity(), config, TsdfPolicy{});
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("1e+09 mm"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("depth_max_mm"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(grid.num_blocks(), 0u);
+  config.depth_max_mm = 1e6;
+  const IntegrationStats stats = integrate(grid, depth, camera, Pose::Identity(), config, TsdfPolicy{});
+  EXPECT_EQ(stats.valid_pixels, static_cast<size_t>(camera.width * camera.height - 1));
+  for (const BlockIndex& b : grid.block_indices()) EXPECT_GE(b.z(), 61);  // 497 mm / 8 mm
+}
+
 TEST(Integrator, PsdfRunsInTheSameEngineAndMeshesWithAttributes) {
   AnalyticScene scene;
   scene.add_sphere({0, 0, 0}, 30.0);

@@ -10,12 +10,20 @@
 
 namespace binfuse::fusion {
 
-std::string to_string(SdfDistance d) { return d == SdfDistance::incidence ? "incidence" : "projective"; }
+std::string to_string(SdfDistance d) {
+  switch (d) {
+    case SdfDistance::incidence: return "incidence";
+    case SdfDistance::incidence_projective_band: return "incidence-projective-band";
+    case SdfDistance::projective: break;
+  }
+  return "projective";
+}
 
 SdfDistance sdf_distance_from_string(const std::string& name, const std::string& where) {
-  if (name == "projective") return SdfDistance::projective;
-  if (name == "incidence") return SdfDistance::incidence;
-  throw Error("unknown signed-distance kind '" + name + "'", where, "use projective (SPEC §6) or incidence");
+  for (const SdfDistance d : {SdfDistance::projective, SdfDistance::incidence, SdfDistance::incidence_projective_band})
+    if (name == to_string(d)) return d;
+  throw Error("unknown signed-distance kind '" + name + "'", where,
+              "use projective (SPEC §6), incidence or incidence-projective-band");
 }
 
 void validate_max_incidence(double max_incidence_deg) {

@@ -16,9 +16,13 @@ namespace binfuse::fusion {
 enum class SdfDistance {
   projective,  // F = Z(u) - z_v (SPEC §6, the paper's)
   incidence,   // F cos(theta), cos(theta) from the depth map's normals (this file)
+  // F cos(theta) stored, but the truncation band's far side tested on F itself: a view updates
+  // voxels at most t behind the surface along its ray, as with the projective distance, where
+  // the test on F cos(theta) lets it reach t / cos(theta) behind (issue 13's band test).
+  incidence_projective_band,
 };
 std::string to_string(SdfDistance);
-// "projective" or "incidence"; throws binfuse::Error naming `where` otherwise.
+// "projective", "incidence" or "incidence-projective-band"; throws binfuse::Error naming `where` otherwise.
 SdfDistance sdf_distance_from_string(const std::string& name, const std::string& where);
 
 // Per pixel cos(theta) = |n . r| of the depth map, n from the central differences of the

@@ -113,6 +113,10 @@ struct KeySink {
   RecentKeys recent;
   std::vector<uint64_t> keys;
   uint64_t last = ~uint64_t{0};
+  // End cells of the last segment whose cells are known from them alone (equal, or one axis
+  // apart): a next segment with the same end cells crosses the same cells.
+  Eigen::Vector3i last_a{0, 0, 0}, last_b{0, 0, 0};
+  bool has_last_ends = false;
   void push(const Eigen::Vector3i& cell) {
     const uint64_t key = pack_block_index(cell);
     if (key == last) return;
@@ -121,9 +125,15 @@ struct KeySink {
   }
 };
 
+// floor(x) for |x| < 2^31 (the callers keep points within the block coordinate limit): a
+// truncation and one compare, where std::floor on x86-64's baseline SSE2 is a longer sequence.
+inline int floor_int(double x) {
+  const int i = static_cast<int>(x);
+  return i - static_cast<int>(x < static_cast<double>(i));
+}
+
 inline Eigen::Vector3i floor_cell(const Eigen::Vector3d& p) {
-  return {static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y())),
-          static_cast<int>(std::floor(p.z()))};
+  return {floor_int(p.x()), floor_int(p.y()), floor_int(p.z())};
 }
 
 // The blocks crossed by segment a -> b (block units), the same cells in the same order as
@@ -134,8 +144,11 @@ inline Eigen::Vector3i floor_cell(const Eigen::Vector3d& p) {
 // segments, and crossings whose t rounds past the end point, take the traversal itself.
 void segment_cells(const Eigen::Vector3d& a, const Eigen::Vector3d& b, KeySink& sink) {
   const Eigen::Vector3i ca = floor_cell(a), cb = floor_cell(b);
+  if (sink.has_last_ends && ca == sink.last_a && cb == sink.last_b) return;
+  sink.has_last_ends = false;
   if (ca == cb) {
     sink.push(ca);
+    sink.last_a = ca, sink.last_b = cb, sink.has_last_ends = true;
     return;
   }
   std::array<double, 3> t{};
@@ -151,7 +164,8 @@ void segment_cells(const Eigen::Vector3d& a, const Eigen::Vector3d& b, KeySink& 
     }
     const double d = b[i] - a[i];
     // The same expressions as traverse_segment's first t_max.
-    const double ti = d > 0 ? (std::floor(a[i]) + 1.0 - a[i]) / d : (a[i] - std::floor(a[i])) / -d;
+    const double fa = ca[i];  // std::floor(a[i]), exactly
+    const double ti = d > 0 ? (fa + 1.0 - a[i]) / d : (a[i] - fa) / -d;
     if (!(d != 0 && ti <= 1.0)) {
       traverse_segment(a, b, sink.recent, sink.keys);
       sink.last = ~uint64_t{0};
@@ -174,6 +188,10 @@ void segment_cells(const Eigen::Vector3d& a, const Eigen::Vector3d& b, KeySink& 
     cell[i] = cb[i];
     sink.push(cell);
   }
+  // One face crossed: the cells are the two end cells, whatever the crossing's t, so a next
+  // segment with these end cells adds nothing. (Two or three faces: the middle cells depend on
+  // the order of the crossings.)
+  if (n == 1) sink.last_a = ca, sink.last_b = cb, sink.has_last_ends = true;
 }
 
 void sort_unique(std::vector<uint64_t>& keys) {
@@ -189,9 +207,13 @@ std::vector<uint64_t> touched_block_keys(const DepthImage& depth_mm, const Camer
   const double t = config.truncation_mm;
   const double z_max = std::min(config.depth_max_mm, 1e30);  // also rejects +infinity
   const double inv_block = 1.0 / block_size_mm;
+  // Block coordinates must stay within the grid's key range (block_index.h); a point past it
+  // would wrap to another block's key.
+  const auto limit = static_cast<double>(kBlockCoordinateLimit);
   struct Local {
     KeySink sink;
     size_t valid = 0;
+    double too_far_mm = 0.0;  // a depth whose band leaves the key range (0: none)
   };
   tbb::enumerable_thread_specific<Local> locals;
   const Eigen::Matrix3d R = T_world_camera.linear();
@@ -213,6 +235,10 @@ std::vector<uint64_t> touched_block_keys(const DepthImage& depth_mm, const Camer
         const double z_near = std::max(z - t, 1e-3);
         const Eigen::Vector3d a = (origin + z_near * ray) * inv_block;
         const Eigen::Vector3d b = (origin + (z + t) * ray) * inv_block;
+        if (!(std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()) < limit)) {
+          local.too_far_mm = z;
+          continue;
+        }
         segment_cells(a, b, local.sink);
       }
       // Keep thread-local lists compact on large images.
@@ -221,10 +247,19 @@ std::vector<uint64_t> touched_block_keys(const DepthImage& depth_mm, const Camer
   });
   std::vector<uint64_t> keys;
   valid_pixels = 0;
+  double too_far_mm = 0.0;
   for (Local& local : locals) {
     keys.insert(keys.end(), local.sink.keys.begin(), local.sink.keys.end());
     valid_pixels += local.valid;
+    too_far_mm = std::max(too_far_mm, local.too_far_mm);
   }
+  if (too_far_mm > 0.0)
+    throw Error(fmt::format("a depth of {:g} mm puts the truncation band beyond the grid's range of +-{} blocks of "
+                            "{:g} mm",
+                            too_far_mm, kBlockCoordinateLimit, block_size_mm),
+                "depth image / depth_max_mm",
+                "set depth_max_mm (--depth-max-mm) to the sensor's range so that far readings are ignored, or check "
+                "the depth scale");
   sort_unique(keys);
   return keys;
 }

@@ -24,6 +24,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -42,7 +43,8 @@ struct IntegrationConfig {
   double depth_min_mm = 0.0;   // depths outside [depth_min_mm, depth_max_mm] are ignored
   double depth_max_mm = std::numeric_limits<double>::infinity();
   // projective: F = Z(u) - z_v (SPEC §6, the paper's); incidence: F cos(theta) with the depth
-  // map's normals (incidence.h), an estimate of the Euclidean distance that views agree on.
+  // map's normals (incidence.h), an estimate of the Euclidean distance that views agree on;
+  // incidence_projective_band: F cos(theta), with voxels skipped where F itself is below -t.
   SdfDistance distance = SdfDistance::projective;
   double max_incidence_deg = 75.0;  // incidence: cos(theta) is clamped at cos of this
 
@@ -96,10 +98,11 @@ IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const Depth
   config.validate();
   validate_max_incidence(config.max_incidence_deg);
   detail::validate_frame(depth_mm, camera, T_world_camera);
-  const FloatImage cosine = config.distance == SdfDistance::incidence
+  const FloatImage cosine = config.distance != SdfDistance::projective
                                 ? incidence_cosine(depth_mm, camera, config.max_incidence_deg)
                                 : FloatImage();
   const float* scale = cosine.empty() ? nullptr : cosine.ptr<float>(0);
+  const bool band_on_projective = config.distance == SdfDistance::incidence_projective_band;
   IntegrationStats stats;
   const int bs = grid.block_size();
   const float vs = grid.voxel_size();
@@ -159,8 +162,9 @@ IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const Depth
         for (int y = 0; y < bs; ++y) {
           Eigen::Vector3f p = p0 + step_y * static_cast<float>(y) + step_z * static_cast<float>(z);
           for (int x = 0; x < bs; ++x, ++local, p += step_x) {
-            if (p.z() <= 0.0f) continue;
-            const float inv_z = 1.0f / p.z();
+            const float pz = p.z();
+            if (pz <= 0.0f) continue;
+            const float inv_z = 1.0f / pz;
             const float u = fx * p.x() * inv_z + cx;
             const float v = fy * p.y() * inv_z + cy;
             // Nearest pixel; the bounds test also rejects NaN.
@@ -172,8 +176,11 @@ IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const Depth
             const float zd = depth[static_cast<size_t>(vi) * depth_stride + static_cast<size_t>(ui)];
             if (!(zd > z_min && zd <= z_max)) continue;  // invalid (0, NaN) or out of range
             const size_t pixel = static_cast<size_t>(vi) * static_cast<size_t>(width) + static_cast<size_t>(ui);
-            float sdf = zd - p.z();
-            if (scale != nullptr) sdf *= scale[pixel];
+            float sdf = zd - pz;
+            if (scale != nullptr) {
+              if (band_on_projective && sdf < -t) continue;
+              sdf *= scale[pixel];
+            }
             if (sdf < -t) continue;
             if (sdf > t) sdf = t;
             if constexpr (kBatched) {

@@ -20,6 +20,8 @@
 
 namespace binfuse::fusion {
 
+inline constexpr int kMaxBlockSize = 32;  // GridConfig::block_size's upper limit
+
 struct GridConfig {
   double voxel_size_mm = 0.5;  // SPEC §6 default (the paper's 0.5 mm)
   int block_size = 8;          // voxels per block edge (8^3 = 512 voxels per block)
@@ -35,8 +37,9 @@ struct GridConfig {
     require(std::isfinite(voxel_size_mm) && voxel_size_mm > 0.0,
             "voxel size must be a positive number of millimetres, got " + std::to_string(voxel_size_mm),
             "voxel_size_mm", "use for example 0.5 for bins, 10 for rooms");
-    require(block_size >= 2 && block_size <= 32,
-            "block size must be between 2 and 32 voxels, got " + std::to_string(block_size),
+    require(block_size >= 2 && block_size <= kMaxBlockSize,
+            "block size must be between 2 and " + std::to_string(kMaxBlockSize) + " voxels, got " +
+                std::to_string(block_size),
             "block_size", "the default 8 suits most scenes");
     require(std::isfinite(max_memory_mb) && max_memory_mb >= 0.0,
             "the memory budget must be a number of MB >= 0 (0 = none)", "max_memory_mb",
