@@ -145,6 +145,67 @@ TEST(Integrator, HandComputedVoxelValues) {
   }
 }
 
+TEST(Integrator, EveryVoxelHoldsTheProjectiveDistanceOfItsCentre) {
+  // One view of the demo bin from an oblique pose; every voxel of every allocated block against
+  // its own projection computed here in double: nearest pixel, F = Z(u) - z_v, skipped below -t,
+  // clamped at t. Block sizes 8 and 4 take the four-voxel projection path, 5 and 6 the scalar
+  // one. Voxels whose projection lies within 1e-3 px of a pixel edge or whose F lies within
+  // 1e-3 mm of -t may round either way and are not counted.
+  const AnalyticScene scene = AnalyticScene::demo_bin();
+  const Pose pose = dome_poses(3, {0, 0, 0}, 450.0, 40.0)[1];
+  const Camera camera{200.0, 200.0, 79.5, 59.5, 160, 120, 1.0};
+  const DepthImage depth = scene.render_depth(camera, pose, {0.3, 11});
+  const double t = 4.0;
+  const Eigen::Isometry3d T_cw = pose.inverse();
+  for (const int bs : {8, 4, 5, 6}) {
+    SCOPED_TRACE(testing::Message() << "block size " << bs);
+    SparseGrid<TsdfVoxel> grid(GridConfig{1.5, bs});
+    IntegrationConfig config;
+    config.truncation_mm = t;
+    integrate(grid, depth, camera, pose, config, TsdfPolicy{});
+    size_t checked = 0, updated = 0, wrong = 0;
+    double worst = 0.0;
+    for (size_t slot = 0; slot < grid.num_blocks(); ++slot) {
+      const TsdfVoxel* block = grid.block(slot);
+      const BlockIndex b = grid.block_indices()[slot];
+      for (int z = 0; z < bs; ++z)
+        for (int y = 0; y < bs; ++y)
+          for (int x = 0; x < bs; ++x) {
+            const TsdfVoxel& vox = block[grid.local_index(x, y, z)];
+            const Eigen::Vector3d p = T_cw * grid.voxel_centre(b * bs + VoxelIndex(x, y, z)).cast<double>();
+            bool expect = false;
+            double f = 0.0;
+            bool ambiguous = false;
+            if (p.z() > 0.0) {
+              const double u = camera.fx * p.x() / p.z() + camera.cx, v = camera.fy * p.y() / p.z() + camera.cy;
+              const double du = u + 0.5 - std::floor(u + 0.5), dv = v + 0.5 - std::floor(v + 0.5);
+              ambiguous = std::min({du, 1.0 - du, dv, 1.0 - dv}) < 1e-3;
+              if (u >= -0.5 && v >= -0.5 && u < camera.width - 0.5 && v < camera.height - 0.5) {
+                const double zd = depth(static_cast<int>(v + 0.5), static_cast<int>(u + 0.5));
+                if (zd > 0.0) {
+                  f = zd - p.z();
+                  ambiguous = ambiguous || std::abs(f + t) < 1e-3;
+                  expect = f >= -t;
+                }
+              }
+            }
+            if (ambiguous) continue;
+            ++checked;
+            updated += expect;
+            if ((vox.weight == 1.0f) != expect) {
+              ++wrong;
+            } else if (expect) {
+              worst = std::max(worst, std::abs(vox.sdf - std::min(f, t)));
+            }
+          }
+    }
+    EXPECT_GT(updated, 5000u);
+    EXPECT_GT(checked, updated);
+    EXPECT_EQ(wrong, 0u);
+    EXPECT_LT(worst, 1e-3);
+  }
+}
+
 TEST(Integrator, IdenticalForOneAndTwoThreads) {
   const AnalyticScene scene = AnalyticScene::demo_bin();
   const auto poses = dome_poses(6, {0, 0, 0}, 450.0);

@@ -24,10 +24,13 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "binfuse/core/camera.h"
 #include "binfuse/core/error.h"
@@ -130,6 +133,11 @@ IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const Depth
   const auto z_max = static_cast<float>(std::min(config.depth_max_mm, 1e30));
   const float* depth = depth_mm.ptr<float>(0);
   const size_t depth_stride = depth_mm.step1();
+#if defined(__SSE2__)
+  const __m128 fx4 = _mm_set1_ps(fx), fy4 = _mm_set1_ps(fy), cx4 = _mm_set1_ps(cx), cy4 = _mm_set1_ps(cy);
+  const __m128 low4 = _mm_set1_ps(-0.5f);
+  const __m128 u_end4 = _mm_set1_ps(static_cast<float>(width) - 0.5f), v_end4 = _mm_set1_ps(static_cast<float>(height) - 0.5f);
+#endif
 
   // A policy with update_batch (PSDF) gets each block's voxel updates as one list: the projection
   // loop only collects (voxel, F, pixel), and the policy runs its arithmetic over the list in a
@@ -157,10 +165,59 @@ IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const Depth
       const BlockIndex b = grid.block_indices()[slots[i]];
       const Eigen::Vector3f origin = grid.voxel_centre(b * bs);
       const Eigen::Vector3f p0 = T_cw * origin;
+      // The voxel `local` at camera depth pz that projects to (u, v), inside the image.
+      auto visit = [&](size_t local, float pz, float u, float v) {
+        const auto ui = static_cast<int>(u + 0.5f);
+        const auto vi = static_cast<int>(v + 0.5f);
+        const float zd = depth[static_cast<size_t>(vi) * depth_stride + static_cast<size_t>(ui)];
+        if (!(zd > z_min && zd <= z_max)) return;  // invalid (0, NaN) or out of range
+        const size_t pixel = static_cast<size_t>(vi) * static_cast<size_t>(width) + static_cast<size_t>(ui);
+        float sdf = zd - pz;
+        if (scale != nullptr) {
+          if (band_on_projective && sdf < -t) return;
+          sdf *= scale[pixel];
+        }
+        if (sdf < -t) return;
+        if (sdf > t) sdf = t;
+        if constexpr (kBatched) {
+          batch.local[queued] = static_cast<uint32_t>(local);
+          batch.pixel[queued] = static_cast<uint32_t>(pixel);
+          batch.sdf[queued] = sdf;
+          ++queued;
+        } else {
+          policy.update(voxels[local], sdf, pixel);
+        }
+        ++count;
+      };
       size_t local = 0;
       for (int z = 0; z < bs; ++z) {
         for (int y = 0; y < bs; ++y) {
           Eigen::Vector3f p = p0 + step_y * static_cast<float>(y) + step_z * static_cast<float>(z);
+#if defined(__SSE2__)
+          if (bs % 4 == 0) {
+            // Four voxels at a time: the same points (the running sum p += step_x) and the same
+            // float operations as the scalar loop below, one division for four projections.
+            for (int x0 = 0; x0 < bs; x0 += 4, local += 4) {
+              alignas(16) float px[4], py[4], pz[4], pu[4], pv[4];
+              for (size_t k = 0; k < 4; ++k, p += step_x) px[k] = p.x(), py[k] = p.y(), pz[k] = p.z();
+              const __m128 z4 = _mm_load_ps(pz);
+              const __m128 inv_z = _mm_div_ps(_mm_set1_ps(1.0f), z4);
+              const __m128 u = _mm_add_ps(_mm_mul_ps(_mm_mul_ps(fx4, _mm_load_ps(px)), inv_z), cx4);
+              const __m128 v = _mm_add_ps(_mm_mul_ps(_mm_mul_ps(fy4, _mm_load_ps(py)), inv_z), cy4);
+              // In front of the camera and on the image (false for NaN, as below).
+              const __m128 inside = _mm_and_ps(
+                  _mm_and_ps(_mm_cmpgt_ps(z4, _mm_setzero_ps()), _mm_and_ps(_mm_cmpge_ps(u, low4), _mm_cmpge_ps(v, low4))),
+                  _mm_and_ps(_mm_cmplt_ps(u, u_end4), _mm_cmplt_ps(v, v_end4)));
+              const int mask = _mm_movemask_ps(inside);
+              if (mask == 0) continue;
+              _mm_store_ps(pu, u);
+              _mm_store_ps(pv, v);
+              for (size_t k = 0; k < 4; ++k)
+                if ((mask >> k) & 1) visit(local + k, pz[k], pu[k], pv[k]);
+            }
+            continue;
+          }
+#endif
           for (int x = 0; x < bs; ++x, ++local, p += step_x) {
             const float pz = p.z();
             if (pz <= 0.0f) continue;
@@ -171,27 +228,7 @@ IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const Depth
             if (!(u >= -0.5f && v >= -0.5f && u < static_cast<float>(width) - 0.5f &&
                   v < static_cast<float>(height) - 0.5f))
               continue;
-            const auto ui = static_cast<int>(u + 0.5f);
-            const auto vi = static_cast<int>(v + 0.5f);
-            const float zd = depth[static_cast<size_t>(vi) * depth_stride + static_cast<size_t>(ui)];
-            if (!(zd > z_min && zd <= z_max)) continue;  // invalid (0, NaN) or out of range
-            const size_t pixel = static_cast<size_t>(vi) * static_cast<size_t>(width) + static_cast<size_t>(ui);
-            float sdf = zd - pz;
-            if (scale != nullptr) {
-              if (band_on_projective && sdf < -t) continue;
-              sdf *= scale[pixel];
-            }
-            if (sdf < -t) continue;
-            if (sdf > t) sdf = t;
-            if constexpr (kBatched) {
-              batch.local[queued] = static_cast<uint32_t>(local);
-              batch.pixel[queued] = static_cast<uint32_t>(pixel);
-              batch.sdf[queued] = sdf;
-              ++queued;
-            } else {
-              policy.update(voxels[local], sdf, pixel);
-            }
-            ++count;
+            visit(local, pz, u, v);
           }
         }
       }
