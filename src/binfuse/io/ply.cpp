@@ -446,6 +446,28 @@ void write_ply_data(const fs::path& path, const std::vector<Eigen::Vector3f>& ve
   std::vector<const std::vector<float>*> columns;
   for (const auto& [name, values] : attributes) columns.push_back(&values);
   const size_t per_vertex = 3 + (with_normals ? 3 : 0) + columns.size();
+  if (options.binary && colours == nullptr && std::endian::native == std::endian::little) {
+    // Little-endian binary without colours: the rows straight into their place in the buffer.
+    const size_t header = out.size();
+    const size_t vertex_bytes = vertices.size() * per_vertex * 4;
+    out.resize(header + vertex_bytes + (triangles ? triangles->size() * 13 : 0));
+    char* at = out.data() + header;
+    for (size_t v = 0; v < vertices.size(); ++v) {
+      std::memcpy(at, vertices[v].data(), 12), at += 12;
+      if (with_normals) std::memcpy(at, normals[v].data(), 12), at += 12;
+      for (const auto* column : columns) std::memcpy(at, &(*column)[v], 4), at += 4;
+    }
+    if (triangles)
+      for (const Triangle& t : *triangles) {
+        *at++ = static_cast<char>(3);
+        for (uint32_t index : t) {
+          const auto i = static_cast<int32_t>(index);
+          std::memcpy(at, &i, 4), at += 4;
+        }
+      }
+    write_bytes_atomically(path, out);
+    return;
+  }
   out.reserve(out.size() + vertices.size() * per_vertex * (options.binary ? 4 : 12) +
               (triangles ? triangles->size() * (options.binary ? 13 : 24) : 0));
   for (size_t v = 0; v < vertices.size(); ++v) {
