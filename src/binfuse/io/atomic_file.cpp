@@ -164,16 +164,16 @@ void check_output_file(const std::filesystem::path& target, const std::string& f
   require(p.problem.empty(), p.problem, where, p.fix);
 }
 
+void write_bytes_atomically(const std::filesystem::path& target, const char* data, size_t size) {
+  write_file_atomically(target, [&](const std::filesystem::path& tmp) { write_all(tmp, data, size); });
+}
+
 void write_bytes_atomically(const std::filesystem::path& target, const std::string& bytes) {
-  write_file_atomically(target, [&](const std::filesystem::path& tmp) {
-    write_all(tmp, bytes.data(), bytes.size());
-  });
+  write_bytes_atomically(target, bytes.data(), bytes.size());
 }
 
 void write_bytes_atomically(const std::filesystem::path& target, const std::vector<uint8_t>& bytes) {
-  write_file_atomically(target, [&](const std::filesystem::path& tmp) {
-    write_all(tmp, reinterpret_cast<const char*>(bytes.data()), bytes.size());
-  });
+  write_bytes_atomically(target, reinterpret_cast<const char*>(bytes.data()), bytes.size());
 }
 
 std::string read_file_bytes(const std::filesystem::path& path, const std::string& what) {

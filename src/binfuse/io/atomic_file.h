@@ -52,6 +52,7 @@ Error error_from_filesystem_error(const std::filesystem::filesystem_error& e);
 long dead_writer_pid(const std::string& name, const std::string& prefix);
 
 // Writes bytes to target atomically (via write_file_atomically); Error naming the file on failure.
+void write_bytes_atomically(const std::filesystem::path& target, const char* data, size_t size);
 void write_bytes_atomically(const std::filesystem::path& target, const std::string& bytes);
 void write_bytes_atomically(const std::filesystem::path& target, const std::vector<uint8_t>& bytes);
 

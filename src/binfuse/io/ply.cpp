@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <sstream>
 
@@ -447,11 +448,11 @@ void write_ply_data(const fs::path& path, const std::vector<Eigen::Vector3f>& ve
   for (const auto& [name, values] : attributes) columns.push_back(&values);
   const size_t per_vertex = 3 + (with_normals ? 3 : 0) + columns.size();
   if (options.binary && colours == nullptr && std::endian::native == std::endian::little) {
-    // Little-endian binary without colours: the rows straight into their place in the buffer.
-    const size_t header = out.size();
-    const size_t vertex_bytes = vertices.size() * per_vertex * 4;
-    out.resize(header + vertex_bytes + (triangles ? triangles->size() * 13 : 0));
-    char* at = out.data() + header;
+    // Little-endian binary without colours: the rows straight into their place in a buffer that
+    // is not zeroed first.
+    const size_t size = out.size() + vertices.size() * per_vertex * 4 + (triangles ? triangles->size() * 13 : 0);
+    const std::unique_ptr<char[]> buffer(new char[size]);
+    char* at = std::copy(out.begin(), out.end(), buffer.get());
     for (size_t v = 0; v < vertices.size(); ++v) {
       std::memcpy(at, vertices[v].data(), 12), at += 12;
       if (with_normals) std::memcpy(at, normals[v].data(), 12), at += 12;
@@ -465,7 +466,7 @@ void write_ply_data(const fs::path& path, const std::vector<Eigen::Vector3f>& ve
           std::memcpy(at, &i, 4), at += 4;
         }
       }
-    write_bytes_atomically(path, out);
+    write_bytes_atomically(path, buffer.get(), size);
     return;
   }
   out.reserve(out.size() + vertices.size() * per_vertex * (options.binary ? 4 : 12) +
