@@ -26,6 +26,25 @@ DepthImage tilted_plane(double z0, double alpha) {
   return d;
 }
 
+// The 50-degree plane at 400 mm, its exact Euclidean signed distance, and one view of it fused
+// with t = 2 mm and the given distance (0.5 mm voxels, incidence clamp at 89 degrees).
+const double kAlpha = 50.0 * std::numbers::pi / 180.0;
+
+double plane_distance(const Eigen::Vector3f& p) {
+  const Eigen::Vector3d n = Eigen::Vector3d(-std::tan(kAlpha), 0.0, 1.0).normalized();
+  return n.dot(Eigen::Vector3d(0, 0, 400.0) - p.cast<double>());
+}
+
+SparseGrid<TsdfVoxel> fuse_plane(SdfDistance kind) {
+  SparseGrid<TsdfVoxel> grid(GridConfig{0.5, 8});
+  IntegrationConfig config;
+  config.truncation_mm = 2.0;
+  config.distance = kind;
+  config.max_incidence_deg = 89.0;
+  integrate(grid, tilted_plane(400.0, kAlpha), kCamera, Pose::Identity(), config, TsdfPolicy{});
+  return grid;
+}
+
 TEST(Incidence, CosineOfATiltedPlaneIsTheAngleBetweenRayAndNormal) {
   const double alpha = 50.0 * std::numbers::pi / 180.0;
   const FloatImage c = incidence_cosine(tilted_plane(400.0, alpha), kCamera, 89.0);
@@ -55,17 +74,8 @@ TEST(Incidence, ScaledDistanceIsEuclideanWhereTheProjectiveOneIsLonger) {
   // One view of a plane tilted by 50 degrees: the TSDF of every updated voxel against the exact
   // Euclidean signed distance to the plane. The projective F is d / cos(theta) (up to 1.56x here),
   // the incidence-scaled F is d.
-  const double alpha = 50.0 * std::numbers::pi / 180.0;
-  const DepthImage depth = tilted_plane(400.0, alpha);
-  const Eigen::Vector3d n = Eigen::Vector3d(-std::tan(alpha), 0.0, 1.0).normalized();
-  auto euclidean = [&](const Eigen::Vector3f& p) { return n.dot(Eigen::Vector3d(0, 0, 400.0) - p.cast<double>()); };
   for (const SdfDistance kind : {SdfDistance::projective, SdfDistance::incidence}) {
-    SparseGrid<TsdfVoxel> grid(GridConfig{0.5, 8});
-    IntegrationConfig config;
-    config.truncation_mm = 2.0;
-    config.distance = kind;
-    config.max_incidence_deg = 89.0;
-    integrate(grid, depth, kCamera, Pose::Identity(), config, TsdfPolicy{});
+    const SparseGrid<TsdfVoxel> grid = fuse_plane(kind);
     double worst = 0.0, worst_ratio = 0.0;
     size_t checked = 0;
     for (size_t slot = 0; slot < grid.num_blocks(); ++slot) {
@@ -76,7 +86,7 @@ TEST(Incidence, ScaledDistanceIsEuclideanWhereTheProjectiveOneIsLonger) {
           for (int x = 0; x < 8; ++x) {
             const TsdfVoxel& vox = block[grid.local_index(x, y, z)];
             const Eigen::Vector3f c = grid.voxel_centre(b * 8 + VoxelIndex(x, y, z));
-            const double d = euclidean(c);
+            const double d = plane_distance(c);
             // Voxels well inside the band, away from the image border.
             if (vox.weight == 0.0f || std::abs(d) > 0.8 || std::abs(d) < 0.2 || std::abs(c.x()) > 20.0f ||
                 std::abs(c.y()) > 16.0f)
@@ -100,21 +110,8 @@ TEST(Incidence, TheBandOnTheProjectiveDistanceStopsAtTBehindTheSurfaceAlongTheRa
   // to t behind the plane (Euclidean), i.e. t / cos(theta) = 3.1 mm along the ray; tested on F it
   // stops at t along the ray, t cos(theta) = 1.29 mm (1.20-1.36 over the rays checked) behind the
   // plane. Where both update a voxel they store the same scaled F.
-  const double alpha = 50.0 * std::numbers::pi / 180.0;
-  const DepthImage depth = tilted_plane(400.0, alpha);
-  const Eigen::Vector3d n = Eigen::Vector3d(-std::tan(alpha), 0.0, 1.0).normalized();
-  auto euclidean = [&](const Eigen::Vector3f& p) { return n.dot(Eigen::Vector3d(0, 0, 400.0) - p.cast<double>()); };
-  auto fuse = [&](SdfDistance kind) {
-    SparseGrid<TsdfVoxel> grid(GridConfig{0.5, 8});
-    IntegrationConfig config;
-    config.truncation_mm = 2.0;
-    config.distance = kind;
-    config.max_incidence_deg = 89.0;
-    integrate(grid, depth, kCamera, Pose::Identity(), config, TsdfPolicy{});
-    return grid;
-  };
-  const SparseGrid<TsdfVoxel> scaled = fuse(SdfDistance::incidence);
-  const SparseGrid<TsdfVoxel> banded = fuse(SdfDistance::incidence_projective_band);
+  const SparseGrid<TsdfVoxel> scaled = fuse_plane(SdfDistance::incidence);
+  const SparseGrid<TsdfVoxel> banded = fuse_plane(SdfDistance::incidence_projective_band);
   double deepest_scaled = 0.0, deepest_banded = 0.0;
   size_t both = 0, differ = 0;
   for (size_t slot = 0; slot < scaled.num_blocks(); ++slot) {
@@ -127,7 +124,7 @@ TEST(Incidence, TheBandOnTheProjectiveDistanceStopsAtTBehindTheSurfaceAlongTheRa
           const Eigen::Vector3f p = scaled.voxel_centre(b * 8 + VoxelIndex(x, y, z));
           if (std::abs(p.x()) > 20.0f || std::abs(p.y()) > 16.0f) continue;
           const size_t i = scaled.local_index(x, y, z);
-          const double d = euclidean(p);
+          const double d = plane_distance(p);
           if (a[i].weight > 0.0f) deepest_scaled = std::min(deepest_scaled, d);
           if (c != nullptr && c[i].weight > 0.0f) {
             deepest_banded = std::min(deepest_banded, d);
