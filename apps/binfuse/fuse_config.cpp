@@ -116,7 +116,7 @@ void add_fuse_flags(CLI::App& sub, FuseConfig& c) {
          "incidence-projective-band (F cos(theta), voxels skipped where F < -t)")
       ->default_str("projective");
   sub.add_option("--max-incidence-deg", c.integration.max_incidence_deg,
-                 "incidence: cos(theta) is clamped at cos of this angle")
+                 "incidence distances: cos(theta) is clamped at cos of this angle")
       ->capture_default_str();
   sub.add_option("--max-weight", c.tsdf.max_weight, "TSDF weight cap (0 = none)")->capture_default_str();
   sub.add_option("--weight-threshold", c.tsdf.weight_threshold, "W_thr of tsdf-wthr: min observations")->capture_default_str();

@@ -203,6 +203,39 @@ TEST(Integrator, EveryVoxelHoldsTheProjectiveDistanceOfItsCentre) {
     EXPECT_GT(checked, updated);
     EXPECT_EQ(wrong, 0u);
     EXPECT_LT(worst, 1e-3);
+    // And bit for bit what the scalar float expressions give (the four-voxel path claims the same
+    // operations in the same order): every voxel, no tolerance, none left out.
+    const Eigen::Isometry3f T = pose.inverse().cast<float>();
+    const float vs = grid.voxel_size();
+    const Eigen::Vector3f sx = T.linear().col(0) * vs, sy = T.linear().col(1) * vs, sz = T.linear().col(2) * vs;
+    const auto fx = static_cast<float>(camera.fx), fy = static_cast<float>(camera.fy);
+    const auto cx = static_cast<float>(camera.cx), cy = static_cast<float>(camera.cy);
+    size_t mismatched = 0;
+    for (size_t slot = 0; slot < grid.num_blocks(); ++slot) {
+      const TsdfVoxel* block = grid.block(slot);
+      const BlockIndex b = grid.block_indices()[slot];
+      const Eigen::Vector3f p0 = T * grid.voxel_centre(b * bs);
+      size_t local = 0;
+      for (int z = 0; z < bs; ++z)
+        for (int y = 0; y < bs; ++y) {
+          Eigen::Vector3f p = p0 + sy * static_cast<float>(y) + sz * static_cast<float>(z);
+          for (int x = 0; x < bs; ++x, ++local, p += sx) {
+            TsdfVoxel expect;
+            if (p.z() > 0.0f) {
+              const float inv = 1.0f / p.z();
+              const float u = fx * p.x() * inv + cx, v = fy * p.y() * inv + cy;
+              if (u >= -0.5f && v >= -0.5f && u < static_cast<float>(camera.width) - 0.5f &&
+                  v < static_cast<float>(camera.height) - 0.5f) {
+                const float zd = depth(static_cast<int>(v + 0.5f), static_cast<int>(u + 0.5f));
+                const float f = zd - p.z();
+                if (zd > 0.0f && f >= -static_cast<float>(t)) TsdfPolicy{}.update(expect, std::min(f, static_cast<float>(t)), 0);
+              }
+            }
+            mismatched += block[local].weight != expect.weight || block[local].sdf != expect.sdf;
+          }
+        }
+    }
+    EXPECT_EQ(mismatched, 0u);
   }
 }
 
@@ -376,9 +409,9 @@ TEST(Integrator, TouchedBlocksEqualTraversalAndBruteForce) {
 }
 
 TEST(Integrator, ADepthBeyondTheGridsRangeIsAnErrorNotAWrappedBlock) {
-  // 1e9 mm at 1 mm voxels, 8-voxel blocks: 1.25e8 blocks, past the +-2^20 a block key holds. The
-  // keys would wrap to blocks near the origin; the search refuses the frame, naming the depth and
-  // depth_max_mm, and ignoring such depths (depth_max_mm) fuses the rest.
+  // 1e9 mm at 1 mm voxels, 8-voxel blocks: 1.25e8 blocks, past the +-2^20 a block key holds
+  // (8.4e6 mm here). The keys would wrap to unrelated blocks; the search refuses the frame, naming
+  // the depth and depth_max_mm, and ignoring such depths (depth_max_mm) fuses the rest.
   const Camera camera{100.0, 100.0, 15.5, 11.5, 32, 24, 1.0};
   DepthImage depth(camera.height, camera.width, 500.0f);
   depth(3, 4) = 1e9f;
@@ -393,6 +426,15 @@ TEST(Integrator, ADepthBeyondTheGridsRangeIsAnErrorNotAWrappedBlock) {
     EXPECT_NE(std::string(e.what()).find("depth_max_mm"), std::string::npos) << e.what();
   }
   EXPECT_EQ(grid.num_blocks(), 0u);
+  // At the edge: the central pixel's far end (z + t) / 8 mm just inside and just outside the range.
+  const double edge_mm = static_cast<double>(kBlockCoordinateLimit) * 8.0;
+  DepthImage edge(camera.height, camera.width, 0.0f);
+  SparseGrid<TsdfVoxel> far_grid(GridConfig{1.0, 8});
+  edge(12, 16) = static_cast<float>(edge_mm - 3.0 - 64.0);
+  EXPECT_NO_THROW(integrate(far_grid, edge, camera, Pose::Identity(), config, TsdfPolicy{}));
+  EXPECT_GT(far_grid.num_blocks(), 0u);
+  edge(12, 16) = static_cast<float>(edge_mm - 3.0 + 64.0);
+  EXPECT_THROW(integrate(far_grid, edge, camera, Pose::Identity(), config, TsdfPolicy{}), Error);
   config.depth_max_mm = 1e6;
   const IntegrationStats stats = integrate(grid, depth, camera, Pose::Identity(), config, TsdfPolicy{});
   EXPECT_EQ(stats.valid_pixels, static_cast<size_t>(camera.width * camera.height - 1));

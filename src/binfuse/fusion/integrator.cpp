@@ -136,7 +136,7 @@ inline Eigen::Vector3i floor_cell(const Eigen::Vector3d& p) {
   return {floor_int(p.x()), floor_int(p.y()), floor_int(p.z())};
 }
 
-// The blocks crossed by segment a -> b (block units), the same cells in the same order as
+// The blocks crossed by segment a -> b (block units), the same set of cells as
 // traverse_segment. Most segments of a frame are shorter than a block: their end cells are equal
 // (one block) or differ by at most one in each axis, and then the crossed cells are the start
 // cell followed by one step per differing axis, in the order of the crossing parameters t that
@@ -235,7 +235,7 @@ std::vector<uint64_t> touched_block_keys(const DepthImage& depth_mm, const Camer
         const double z_near = std::max(z - t, 1e-3);
         const Eigen::Vector3d a = (origin + z_near * ray) * inv_block;
         const Eigen::Vector3d b = (origin + (z + t) * ray) * inv_block;
-        if (!(std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()) < limit)) {
+        if (!((a.array().abs() < limit).all() && (b.array().abs() < limit).all())) {
           local.too_far_mm = z;
           continue;
         }

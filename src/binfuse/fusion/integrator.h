@@ -49,7 +49,7 @@ struct IntegrationConfig {
   // map's normals (incidence.h), an estimate of the Euclidean distance that views agree on;
   // incidence_projective_band: F cos(theta), with voxels skipped where F itself is below -t.
   SdfDistance distance = SdfDistance::projective;
-  double max_incidence_deg = 75.0;  // incidence: cos(theta) is clamped at cos of this
+  double max_incidence_deg = 75.0;  // incidence distances: cos(theta) is clamped at cos of this
 
   void validate() const;
 };

@@ -95,7 +95,7 @@ VolumeHeader decode_volume(const std::string& bytes, const std::string& where, s
   h.voxel_size_mm = r.get<double>("voxel size");
   h.truncation_mm = r.get<double>("truncation");
   h.num_blocks = r.get<uint64_t>("block count");
-  require(h.block_size >= 2 && h.block_size <= 32 && h.voxel_bytes > 0 && h.voxel_bytes <= 256 &&
+  require(h.block_size >= 2 && h.block_size <= kMaxBlockSize && h.voxel_bytes > 0 && h.voxel_bytes <= 256 &&
               std::isfinite(h.voxel_size_mm) && h.voxel_size_mm > 0.0 && std::isfinite(h.truncation_mm),
           "the volume header holds impossible values", where, "the file is damaged; fuse the views again");
   const size_t block_bytes = static_cast<size_t>(h.block_size) * static_cast<size_t>(h.block_size) *

@@ -188,8 +188,11 @@ void write_plots(const std::filesystem::path& out, const nlohmann::json& converg
 std::string sdf_distance_words(const nlohmann::json& settings) {
   const nlohmann::json& fusion = settings.value("fusion", nlohmann::json::object());
   const std::string name = fusion.value("sdf_distance", std::string("projective"));
-  return name == "incidence" ? "incidence-scaled (F cos(theta), max " + at(fusion, {"max_incidence_deg"}).dump() + " deg)"
-                             : name;
+  const std::string clamp = "max " + at(fusion, {"max_incidence_deg"}).dump() + " deg";
+  if (name == "incidence") return "incidence-scaled (F cos(theta), " + clamp + ")";
+  if (name == "incidence-projective-band")
+    return "incidence-scaled with the band on the projective distance (F cos(theta), " + clamp + "; voxels skipped where F < -t)";
+  return name;
 }
 
 // The link from results.md in `out` to the nearest evaluation.md in it or a folder above it
