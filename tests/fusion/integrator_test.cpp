@@ -165,14 +165,9 @@ TEST(Integrator, EveryVoxelHoldsTheProjectiveDistanceOfItsCentre) {
     integrate(grid, depth, camera, pose, config, TsdfPolicy{});
     size_t checked = 0, updated = 0, wrong = 0;
     double worst = 0.0;
-    for (size_t slot = 0; slot < grid.num_blocks(); ++slot) {
-      const TsdfVoxel* block = grid.block(slot);
-      const BlockIndex b = grid.block_indices()[slot];
-      for (int z = 0; z < bs; ++z)
-        for (int y = 0; y < bs; ++y)
-          for (int x = 0; x < bs; ++x) {
-            const TsdfVoxel& vox = block[grid.local_index(x, y, z)];
-            const Eigen::Vector3d p = T_cw * grid.voxel_centre(b * bs + VoxelIndex(x, y, z)).cast<double>();
+    for_each_voxel(grid, [](const TsdfVoxel&) { return true; },
+                   [&](uint32_t, uint32_t, const Eigen::Vector3f& centre, const TsdfVoxel& vox) {
+            const Eigen::Vector3d p = T_cw * centre.cast<double>();
             bool expect = false;
             double f = 0.0;
             bool ambiguous = false;
@@ -189,7 +184,7 @@ TEST(Integrator, EveryVoxelHoldsTheProjectiveDistanceOfItsCentre) {
                 }
               }
             }
-            if (ambiguous) continue;
+            if (ambiguous) return;
             ++checked;
             updated += expect;
             if ((vox.weight == 1.0f) != expect) {
@@ -197,8 +192,7 @@ TEST(Integrator, EveryVoxelHoldsTheProjectiveDistanceOfItsCentre) {
             } else if (expect) {
               worst = std::max(worst, std::abs(vox.sdf - std::min(f, t)));
             }
-          }
-    }
+          });
     EXPECT_GT(updated, 5000u);
     EXPECT_GT(checked, updated);
     EXPECT_EQ(wrong, 0u);
