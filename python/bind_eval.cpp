@@ -160,7 +160,7 @@ void bind_eval(py::module_& m) {
               py::gil_scoped_release nogil;
               cloud.validate("points");
               out.loaded.vertices = cloud.points;
-              out.loaded.ppf = pose::train_ppf_model(cloud, c, "points");
+              out.loaded.ppf = pose::train_ppf_model(cloud, c, "points", "PpfModel");
             }
             return out;
           },
@@ -176,7 +176,7 @@ void bind_eval(py::module_& m) {
             {
               py::gil_scoped_release nogil;
               out.loaded.vertices = mesh.mesh->vertices;
-              out.loaded.ppf = pose::train_ppf_model(*mesh.mesh, c, "mesh");
+              out.loaded.ppf = pose::train_ppf_model(*mesh.mesh, c, "mesh", "PpfModel");
             }
             return out;
           },
@@ -191,7 +191,7 @@ void bind_eval(py::module_& m) {
             PyPpfModel out;
             {
               py::gil_scoped_release nogil;
-              out.loaded = eval::load_model(path, scale_to_mm, c, cache.value_or(fs::path()));
+              out.loaded = eval::load_model(path, scale_to_mm, c, cache.value_or(fs::path()), "PpfModel");
             }
             return out;
           },

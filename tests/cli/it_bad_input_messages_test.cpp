@@ -242,10 +242,25 @@ TEST_F(CliMessages, DetectionTrainingAndBenchmarkMessagesNameTheFlag) {
       expect_the_error_without_fields(run_binfuse(detect_nothing + flags), error, ppf_fields, "missing inputs" + flags);
   // A --sampling-ratio inside the range the message names but finer than the ICP's default (0.01)
   // takes the ICP's along; it was refused as PPF config.model.icp_sampling_ratio, which no flag sets.
-  const auto fine = run_binfuse(detect + path("cloud.ply") + " --sampling-ratio 0.005");
+  // A needle (100 x 2 x 2 mm) has few samples at 0.005 (tau_d = 0.5 mm): it trains.
+  write_text(dir_ / "needle.ply",
+             "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+             "element face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n100 0 0\n0 2 0\n0 0 2\n"
+             "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  const std::string detect_needle = "detect --model " + path("needle.ply") + " --out " + path("d.json") + " --scene ";
+  const auto fine = run_binfuse(detect_needle + path("cloud.ply") + " --sampling-ratio 0.005");
   EXPECT_EQ(fine.output.find("icp_sampling_ratio"), std::string::npos) << fine.output;
   EXPECT_EQ(fine.status, 0) << fine.output;
   fs::remove(path("d.json"));
+  // The compact part at 0.005 has ~30 000 samples, whose pair table (~15 GB) was built until the
+  // process was killed for memory: refused before, naming the flag and a ratio that fits.
+  const auto dense = run_binfuse(detect + path("cloud.ply") + " --sampling-ratio 0.005");
+  EXPECT_EQ(dense.status, 2) << dense.output;
+  EXPECT_NE(dense.output.find("--sampling-ratio: the model "), std::string::npos) << dense.output;
+  EXPECT_NE(dense.output.find("above the limit of 4096 MB"), std::string::npos) << dense.output;
+  EXPECT_NE(dense.output.find("use a sampling ratio of at least 0.0"), std::string::npos) << dense.output;
+  EXPECT_EQ(dense.output.find("PPF config"), std::string::npos) << dense.output;
+  EXPECT_FALSE(fs::exists(path("d.json")));
   // A folder that is no ROBI scene is named as such, not as a ROBI scene folder given a viewpoint.
   fs::create_directories(dir_ / "not_robi");
   const auto not_robi = run_binfuse(detect + path("not_robi") + " --viewpoint 0,0,500");

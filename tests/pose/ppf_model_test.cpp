@@ -144,6 +144,58 @@ TEST(PpfModel, BadInput) {
   EXPECT_THROW(train_ppf_model(sim::make_part("Gear").mesh, c), Error);
 }
 
+// The pair table's memory (16 bytes per ordered pair of the n voting samples, n (n - 1) pairs) is
+// checked against max_pair_table_mb before it is allocated: at the gear's own sample count the
+// limit one byte under its table refuses it, naming the config's sampling ratio and a ratio that
+// fits, and the limit at its exact size trains the same model. A mesh and a cloud alike.
+TEST(PpfModel, RefusesAPairTableOverTheMemoryLimitBeforeBuildingIt) {
+  const PpfModel& m = gear_model();
+  const size_t n = m.points.size();
+  const double bytes = static_cast<double>(n) * static_cast<double>(n - 1) * 16.0;
+  EXPECT_EQ(pair_table_bytes(n), bytes);
+  EXPECT_EQ(pair_table_bytes(0), 0.0);
+  EXPECT_EQ(pair_table_bytes(1), 0.0);
+  const Mesh gear = sim::make_part("Gear").mesh;
+  PpfModelConfig tight;
+  tight.max_pair_table_mb = (bytes - 1.0) / 1e6;
+  try {
+    train_ppf_model(gear, tight, "gear.stl", "detect config");
+    ADD_FAILURE() << "a " << bytes << "-byte table was built under a " << tight.max_pair_table_mb << " MB limit";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "detect config.sampling_ratio");
+    const std::string what = e.what();
+    EXPECT_NE(what.find("gear.stl"), std::string::npos) << what;
+    EXPECT_NE(what.find(std::to_string(n) + " voting samples"), std::string::npos) << what;
+    // The ratio it names trains a table within the limit.
+    const size_t at = what.find("at least ");
+    ASSERT_NE(at, std::string::npos) << what;
+    PpfModelConfig suggested = tight;
+    suggested.set_sampling_ratio(std::stod(what.substr(at + 9)));
+    EXPECT_GT(suggested.sampling_ratio, 0.05);
+    EXPECT_LE(pair_table_bytes(train_ppf_model(gear, suggested).points.size()), bytes - 1.0);
+  }
+  PpfModelConfig exact;
+  exact.max_pair_table_mb = bytes / 1e6;
+  const PpfModel same = train_ppf_model(gear, exact);
+  EXPECT_EQ(same.points.size(), n);
+  EXPECT_EQ(same.entries.size(), m.entries.size());
+  // The cloud path: the gear's samples as a cloud, refused under a limit below their table.
+  PointCloud cloud;
+  cloud.points = m.points;
+  cloud.normals = m.normals;
+  const size_t cloud_samples = train_ppf_model(cloud).points.size();
+  PpfModelConfig cloud_tight;
+  cloud_tight.max_pair_table_mb = (pair_table_bytes(cloud_samples) - 1.0) / 1e6;
+  EXPECT_THROW(train_ppf_model(cloud, cloud_tight), Error);
+  cloud_tight.max_pair_table_mb = pair_table_bytes(cloud_samples) / 1e6;
+  EXPECT_EQ(train_ppf_model(cloud, cloud_tight).points.size(), cloud_samples);
+  PpfModelConfig bad;
+  for (const double mb : {0.0, -1.0, std::nan("")}) {
+    bad.max_pair_table_mb = mb;
+    EXPECT_THROW(bad.validate("PpfModel"), Error) << mb;
+  }
+}
+
 // set_sampling_ratio: a voting ratio under the ICP's 0.01 takes the ICP's with it, so every ratio
 // validate accepts for the voting ([0.005, 0.5]) can be set alone; above 0.01 the ICP's stays.
 TEST(PpfModel, SettingTheSamplingRatioKeepsTheIcpSamplesAtLeastAsDense) {

@@ -134,7 +134,8 @@ const LoadedModel& part_model(const io::RobiScene& scene, const std::string& par
   if (!models.count(part))
     models[part] = load_model(scene.object_model_path(), 1.0, settings.ppf.model,
                               settings.model_cache_dir.empty() ? std::filesystem::path{}
-                                                               : settings.model_cache_dir / (part + ".ppf"));
+                                                               : settings.model_cache_dir / (part + ".ppf"),
+                              "ppf.model");
   return models.at(part);
 }
 

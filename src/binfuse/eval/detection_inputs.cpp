@@ -32,7 +32,8 @@ uint64_t fingerprint(const std::string& bytes, double scale, const pose::PpfMode
 }  // namespace
 
 LoadedModel load_model(const std::filesystem::path& model_file, double scale_to_mm,
-                       const pose::PpfModelConfig& config, const std::filesystem::path& cache) {
+                       const pose::PpfModelConfig& config, const std::filesystem::path& cache,
+                       const std::string& config_where) {
   require(std::isfinite(scale_to_mm) && scale_to_mm > 0.0, "the model scale must be positive", "scale_to_mm",
           "use 1 for mm, 1000 for a model in metres");
   LoadedModel out;
@@ -78,8 +79,8 @@ LoadedModel load_model(const std::filesystem::path& model_file, double scale_to_
     }
   }
   const auto t0 = std::chrono::steady_clock::now();
-  out.ppf = is_mesh ? pose::train_ppf_model(mesh, config, model_file.string())
-                    : pose::train_ppf_model(cloud, config, model_file.string());
+  out.ppf = is_mesh ? pose::train_ppf_model(mesh, config, model_file.string(), config_where)
+                    : pose::train_ppf_model(cloud, config, model_file.string(), config_where);
   out.train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.ppf.source_hash = hash;
   if (!cache.empty()) pose::save_ppf_model(cache, out.ppf);

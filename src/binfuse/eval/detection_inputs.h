@@ -30,8 +30,10 @@ struct LoadedModel {
 // model_file: a .ppf file (loaded as is), a PLY (mesh when it has faces, else a cloud) or any CAD
 // format assimp reads; coordinates multiplied by scale_to_mm. cache: when non-empty, a .ppf file
 // reused when its fingerprint (file bytes, scale, training settings) matches, else (re)written.
+// config_where: the caller's name of `config` in errors (pose::train_ppf_model).
 LoadedModel load_model(const std::filesystem::path& model_file, double scale_to_mm,
-                       const pose::PpfModelConfig& config, const std::filesystem::path& cache = {});
+                       const pose::PpfModelConfig& config, const std::filesystem::path& cache = {},
+                       const std::string& config_where = "PPF config.model");
 
 // The vertices (and normals when present) of a PLY cloud or mesh (SPEC §10: meshes are turned
 // into clouds by taking their vertices): cloud_from_mesh of the file's mesh.

@@ -1,5 +1,6 @@
 #include "binfuse/pose/ppf_model.h"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -37,20 +38,42 @@ void PpfModelConfig::validate(const std::string& where) const {
           "use 150, or 180 to keep every pair");
   require(model_normal_neighbours >= 3, "model normal estimation needs k >= 3",
           where + ".model_normal_neighbours", "use 16");
+  require(std::isfinite(max_pair_table_mb) && max_pair_table_mb > 0.0,
+          "the pair table's memory limit must be a positive number of MB", where + ".max_pair_table_mb",
+          "use 4096");
 }
 
 namespace {
 
 constexpr uint32_t kNoKey = std::numeric_limits<uint32_t>::max();
 
+// The pair table of n samples must fit config.max_pair_table_mb and the uint32 offsets: checked
+// before anything n^2 is allocated (a 0.005 ratio asked for 16 GB and was killed for memory).
+void check_pair_table(size_t n, double diameter_mm, const PpfModelConfig& config, const std::string& where,
+                      const std::string& config_where) {
+  const double bytes = pair_table_bytes(n);
+  const double pairs = bytes / 16.0;
+  const double limit_bytes = std::min(config.max_pair_table_mb * 1e6, 16.0 * static_cast<double>(kNoKey));
+  if (bytes <= limit_bytes) return;
+  // n grows as 1 / ratio^2: the ratio at which the table would take the limit.
+  const double fits = config.sampling_ratio * std::sqrt(bytes / limit_bytes) * 1.05;
+  throw Error(fmt::format("the model {} (diameter {:.1f} mm) has {} voting samples at sampling ratio {} (tau_d = {:.3f} "
+                          "mm): their {:.3g} ordered pairs would need {:.0f} MB to train, above the limit of {:.0f} MB",
+                          where, diameter_mm, n, config.sampling_ratio, config.sampling_ratio * diameter_mm, pairs,
+                          bytes / 1e6, limit_bytes / 1e6),
+              config_where + ".sampling_ratio",
+              fmt::format("use a sampling ratio of at least {:.3f}: the samples grow as 1 / ratio^2, and 0.05 is the "
+                          "paper's (SPEC §10.1)",
+                          std::ceil(fits * 1000.0) / 1000.0));
+}
+
 PpfModel build_model(PointCloud samples, PointCloud dense, double diameter_mm,
-                     const PpfModelConfig& config, const std::string& where) {
+                     const PpfModelConfig& config, const std::string& where, const std::string& config_where) {
   const size_t n = samples.size();
   require(n >= 2, "the model has fewer than 2 surface samples at tau_d = " +
                       std::to_string(config.sampling_ratio * diameter_mm) + " mm",
           where, "check the model's units (mm) and that it is not degenerate");
-  require(n < 200000, "the model has " + std::to_string(n) + " samples, too many for PPF training",
-          where, "raise sampling_ratio");
+  check_pair_table(n, diameter_mm, config, where, config_where);
   PpfModel m;
   m.diameter_mm = diameter_mm;
   m.config = config;
@@ -105,7 +128,8 @@ PpfModel build_model(PointCloud samples, PointCloud dense, double diameter_mm,
 
 }  // namespace
 
-PpfModel train_ppf_model(const Mesh& mesh, const PpfModelConfig& config, const std::string& where) {
+PpfModel train_ppf_model(const Mesh& mesh, const PpfModelConfig& config, const std::string& where,
+                         const std::string& config_where) {
   config.validate(where);
   require(!mesh.vertices.empty() && !mesh.triangles.empty(), "the model mesh is empty", where,
           "pass a triangle mesh (STL, OBJ, PLY with faces)");
@@ -116,11 +140,15 @@ PpfModel train_ppf_model(const Mesh& mesh, const PpfModelConfig& config, const s
   VoxelSubsampleConfig vc;
   vc.voxel_mm = tau;
   vc.normal_cluster_deg = config.normal_cluster_deg;
-  return build_model(voxel_subsample(dense, vc), sample_mesh_surface(mesh, config.icp_sampling_ratio * d), d,
-                     config, where);
+  PointCloud samples = voxel_subsample(dense, vc);
+  // Checked before the ICP's denser samples are drawn (they grow as 1 / icp_sampling_ratio^2 too).
+  check_pair_table(samples.size(), d, config, where, config_where);
+  return build_model(std::move(samples), sample_mesh_surface(mesh, config.icp_sampling_ratio * d), d, config, where,
+                     config_where);
 }
 
-PpfModel train_ppf_model(const PointCloud& cloud, const PpfModelConfig& config, const std::string& where) {
+PpfModel train_ppf_model(const PointCloud& cloud, const PpfModelConfig& config, const std::string& where,
+                         const std::string& config_where) {
   config.validate(where);
   cloud.validate(where);
   require(cloud.size() >= 3, "the model cloud has fewer than 3 points", where,
@@ -146,7 +174,9 @@ PpfModel train_ppf_model(const PointCloud& cloud, const PpfModelConfig& config, 
   vc.normal_cluster_deg = config.normal_cluster_deg;
   VoxelSubsampleConfig dense = vc;
   dense.voxel_mm = config.icp_sampling_ratio * d;
-  return build_model(voxel_subsample(with_normals, vc), voxel_subsample(with_normals, dense), d, config, where);
+  PointCloud samples = voxel_subsample(with_normals, vc);
+  check_pair_table(samples.size(), d, config, where, config_where);
+  return build_model(std::move(samples), voxel_subsample(with_normals, dense), d, config, where, config_where);
 }
 
 // ---- file format ----

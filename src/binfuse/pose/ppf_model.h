@@ -43,6 +43,13 @@ struct PpfModelConfig {
   double max_pair_normal_angle_deg = 150.0;
   // Dense samples for ICP (the model side of the point-to-plane refinement), spacing x d.
   double icp_sampling_ratio = 0.01;
+  // Memory of the pair table while it is built, MB (10^6 bytes): training holds a key and an angle
+  // for each of the n (n - 1) ordered pairs of the n voting samples, then the table's entries,
+  // 16 bytes per ordered pair at most. n grows as 1 / sampling_ratio^2 (about 0.8 / ratio^2 for a
+  // compact part: ~300 samples at 0.05, ~32 000 at 0.005 = 16 GB), so a model whose table would
+  // exceed this is refused before anything is allocated, naming the ratio that fits. 4096 MB: about
+  // 16 000 samples.
+  double max_pair_table_mb = 4096.0;
   // Sets the voting samples' ratio; the ICP's samples follow a finer one (validate wants them at
   // least as dense), so every ratio validate accepts can be set alone, as --sampling-ratio and the
   // Python module's sampling_ratio do. The ICP's ratio is only ever lowered (a coarser voting ratio
@@ -80,15 +87,25 @@ struct PpfModel {
   size_t pair_count() const { return entries.size(); }
 };
 
+// The most bytes the pair table of n voting samples takes while it is built (16 per ordered pair).
+inline double pair_table_bytes(size_t samples) {
+  const auto n = static_cast<double>(samples);
+  return n * (n > 0.0 ? n - 1.0 : 0.0) * 16.0;
+}
+
 // Trains from a mesh: diameter from its vertices, samples by sample_mesh_surface + voxel
 // subsampling, normals from the triangle winding. Parallel (oneTBB), identical for any thread
-// count. Throws binfuse::Error naming `where` for an empty or degenerate model.
+// count. Throws binfuse::Error naming `where` for an empty or degenerate model, and naming
+// `config_where`.sampling_ratio (the caller's name of the config: a CLI maps it to its flag) when
+// the samples' pair table would exceed config.max_pair_table_mb or 2^32 - 1 pairs.
 PpfModel train_ppf_model(const Mesh& mesh, const PpfModelConfig& config = {},
-                         const std::string& where = "model");
+                         const std::string& where = "model",
+                         const std::string& config_where = "PPF model config");
 // Trains from a cloud (points in mm; normals estimated by PCA when absent): diameter from its
 // points, voxel-subsampled at tau_d.
 PpfModel train_ppf_model(const PointCloud& cloud, const PpfModelConfig& config = {},
-                         const std::string& where = "model");
+                         const std::string& where = "model",
+                         const std::string& config_where = "PPF model config");
 
 // Model file: "BFPPF" magic, format version, the fields above, FNV-1a checksum of everything
 // before it. Written atomically.
