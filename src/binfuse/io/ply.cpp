@@ -394,17 +394,12 @@ void check_attribute_names(const std::map<std::string, std::vector<float>>& attr
   }
 }
 
-void append_le(std::string& out, float v) {
-  unsigned char raw[4];
-  std::memcpy(raw, &v, 4);
-  if constexpr (std::endian::native == std::endian::big) std::reverse(raw, raw + 4);
-  out.append(reinterpret_cast<const char*>(raw), 4);
-}
-void append_le(std::string& out, int32_t v) {
-  unsigned char raw[4];
-  std::memcpy(raw, &v, 4);
-  if constexpr (std::endian::native == std::endian::big) std::reverse(raw, raw + 4);
-  out.append(reinterpret_cast<const char*>(raw), 4);
+// `count` 4-byte values from `values` as little-endian bytes at `at`; returns the end.
+char* put_le(char* at, const void* values, size_t count) {
+  std::memcpy(at, values, 4 * count);
+  if constexpr (std::endian::native == std::endian::big)
+    for (size_t k = 0; k < count; ++k) std::reverse(at + 4 * k, at + 4 * k + 4);
+  return at + 4 * count;
 }
 
 void append_ascii(std::string& out, float v) {
@@ -447,77 +442,60 @@ void write_ply_data(const fs::path& path, const std::vector<Eigen::Vector3f>& ve
   std::vector<const std::vector<float>*> columns;
   for (const auto& [name, values] : attributes) columns.push_back(&values);
   const size_t per_vertex = 3 + (with_normals ? 3 : 0) + columns.size();
-  if (options.binary && colours == nullptr && std::endian::native == std::endian::little) {
-    // Little-endian binary without colours: the rows straight into their place in a buffer that
-    // is not zeroed first.
-    const size_t size = out.size() + vertices.size() * per_vertex * 4 + (triangles ? triangles->size() * 13 : 0);
+  if (options.binary) {
+    // The rows straight into their place in a buffer of the file's size that is not zeroed first.
+    const size_t row = per_vertex * 4 + (colours ? 3 : 0);
+    const size_t size = out.size() + vertices.size() * row + (triangles ? triangles->size() * 13 : 0);
     const std::unique_ptr<char[]> buffer(new char[size]);
     char* at = std::copy(out.begin(), out.end(), buffer.get());
     for (size_t v = 0; v < vertices.size(); ++v) {
-      std::memcpy(at, vertices[v].data(), 12), at += 12;
-      if (with_normals) std::memcpy(at, normals[v].data(), 12), at += 12;
-      for (const auto* column : columns) std::memcpy(at, &(*column)[v], 4), at += 4;
+      at = put_le(at, vertices[v].data(), 3);
+      if (with_normals) at = put_le(at, normals[v].data(), 3);
+      for (const auto* column : columns) at = put_le(at, &(*column)[v], 1);
+      if (colours) std::memcpy(at, (*colours)[v].data(), 3), at += 3;
     }
     if (triangles)
       for (const Triangle& t : *triangles) {
         *at++ = static_cast<char>(3);
-        for (uint32_t index : t) {
-          const auto i = static_cast<int32_t>(index);
-          std::memcpy(at, &i, 4), at += 4;
-        }
+        const int32_t indices[3] = {static_cast<int32_t>(t[0]), static_cast<int32_t>(t[1]), static_cast<int32_t>(t[2])};
+        at = put_le(at, indices, 3);
       }
     write_bytes_atomically(path, buffer.get(), size);
     return;
   }
-  out.reserve(out.size() + vertices.size() * per_vertex * (options.binary ? 4 : 12) +
-              (triangles ? triangles->size() * (options.binary ? 13 : 24) : 0));
+  // ASCII.
+  out.reserve(out.size() + vertices.size() * per_vertex * 12 + (triangles ? triangles->size() * 24 : 0));
   for (size_t v = 0; v < vertices.size(); ++v) {
-    float row[64];
-    std::vector<float> wide;
-    float* values = row;
-    if (per_vertex > 64) {
-      wide.resize(per_vertex);
-      values = wide.data();
+    for (int c = 0; c < 3; ++c) {
+      if (c > 0) out += ' ';
+      append_ascii(out, vertices[v][c]);
     }
-    size_t k = 0;
-    for (int c = 0; c < 3; ++c) values[k++] = vertices[v][c];
     if (with_normals)
-      for (int c = 0; c < 3; ++c) values[k++] = normals[v][c];
-    for (const auto* column : columns) values[k++] = (*column)[v];
-    for (size_t i = 0; i < per_vertex; ++i) {
-      if (options.binary) {
-        append_le(out, values[i]);
-      } else {
-        if (i > 0) out += ' ';
-        append_ascii(out, values[i]);
+      for (int c = 0; c < 3; ++c) {
+        out += ' ';
+        append_ascii(out, normals[v][c]);
       }
+    for (const auto* column : columns) {
+      out += ' ';
+      append_ascii(out, (*column)[v]);
     }
     if (colours)
       for (uint8_t c : (*colours)[v]) {
-        if (options.binary) {
-          out += static_cast<char>(c);
-        } else {
-          out += ' ';
-          out += std::to_string(c);
-        }
+        out += ' ';
+        out += std::to_string(c);
       }
-    if (!options.binary) out += '\n';
+    out += '\n';
   }
   if (triangles) {
     for (const Triangle& t : *triangles) {
-      if (options.binary) {
-        out += static_cast<char>(3);
-        for (uint32_t index : t) append_le(out, static_cast<int32_t>(index));
-      } else {
-        char buffer[40] = "3";
-        char* end = buffer + 1;
-        for (uint32_t index : t) {
-          *end++ = ' ';
-          end = std::to_chars(end, buffer + sizeof(buffer), index).ptr;
-        }
-        *end++ = '\n';
-        out.append(buffer, end);
+      char buffer[40] = "3";
+      char* end = buffer + 1;
+      for (uint32_t index : t) {
+        *end++ = ' ';
+        end = std::to_chars(end, buffer + sizeof(buffer), index).ptr;
       }
+      *end++ = '\n';
+      out.append(buffer, end);
     }
   }
   write_bytes_atomically(path, out);
