@@ -252,7 +252,7 @@ TEST_F(CliMessages, DetectionTrainingAndBenchmarkMessagesNameTheFlag) {
   EXPECT_EQ(fine.output.find("icp_sampling_ratio"), std::string::npos) << fine.output;
   EXPECT_EQ(fine.status, 0) << fine.output;
   fs::remove(path("d.json"));
-  // The compact part at 0.005 has ~30 000 samples, whose pair table (~15 GB) was built until the
+  // The compact part at 0.005 has 38 795 samples, whose pair table (24 GB) was built until the
   // process was killed for memory: refused before, naming the flag and a ratio that fits.
   const auto dense = run_binfuse(detect + path("cloud.ply") + " --sampling-ratio 0.005");
   EXPECT_EQ(dense.status, 2) << dense.output;

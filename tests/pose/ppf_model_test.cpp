@@ -119,6 +119,16 @@ TEST(PpfModel, RefusesTruncatedCorruptAndForeignFiles) {
   other_version[8] = 9;
   EXPECT_NE(message(write("v9.ppf", other_version)).find("version 9"), std::string::npos);
   EXPECT_NE(message(tmp / "missing.ppf").find("missing.ppf"), std::string::npos);
+  // A table whose bucket offsets decrease (a bucket would start past its end: the detector read
+  // past the entries), in a file with a valid checksum: refused.
+  PpfModel crafted = gear_model();
+  size_t k = 1;
+  while (k + 1 < crafted.offsets.size() && crafted.offsets[k] == 0) ++k;
+  ASSERT_GT(crafted.offsets[k], 0u);
+  crafted.offsets[k - 1] = crafted.offsets[k] + 1;  // offsets.back() still equals the entry count
+  save_ppf_model(tmp / "crafted.ppf", crafted);
+  EXPECT_NE(message(tmp / "crafted.ppf").find("the PPF model file"), std::string::npos) << message(tmp / "crafted.ppf");
+  EXPECT_NE(message(tmp / "crafted.ppf"), "no error");
 }
 
 TEST(PpfModel, CloudWithoutNormalsGetsOutwardPcaNormals) {
@@ -189,10 +199,55 @@ TEST(PpfModel, RefusesAPairTableOverTheMemoryLimitBeforeBuildingIt) {
   EXPECT_THROW(train_ppf_model(cloud, cloud_tight), Error);
   cloud_tight.max_pair_table_mb = pair_table_bytes(cloud_samples) / 1e6;
   EXPECT_EQ(train_ppf_model(cloud, cloud_tight).points.size(), cloud_samples);
+  // A sixteenth of the table: the ratio the error names fits it, and one a fifth finer does not
+  // (the table grows as 1 / ratio^4).
+  PpfModelConfig sixteenth;
+  sixteenth.max_pair_table_mb = bytes / 16.0 / 1e6;
+  try {
+    train_ppf_model(gear, sixteenth);
+    ADD_FAILURE() << "a table 16 times the limit was built";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "PPF config.model.sampling_ratio");  // the default name
+    const std::string what = e.what();
+    const size_t at = what.find("at least ");
+    ASSERT_NE(at, std::string::npos) << what;
+    const double ratio = std::stod(what.substr(at + 9));
+    EXPECT_GT(ratio, 0.05 * std::pow(16.0, 0.25) * 0.9) << what;
+    PpfModelConfig suggested;
+    suggested.set_sampling_ratio(ratio);
+    EXPECT_LE(pair_table_bytes(train_ppf_model(gear, suggested).points.size()) / 1e6, sixteenth.max_pair_table_mb);
+    PpfModelConfig finer;
+    finer.set_sampling_ratio(ratio / 1.2);
+    finer.max_pair_table_mb = 1e9;
+    EXPECT_GT(pair_table_bytes(train_ppf_model(gear, finer).points.size()) / 1e6,
+              sixteenth.max_pair_table_mb);
+  }
   PpfModelConfig bad;
   for (const double mb : {0.0, -1.0, std::nan("")}) {
     bad.max_pair_table_mb = mb;
     EXPECT_THROW(bad.validate("PpfModel"), Error) << mb;
+  }
+}
+
+// More than 2^32 - 1 ordered pairs do not fit the table's uint32 offsets, whatever the memory
+// limit: a 50 mm cube at 0.005 has ~80 000 samples (6.4e9 pairs); refused before the table exists.
+TEST(PpfModel, RefusesMorePairsThanTheOffsetsHold) {
+  Mesh cube;
+  for (int i = 0; i < 8; ++i)
+    cube.vertices.emplace_back(static_cast<float>(50 * (i & 1)), static_cast<float>(50 * ((i >> 1) & 1)),
+                               static_cast<float>(50 * ((i >> 2) & 1)));
+  cube.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                    {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  PpfModelConfig c;
+  c.set_sampling_ratio(0.005);
+  c.max_pair_table_mb = 1e9;  // 1 PB: only the offsets bind
+  try {
+    train_ppf_model(cube, c, "cube");
+    ADD_FAILURE() << "a cube at 0.005 was trained";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("uint32 offsets hold at most 2^32 - 1 pairs"), std::string::npos) << what;
+    EXPECT_NE(what.find("above the limit of 68719 MB"), std::string::npos) << what;
   }
 }
 

@@ -130,12 +130,12 @@ std::vector<SceneRef> detection_scenes(const std::filesystem::path& data, const 
 }
 
 const LoadedModel& part_model(const io::RobiScene& scene, const std::string& part, const DetectorSettings& settings,
-                              std::map<std::string, LoadedModel>& models) {
+                              std::map<std::string, LoadedModel>& models, const std::string& prefix) {
   if (!models.count(part))
     models[part] = load_model(scene.object_model_path(), 1.0, settings.ppf.model,
                               settings.model_cache_dir.empty() ? std::filesystem::path{}
                                                                : settings.model_cache_dir / (part + ".ppf"),
-                              "ppf.model");
+                              prefix + "ppf.model");
   return models.at(part);
 }
 

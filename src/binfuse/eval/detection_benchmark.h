@@ -83,9 +83,10 @@ struct SceneDetection {
 
 // The part's PPF model: trained from scene.object_model_path() with settings.ppf.model, or read
 // from settings.model_cache_dir/<part>.ppf when that was trained from the same file with the same
-// settings (load_model); kept in `models` under `part`, so each part is loaded once.
+// settings (load_model); kept in `models` under `part`, so each part is loaded once. prefix: the
+// caller's name of `settings` in errors, as DetectorSettings::validate takes it ("" or "detector.").
 const LoadedModel& part_model(const io::RobiScene& scene, const std::string& part, const DetectorSettings& settings,
-                              std::map<std::string, LoadedModel>& models);
+                              std::map<std::string, LoadedModel>& models, const std::string& prefix = "");
 
 // One scene's side of the protocol, set up once for any number of input clouds: the top-centre
 // view and its instances (k = those with visib_fract >= 0.5, and >= 0.1), the error (ADD, or

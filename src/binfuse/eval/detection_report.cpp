@@ -48,7 +48,7 @@ DetectionReport run_detection(const DetectionRequest& r) {
   if (scene.viewpoint) config.viewpoint = *scene.viewpoint;
   DetectionReport out;
   out.truth = detection_truth(scene, r.truth);
-  const LoadedModel model = load_model(r.model, r.model_scale, config.model, r.model_cache);
+  const LoadedModel model = load_model(r.model, r.model_scale, config.model, r.model_cache, "PPF config.model");
   warn_on_unit_mismatch(model.ppf.diameter_mm, scene.cloud, r.model);
   const auto t0 = std::chrono::steady_clock::now();
   pose::PpfDetection det = pose::detect(model.ppf, scene.cloud, config, r.scene);

@@ -187,7 +187,7 @@ SceneNbvCurves nbv_curves(const io::RobiScene& scene, const NbvBenchmarkConfig& 
   std::optional<SceneDetector> detector;
   std::optional<CheckpointDetection> detection;
   if (config.detection) {
-    detector.emplace(scene, part_model(scene, scene.object_name, config.detector, models ? *models : own_models),
+    detector.emplace(scene, part_model(scene, scene.object_name, config.detector, models ? *models : own_models, "detector."),
                      config.detector);
     detection.emplace(*detector, out.scene);
   }

@@ -47,33 +47,52 @@ namespace {
 
 constexpr uint32_t kNoKey = std::numeric_limits<uint32_t>::max();
 
-// The pair table of n samples must fit config.max_pair_table_mb and the uint32 offsets: checked
-// before anything n^2 is allocated (a 0.005 ratio asked for 16 GB and was killed for memory).
+// The pair table of n samples must fit config.max_pair_table_mb and the uint32 offsets (2^32 - 1
+// pairs): checked before anything n^2 is allocated (0.005 on a compact part asked for 24 GB and was
+// killed for memory). samples_at(ratio) counts the voting samples at another ratio (a voxel
+// subsampling, linear in the dense samples) for the ratio the error suggests.
+template <class SamplesAt>
 void check_pair_table(size_t n, double diameter_mm, const PpfModelConfig& config, const std::string& where,
-                      const std::string& config_where) {
+                      const std::string& config_where, SamplesAt samples_at) {
+  auto fits = [&](size_t samples) {
+    const double bytes = pair_table_bytes(samples);
+    return bytes / 1e6 <= config.max_pair_table_mb && bytes / 16.0 <= static_cast<double>(kNoKey);
+  };
+  if (fits(n)) return;
   const double bytes = pair_table_bytes(n);
-  const double pairs = bytes / 16.0;
-  const double limit_bytes = std::min(config.max_pair_table_mb * 1e6, 16.0 * static_cast<double>(kNoKey));
-  if (bytes <= limit_bytes) return;
-  // n grows as 1 / ratio^2: the ratio at which the table would take the limit.
-  const double fits = config.sampling_ratio * std::sqrt(bytes / limit_bytes) * 1.05;
+  const bool offsets_bind = config.max_pair_table_mb * 1e6 > 16.0 * static_cast<double>(kNoKey);
+  const double limit_mb = offsets_bind ? 16.0 * static_cast<double>(kNoKey) / 1e6 : config.max_pair_table_mb;
+  // n grows as 1 / ratio^2, the table as n^2: start at the ratio where the power law would fit,
+  // then step up (by 5 %, at 0.001 resolution) until the samples at that ratio do.
+  double ratio = std::max(config.sampling_ratio * std::pow(bytes / 1e6 / limit_mb, 0.25), config.sampling_ratio);
+  std::string suggestion = "no ratio up to 0.5 fits it; raise the limit (PpfModelConfig::max_pair_table_mb)";
+  for (int step = 0; step < 60 && ratio <= 0.5; ++step, ratio *= 1.05) {
+    const double rounded = std::ceil(ratio * 1000.0 - 1e-9) / 1000.0;
+    if (rounded > 0.5) break;
+    if (fits(samples_at(rounded))) {
+      suggestion = fmt::format("use a sampling ratio of at least {:.3f}, whose samples' table fits: the samples grow "
+                               "as 1 / ratio^2, and 0.05 is the paper's (SPEC §10.1)",
+                               rounded);
+      break;
+    }
+  }
+  // Whole MB from 1000 MB on, four digits below (a limit near the table's own size stays legible).
+  auto mb = [](double value) { return value >= 1000.0 ? fmt::format("{:.0f}", value) : fmt::format("{:.4g}", value); };
   throw Error(fmt::format("the model {} (diameter {:.1f} mm) has {} voting samples at sampling ratio {} (tau_d = {:.3f} "
-                          "mm): their {:.3g} ordered pairs would need {:.0f} MB to train, above the limit of {:.0f} MB",
-                          where, diameter_mm, n, config.sampling_ratio, config.sampling_ratio * diameter_mm, pairs,
-                          bytes / 1e6, limit_bytes / 1e6),
-              config_where + ".sampling_ratio",
-              fmt::format("use a sampling ratio of at least {:.3f}: the samples grow as 1 / ratio^2, and 0.05 is the "
-                          "paper's (SPEC §10.1)",
-                          std::ceil(fits * 1000.0) / 1000.0));
+                          "mm): their {:.4g} ordered pairs would need {} MB to train, above the limit of {} MB{}",
+                          where, diameter_mm, n, config.sampling_ratio, config.sampling_ratio * diameter_mm,
+                          bytes / 16.0, mb(bytes / 1e6), mb(limit_mb),
+                          offsets_bind ? " (the table's uint32 offsets hold at most 2^32 - 1 pairs)" : ""),
+              config_where + ".sampling_ratio", suggestion);
 }
 
+// samples: the voting samples, whose pair table the caller checked (check_pair_table).
 PpfModel build_model(PointCloud samples, PointCloud dense, double diameter_mm,
-                     const PpfModelConfig& config, const std::string& where, const std::string& config_where) {
+                     const PpfModelConfig& config, const std::string& where) {
   const size_t n = samples.size();
   require(n >= 2, "the model has fewer than 2 surface samples at tau_d = " +
                       std::to_string(config.sampling_ratio * diameter_mm) + " mm",
           where, "check the model's units (mm) and that it is not degenerate");
-  check_pair_table(n, diameter_mm, config, where, config_where);
   PpfModel m;
   m.diameter_mm = diameter_mm;
   m.config = config;
@@ -130,7 +149,7 @@ PpfModel build_model(PointCloud samples, PointCloud dense, double diameter_mm,
 
 PpfModel train_ppf_model(const Mesh& mesh, const PpfModelConfig& config, const std::string& where,
                          const std::string& config_where) {
-  config.validate(where);
+  config.validate(config_where);
   require(!mesh.vertices.empty() && !mesh.triangles.empty(), "the model mesh is empty", where,
           "pass a triangle mesh (STL, OBJ, PLY with faces)");
   const double d = point_set_diameter(mesh.vertices);
@@ -142,14 +161,18 @@ PpfModel train_ppf_model(const Mesh& mesh, const PpfModelConfig& config, const s
   vc.normal_cluster_deg = config.normal_cluster_deg;
   PointCloud samples = voxel_subsample(dense, vc);
   // Checked before the ICP's denser samples are drawn (they grow as 1 / icp_sampling_ratio^2 too).
-  check_pair_table(samples.size(), d, config, where, config_where);
-  return build_model(std::move(samples), sample_mesh_surface(mesh, config.icp_sampling_ratio * d), d, config, where,
-                     config_where);
+  // A coarser ratio's samples: the same dense samples (finer than its tau_d / 4) subsampled.
+  check_pair_table(samples.size(), d, config, where, config_where, [&](double ratio) {
+    VoxelSubsampleConfig coarser = vc;
+    coarser.voxel_mm = ratio * d;
+    return voxel_subsample(dense, coarser).size();
+  });
+  return build_model(std::move(samples), sample_mesh_surface(mesh, config.icp_sampling_ratio * d), d, config, where);
 }
 
 PpfModel train_ppf_model(const PointCloud& cloud, const PpfModelConfig& config, const std::string& where,
                          const std::string& config_where) {
-  config.validate(where);
+  config.validate(config_where);
   cloud.validate(where);
   require(cloud.size() >= 3, "the model cloud has fewer than 3 points", where,
           "pass the model as a mesh or a cloud of its surface");
@@ -175,8 +198,12 @@ PpfModel train_ppf_model(const PointCloud& cloud, const PpfModelConfig& config, 
   VoxelSubsampleConfig dense = vc;
   dense.voxel_mm = config.icp_sampling_ratio * d;
   PointCloud samples = voxel_subsample(with_normals, vc);
-  check_pair_table(samples.size(), d, config, where, config_where);
-  return build_model(std::move(samples), voxel_subsample(with_normals, dense), d, config, where, config_where);
+  check_pair_table(samples.size(), d, config, where, config_where, [&](double ratio) {
+    VoxelSubsampleConfig coarser = vc;
+    coarser.voxel_mm = ratio * d;
+    return voxel_subsample(with_normals, coarser).size();
+  });
+  return build_model(std::move(samples), voxel_subsample(with_normals, dense), d, config, where);
 }
 
 // ---- file format ----
@@ -320,7 +347,8 @@ PpfModel load_ppf_model(const std::filesystem::path& path) {
   m.icp_normals = r.get_array<Eigen::Vector3f>(limit);
   require(r.pos() == body, "the PPF model file has trailing bytes", where, fix);
   require(m.normals.size() == m.points.size() && m.icp_normals.size() == m.icp_points.size() && m.offsets.size() == m.quantisation.key_count() + 1ull &&
-              !m.offsets.empty() && m.offsets.back() == m.entries.size(),
+              !m.offsets.empty() && m.offsets.back() == m.entries.size() &&
+              std::is_sorted(m.offsets.begin(), m.offsets.end()),
           "the PPF model file's tables are inconsistent", where, fix);
   for (const PpfEntry& e : m.entries)
     require(e.model_point < m.points.size(), "the PPF model file has a bad point index", where, fix);

@@ -45,10 +45,10 @@ struct PpfModelConfig {
   double icp_sampling_ratio = 0.01;
   // Memory of the pair table while it is built, MB (10^6 bytes): training holds a key and an angle
   // for each of the n (n - 1) ordered pairs of the n voting samples, then the table's entries,
-  // 16 bytes per ordered pair at most. n grows as 1 / sampling_ratio^2 (about 0.8 / ratio^2 for a
-  // compact part: ~300 samples at 0.05, ~32 000 at 0.005 = 16 GB), so a model whose table would
-  // exceed this is refused before anything is allocated, naming the ratio that fits. 4096 MB: about
-  // 16 000 samples.
+  // 16 bytes per ordered pair at most. n grows as 1 / sampling_ratio^2 (the benchmark's parts: 462
+  // to 1 738 samples at 0.05; a compact 50 mm tetrahedron at 0.005: 38 795 samples, 24 GB), so a
+  // model whose table would exceed this is refused before anything is allocated, naming a ratio
+  // that fits. 4096 MB: about 16 000 samples.
   double max_pair_table_mb = 4096.0;
   // Sets the voting samples' ratio; the ICP's samples follow a finer one (validate wants them at
   // least as dense), so every ratio validate accepts can be set alone, as --sampling-ratio and the
@@ -96,16 +96,17 @@ inline double pair_table_bytes(size_t samples) {
 // Trains from a mesh: diameter from its vertices, samples by sample_mesh_surface + voxel
 // subsampling, normals from the triangle winding. Parallel (oneTBB), identical for any thread
 // count. Throws binfuse::Error naming `where` for an empty or degenerate model, and naming
-// `config_where`.sampling_ratio (the caller's name of the config: a CLI maps it to its flag) when
-// the samples' pair table would exceed config.max_pair_table_mb or 2^32 - 1 pairs.
+// `config_where`.<field> (the caller's name of the config, as PpfConfig::validate names it: a CLI
+// maps it to its flag) for a bad config, and `config_where`.sampling_ratio when the samples' pair
+// table would exceed config.max_pair_table_mb or 2^32 - 1 pairs.
 PpfModel train_ppf_model(const Mesh& mesh, const PpfModelConfig& config = {},
                          const std::string& where = "model",
-                         const std::string& config_where = "PPF model config");
+                         const std::string& config_where = "PPF config.model");
 // Trains from a cloud (points in mm; normals estimated by PCA when absent): diameter from its
 // points, voxel-subsampled at tau_d.
 PpfModel train_ppf_model(const PointCloud& cloud, const PpfModelConfig& config = {},
                          const std::string& where = "model",
-                         const std::string& config_where = "PPF model config");
+                         const std::string& config_where = "PPF config.model");
 
 // Model file: "BFPPF" magic, format version, the fields above, FNV-1a checksum of everything
 // before it. Written atomically.
