@@ -7,6 +7,7 @@
 // docs/benchmarks.md with ratios.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 
@@ -116,6 +117,42 @@ void BM_Integrate_binfuse_psdf(benchmark::State& state) {
     benchmark::DoNotOptimize(grid.block(0));
   }
   set_common_counters(state, d, frames, blocks, sizeof(fusion::PsdfVoxel));
+}
+
+// The same integration with the grid's blocks allocated and first touched before the timing, as
+// the Open3D peer's map and voxel buffers are (range(1): 0 = TSDF, 1 = PSDF): each iteration
+// resets the voxels of a grid that already holds every block the frames reach (outside the
+// timing), so the time is the voxel loop and the block look-ups alone. On this VM a fresh page
+// costs about 1.6 ms per MB at first touch (the guest's memory is backed lazily), which the rows
+// above pay for every block and Open3D's peer does not.
+template <typename Policy>
+void reintegrate(benchmark::State& state, const Dataset& d, const Policy& policy) {
+  auto grid = fuse_all(d, policy);
+  fusion::IntegrationConfig config;
+  config.truncation_mm = d.truncation_mm;
+  size_t frames = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    for (size_t s = 0; s < grid.num_blocks(); ++s)
+      std::fill_n(grid.block(s), grid.voxels_per_block(), typename Policy::Voxel{});
+    state.ResumeTiming();
+    for (size_t i = 0; i < d.depth.size(); ++i) fusion::integrate(grid, d.depth[i], d.camera, d.poses[i], config, policy);
+    frames += d.depth.size();
+    benchmark::DoNotOptimize(grid.block(0));
+  }
+  set_common_counters(state, d, frames, grid.num_blocks(), sizeof(typename Policy::Voxel));
+}
+
+void BM_Integrate_allocated_binfuse_tsdf(benchmark::State& state) {
+  reintegrate(state, dataset(state.range(0)), fusion::TsdfPolicy{});
+}
+
+void BM_Integrate_allocated_binfuse_psdf(benchmark::State& state) {
+  const Dataset& d = dataset(state.range(0));
+  const FloatImage sigma(d.camera.height, d.camera.width, 0.3f), pi(d.camera.height, d.camera.width, 0.8f);
+  fusion::PsdfConfig psdf;
+  psdf.truncation_mm = d.truncation_mm;
+  reintegrate(state, d, fusion::PsdfPolicy(psdf, sigma, pi));
 }
 
 // Open3D's VoxelBlockGrid as fast as it runs (issue 13 item 6): float mm depth wrapped without a
@@ -243,6 +280,8 @@ void BM_Mesh_open3d_vbg(benchmark::State& state) {
 // range(0): 0 = 7scenes, 1 = bin
 BENCHMARK(BM_Integrate_binfuse_tsdf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Integrate_binfuse_psdf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Integrate_allocated_binfuse_tsdf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Integrate_allocated_binfuse_psdf)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Integrate_open3d_vbg)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Open3dVbgSetting)->DenseRange(0, 5)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Integrate_open3d_scalable)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();

@@ -92,6 +92,28 @@ def fusion_tables(runs):
         out.append("|---|---|---|---|---|")
         out += psdf_rows
         out.append("")
+    alloc_rows = []
+    for d in datasets:
+        at = by.get(("BM_Integrate_allocated_binfuse_tsdf", d))
+        ap = by.get(("BM_Integrate_allocated_binfuse_psdf", d))
+        vbg = by.get(("BM_Integrate_open3d_vbg", d))
+        if at and ap:
+            t = ms(at) / at.get("frames", 1)
+            tp = ms(ap) / ap.get("frames", 1)
+            row = [d, f"{t:.1f}", f"{tp:.1f}", f"{tp / t:.2f}x"]
+            if vbg:
+                tv = ms(vbg) / vbg.get("frames", 1)
+                row += [f"{tv:.1f}", f"{tv / t:.2f}x"]
+            else:
+                row += ["n/a", ""]
+            alloc_rows.append("| " + " | ".join(row) + " |")
+    if alloc_rows:
+        out.append("### The same with the blocks allocated before the timing (as the Open3D peer's map and voxel buffers)\n")
+        out.append("Each iteration resets the voxels of a grid that already holds every block, outside the timing: the voxel loop and block look-ups alone, without first touching fresh memory.\n")
+        out.append("| data | binfuse TSDF ms/frame | binfuse PSDF ms/frame | PSDF / TSDF time | Open3D VBG ms/frame | Open3D / binfuse TSDF time |")
+        out.append("|---|---|---|---|---|---|")
+        out += alloc_rows
+        out.append("")
     settings = [b for b in runs if b["name"].startswith("BM_Open3dVbgSetting/")]
     if settings:
         out.append("### Open3D VoxelBlockGrid peer: settings tried (7scenes, 50 frames, all cores)\n")

@@ -118,8 +118,7 @@ IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const Depth
   }
 
   const size_t blocks_before = grid.num_blocks();
-  std::vector<uint32_t> slots(keys.size());
-  for (size_t i = 0; i < keys.size(); ++i) slots[i] = grid.allocate_block(unpack_block_index(keys[i]));
+  const std::vector<uint32_t> slots = grid.allocate_blocks(keys);
   stats.allocated_blocks = grid.num_blocks() - blocks_before;
 
   const Eigen::Isometry3f T_cw = T_world_camera.inverse().cast<float>();
@@ -180,6 +179,9 @@ IntegrationStats integrate(SparseGrid<typename Policy::Voxel>& grid, const Depth
         if (sdf < -t) return;
         if (sdf > t) sdf = t;
         if constexpr (kBatched) {
+          // The policy reads this voxel only after the block's projections: fetch it meanwhile
+          // (the update loop otherwise waits on memory for most voxels).
+          __builtin_prefetch(voxels + local, 1);
           batch.local[queued] = static_cast<uint32_t>(local);
           batch.pixel[queued] = static_cast<uint32_t>(pixel);
           batch.sdf[queued] = sdf;

@@ -64,10 +64,32 @@ PsdfPolicy::PsdfPolicy(const PsdfConfig& config, const FloatImage& sigma_mm, con
   }
 }
 
+namespace {
+
+// The posterior of m observed voxels over structure-of-arrays, in place. Compiled twice on x86-64
+// (AVX2 and the baseline SSE2) and picked at load time by the CPU: the same float operations in
+// the same order either way (no FMA contraction: -std=c++20 keeps -ffp-contract=off), so both
+// give the same bits, only 8 lanes instead of 4 (Psdf.BatchUpdateIsBitIdenticalToOneUpdatePerVoxel
+// compares the clone the CPU picks with the scalar update). Not under AddressSanitizer, whose
+// run-time is not yet set up when ifunc resolvers run.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__SANITIZE_ADDRESS__)
+[[gnu::target_clones("avx2", "default")]]
+#endif
+void posterior_batch(float* __restrict mu, float* __restrict s2, float* __restrict a, float* __restrict b,
+                     const float* __restrict F, const float* __restrict tau2, const float* __restrict pi, size_t m,
+                     const PsdfUpdateConstants& k) {
+  for (size_t j = 0; j < m; ++j) {
+    const PsdfPosterior r = psdf_posterior({mu[j], s2[j], a[j], b[j]}, F[j], tau2[j], pi[j], k);
+    mu[j] = r.mu, s2[j] = r.sigma2, a[j] = r.a, b[j] = r.b;
+  }
+}
+
+}  // namespace
+
 void PsdfPolicy::update_batch(Voxel* voxels, const uint32_t* local, const float* sdf_mm, const uint32_t* pixel_index,
                               size_t n) const {
   constexpr size_t kChunk = 256;
-  alignas(16) float F[kChunk], tau2[kChunk], pi[kChunk], mu[kChunk], s2[kChunk], a[kChunk], b[kChunk];
+  alignas(32) float F[kChunk], tau2[kChunk], pi[kChunk], mu[kChunk], s2[kChunk], a[kChunk], b[kChunk];
   uint32_t slot[kChunk];
   for (size_t start = 0; start < n; start += kChunk) {
     const size_t end = std::min(n, start + kChunk);
@@ -90,10 +112,7 @@ void PsdfPolicy::update_batch(Voxel* voxels, const uint32_t* local, const float*
       mu[m] = v.mu, s2[m] = v.sigma2, a[m] = v.a, b[m] = v.b;
       ++m;
     }
-    for (size_t j = 0; j < m; ++j) {
-      const PsdfPosterior r = psdf_posterior({mu[j], s2[j], a[j], b[j]}, F[j], tau2[j], pi[j], constants_);
-      mu[j] = r.mu, s2[j] = r.sigma2, a[j] = r.a, b[j] = r.b;
-    }
+    posterior_batch(mu, s2, a, b, F, tau2, pi, m, constants_);
     for (size_t j = 0; j < m; ++j) {
       Voxel& v = voxels[slot[j]];
       v.mu = mu[j], v.sigma2 = s2[j], v.a = a[j], v.b = b[j];

@@ -5,13 +5,24 @@
 //
 // Geometry: voxel (i, j, k) has its centre at ((i, j, k) + 0.5) * voxel_size_mm in the world frame;
 // block b holds the voxels b * block_size + [0, block_size)^3.
+//
+// Storage: blocks live in chunks of about 2 MB (one allocation holds many blocks, aligned to 2 MB
+// and, on Linux, marked for transparent huge pages), so allocating a view's new blocks costs a few
+// allocations and page faults instead of one of each per 4 KB block; allocate_blocks() also
+// initialises the new blocks on all cores. Slots and block pointers never move.
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "binfuse/core/error.h"
@@ -21,6 +32,15 @@
 namespace binfuse::fusion {
 
 inline constexpr int kMaxBlockSize = 32;  // GridConfig::block_size's upper limit
+
+namespace detail {
+// Memory for voxel chunks, aligned to 2 MB: on Linux its own anonymous mapping (outside the malloc
+// heap, so that freed temporaries of the views stay reusable by the heap, and returned to the
+// system when freed) marked for transparent huge pages; elsewhere aligned operator new. Throws
+// std::bad_alloc when the system has no memory left.
+void* allocate_chunk(size_t bytes);
+void free_chunk(void* p, size_t bytes) noexcept;
+}  // namespace detail
 
 struct GridConfig {
   double voxel_size_mm = 0.5;  // SPEC §6 default (the paper's 0.5 mm)
@@ -69,36 +89,43 @@ class SparseGrid {
   // What one more block costs: its voxels, its index and slot pointer, and its hash-map entry (the
   // map keeps at most half its slots filled: two 12-byte slots per block). The memory budget
   // adds this per new block to memory_bytes().
+  // (The last chunk's unused blocks, under 2 MB, are not counted: they are address space until a
+  // block is placed there.)
   size_t block_bytes() const {
-    return voxels_per_block_ * sizeof(Voxel) + sizeof(BlockIndex) + sizeof(std::unique_ptr<Voxel[]>) + 2 * 12;
+    return voxels_per_block_ * sizeof(Voxel) + sizeof(BlockIndex) + sizeof(Voxel*) + 2 * 12;
   }
 
   // Blocks in allocation order (deterministic: the integrator allocates in sorted key order).
   const std::vector<BlockIndex>& block_indices() const { return block_indices_; }
-  Voxel* block(size_t slot) { return blocks_[slot].get(); }
-  const Voxel* block(size_t slot) const { return blocks_[slot].get(); }
+  Voxel* block(size_t slot) { return blocks_[slot]; }
+  const Voxel* block(size_t slot) const { return blocks_[slot]; }
 
   // Slot of block b, or BlockHashMap::kNotFound.
   uint32_t find_slot(const BlockIndex& b) const { return map_.find(pack_block_index(b)); }
   Voxel* find_block(const BlockIndex& b) {
     const uint32_t s = find_slot(b);
-    return s == BlockHashMap::kNotFound ? nullptr : blocks_[s].get();
+    return s == BlockHashMap::kNotFound ? nullptr : blocks_[s];
   }
   const Voxel* find_block(const BlockIndex& b) const {
     const uint32_t s = find_slot(b);
-    return s == BlockHashMap::kNotFound ? nullptr : blocks_[s].get();
+    return s == BlockHashMap::kNotFound ? nullptr : blocks_[s];
   }
   // Allocates block b (voxels default-initialised) unless present; returns its slot.
   uint32_t allocate_block(const BlockIndex& b) {
-    require(b.cwiseAbs().maxCoeff() <= kBlockCoordinateLimit, "block coordinate out of range",
-            "sparse grid", "the scene extends beyond +-2^20 blocks; use a larger voxel size");
-    const auto next = static_cast<uint32_t>(blocks_.size());
-    const uint32_t slot = map_.insert(pack_block_index(b), next);
-    if (slot == next) {
-      blocks_.push_back(std::make_unique<Voxel[]>(voxels_per_block_));
-      block_indices_.push_back(b);
-    }
+    const size_t before = blocks_.size();
+    const uint32_t slot = place_block(b);
+    if (blocks_.size() != before) initialise_blocks(before, blocks_.size());
     return slot;
+  }
+  // The same for many blocks at once (slots[i] for keys[i], packed block indices; new blocks
+  // appended in the order of keys): the new blocks' voxels are initialised in parallel, which is
+  // where their memory is first touched.
+  std::vector<uint32_t> allocate_blocks(std::span<const uint64_t> keys) {
+    std::vector<uint32_t> slots(keys.size());
+    const size_t before = blocks_.size();
+    for (size_t i = 0; i < keys.size(); ++i) slots[i] = place_block(unpack_block_index(keys[i]));
+    initialise_blocks(before, blocks_.size());
+    return slots;
   }
 
   // Index of a voxel inside its block: x fastest.
@@ -132,18 +159,62 @@ class SparseGrid {
   // Bytes of voxel storage plus hash map and block index bookkeeping.
   size_t memory_bytes() const {
     return num_voxels() * sizeof(Voxel) + map_.memory_bytes() +
-           block_indices_.capacity() * sizeof(BlockIndex) +
-           blocks_.capacity() * sizeof(std::unique_ptr<Voxel[]>);
+           block_indices_.capacity() * sizeof(BlockIndex) + blocks_.capacity() * sizeof(Voxel*);
   }
 
  private:
+  static_assert(std::is_trivially_destructible_v<Voxel>, "chunks are freed without destroying voxels");
+  static constexpr size_t kChunkAlignment = size_t{2} << 20;  // one x86-64 huge page
+  struct ChunkDeleter {
+    size_t bytes = 0;
+    void operator()(Voxel* p) const { detail::free_chunk(static_cast<void*>(p), bytes); }
+  };
+
+  // Inserts b into the map and, when new, gives it the next block of the current chunk (a new chunk
+  // when that is full); its voxels are not initialised yet.
+  uint32_t place_block(const BlockIndex& b) {
+    require(b.cwiseAbs().maxCoeff() <= kBlockCoordinateLimit, "block coordinate out of range",
+            "sparse grid", "the scene extends beyond +-2^20 blocks; use a larger voxel size");
+    const auto next = static_cast<uint32_t>(blocks_.size());
+    const uint32_t slot = map_.insert(pack_block_index(b), next);
+    if (slot != next) return slot;
+    if (chunks_.empty() || chunk_used_ == blocks_per_chunk()) {
+      // Exactly one huge page when blocks are smaller (glibc then reuses freed chunks whole).
+      const size_t bytes = std::max(kChunkAlignment, voxels_per_block_ * sizeof(Voxel));
+      chunks_.emplace_back(static_cast<Voxel*>(detail::allocate_chunk(bytes)), ChunkDeleter{bytes});
+      chunk_used_ = 0;
+    }
+    blocks_.push_back(chunks_.back().get() + chunk_used_ * voxels_per_block_);
+    ++chunk_used_;
+    block_indices_.push_back(b);
+    return slot;
+  }
+  // Blocks per chunk: as many as fill 2 MB (at least one).
+  size_t blocks_per_chunk() const {
+    const size_t block = voxels_per_block_ * sizeof(Voxel);
+    return block >= kChunkAlignment ? 1 : kChunkAlignment / block;
+  }
+  void initialise_blocks(size_t begin, size_t end) {
+    auto init = [&](size_t b0, size_t b1) {
+      for (size_t s = b0; s < b1; ++s) std::uninitialized_default_construct_n(blocks_[s], voxels_per_block_);
+    };
+    if (end - begin < 64) {
+      init(begin, end);
+      return;
+    }
+    tbb::parallel_for(tbb::blocked_range<size_t>(begin, end, 32),
+                      [&](const tbb::blocked_range<size_t>& r) { init(r.begin(), r.end()); });
+  }
+
   GridConfig config_;
   float voxel_size_ = 0.5f;
   int block_size_ = 8;
   size_t voxels_per_block_ = 512;
   BlockHashMap map_;
   std::vector<BlockIndex> block_indices_;
-  std::vector<std::unique_ptr<Voxel[]>> blocks_;
+  std::vector<Voxel*> blocks_;  // slot -> first voxel of the block, inside a chunk
+  std::vector<std::unique_ptr<Voxel, ChunkDeleter>> chunks_;
+  size_t chunk_used_ = 0;       // blocks placed in chunks_.back()
 };
 
 // The one walk over a grid's voxels: calls fn(slot, local, centre, voxel) for every voxel with
