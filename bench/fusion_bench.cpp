@@ -122,9 +122,9 @@ void BM_Integrate_binfuse_psdf(benchmark::State& state) {
 // The same integration with the grid's blocks allocated and first touched before the timing, as
 // the Open3D peer's map and voxel buffers are (range(1): 0 = TSDF, 1 = PSDF): each iteration
 // resets the voxels of a grid that already holds every block the frames reach (outside the
-// timing), so the time is the voxel loop and the block look-ups alone. On this VM a fresh page
-// costs about 1.6 ms per MB at first touch (the guest's memory is backed lazily), which the rows
-// above pay for every block and Open3D's peer does not.
+// timing), so the time is the voxel loop and the block look-ups alone. On this VM fresh memory
+// costs about 2.4 ms per MB at first touch with 4 KB pages, 1.6 ms per MB with huge pages, which
+// the rows above pay for every block and Open3D's peer does not.
 template <typename Policy>
 void reintegrate(benchmark::State& state, const Dataset& d, const Policy& policy) {
   auto grid = fuse_all(d, policy);

@@ -6,8 +6,10 @@ function(binfuse_set_compiler_options target)
     # No code of ours reads errno after a math call or unmasks floating-point traps; without these
     # flags GCC cannot vectorise a loop with sqrt (libm's errno side effect) or with selects over
     # float arithmetic (it may not compute both sides of a branch that might trap). Rounding and
-    # results are unchanged.
-    -fno-math-errno -fno-trapping-math)
+    # results are unchanged. -ffp-contract=off: no a * b + c fused into one FMA (GCC's C++
+    # default is to fuse wherever FMA is available), so results never depend on the CPU target
+    # (the AVX2 clones of core/target_clones.h, -march=native builds).
+    -fno-math-errno -fno-trapping-math -ffp-contract=off)
   if(BINFUSE_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                              -fno-sanitize-recover=undefined)

@@ -57,17 +57,30 @@ TEST(SparseGrid, VoxelAddressingAcrossNegativeBlocks) {
   EXPECT_EQ(grid.num_blocks(), 1u);
 }
 
-// A voxel whose default value is not all-zero bytes, so that an uninitialised block shows.
+// Voxels whose default value is not all-zero bytes, so that an uninitialised block shows: 8 bytes
+// (32^3 blocks of 256 KB, 8 per 2 MB chunk) and 20 bytes like PsdfVoxel (8^3 blocks of 10 KB: 204
+// per chunk and an 8 KB tail that no block may reach into).
 struct Marked {
   float value = 7.5f;
   uint32_t tag = 0xA5A5A5A5u;
 };
+struct Marked20 {
+  float value = 7.5f;
+  float other[3] = {1.0f, 2.0f, 3.0f};
+  uint32_t tag = 0xA5A5A5A5u;
+};
+bool is_default(const Marked& m) { return m.value == 7.5f && m.tag == 0xA5A5A5A5u; }
+bool is_default(const Marked20& m) {
+  return m.value == 7.5f && m.other[0] == 1.0f && m.other[2] == 3.0f && m.tag == 0xA5A5A5A5u;
+}
 
-TEST(SparseGrid, BatchAllocationAcrossChunksKeepsSlotsPointersAndDefaults) {
-  // 32^3-voxel blocks of 8 bytes are 256 KB: 8 blocks per 2 MB chunk, so 1000 blocks span 125
-  // chunks. Keys with repeats and blocks already present, against a std::unordered_map.
-  SparseGrid<Marked> grid(GridConfig{0.5, 32});
-  ASSERT_EQ(grid.voxels_per_block() * sizeof(Marked), size_t{256} << 10);
+// Keys with repeats and a block already present, against a std::unordered_map; the new blocks
+// span many chunks.
+template <typename Voxel>
+void check_batch_allocation(int block_size, size_t blocks_per_chunk) {
+  SparseGrid<Voxel> grid(GridConfig{0.5, block_size});
+  const size_t block = grid.voxels_per_block() * sizeof(Voxel);
+  ASSERT_EQ((size_t{2} << 20) / block, blocks_per_chunk);
   grid.allocate_block({0, 0, 0});
   grid.block(0)[5].value = -1.0f;  // must survive the later allocations
   std::mt19937 rng(11);
@@ -78,34 +91,45 @@ TEST(SparseGrid, BatchAllocationAcrossChunksKeepsSlotsPointersAndDefaults) {
   std::unordered_map<uint64_t, uint32_t> reference{{pack_block_index({0, 0, 0}), 0u}};
   std::vector<uint32_t> expected;
   for (uint64_t k : keys) expected.push_back(reference.emplace(k, static_cast<uint32_t>(reference.size())).first->second);
-  const Marked* first = grid.block(0);
+  const Voxel* first = grid.block(0);
   const std::vector<uint32_t> slots = grid.allocate_blocks(keys);
   EXPECT_EQ(slots, expected);
   ASSERT_EQ(grid.num_blocks(), reference.size());
   ASSERT_GT(grid.num_blocks(), 900u);
   EXPECT_EQ(grid.block(0), first);  // slots never move
   EXPECT_EQ(grid.block(0)[5].value, -1.0f);
-  // Every new block is default-initialised, lies where find_block says, and no two overlap.
-  std::vector<std::pair<const Marked*, size_t>> spans;
+  // Every new block is default-initialised up to its last voxel, lies where find_block says, and
+  // no two overlap.
+  std::vector<uintptr_t> starts;  // byte addresses: blocks of different chunks are different arrays
   for (size_t s = 0; s < grid.num_blocks(); ++s) {
-    const Marked* b = grid.block(s);
+    const Voxel* b = grid.block(s);
     EXPECT_EQ(grid.find_block(grid.block_indices()[s]), b);
-    EXPECT_EQ(reinterpret_cast<uintptr_t>(b) % alignof(Marked), 0u);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(b) % alignof(Voxel), 0u);
     for (size_t v = 0; v < grid.voxels_per_block(); ++v)
-      if (!(s == 0 && v == 5) && (b[v].value != 7.5f || b[v].tag != 0xA5A5A5A5u)) {
+      if (!(s == 0 && v == 5) && !is_default(b[v])) {
         ADD_FAILURE() << "block " << s << " voxel " << v << " not default-initialised";
         return;
       }
-    spans.emplace_back(b, s);
+    starts.push_back(reinterpret_cast<uintptr_t>(b));
   }
-  std::sort(spans.begin(), spans.end());
-  for (size_t i = 1; i < spans.size(); ++i)
-    EXPECT_GE(spans[i].first - spans[i - 1].first, static_cast<std::ptrdiff_t>(grid.voxels_per_block()));
+  std::sort(starts.begin(), starts.end());
+  for (size_t i = 1; i < starts.size(); ++i)
+    EXPECT_GE(starts[i] - starts[i - 1], block);
+  // Memory: whole chunks, ceil(blocks / blocks_per_chunk) of 2 MB, plus the bookkeeping.
+  const size_t chunks = (grid.num_blocks() + blocks_per_chunk - 1) / blocks_per_chunk;
+  EXPECT_GE(grid.memory_bytes(), chunks * (size_t{2} << 20));
+  EXPECT_LT(grid.memory_bytes(), chunks * (size_t{2} << 20) + 200 * grid.num_blocks());
+  EXPECT_GE(grid.block_bytes() * blocks_per_chunk, size_t{2} << 20);
   // One block at a time agrees with the batch (the same slots in the same order).
-  SparseGrid<Marked> single(GridConfig{0.5, 32});
+  SparseGrid<Voxel> single(GridConfig{0.5, block_size});
   single.allocate_block({0, 0, 0});
   for (size_t i = 0; i < keys.size(); ++i) EXPECT_EQ(single.allocate_block(unpack_block_index(keys[i])), slots[i]);
   EXPECT_EQ(single.block_indices(), grid.block_indices());
+}
+
+TEST(SparseGrid, BatchAllocationAcrossChunksKeepsSlotsPointersAndDefaults) {
+  check_batch_allocation<Marked>(32, 8);
+  check_batch_allocation<Marked20>(8, 204);
 }
 
 TEST(SparseGrid, RejectsNonsenseConfig) {

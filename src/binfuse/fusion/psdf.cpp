@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "binfuse/core/error.h"
+#include "binfuse/core/target_clones.h"
 
 namespace binfuse::fusion {
 
@@ -68,13 +69,10 @@ namespace {
 
 // The posterior of m observed voxels over structure-of-arrays, in place. Compiled twice on x86-64
 // (AVX2 and the baseline SSE2) and picked at load time by the CPU: the same float operations in
-// the same order either way (no FMA contraction: -std=c++20 keeps -ffp-contract=off), so both
-// give the same bits, only 8 lanes instead of 4 (Psdf.BatchUpdateIsBitIdenticalToOneUpdatePerVoxel
-// compares the clone the CPU picks with the scalar update). Not under AddressSanitizer, whose
-// run-time is not yet set up when ifunc resolvers run.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__SANITIZE_ADDRESS__)
-[[gnu::target_clones("avx2", "default")]]
-#endif
+// the same order either way (core/target_clones.h), so both give the same bits, only 8 lanes
+// instead of 4 (Psdf.BatchUpdateIsBitIdenticalToOneUpdatePerVoxel compares the clone the CPU picks
+// with the scalar update).
+BINFUSE_TARGET_CLONES
 void posterior_batch(float* __restrict mu, float* __restrict s2, float* __restrict a, float* __restrict b,
                      const float* __restrict F, const float* __restrict tau2, const float* __restrict pi, size_t m,
                      const PsdfUpdateConstants& k) {

@@ -9,25 +9,21 @@
 
 namespace binfuse::fusion::detail {
 
-namespace {
-constexpr size_t kAlign = size_t{2} << 20;  // one x86-64 huge page
-}
-
 #if defined(__linux__)
 
 void* allocate_chunk(size_t bytes) {
   // Map one alignment more than needed and unmap the unaligned head and the tail.
-  const size_t mapped = bytes + kAlign;
+  const size_t mapped = bytes + kChunkAlignment;
   void* p = mmap(nullptr, mapped, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (p == MAP_FAILED) throw std::bad_alloc();
   const auto start = reinterpret_cast<uintptr_t>(p);
-  const uintptr_t aligned = (start + kAlign - 1) / kAlign * kAlign;
+  const uintptr_t aligned = (start + kChunkAlignment - 1) / kChunkAlignment * kChunkAlignment;
   if (aligned > start) munmap(p, aligned - start);
   const uintptr_t end = aligned + bytes, mapped_end = start + mapped;
   if (mapped_end > end) munmap(reinterpret_cast<void*>(end), mapped_end - end);
 #if defined(MADV_HUGEPAGE)
-  // Whole huge pages only; a refusal leaves ordinary pages (only the first touch is slower).
-  if (bytes >= kAlign) (void)madvise(reinterpret_cast<void*>(aligned), bytes / kAlign * kAlign, MADV_HUGEPAGE);
+  // bytes is whole huge pages; a refusal leaves ordinary pages (only the first touch is slower).
+  (void)madvise(reinterpret_cast<void*>(aligned), bytes, MADV_HUGEPAGE);
 #endif
   return reinterpret_cast<void*>(aligned);
 }
@@ -38,9 +34,9 @@ void free_chunk(void* p, size_t bytes) noexcept {
 
 #else
 
-void* allocate_chunk(size_t bytes) { return ::operator new(bytes, std::align_val_t{kAlign}); }
+void* allocate_chunk(size_t bytes) { return ::operator new(bytes, std::align_val_t{kChunkAlignment}); }
 
-void free_chunk(void* p, size_t) noexcept { ::operator delete(p, std::align_val_t{kAlign}); }
+void free_chunk(void* p, size_t) noexcept { ::operator delete(p, std::align_val_t{kChunkAlignment}); }
 
 #endif
 

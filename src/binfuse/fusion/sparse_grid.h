@@ -6,8 +6,9 @@
 // Geometry: voxel (i, j, k) has its centre at ((i, j, k) + 0.5) * voxel_size_mm in the world frame;
 // block b holds the voxels b * block_size + [0, block_size)^3.
 //
-// Storage: blocks live in chunks of about 2 MB (one allocation holds many blocks, aligned to 2 MB
-// and, on Linux, marked for transparent huge pages), so allocating a view's new blocks costs a few
+// Storage: blocks live in chunks of 2 MB (one allocation holds many blocks, aligned to 2 MB and,
+// on Linux, marked for transparent huge pages; a block larger than 2 MB gets a chunk of whole 2 MB
+// pages to itself), so allocating a view's new blocks costs a few
 // allocations and page faults instead of one of each per 4 KB block; allocate_blocks() also
 // initialises the new blocks on all cores. Slots and block pointers never move.
 #pragma once
@@ -34,10 +35,11 @@ namespace binfuse::fusion {
 inline constexpr int kMaxBlockSize = 32;  // GridConfig::block_size's upper limit
 
 namespace detail {
+inline constexpr size_t kChunkAlignment = size_t{2} << 20;  // one x86-64 huge page
 // Memory for voxel chunks, aligned to 2 MB: on Linux its own anonymous mapping (outside the malloc
 // heap, so that freed temporaries of the views stay reusable by the heap, and returned to the
-// system when freed) marked for transparent huge pages; elsewhere aligned operator new. Throws
-// std::bad_alloc when the system has no memory left.
+// system when freed) marked for transparent huge pages; elsewhere aligned operator new. `bytes` is
+// a multiple of kChunkAlignment. Throws std::bad_alloc when the system has no memory left.
 void* allocate_chunk(size_t bytes);
 void free_chunk(void* p, size_t bytes) noexcept;
 }  // namespace detail
@@ -86,13 +88,12 @@ class SparseGrid {
   size_t voxels_per_block() const { return voxels_per_block_; }
   size_t num_blocks() const { return block_indices_.size(); }
   size_t num_voxels() const { return num_blocks() * voxels_per_block_; }
-  // What one more block costs: its voxels, its index and slot pointer, and its hash-map entry (the
-  // map keeps at most half its slots filled: two 12-byte slots per block). The memory budget
-  // adds this per new block to memory_bytes().
-  // (The last chunk's unused blocks, under 2 MB, are not counted: they are address space until a
-  // block is placed there.)
+  // What one more block costs: its share of a chunk (the chunk's bytes over the blocks it holds, so
+  // the tail a chunk cannot use is charged too), its index and slot pointer, and its hash-map
+  // entry (the map keeps at most half its slots filled: two 12-byte slots per block). The memory
+  // budget adds this per new block to memory_bytes().
   size_t block_bytes() const {
-    return voxels_per_block_ * sizeof(Voxel) + sizeof(BlockIndex) + sizeof(Voxel*) + 2 * 12;
+    return (chunk_bytes() + blocks_per_chunk() - 1) / blocks_per_chunk() + sizeof(BlockIndex) + sizeof(Voxel*) + 2 * 12;
   }
 
   // Blocks in allocation order (deterministic: the integrator allocates in sorted key order).
@@ -123,7 +124,12 @@ class SparseGrid {
   std::vector<uint32_t> allocate_blocks(std::span<const uint64_t> keys) {
     std::vector<uint32_t> slots(keys.size());
     const size_t before = blocks_.size();
-    for (size_t i = 0; i < keys.size(); ++i) slots[i] = place_block(unpack_block_index(keys[i]));
+    try {
+      for (size_t i = 0; i < keys.size(); ++i) slots[i] = place_block(unpack_block_index(keys[i]));
+    } catch (...) {
+      initialise_blocks(before, blocks_.size());  // the blocks placed before the failure are usable
+      throw;
+    }
     initialise_blocks(before, blocks_.size());
     return slots;
   }
@@ -156,47 +162,61 @@ class SparseGrid {
             static_cast<int>(std::floor(q.z()))};
   }
 
-  // Bytes of voxel storage plus hash map and block index bookkeeping.
+  // Bytes of voxel storage (whole chunks: with huge pages the first block of a chunk backs all of
+  // it) plus hash map and block index bookkeeping.
   size_t memory_bytes() const {
-    return num_voxels() * sizeof(Voxel) + map_.memory_bytes() +
+    return chunks_.size() * chunk_bytes() + map_.memory_bytes() +
            block_indices_.capacity() * sizeof(BlockIndex) + blocks_.capacity() * sizeof(Voxel*);
   }
 
  private:
   static_assert(std::is_trivially_destructible_v<Voxel>, "chunks are freed without destroying voxels");
-  static constexpr size_t kChunkAlignment = size_t{2} << 20;  // one x86-64 huge page
+  static constexpr size_t kChunkAlignment = detail::kChunkAlignment;
   struct ChunkDeleter {
     size_t bytes = 0;
     void operator()(Voxel* p) const { detail::free_chunk(static_cast<void*>(p), bytes); }
   };
 
-  // Inserts b into the map and, when new, gives it the next block of the current chunk (a new chunk
-  // when that is full); its voxels are not initialised yet.
+  // Gives b, when new, the next block of the current chunk (a new chunk when that is full) and
+  // enters it in the map; its voxels are not initialised yet. When memory runs out (std::bad_alloc
+  // from the chunk, a vector or the map) nothing of b has been recorded: the grid stays as it was.
   uint32_t place_block(const BlockIndex& b) {
     require(b.cwiseAbs().maxCoeff() <= kBlockCoordinateLimit, "block coordinate out of range",
             "sparse grid", "the scene extends beyond +-2^20 blocks; use a larger voxel size");
-    const auto next = static_cast<uint32_t>(blocks_.size());
-    const uint32_t slot = map_.insert(pack_block_index(b), next);
-    if (slot != next) return slot;
+    const uint64_t key = pack_block_index(b);
+    if (const uint32_t found = map_.find(key); found != BlockHashMap::kNotFound) return found;
     if (chunks_.empty() || chunk_used_ == blocks_per_chunk()) {
-      // Exactly one huge page when blocks are smaller (glibc then reuses freed chunks whole).
-      const size_t bytes = std::max(kChunkAlignment, voxels_per_block_ * sizeof(Voxel));
-      chunks_.emplace_back(static_cast<Voxel*>(detail::allocate_chunk(bytes)), ChunkDeleter{bytes});
+      const size_t bytes = chunk_bytes();
+      std::unique_ptr<Voxel, ChunkDeleter> chunk(static_cast<Voxel*>(detail::allocate_chunk(bytes)), ChunkDeleter{bytes});
+      chunks_.push_back(std::move(chunk));  // strong guarantee: on failure `chunk` still frees it
       chunk_used_ = 0;
     }
+    const auto next = static_cast<uint32_t>(blocks_.size());
     blocks_.push_back(chunks_.back().get() + chunk_used_ * voxels_per_block_);
+    try {
+      block_indices_.push_back(b);
+      try {
+        map_.insert(key, next);
+      } catch (...) {
+        block_indices_.pop_back();
+        throw;
+      }
+    } catch (...) {
+      blocks_.pop_back();
+      throw;
+    }
     ++chunk_used_;
-    block_indices_.push_back(b);
-    return slot;
+    return next;
   }
-  // Blocks per chunk: as many as fill 2 MB (at least one).
-  size_t blocks_per_chunk() const {
+  // A chunk: one huge page, or as many whole ones as a larger block needs; and the blocks it holds.
+  size_t chunk_bytes() const {
     const size_t block = voxels_per_block_ * sizeof(Voxel);
-    return block >= kChunkAlignment ? 1 : kChunkAlignment / block;
+    return std::max<size_t>(1, (block + kChunkAlignment - 1) / kChunkAlignment) * kChunkAlignment;
   }
+  size_t blocks_per_chunk() const { return chunk_bytes() / (voxels_per_block_ * sizeof(Voxel)); }
   void initialise_blocks(size_t begin, size_t end) {
     auto init = [&](size_t b0, size_t b1) {
-      for (size_t s = b0; s < b1; ++s) std::uninitialized_default_construct_n(blocks_[s], voxels_per_block_);
+      for (size_t s = b0; s < b1; ++s) std::uninitialized_value_construct_n(blocks_[s], voxels_per_block_);
     };
     if (end - begin < 64) {
       init(begin, end);

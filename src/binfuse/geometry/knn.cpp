@@ -8,6 +8,7 @@
 #include <string>
 
 #include "binfuse/core/error.h"
+#include "binfuse/core/target_clones.h"
 
 namespace binfuse::geometry {
 
@@ -111,11 +112,7 @@ inline Neighbour neighbour_from_key(uint64_t key) {
   return {d, static_cast<uint32_t>(key & 0xffffffffu)};
 }
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define BINFUSE_KNN_HOT __attribute__((target_clones("avx2", "default")))
-#else
-#define BINFUSE_KNN_HOT
-#endif
+#define BINFUSE_KNN_HOT BINFUSE_TARGET_CLONES
 
 // Largest candidate list that rank_select handles (its work grows as count^2).
 constexpr size_t kRankSelectMax = 64;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "binfuse/core/target_clones.h"
+
 namespace binfuse::geometry {
 
 void NeighbourhoodSoA::resize(size_t n) {
@@ -22,12 +24,8 @@ constexpr size_t L = NeighbourhoodSoA::kLanes;
 // The sums, written as independent per-lane accumulators (acc[..][l]) that GCC vectorises; the
 // lanes are added in a fixed order at the end, so the result never depends on the machine or the
 // thread. Compiled for AVX2 and baseline x86-64 (picked at load time); both do the same IEEE
-// operations (ISO C++: no FMA contraction), so they agree bit for bit.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define BINFUSE_FIT_HOT __attribute__((target_clones("avx2", "default")))
-#else
-#define BINFUSE_FIT_HOT
-#endif
+// operations, so they agree bit for bit (core/target_clones.h).
+#define BINFUSE_FIT_HOT BINFUSE_TARGET_CLONES
 
 // sum d, sum d d^T (9 values: x y z xx xy xz yy yz zz).
 BINFUSE_FIT_HOT void covariance_sums(const double* __restrict x, const double* __restrict y,

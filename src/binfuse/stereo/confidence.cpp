@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "binfuse/core/error.h"
+#include "binfuse/core/target_clones.h"
 
 namespace binfuse::stereo {
 namespace {
@@ -46,11 +47,8 @@ inline float fast_exp(float x) {
 }
 
 // The per-pixel state update of one row at one shift (see compute_confidence), compiled for AVX2
-// and baseline x86-64 and picked at load time; both give identical results (same IEEE float
-// operations, no FMA contraction in ISO C++ mode).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("avx2", "default")))
-#endif
+// and baseline x86-64 and picked at load time; both give identical results (core/target_clones.h).
+BINFUSE_TARGET_CLONES
 // (__restrict: with seven arrays GCC would otherwise give up on runtime alias checks.)
 void update_row(const float* __restrict costs, float* __restrict prev, float* __restrict sum,
                 int32_t* __restrict descending, float* __restrict assigned_cost,

@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include "binfuse/core/error.h"
+#include "binfuse/core/target_clones.h"
 
 namespace binfuse::stereo {
 namespace {
@@ -132,14 +133,9 @@ inline int32_t product(uint8_t a, uint8_t b) {
   return static_cast<uint16_t>(static_cast<uint16_t>(a) * static_cast<uint16_t>(b));
 }
 
-// The hot loops, compiled twice (AVX2 and baseline x86-64) and picked at load time by the CPU
-// (GCC function multi-versioning). Both versions give identical results: integer arithmetic is
-// exact, the float operations are the same IEEE operations (ISO C++ mode: no FMA contraction).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define BINFUSE_HOT_LOOP __attribute__((target_clones("avx2", "default")))
-#else
-#define BINFUSE_HOT_LOOP
-#endif
+// The hot loops, compiled twice (AVX2 and baseline x86-64) and picked at load time by the CPU;
+// both give identical results (core/target_clones.h).
+#define BINFUSE_HOT_LOOP BINFUSE_TARGET_CLONES
 
 BINFUSE_HOT_LOOP void add_products(int32_t* col, const uint8_t* l, const uint8_t* r, int n) {
   for (int c = 0; c < n; ++c) col[c] += product(l[c], r[c]);
