@@ -70,43 +70,32 @@ def fusion_tables(runs):
         row.append(f"{ours.get('bytes_per_voxel', 0):.0f} / {vbg.get('bytes_per_voxel', 0):.0f}")
         out.append("| " + " | ".join(row) + " |")
     out.append("")
-    psdf_rows = []
+    def per_frame(b):
+        return ms(b) / b.get("frames", 1)
+
+    psdf_rows, alloc_rows = [], []
     for d in datasets:
         ours = by.get(("BM_Integrate_binfuse_tsdf", d))
         psdf = by.get(("BM_Integrate_binfuse_psdf", d))
+        at = by.get(("BM_Integrate_allocated_binfuse_tsdf", d))
+        ap = by.get(("BM_Integrate_allocated_binfuse_psdf", d))
         vbg = by.get(("BM_Integrate_open3d_vbg", d))
+        tv = per_frame(vbg) if vbg else None
         if ours and psdf:
-            t = ms(ours) / ours.get("frames", 1)
-            tp = ms(psdf) / psdf.get("frames", 1)
-            row = [d, f"{tp:.1f}", f"{tp / t:.2f}x"]
-            if vbg:
-                tv = ms(vbg) / vbg.get("frames", 1)
-                row += [f"{tv / tp:.2f}x"]
-            else:
-                row += ["n/a"]
-            row.append(f"{psdf.get('bytes_per_voxel', 0):.0f}")
+            t, tp = per_frame(ours), per_frame(psdf)
+            row = [d, f"{tp:.1f}", f"{tp / t:.2f}x", f"{tv / tp:.2f}x" if tv else "n/a",
+                   f"{psdf.get('bytes_per_voxel', 0):.0f}"]
             psdf_rows.append("| " + " | ".join(row) + " |")
+        if at and ap:
+            t, tp = per_frame(at), per_frame(ap)
+            row = [d, f"{t:.1f}", f"{tp:.1f}", f"{tp / t:.2f}x"] + ([f"{tv:.1f}", f"{tv / t:.2f}x"] if tv else ["n/a", ""])
+            alloc_rows.append("| " + " | ".join(row) + " |")
     if psdf_rows:
         out.append("### PSDF integration (same engine, per-pixel sigma and pi given)\n")
         out.append("| data | binfuse PSDF ms/frame | PSDF / binfuse TSDF time | Open3D VBG TSDF / binfuse PSDF time | bytes per voxel |")
         out.append("|---|---|---|---|---|")
         out += psdf_rows
         out.append("")
-    alloc_rows = []
-    for d in datasets:
-        at = by.get(("BM_Integrate_allocated_binfuse_tsdf", d))
-        ap = by.get(("BM_Integrate_allocated_binfuse_psdf", d))
-        vbg = by.get(("BM_Integrate_open3d_vbg", d))
-        if at and ap:
-            t = ms(at) / at.get("frames", 1)
-            tp = ms(ap) / ap.get("frames", 1)
-            row = [d, f"{t:.1f}", f"{tp:.1f}", f"{tp / t:.2f}x"]
-            if vbg:
-                tv = ms(vbg) / vbg.get("frames", 1)
-                row += [f"{tv:.1f}", f"{tv / t:.2f}x"]
-            else:
-                row += ["n/a", ""]
-            alloc_rows.append("| " + " | ".join(row) + " |")
     if alloc_rows:
         out.append("### The same with the blocks allocated before the timing (as the Open3D peer's map and voxel buffers)\n")
         out.append("Each iteration resets the voxels of a grid that already holds every block, outside the timing: the voxel loop and block look-ups alone, without first touching fresh memory.\n")
