@@ -119,12 +119,16 @@ const RegisterCommand reg("detect", [](CLI::App& app) {
                   "centre, and --viewpoint with a ROBI scene folder is an error");
   sub->add_flag("--no-icp", a->no_icp, "skip the ICP refinement");
   sub->add_option("--sampling-ratio", a->config.model.sampling_ratio, "tau_d / d")->capture_default_str();
+  sub->add_option("--max-pair-table-mb", a->config.model.max_pair_table_mb,
+                  "largest pair table training may build, MB (16 bytes per ordered pair of voting samples)")
+      ->capture_default_str();
   sub->add_option("--reference-step", a->config.reference_point_step, "every N-th scene point is a reference point")
       ->capture_default_str();
   sub->add_option("--threads", a->threads, "worker threads (0 = all)")->capture_default_str();
   sub->callback([a] { run_detect(*a); });
 }, {{"PPF config.crop_box", "--crop"}, {"PPF config.viewpoint", "--viewpoint"},
       {"PPF config.reference_point_step", "--reference-step"}, {"PPF config.model.sampling_ratio", "--sampling-ratio"},
+      {"PPF config.model.max_pair_table_mb", "--max-pair-table-mb"},
       {"scale_to_mm", "--model-scale"}});
 
 }  // namespace

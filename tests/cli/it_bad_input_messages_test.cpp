@@ -218,13 +218,15 @@ TEST_F(CliMessages, DetectionTrainingAndBenchmarkMessagesNameTheFlag) {
   write_text(dir_ / "cloud.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
                                  "property float z\nend_header\n0 0 0\n100 0 0\n0 100 0\n");
   const std::vector<std::string> ppf_fields = {"PPF config", "crop_box", "sampling_ratio", "reference_point_step",
-                                               "scale_to_mm"};
+                                               "scale_to_mm", "max_pair_table_mb"};
   const std::string detect = "detect --model " + path("part.ply") + " --out " + path("d.json") + " --scene ";
   const std::vector<std::pair<std::string, std::string>> detect_cases = {
       {" --crop 1,1,1,0,0,0", "--crop: the crop box is empty (min > max) (give min <= max on every axis)"},
       {" --viewpoint nan,0,0", "--viewpoint: the viewpoint must be finite"},
       {" --sampling-ratio 0", "--sampling-ratio: the PPF sampling ratio tau_d / d must be in [0.005, 0.5]"},
       {" --sampling-ratio 2", "--sampling-ratio: the PPF sampling ratio tau_d / d must be in [0.005, 0.5]"},
+      {" --max-pair-table-mb 0", "--max-pair-table-mb: the pair table's memory limit must be a positive number of MB"},
+      {" --max-pair-table-mb nan", "--max-pair-table-mb: the pair table's memory limit must be a positive number of MB"},
       {" --reference-step 0", "--reference-step: the reference point step must be >= 1"},
       {" --reference-step -1", "--reference-step: the reference point step must be >= 1"},
       {" --model-scale 0", "--model-scale: the model scale must be positive (use 1 for mm, 1000 for a model in metres)"},
@@ -260,6 +262,14 @@ TEST_F(CliMessages, DetectionTrainingAndBenchmarkMessagesNameTheFlag) {
   EXPECT_NE(dense.output.find("above the limit of 4096 MB"), std::string::npos) << dense.output;
   EXPECT_NE(dense.output.find("use a sampling ratio of at least 0.0"), std::string::npos) << dense.output;
   EXPECT_EQ(dense.output.find("PPF config"), std::string::npos) << dense.output;
+  EXPECT_FALSE(fs::exists(path("d.json")));
+  // The limit is the user's: at the default ratio (0.05: a few hundred samples, about 1 MB of pairs)
+  // a 0.01 MB limit refuses the model and names a coarser ratio whose own samples fit it.
+  const auto tight = run_binfuse(detect + path("cloud.ply") + " --max-pair-table-mb 0.01");
+  EXPECT_EQ(tight.status, 2) << tight.output;
+  EXPECT_NE(tight.output.find("--sampling-ratio: the model "), std::string::npos) << tight.output;
+  EXPECT_NE(tight.output.find("above the limit of 0.01 MB"), std::string::npos) << tight.output;
+  EXPECT_NE(tight.output.find("use a sampling ratio of at least 0."), std::string::npos) << tight.output;
   EXPECT_FALSE(fs::exists(path("d.json")));
   // A folder that is no ROBI scene is named as such, not as a ROBI scene folder given a viewpoint.
   fs::create_directories(dir_ / "not_robi");

@@ -8,16 +8,16 @@
 //
 // Storage: blocks live in chunks of 2 MB (one allocation holds many blocks, aligned to 2 MB and,
 // on Linux, marked for transparent huge pages; a block larger than 2 MB gets a chunk of whole 2 MB
-// pages to itself), so allocating a view's new blocks costs a few
-// allocations and page faults instead of one of each per 4 KB block; allocate_blocks() also
-// initialises the new blocks on all cores. Slots and block pointers never move.
+// pages to itself), so allocating a view's new blocks costs a few allocations and page faults
+// instead of one of each per 4 KB block; allocate_blocks() also initialises the new blocks on all
+// cores. Slots and block pointers never move.
 #pragma once
 
 #include <Eigen/Core>
-#include <algorithm>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -111,7 +111,7 @@ class SparseGrid {
     const uint32_t s = find_slot(b);
     return s == BlockHashMap::kNotFound ? nullptr : blocks_[s];
   }
-  // Allocates block b (voxels default-initialised) unless present; returns its slot.
+  // Allocates block b (voxels value-initialised) unless present; returns its slot.
   uint32_t allocate_block(const BlockIndex& b) {
     const size_t before = blocks_.size();
     const uint32_t slot = place_block(b);
@@ -195,14 +195,10 @@ class SparseGrid {
     blocks_.push_back(chunks_.back().get() + chunk_used_ * voxels_per_block_);
     try {
       block_indices_.push_back(b);
-      try {
-        map_.insert(key, next);
-      } catch (...) {
-        block_indices_.pop_back();
-        throw;
-      }
-    } catch (...) {
+      map_.insert(key, next);
+    } catch (...) {  // undo what got in (each push_back either happened or left its vector alone)
       blocks_.pop_back();
+      if (block_indices_.size() > blocks_.size()) block_indices_.pop_back();
       throw;
     }
     ++chunk_used_;

@@ -65,7 +65,8 @@ void check_pair_table(size_t n, double diameter_mm, const PpfModelConfig& config
   // n grows as 1 / ratio^2, the table as n^2: start at the ratio where the power law would fit,
   // then step up (by 5 %, at 0.001 resolution) until the samples at that ratio do.
   double ratio = std::max(config.sampling_ratio * std::pow(bytes / 1e6 / limit_mb, 0.25), config.sampling_ratio);
-  std::string suggestion = "no ratio up to 0.5 fits it; raise the limit (PpfModelConfig::max_pair_table_mb)";
+  std::string suggestion =
+      "no ratio up to 0.5 fits it; raise the limit (max_pair_table_mb; binfuse detect's --max-pair-table-mb)";
   for (int step = 0; step < 60 && ratio <= 0.5; ++step, ratio *= 1.05) {
     const double rounded = std::ceil(ratio * 1000.0 - 1e-9) / 1000.0;
     if (rounded > 0.5) break;
@@ -84,6 +85,16 @@ void check_pair_table(size_t n, double diameter_mm, const PpfModelConfig& config
                           bytes / 16.0, mb(bytes / 1e6), mb(limit_mb),
                           offsets_bind ? " (the table's uint32 offsets hold at most 2^32 - 1 pairs)" : ""),
               config_where + ".sampling_ratio", suggestion);
+}
+
+// check_pair_table's samples_at: the voting samples of `source` at another ratio, subsampled with
+// the voting samples' own settings.
+auto samples_at_ratio(const PointCloud& source, const VoxelSubsampleConfig& vc, double diameter_mm) {
+  return [&source, vc, diameter_mm](double ratio) {
+    VoxelSubsampleConfig coarser = vc;
+    coarser.voxel_mm = ratio * diameter_mm;
+    return voxel_subsample(source, coarser).size();
+  };
 }
 
 // samples: the voting samples, whose pair table the caller checked (check_pair_table).
@@ -162,11 +173,7 @@ PpfModel train_ppf_model(const Mesh& mesh, const PpfModelConfig& config, const s
   PointCloud samples = voxel_subsample(dense, vc);
   // Checked before the ICP's denser samples are drawn (they grow as 1 / icp_sampling_ratio^2 too).
   // A coarser ratio's samples: the same dense samples (finer than its tau_d / 4) subsampled.
-  check_pair_table(samples.size(), d, config, where, config_where, [&](double ratio) {
-    VoxelSubsampleConfig coarser = vc;
-    coarser.voxel_mm = ratio * d;
-    return voxel_subsample(dense, coarser).size();
-  });
+  check_pair_table(samples.size(), d, config, where, config_where, samples_at_ratio(dense, vc, d));
   return build_model(std::move(samples), sample_mesh_surface(mesh, config.icp_sampling_ratio * d), d, config, where);
 }
 
@@ -198,11 +205,7 @@ PpfModel train_ppf_model(const PointCloud& cloud, const PpfModelConfig& config, 
   VoxelSubsampleConfig dense = vc;
   dense.voxel_mm = config.icp_sampling_ratio * d;
   PointCloud samples = voxel_subsample(with_normals, vc);
-  check_pair_table(samples.size(), d, config, where, config_where, [&](double ratio) {
-    VoxelSubsampleConfig coarser = vc;
-    coarser.voxel_mm = ratio * d;
-    return voxel_subsample(with_normals, coarser).size();
-  });
+  check_pair_table(samples.size(), d, config, where, config_where, samples_at_ratio(with_normals, vc, d));
   return build_model(std::move(samples), voxel_subsample(with_normals, dense), d, config, where);
 }
 
