@@ -83,12 +83,12 @@ def fusion_tables(runs):
         tv = per_frame(vbg) if vbg else None
         if ours and psdf:
             t, tp = per_frame(ours), per_frame(psdf)
-            row = [d, f"{tp:.1f}", f"{tp / t:.2f}x", f"{tv / tp:.2f}x" if tv else "n/a",
+            row = [d, f"{tp:.1f}", f"{tp / t:.2f}x", f"{tv / tp:.2f}x" if tv is not None else "n/a",
                    f"{psdf.get('bytes_per_voxel', 0):.0f}"]
             psdf_rows.append("| " + " | ".join(row) + " |")
         if at and ap:
             t, tp = per_frame(at), per_frame(ap)
-            row = [d, f"{t:.1f}", f"{tp:.1f}", f"{tp / t:.2f}x"] + ([f"{tv:.1f}", f"{tv / t:.2f}x"] if tv else ["n/a", ""])
+            row = [d, f"{t:.1f}", f"{tp:.1f}", f"{tp / t:.2f}x"] + ([f"{tv:.1f}", f"{tv / t:.2f}x"] if tv is not None else ["n/a", ""])
             alloc_rows.append("| " + " | ".join(row) + " |")
     if psdf_rows:
         out.append("### PSDF integration (same engine, per-pixel sigma and pi given)\n")

@@ -71,7 +71,7 @@ struct Marked20 {
 };
 bool is_default(const Marked& m) { return m.value == 7.5f && m.tag == 0xA5A5A5A5u; }
 bool is_default(const Marked20& m) {
-  return m.value == 7.5f && m.other[0] == 1.0f && m.other[2] == 3.0f && m.tag == 0xA5A5A5A5u;
+  return m.value == 7.5f && m.other[0] == 1.0f && m.other[1] == 2.0f && m.other[2] == 3.0f && m.tag == 0xA5A5A5A5u;
 }
 
 // Keys with repeats and a block already present, against a std::unordered_map; the new blocks

@@ -184,6 +184,19 @@ TEST(PpfModel, RefusesAPairTableOverTheMemoryLimitBeforeBuildingIt) {
     EXPECT_GT(suggested.sampling_ratio, 0.05);
     EXPECT_LE(pair_table_bytes(train_ppf_model(gear, suggested).points.size()), bytes - 1.0);
   }
+  // A limit below any ratio's table (16 bytes): no ratio up to 0.5 is named, the limit is.
+  PpfModelConfig tiny;
+  tiny.max_pair_table_mb = 16e-6;
+  try {
+    train_ppf_model(gear, tiny, "gear.stl", "detect config");
+    ADD_FAILURE() << "a table was built under a 16-byte limit";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where(), "detect config.sampling_ratio");
+    EXPECT_EQ(std::string(e.what()).find("at least "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no ratio up to 0.5 fits it; raise the pair table's limit (max_pair_table_mb)"),
+              std::string::npos)
+        << e.what();
+  }
   PpfModelConfig exact;
   exact.max_pair_table_mb = bytes / 1e6;
   const PpfModel same = train_ppf_model(gear, exact);

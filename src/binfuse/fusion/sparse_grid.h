@@ -179,7 +179,8 @@ class SparseGrid {
 
   // Gives b, when new, the next block of the current chunk (a new chunk when that is full) and
   // enters it in the map; its voxels are not initialised yet. When memory runs out (std::bad_alloc
-  // from the chunk, a vector or the map) nothing of b has been recorded: the grid stays as it was.
+  // from the chunk, a vector or the map) nothing of b has been recorded: the grid stays as it was,
+  // but for an empty chunk it may have added (the next block goes there).
   uint32_t place_block(const BlockIndex& b) {
     require(b.cwiseAbs().maxCoeff() <= kBlockCoordinateLimit, "block coordinate out of range",
             "sparse grid", "the scene extends beyond +-2^20 blocks; use a larger voxel size");

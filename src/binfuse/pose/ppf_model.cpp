@@ -65,8 +65,8 @@ void check_pair_table(size_t n, double diameter_mm, const PpfModelConfig& config
   // n grows as 1 / ratio^2, the table as n^2: start at the ratio where the power law would fit,
   // then step up (by 5 %, at 0.001 resolution) until the samples at that ratio do.
   double ratio = std::max(config.sampling_ratio * std::pow(bytes / 1e6 / limit_mb, 0.25), config.sampling_ratio);
-  std::string suggestion =
-      "no ratio up to 0.5 fits it; raise the limit (max_pair_table_mb; binfuse detect's --max-pair-table-mb)";
+  std::string suggestion = offsets_bind ? "no ratio up to 0.5 fits it: the table cannot hold more pairs"
+                                        : "no ratio up to 0.5 fits it; raise the pair table's limit (max_pair_table_mb)";
   for (int step = 0; step < 60 && ratio <= 0.5; ++step, ratio *= 1.05) {
     const double rounded = std::ceil(ratio * 1000.0 - 1e-9) / 1000.0;
     if (rounded > 0.5) break;
