@@ -120,7 +120,7 @@ void BM_Integrate_binfuse_psdf(benchmark::State& state) {
 }
 
 // The same integration with the grid's blocks allocated and first touched before the timing, as
-// the Open3D peer's map and voxel buffers are (range(1): 0 = TSDF, 1 = PSDF): each iteration
+// the Open3D peer's map and voxel buffers are (range(0): 0 = 7scenes, 1 = bin): each iteration
 // resets the voxels of a grid that already holds every block the frames reach (outside the
 // timing), so the time is the voxel loop and the block look-ups alone. On this VM fresh memory
 // costs about 2.4 ms per MB at first touch with 4 KB pages, 1.6 ms per MB with huge pages, which
