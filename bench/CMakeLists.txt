@@ -96,6 +96,14 @@ if(TARGET binfuse_eval)
     target_compile_definitions(bench_eval PRIVATE BINFUSE_HAVE_OPEN3D_PEER=1)
   endif()
   binfuse_set_compiler_options(bench_eval)
+  # Fig. 8 study (issue 13 item 5, not a micro-benchmark): every observation of the band voxels of
+  # one scene, for scripts/band_observation_study.py (docs/evaluation.md).
+  if(TARGET binfuse_sim)
+    add_executable(study_band_observations EXCLUDE_FROM_ALL band_observation_study.cpp)
+    add_dependencies(benchmarks study_band_observations)
+    target_link_libraries(study_band_observations PRIVATE binfuse::eval binfuse::fusion binfuse::sim fmt::fmt)
+    binfuse_set_compiler_options(study_band_observations)
+  endif()
 endif()
 
 # Python binding (issue 14, Performance): the push-style integration of binfuse.TsdfVolume /

@@ -73,6 +73,7 @@ const std::vector<Field>& fields() {
       field<double>("--weight-threshold", "weight_threshold", [](FuseConfig& c) -> double& { return c.tsdf.weight_threshold; }),
       field<double>("--kappa", "kappa", [](FuseConfig& c) -> double& { return c.psdf.kappa; }),
       field<double>("--constant-tau-mm", "constant_tau_mm", [](FuseConfig& c) -> double& { return c.psdf.constant_tau_mm; }),
+      field<double>("--min-tau-mm", "min_tau_mm", [](FuseConfig& c) -> double& { return c.psdf.min_tau_mm; }),
       field<double>("--sigma-threshold-mm", "sigma_threshold_mm", [](FuseConfig& c) -> double& { return c.sigma_threshold_mm; }),
       field<double>("--inlier-threshold", "inlier_threshold", [](FuseConfig& c) -> double& { return c.inlier_threshold; }),
       field<std::string>("--inlier-model", "inlier_model", [](FuseConfig& c) -> std::string& { return c.inlier_model; }),
@@ -122,6 +123,9 @@ void add_fuse_flags(CLI::App& sub, FuseConfig& c) {
   sub.add_option("--weight-threshold", c.tsdf.weight_threshold, "W_thr of tsdf-wthr: min observations")->capture_default_str();
   sub.add_option("--kappa", c.psdf.kappa, "PSDF: Beta prior strength of a first observation")->capture_default_str();
   sub.add_option("--constant-tau-mm", c.psdf.constant_tau_mm, "psdf-const-tau: tau, mm")->capture_default_str();
+  sub.add_option("--min-tau-mm", c.psdf.min_tau_mm,
+                 "psdf, psdf-const-pi: floor on tau = sigma_p, mm (0 = none; docs/evaluation.md)")
+      ->capture_default_str();
   sub.add_option("--sigma-threshold-mm", c.sigma_threshold_mm, "PSDF surface gate: sigma below, mm")->capture_default_str();
   sub.add_option("--inlier-threshold", c.inlier_threshold, "PSDF surface gate: a/(a+b) above")->capture_default_str();
   sub.add_option("--inlier-model", c.inlier_model, "PSDF: inlier model JSON (default: built-in)");

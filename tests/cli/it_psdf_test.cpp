@@ -62,6 +62,10 @@ TEST(CliPsdf, SimulatedSceneFusesWithEveryMethod) {
   r = run("fuse " + scene + " --method psdf --kappa 0" + common + " --out " + out.string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("kappa"), std::string::npos) << r.output;
+  // A negative tau floor is refused naming its flag (the library names min_tau_mm; main maps it).
+  r = run("fuse " + scene + " --method psdf --min-tau-mm -0.2" + common + " --out " + out.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--min-tau-mm"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 

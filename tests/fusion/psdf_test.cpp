@@ -200,6 +200,42 @@ TEST(Psdf, PolicyVariantsAndBadMaps) {
   EXPECT_THROW(parse_psdf_variant("psdf-magic"), Error);
 }
 
+TEST(Psdf, TauFloorRaisesSmallSigmasOnlyAndKeepsPixelsWithoutOne) {
+  // Pixel 0: sigma 0.05 mm (below the floor), 1: 0.6 mm (above), 2: no sigma (0), 3: NaN.
+  FloatImage sigma(2, 2, 0.0f), pi(2, 2, 0.8f);
+  sigma(0, 0) = 0.05f;
+  sigma(0, 1) = 0.6f;
+  sigma(1, 1) = std::nanf("");
+  PsdfConfig c;
+  c.min_tau_mm = 0.3;
+  const PsdfPolicy floored(c, sigma, pi);
+  // First observation: sigma2 = tau^2 = max(sigma, 0.3)^2.
+  PsdfVoxel v0, v1, v2, v3;
+  floored.update(v0, 0.2f, 0);
+  floored.update(v1, 0.2f, 1);
+  floored.update(v2, 0.2f, 2);
+  floored.update(v3, 0.2f, 3);
+  EXPECT_NEAR(v0.sigma2, 0.09f, 1e-7f);
+  EXPECT_NEAR(v1.sigma2, 0.36f, 1e-7f);
+  EXPECT_EQ(v2.count, 0u);
+  EXPECT_EQ(v3.count, 0u);
+  // A second observation F = 0.5 at the floored pixel, by hand with tau = 0.3 mm: s^2 = 0.045,
+  // m = 0.35; C1 = 0.8 N(0.5 | 0.2, 0.18) / (0.8 N + 0.2 / 3) = 0.897832 (t = 1.5 mm), so
+  // mu' = C1 0.35 + (1 - C1) 0.2 = 0.334675.
+  floored.update(v0, 0.5f, 0);
+  EXPECT_NEAR(v0.mu, 0.334675f, 2e-6f);
+  EXPECT_EQ(v0.count, 2u);
+  // Without the floor the 0.05 mm pixel keeps its own tau.
+  c.min_tau_mm = 0.0;
+  PsdfVoxel unfloored;
+  PsdfPolicy(c, sigma, pi).update(unfloored, 0.2f, 0);
+  EXPECT_NEAR(unfloored.sigma2, 0.0025f, 1e-8f);
+  c.min_tau_mm = -0.1;
+  EXPECT_THROW(c.validate(), Error);
+  c.min_tau_mm = std::nan("");
+  EXPECT_THROW(PsdfPolicy(c, sigma, pi), Error);
+}
+
 TEST(Psdf, SurfaceGateNeedsConvergedVoxelsOnBothEnds) {
   const PsdfSurface gate{0.5f, 0.6f};
   const PsdfVoxel good{-0.1f, 0.04f, 8.0f, 2.0f, 5};

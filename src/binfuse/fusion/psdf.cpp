@@ -12,6 +12,8 @@ void PsdfParams::validate() const {
   require(std::isfinite(kappa) && kappa > 0.0, "kappa must be positive", "kappa", "the paper's default is 10");
   require(std::isfinite(constant_tau_mm) && constant_tau_mm > 0.0, "constant tau must be positive, mm",
           "constant_tau_mm", "use the sensor's typical depth noise, e.g. 0.5");
+  require(std::isfinite(min_tau_mm) && min_tau_mm >= 0.0, "the tau floor must be >= 0 mm (0 = none)", "min_tau_mm",
+          "use 0 (SPEC §7) or the sensor's depth noise, e.g. 0.2");
   require(constant_pi > 0.0 && constant_pi < 1.0, "constant pi must be in (0, 1)", "constant_pi", "use 0.5");
   require(std::isfinite(min_sigma_mm) && min_sigma_mm > 0.0, "sigma floor must be positive", "min_sigma_mm",
           "use e.g. 0.001");
@@ -52,6 +54,7 @@ PsdfPolicy::PsdfPolicy(const PsdfConfig& config, const FloatImage& sigma_mm, con
     require(sigma_mm.size() == inlier_probability.size(), "sigma and inlier probability maps differ in size",
             "sigma / inlier probability maps", "compute both from the same depth image");
   const auto tau_constant = static_cast<float>(config_.constant_tau_mm);
+  const auto tau_floor = static_cast<float>(config_.min_tau_mm);
   const float pi_constant =
       std::min(std::max(static_cast<float>(config_.constant_pi), constants_.pi_lo), constants_.pi_hi);
   const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
@@ -60,7 +63,9 @@ PsdfPolicy::PsdfPolicy(const PsdfConfig& config, const FloatImage& sigma_mm, con
     const float tau = sigma != nullptr ? sigma[i] : tau_constant;
     const float p = pi != nullptr ? pi[i] : pi_constant;
     const bool usable = tau > 0.0f && tau < inf && !std::isnan(p);
-    pixel_[2 * i] = usable ? std::max(tau * tau, constants_.var_floor) : nan;
+    // The floor applies to pixels with a sigma only (a 0 / NaN sigma is "no estimate", not "exact").
+    const float floored = sigma != nullptr ? std::max(tau, tau_floor) : tau;
+    pixel_[2 * i] = usable ? std::max(floored * floored, constants_.var_floor) : nan;
     pixel_[2 * i + 1] = usable ? std::min(std::max(p, constants_.pi_lo), constants_.pi_hi) : nan;
   }
 }

@@ -40,6 +40,13 @@ struct PsdfParams {
   // library's one default; bench-recon's train phase sweeps {5, 10, 20} and passes its choice).
   double kappa = 10.0;
   double constant_tau_mm = 0.5;    // tau of the ConstantTau variant
+  // Floor on tau = sigma_p(u) of the Ours and ConstantPi variants, mm; 0 = none beyond the geometric
+  // sigma's own floor (GeometricUncertaintyConfig::sigma_min_mm, 0.05 mm: SPEC §7 as written). Where
+  // the local surface is smooth, sigma_p is far below the depth's real error (docs/evaluation.md, "Why
+  // the PSDF's band error is above TSDF's": median tau 0.05 mm where the error along F is 0.18-0.22
+  // mm rms), so such pixels outweigh the others by up to 25x; a floor at the sensor's measured noise
+  // (SPEC §5: "default from the sensor's noise floor") bounds that. Pixels without a sigma stay out.
+  double min_tau_mm = 0.0;
   double constant_pi = 0.5;        // pi used by ConstantPi for a voxel's first observation
   double min_sigma_mm = 1e-3;      // variance floor: sigma never drops below this (guard 4)
   double pi_clamp = 1e-4;          // pi is clamped to [pi_clamp, 1 - pi_clamp] (guard 1)
