@@ -209,18 +209,20 @@ class TsdfVolume : public Volume<TsdfVoxel> {
 class PsdfVolume : public Volume<PsdfVoxel> {
  public:
   PsdfVolume(const GridConfig& grid, const IntegrationConfig& integration, const std::string& variant, double kappa,
-             double constant_tau_mm, double sigma_threshold_mm, double inlier_threshold, const std::string& model)
+             double constant_tau_mm, double min_tau_mm, double sigma_threshold_mm, double inlier_threshold,
+             const std::string& model)
       : Volume(grid, integration) {
-    configure(variant, kappa, constant_tau_mm, sigma_threshold_mm, inlier_threshold, model);
+    configure(variant, kappa, constant_tau_mm, min_tau_mm, sigma_threshold_mm, inlier_threshold, model);
   }
   PsdfVolume(SparseGrid<PsdfVoxel>&& grid, const IntegrationConfig& integration, const std::string& variant,
-             double kappa, double constant_tau_mm, double sigma_threshold_mm, double inlier_threshold,
-             const std::string& model)
+             double kappa, double constant_tau_mm, double min_tau_mm, double sigma_threshold_mm,
+             double inlier_threshold, const std::string& model)
       : Volume(std::move(grid), integration) {
-    configure(variant, kappa, constant_tau_mm, sigma_threshold_mm, inlier_threshold, model);
+    configure(variant, kappa, constant_tau_mm, min_tau_mm, sigma_threshold_mm, inlier_threshold, model);
   }
   const std::string& variant() const { return method_; }
   double kappa() const { return psdf_.kappa; }
+  double min_tau_mm() const { return psdf_.min_tau_mm; }
   double sigma_threshold_mm() const { return sigma_threshold_mm_; }
   double inlier_threshold() const { return inlier_threshold_; }
 
@@ -305,13 +307,14 @@ class PsdfVolume : public Volume<PsdfVoxel> {
     require(inlier_threshold >= 0.0 && inlier_threshold < 1.0, "inlier_threshold must be in [0, 1)",
             "inlier_threshold", "use e.g. 0.3");
   }
-  void configure(const std::string& variant, double kappa, double constant_tau_mm, double sigma_threshold_mm,
-                 double inlier_threshold, const std::string& model) {
+  void configure(const std::string& variant, double kappa, double constant_tau_mm, double min_tau_mm,
+                 double sigma_threshold_mm, double inlier_threshold, const std::string& model) {
     method_ = variant;
     static_cast<PsdfParams&>(psdf_) = kCli.psdf;
     psdf_.variant = parse_psdf_variant(variant);
     psdf_.kappa = kappa;
     psdf_.constant_tau_mm = constant_tau_mm;
+    psdf_.min_tau_mm = min_tau_mm;
     psdf_.truncation_mm = integration_.truncation_mm;
     psdf_.validate();
     check_gate(sigma_threshold_mm, inlier_threshold);
@@ -452,21 +455,21 @@ void bind_fusion(py::module_& m) {
                               "Probabilistic SDF fusion (SPEC §7, the paper's method): a Gaussian x Beta posterior "
                               "per voxel from each pixel's sigma and inlier probability.");
   psdf.def(py::init([](double voxel_mm, double truncation_mm, int block_size, double depth_min_mm, double depth_max_mm,
-                       const std::string& variant, double kappa, double constant_tau_mm, double sigma_threshold_mm,
-                       double inlier_threshold, const std::string& inlier_model) {
+                       const std::string& variant, double kappa, double constant_tau_mm, double min_tau_mm,
+                       double sigma_threshold_mm, double inlier_threshold, const std::string& inlier_model) {
              GridConfig g{voxel_mm, block_size};
              g.validate();
              const IntegrationConfig integration = integration_config(truncation_mm, depth_min_mm, depth_max_mm);
              validate_truncation_band(truncation_mm, voxel_mm);  // what binfuse fuse refuses (F11)
-             return std::make_unique<PsdfVolume>(g, integration, variant, kappa, constant_tau_mm, sigma_threshold_mm,
-                                                 inlier_threshold, inlier_model);
+             return std::make_unique<PsdfVolume>(g, integration, variant, kappa, constant_tau_mm, min_tau_mm,
+                                                 sigma_threshold_mm, inlier_threshold, inlier_model);
            }),
            py::kw_only(), py::arg("voxel_mm") = kCli.grid.voxel_size_mm,
            py::arg("truncation_mm") = kCli.integration.truncation_mm, py::arg("block_size") = kCli.grid.block_size,
            py::arg("depth_min_mm") = 0.0, py::arg("depth_max_mm") = inf, py::arg("variant") = "psdf",
            py::arg("kappa") = kCli.psdf.kappa, py::arg("constant_tau_mm") = kCli.psdf.constant_tau_mm,
-           py::arg("sigma_threshold_mm") = kCli.sigma_threshold_mm, py::arg("inlier_threshold") = kCli.inlier_threshold,
-           py::arg("inlier_model") = "")
+           py::arg("min_tau_mm") = kCli.psdf.min_tau_mm, py::arg("sigma_threshold_mm") = kCli.sigma_threshold_mm,
+           py::arg("inlier_threshold") = kCli.inlier_threshold, py::arg("inlier_model") = "")
       .def("integrate", &PsdfVolume::integrate, py::arg("depth_mm"), py::arg("camera"), py::arg("T_world_camera"),
            py::kw_only(), py::arg("sigma_mm") = py::none(), py::arg("inlier_probability") = py::none(),
            py::arg("name") = "",
@@ -484,20 +487,21 @@ void bind_fusion(py::module_& m) {
       .def_static(
           "load",
           [](const fs::path& path, double depth_min_mm, double depth_max_mm, double kappa, double constant_tau_mm,
-             double sigma_threshold_mm, double inlier_threshold, const std::string& inlier_model) {
+             double min_tau_mm, double sigma_threshold_mm, double inlier_threshold, const std::string& inlier_model) {
             VolumeHeader h;
             SparseGrid<PsdfVoxel> grid = load_volume<PsdfVoxel>(path, h);
             return std::make_unique<PsdfVolume>(std::move(grid),
                                                 integration_config(h.truncation_mm, depth_min_mm, depth_max_mm),
-                                                h.method, kappa, constant_tau_mm, sigma_threshold_mm, inlier_threshold,
-                                                inlier_model);
+                                                h.method, kappa, constant_tau_mm, min_tau_mm, sigma_threshold_mm,
+                                                inlier_threshold, inlier_model);
           },
           py::arg("path"), py::kw_only(), py::arg("depth_min_mm") = 0.0, py::arg("depth_max_mm") = inf,
           py::arg("kappa") = kCli.psdf.kappa, py::arg("constant_tau_mm") = kCli.psdf.constant_tau_mm,
-          py::arg("sigma_threshold_mm") = kCli.sigma_threshold_mm, py::arg("inlier_threshold") = kCli.inlier_threshold,
-          py::arg("inlier_model") = "")
+          py::arg("min_tau_mm") = kCli.psdf.min_tau_mm, py::arg("sigma_threshold_mm") = kCli.sigma_threshold_mm,
+          py::arg("inlier_threshold") = kCli.inlier_threshold, py::arg("inlier_model") = "")
       .def_property_readonly("variant", &PsdfVolume::variant)
       .def_property_readonly("kappa", &PsdfVolume::kappa)
+      .def_property_readonly("min_tau_mm", &PsdfVolume::min_tau_mm)
       .def_property_readonly("sigma_threshold_mm", &PsdfVolume::sigma_threshold_mm)
       .def_property_readonly("inlier_threshold", &PsdfVolume::inlier_threshold);
   bind_volume_common<PsdfVolume>(psdf);

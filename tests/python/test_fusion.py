@@ -188,6 +188,28 @@ def test_psdf_voxels_hold_the_posterior():
     assert volume.extract_mesh(inlier_threshold=0.99).num_vertices == 0
 
 
+def test_psdf_tau_floor_is_the_posterior_of_the_floored_taus():
+    # taus below the 0.45 mm floor fuse as 0.45 mm (the reference gets the floored taus by hand).
+    depths, taus, pis, t, kappa = [500.0, 500.6, 499.7, 500.2], [0.1, 0.3, 0.5, 0.05], [0.9, 0.6, 0.8, 0.7], 3.0, 5.0
+    volume = binfuse.PsdfVolume(voxel_mm=1.0, truncation_mm=t, kappa=kappa, min_tau_mm=0.45)
+    assert volume.min_tau_mm == 0.45
+    for d, tau, p in zip(depths, taus, pis):
+        volume.integrate(plane(d), CAM, np.eye(4), sigma_mm=np.full((H, W), tau, np.float32),
+                         inlier_probability=np.full((H, W), p, np.float32))
+    vox = volume.voxels()
+    every = vox["count"] == len(depths)
+    assert every.sum() > 1000
+    z = vox["centres"][every, 2].astype(np.float64)
+    F = np.clip(np.array(depths)[:, None] - z[None, :], None, t)
+    mu, sigma, pi = psdf_reference(F, np.array([0.45, 0.45, 0.5, 0.45]), np.array(pis), kappa, t)
+    np.testing.assert_allclose(vox["mu"][every], mu, rtol=1e-4, atol=1e-4)
+    np.testing.assert_allclose(vox["sigma"][every], sigma, rtol=1e-3, atol=1e-5)
+    unfloored = psdf_reference(F, np.array(taus), np.array(pis), kappa, t)[0]
+    assert np.abs(unfloored - mu).max() > 0.01  # the floor changed the result
+    with pytest.raises(binfuse.Error, match="min_tau_mm"):
+        binfuse.PsdfVolume(min_tau_mm=-1.0)
+
+
 def test_geometric_sigma_of_a_plane_is_small_and_grows_with_noise():
     rng = np.random.default_rng(3)
     flat = binfuse.geometric_sigma(plane(500.0), CAM)
