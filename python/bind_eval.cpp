@@ -36,10 +36,11 @@ py::array_t<float> points_to_array(const std::vector<Eigen::Vector3f>& points) {
   return a;
 }
 
-pose::PpfModelConfig model_config(double sampling_ratio, int angle_bins) {
+pose::PpfModelConfig model_config(double sampling_ratio, int angle_bins, double max_pair_table_mb) {
   pose::PpfModelConfig c;
   c.set_sampling_ratio(sampling_ratio);  // a ratio under the ICP's 0.01 takes the ICP's with it
   c.angle_bins = angle_bins;
+  c.max_pair_table_mb = max_pair_table_mb;
   c.validate("PpfModel");
   return c;
 }
@@ -149,12 +150,13 @@ void bind_eval(py::module_& m) {
                          "with normals and the pair-feature table.")
       .def_static(
           "train",
-          [](const py::object& points, const py::object& normals, double sampling_ratio, int angle_bins) {
+          [](const py::object& points, const py::object& normals, double sampling_ratio, int angle_bins,
+             double max_pair_table_mb) {
             PointCloud cloud;
             cloud.points = points_from_array(points, "points");
             if (!normals.is_none())
               cloud.normals = points_from_array(normals, "normals", static_cast<py::ssize_t>(cloud.points.size()));
-            const pose::PpfModelConfig c = model_config(sampling_ratio, angle_bins);
+            const pose::PpfModelConfig c = model_config(sampling_ratio, angle_bins, max_pair_table_mb);
             PyPpfModel out;
             {
               py::gil_scoped_release nogil;
@@ -166,12 +168,13 @@ void bind_eval(py::module_& m) {
           },
           py::arg("points"), py::arg("normals") = py::none(), py::kw_only(),
           py::arg("sampling_ratio") = model_defaults.sampling_ratio, py::arg("angle_bins") = model_defaults.angle_bins,
+          py::arg("max_pair_table_mb") = model_defaults.max_pair_table_mb,
           "Trains from a cloud: points (n, 3) float32 mm, model frame; normals (n, 3) float32 unit, or None "
           "(PCA normals oriented away from the centroid).")
       .def_static(
           "from_mesh",
-          [](const PyMesh& mesh, double sampling_ratio, int angle_bins) {
-            const pose::PpfModelConfig c = model_config(sampling_ratio, angle_bins);
+          [](const PyMesh& mesh, double sampling_ratio, int angle_bins, double max_pair_table_mb) {
+            const pose::PpfModelConfig c = model_config(sampling_ratio, angle_bins, max_pair_table_mb);
             PyPpfModel out;
             {
               py::gil_scoped_release nogil;
@@ -181,13 +184,13 @@ void bind_eval(py::module_& m) {
             return out;
           },
           py::arg("mesh"), py::kw_only(), py::arg("sampling_ratio") = model_defaults.sampling_ratio,
-          py::arg("angle_bins") = model_defaults.angle_bins,
+          py::arg("angle_bins") = model_defaults.angle_bins, py::arg("max_pair_table_mb") = model_defaults.max_pair_table_mb,
           "Trains from a binfuse.Mesh (surface samples, normals from the triangle winding).")
       .def_static(
           "from_file",
           [](const fs::path& path, double scale_to_mm, const std::optional<fs::path>& cache, double sampling_ratio,
-             int angle_bins) {
-            const pose::PpfModelConfig c = model_config(sampling_ratio, angle_bins);
+             int angle_bins, double max_pair_table_mb) {
+            const pose::PpfModelConfig c = model_config(sampling_ratio, angle_bins, max_pair_table_mb);
             PyPpfModel out;
             {
               py::gil_scoped_release nogil;
@@ -197,6 +200,7 @@ void bind_eval(py::module_& m) {
           },
           py::arg("path"), py::kw_only(), py::arg("scale_to_mm") = 1.0, py::arg("cache") = py::none(),
           py::arg("sampling_ratio") = model_defaults.sampling_ratio, py::arg("angle_bins") = model_defaults.angle_bins,
+          py::arg("max_pair_table_mb") = model_defaults.max_pair_table_mb,
           "The model `binfuse detect --model` uses: a trained .ppf file, a PLY (mesh, or cloud without faces) or "
           "any CAD file assimp reads, coordinates x scale_to_mm; cache: a .ppf file reused when it matches.")
       .def(

@@ -88,10 +88,14 @@ const RegisterCommand reg("bench-detect", [](CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--reference-step", a->config.ppf.reference_point_step, "every N-th scene point is a reference point")
       ->capture_default_str();
+  sub->add_option("--max-pair-table-mb", a->config.ppf.model.max_pair_table_mb,
+                  "refuse to train a part's model whose pair table would need more memory, MB (as detect's)")
+      ->capture_default_str();
   sub->add_flag("--no-icp", a->no_icp, "skip the ICP refinement");
   sub->add_option("--threads", a->threads, "worker threads (0 = all)")->capture_default_str();
   sub->callback([a] { run_bench_detect(*a); });
-}, {{"ppf.reference_point_step", "--reference-step"}, {"table2", "binfuse bench-detect"}});
+}, {{"ppf.reference_point_step", "--reference-step"}, {"ppf.model.max_pair_table_mb", "--max-pair-table-mb"},
+    {"table2", "binfuse bench-detect"}});
 
 }  // namespace
 }  // namespace binfuse::cli

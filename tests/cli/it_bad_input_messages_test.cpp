@@ -339,9 +339,12 @@ TEST_F(CliMessages, DetectionTrainingAndBenchmarkMessagesNameTheFlag) {
            {" --inputs ''", "--inputs: no detection input given"},
            {" --floor-margin-mm -1", "--floor-margin-mm: the floor margin must be >= 0 mm"},
            {" --floor-margin-mm nan", "--floor-margin-mm: the floor margin must be >= 0 mm"},
-           {" --reference-step 0", "--reference-step: the reference point step must be >= 1"}})
+           {" --reference-step 0", "--reference-step: the reference point step must be >= 1"},
+           {" --max-pair-table-mb 0", "--max-pair-table-mb: the pair table's memory limit must be a positive number of MB"}})
     expect_the_error_without_fields(run_binfuse(bench_detect + flags), error,
-                                    {"DetectionBenchmarkConfig", "floor_margin_mm", "reference_point_step"}, flags);
+                                    {"DetectionBenchmarkConfig", "floor_margin_mm", "reference_point_step",
+                                     "max_pair_table_mb"},
+                                    flags);
   const std::string bench_nbv =
       "bench-nbv --data " + path("no_data") + " --work " + path("w") + " --out-json " + path("nbv.json");
   for (const auto& [flags, error] : std::vector<std::pair<std::string, std::string>>{

@@ -262,6 +262,12 @@ def test_bad_inputs_of_detect_and_train(simulated):
     assert len(fine.points) >= len(binfuse.PpfModel.train(pts).points)
     expect_error(lambda: binfuse.PpfModel.train(pts, sampling_ratio=0.004), "sampling ratio", where="PpfModel.sampling_ratio")
     expect_error(lambda: binfuse.PpfModel.from_file(py / "nothing.stl"))
+    # The pair table's limit (detect's --max-pair-table-mb): refused when not positive, and a table
+    # over it is refused before it is built, naming the limit.
+    expect_error(lambda: binfuse.PpfModel.train(pts, max_pair_table_mb=0.0), "memory limit",
+                 where="PpfModel.max_pair_table_mb")
+    expect_error(lambda: binfuse.PpfModel.train(pts, max_pair_table_mb=1e-4), "pair table")
+    assert binfuse.PpfModel.train(pts, max_pair_table_mb=4096.0).num_pairs > 0
 
 
 def test_bad_inputs_of_simulate_and_evaluate(simulated, tmp_path):
