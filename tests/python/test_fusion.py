@@ -162,10 +162,9 @@ def psdf_reference(F, tau, pi, kappa, t, eps=1e-4):
     return mu, np.sqrt(s2), a / (a + b)
 
 
-def test_psdf_voxels_hold_the_posterior():
-    depths, taus, pis, t, kappa = [500.0, 500.6, 499.7, 500.2], [0.4, 0.3, 0.5, 0.35], [0.9, 0.6, 0.8, 0.3], 3.0, 5.0
-    volume = binfuse.PsdfVolume(voxel_mm=1.0, truncation_mm=t, kappa=kappa)
-    assert volume.kappa == kappa and volume.variant == "psdf"
+def fuse_planes(volume, depths, taus, pis, t):
+    """Fuses one fronto-parallel plane per (depth, tau, pi); returns the voxels observed by every
+    view and their F per view (clamped at t, as the engine clamps)."""
     for d, tau, p in zip(depths, taus, pis):
         volume.integrate(plane(d), CAM, np.eye(4), sigma_mm=np.full((H, W), tau, np.float32),
                          inlier_probability=np.full((H, W), p, np.float32))
@@ -173,7 +172,14 @@ def test_psdf_voxels_hold_the_posterior():
     every = vox["count"] == len(depths)
     assert every.sum() > 1000
     z = vox["centres"][every, 2].astype(np.float64)
-    F = np.clip(np.array(depths)[:, None] - z[None, :], None, t)
+    return vox, every, np.clip(np.array(depths)[:, None] - z[None, :], None, t)
+
+
+def test_psdf_voxels_hold_the_posterior():
+    depths, taus, pis, t, kappa = [500.0, 500.6, 499.7, 500.2], [0.4, 0.3, 0.5, 0.35], [0.9, 0.6, 0.8, 0.3], 3.0, 5.0
+    volume = binfuse.PsdfVolume(voxel_mm=1.0, truncation_mm=t, kappa=kappa)
+    assert volume.kappa == kappa and volume.variant == "psdf"
+    vox, every, F = fuse_planes(volume, depths, taus, pis, t)
     mu, sigma, pi = psdf_reference(F, np.array(taus), np.array(pis), kappa, t)
     np.testing.assert_allclose(vox["mu"][every], mu, rtol=1e-4, atol=1e-4)
     np.testing.assert_allclose(vox["sigma"][every], sigma, rtol=1e-3, atol=1e-5)
@@ -193,15 +199,8 @@ def test_psdf_tau_floor_is_the_posterior_of_the_floored_taus():
     depths, taus, pis, t, kappa = [500.0, 500.6, 499.7, 500.2], [0.1, 0.3, 0.5, 0.05], [0.9, 0.6, 0.8, 0.7], 3.0, 5.0
     volume = binfuse.PsdfVolume(voxel_mm=1.0, truncation_mm=t, kappa=kappa, min_tau_mm=0.45)
     assert volume.min_tau_mm == 0.45
-    for d, tau, p in zip(depths, taus, pis):
-        volume.integrate(plane(d), CAM, np.eye(4), sigma_mm=np.full((H, W), tau, np.float32),
-                         inlier_probability=np.full((H, W), p, np.float32))
-    vox = volume.voxels()
-    every = vox["count"] == len(depths)
-    assert every.sum() > 1000
-    z = vox["centres"][every, 2].astype(np.float64)
-    F = np.clip(np.array(depths)[:, None] - z[None, :], None, t)
-    mu, sigma, pi = psdf_reference(F, np.array([0.45, 0.45, 0.5, 0.45]), np.array(pis), kappa, t)
+    vox, every, F = fuse_planes(volume, depths, taus, pis, t)
+    mu, sigma, _ = psdf_reference(F, np.array([0.45, 0.45, 0.5, 0.45]), np.array(pis), kappa, t)
     np.testing.assert_allclose(vox["mu"][every], mu, rtol=1e-4, atol=1e-4)
     np.testing.assert_allclose(vox["sigma"][every], sigma, rtol=1e-3, atol=1e-5)
     unfloored = psdf_reference(F, np.array(taus), np.array(pis), kappa, t)[0]
