@@ -7,9 +7,9 @@
 // states and exact signed distances go beside them, so that scripts/band_observation_study.py can
 // replay the update and split the band error into its sources. Not a benchmark and not a test.
 //
-//   study_band_observations <scene> <out-dir> [--stride K] [--kappa X] [--inlier-model F]
-//                           [--distance projective|incidence|incidence-projective-band]
-//                           [--views N]
+//   study_band_observations <scene> <out-dir> [--stride K] [--kappa X] [--min-tau-mm X]
+//                           [--inlier-model F] [--views N]
+//                           [--sdf-distance projective|incidence|incidence-projective-band]
 //
 // Writes <out-dir>/voxels.f32 (rows of kVoxelFields floats), observations.f32 (rows of
 // kObservationFields floats) and header.json (field names, counts, configuration).
@@ -18,12 +18,13 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
-#include <atomic>
+#include <algorithm>
 #include <cmath>
-#include <cstdio>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -60,25 +61,18 @@ constexpr size_t kVoxelFields = 15;
 
 struct RecordObservations {
   using Voxel = RecorderVoxel;
-  const float* sigma = nullptr;
-  const float* pi = nullptr;
+  const fusion::PsdfPolicy* policy = nullptr;  // the view's policy: tau^2 and pi as the PSDF used them
   const float* cosine = nullptr;  // null for the projective distance
   const float* depth = nullptr;
   const float* exact = nullptr;   // null without Sim/ exact depth
   float view = 0.0f;
-  fusion::PsdfUpdateConstants constants{fusion::PsdfConfig{}};
   tbb::enumerable_thread_specific<std::vector<float>>* out = nullptr;
   void update(Voxel& v, float sdf_mm, size_t pixel) const {
     if (v.id == 0) return;
-    // tau^2 and pi exactly as PsdfPolicy builds its per-pixel table (NaN: no observation).
-    const float tau = sigma[pixel], p = pi[pixel];
-    const bool usable = tau > 0.0f && tau < std::numeric_limits<float>::infinity() && !std::isnan(p);
     const float nan = std::numeric_limits<float>::quiet_NaN();
-    const float tau2 = usable ? std::max(tau * tau, constants.var_floor) : nan;
-    const float pc = usable ? std::min(std::max(p, constants.pi_lo), constants.pi_hi) : nan;
     auto& rows = out->local();
-    rows.insert(rows.end(), {static_cast<float>(v.id - 1), view, sdf_mm, tau2, pc,
-                             cosine != nullptr ? cosine[pixel] : 1.0f, depth[pixel],
+    rows.insert(rows.end(), {static_cast<float>(v.id - 1), view, sdf_mm, policy->pixel_tau2(pixel),
+                             policy->pixel_pi(pixel), cosine != nullptr ? cosine[pixel] : 1.0f, depth[pixel],
                              exact != nullptr ? exact[pixel] : nan});
   }
 };
@@ -94,15 +88,16 @@ int run(int argc, char** argv) {
           "see the top of bench/band_observation_study.cpp");
   const fs::path scene_dir = argv[1], out_dir = argv[2];
   int stride = 4;
-  double kappa = 5.0;
+  double kappa = 5.0, min_tau_mm = 0.0;
   std::string inlier_model, distance = "incidence";
   size_t max_views = 0;
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--stride") stride = std::stoi(arg_value(i, argc, argv));
     else if (a == "--kappa") kappa = std::stod(arg_value(i, argc, argv));
+    else if (a == "--min-tau-mm") min_tau_mm = std::stod(arg_value(i, argc, argv));
     else if (a == "--inlier-model") inlier_model = arg_value(i, argc, argv);
-    else if (a == "--distance") distance = arg_value(i, argc, argv);
+    else if (a == "--sdf-distance") distance = arg_value(i, argc, argv);
     else if (a == "--views") max_views = std::stoul(arg_value(i, argc, argv));
     else throw Error("unknown option '" + a + "'", "study_band_observations", "see the usage at the top of the file");
   }
@@ -118,9 +113,11 @@ int run(int argc, char** argv) {
   fusion::GridConfig grid_config;  // 0.5 mm voxels, 8^3 blocks: the paper preset's
   fusion::IntegrationConfig integration;
   integration.truncation_mm = 1.5;
-  integration.distance = fusion::sdf_distance_from_string(distance, "--distance");
+  integration.distance = fusion::sdf_distance_from_string(distance, "--sdf-distance");
   fusion::PsdfConfig psdf;
   psdf.kappa = kappa;
+  psdf.min_tau_mm = min_tau_mm;
+  psdf.validate();
   psdf.truncation_mm = integration.truncation_mm;
   const fusion::PsdfUpdateConstants constants(psdf);
   const float band = static_cast<float>(grid_config.voxel_size_mm);
@@ -136,8 +133,8 @@ int run(int argc, char** argv) {
 
   for (size_t k = 0; k < views.size(); ++k) {
     const fusion::Observation obs = fusion::build_observation(scene, views[k], model);
-    fusion::integrate(psdf_grid, obs.depth_mm, obs.camera, obs.T_world_camera, integration,
-                      fusion::PsdfPolicy(psdf, obs.sigma_mm, obs.inlier_probability));
+    const fusion::PsdfPolicy policy(psdf, obs.sigma_mm, obs.inlier_probability);
+    fusion::integrate(psdf_grid, obs.depth_mm, obs.camera, obs.T_world_camera, integration, policy);
     fusion::integrate(tsdf_grid, obs.depth_mm, obs.camera, obs.T_world_camera, integration, tsdf_policy);
     // New recorder blocks: ids for the band voxels of every stride-th block (by key hash).
     const size_t before = recorder.num_blocks();
@@ -168,6 +165,9 @@ int run(int argc, char** argv) {
             if (!(std::abs(d) <= band)) continue;
             const fusion::VoxelIndex v = b * bs + fusion::VoxelIndex(x, y, z);
             const Eigen::Vector3f c = recorder.voxel_centre(v);
+            // Ids travel as float32 in the output: exact up to 2^24.
+            require(voxel_index.size() + 1 < (size_t{1} << 24), "more than 2^24 band voxels to record",
+                    "--stride", "record fewer blocks (a larger stride)");
             block[local].id = static_cast<uint32_t>(voxel_index.size() + 1);
             voxel_index.push_back(v);
             voxels.insert(voxels.end(), {c.x(), c.y(), c.z(), d});
@@ -181,13 +181,11 @@ int run(int argc, char** argv) {
     if (fs::exists(scene.scene_dir / "Sim"))
       exact = sim::read_sim_exact_depth(scene.scene_dir, scene.views[views[k]].name, scene.rig.depth_unit_mm);
     RecordObservations record;
-    record.sigma = obs.sigma_mm.ptr<float>(0);
-    record.pi = obs.inlier_probability.ptr<float>(0);
+    record.policy = &policy;
     record.cosine = cosine.empty() ? nullptr : cosine.ptr<float>(0);
     record.depth = obs.depth_mm.ptr<float>(0);
     record.exact = exact.empty() ? nullptr : exact.ptr<float>(0);
     record.view = static_cast<float>(k);
-    record.constants = constants;
     record.out = &rows;
     fusion::integrate(recorder, obs.depth_mm, obs.camera, obs.T_world_camera, integration, record);
     std::cerr << fmt::format("view {}/{}: {} recorded voxels, {} blocks\n", k + 1, views.size(), voxel_index.size(),
@@ -225,6 +223,7 @@ int run(int argc, char** argv) {
       {"distance", distance},
       {"max_incidence_deg", integration.max_incidence_deg},
       {"kappa", kappa},
+      {"min_tau_mm", min_tau_mm},
       {"var_floor", constants.var_floor},
       {"pi_clamp", psdf.pi_clamp},
       {"uniform", constants.uniform},

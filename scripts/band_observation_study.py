@@ -62,8 +62,7 @@ def psdf_replay(h, O, n, tau2, pi, per_view, warmup=0):
         first = cnt[v] == 0
         vf = v[first]
         mu[vf] = F[first]; s2[vf] = t2[first]; a[vf] = kappa * p[first]; b[vf] = kappa * (1 - p[first])
-        C1_of[rows[first]] = 1.0
-        cnt[vf] = 1
+        cnt[vf] = 1  # a first observation has no C1 (it is the prior): C1_of stays NaN
         r = rows[~first]; v = v[~first]; F = F[~first]; t2 = t2[~first]; p = p[~first]
         m0, var0, a0, b0 = mu[v], np.maximum(s2[v], floor), a[v], b[v]
         sn = 1.0 / (1.0 / var0 + 1.0 / t2)
@@ -95,7 +94,8 @@ def group_mean(idx, values, n):
         return s / c, c
 
 
-def weighted_median(idx, values, n):
+def median_per_voxel(idx, values, n):
+    """The plain median of each voxel's values (idx sorted)."""
     out = np.full(n, np.nan)
     starts = np.searchsorted(idx, np.arange(n))
     ends = np.searchsorted(idx, np.arange(n), side="right")
@@ -122,17 +122,26 @@ def analyse(d):
            "inlier_model": h["inlier_model"], "kappa": h["kappa"], "distance": h["distance"]}
 
     # 1. Replays against the volumes: the recording is complete only if both agree.
+    # Counts over every recorded voxel (a voxel the volume never saw has count 0 there), values
+    # where observed. The PSDF is float32 in the volume and float64 here: a near-even C1 can tip
+    # one update, so its mean and inlier ratio are checked at the 99th percentile and the largest
+    # differences reported.
     tsdf_mean, tsdf_count = group_mean(O["voxel"], O["F"], n)
     obs_t = V["tsdf_weight"] > 0
     res["tsdf_replay_max_diff_mm"] = float(np.max(np.abs(tsdf_mean[obs_t] - V["tsdf_sdf"][obs_t])))
-    res["tsdf_replay_count_mismatches"] = int(np.sum(tsdf_count[obs_t] != V["tsdf_weight"][obs_t]))
+    res["tsdf_replay_count_mismatches"] = int(np.sum(tsdf_count != np.nan_to_num(V["tsdf_weight"])))
     mu, s2, a, b, cnt, C1 = psdf_replay(h, O, n, O["tau2"], O["pi"], per_view)
     obs_p = V["psdf_count"] > 0
-    res["psdf_replay_max_diff_mm"] = float(np.max(np.abs(mu[obs_p] - V["psdf_mu"][obs_p])))
-    res["psdf_replay_p99_diff_mm"] = float(np.percentile(np.abs(mu[obs_p] - V["psdf_mu"][obs_p]), 99))
-    res["psdf_replay_count_mismatches"] = int(np.sum(cnt[obs_p] != V["psdf_count"][obs_p]))
+    dmu = np.abs(mu[obs_p] - V["psdf_mu"][obs_p])
+    dpi = np.abs(a[obs_p] / (a[obs_p] + b[obs_p]) - V["psdf_a"][obs_p] / (V["psdf_a"][obs_p] + V["psdf_b"][obs_p]))
+    res["psdf_replay_max_diff_mm"] = float(np.max(dmu))
+    res["psdf_replay_p99_diff_mm"] = float(np.percentile(dmu, 99))
+    res["psdf_replay_inlier_ratio_max_diff"] = float(np.max(dpi))
+    res["psdf_replay_inlier_ratio_p99_diff"] = float(np.percentile(dpi, 99))
+    res["psdf_replay_count_mismatches"] = int(np.sum(cnt != np.nan_to_num(V["psdf_count"])))
     if (res["tsdf_replay_max_diff_mm"] > 1e-4 or res["tsdf_replay_count_mismatches"] or
-            res["psdf_replay_p99_diff_mm"] > 1e-3 or res["psdf_replay_count_mismatches"]):
+            res["psdf_replay_p99_diff_mm"] > 1e-3 or res["psdf_replay_inlier_ratio_p99_diff"] > 1e-3 or
+            res["psdf_replay_count_mismatches"]):
         raise SystemExit(f"{d}: the replay does not reproduce the fused volumes: {res}")
 
     # The band error over the voxels both observed (Fig. 8's set: observed, |d| <= band).
@@ -178,12 +187,12 @@ def analyse(d):
         w = np.where(np.isnan(O["tau2"]), 0.0, 1.0 / np.where(np.isnan(O["tau2"]), 1.0, O["tau2"]))
         est["mean of F weighted 1 / tau^2"] = (np.bincount(O["voxel"], weights=w * O["F"], minlength=n) /
                                                np.bincount(O["voxel"], weights=w, minlength=n))
-    est["median of F"] = weighted_median(O["voxel"], O["F"], n)
+    est["median of F"] = median_per_voxel(O["voxel"], O["F"], n)
     variants = {"PSDF (SPEC §7, the published run's)": (mu, s2, a, b)}
     for c in (2.0, 4.0):
         variants[f"PSDF, tau x {c:g}"] = psdf_replay(h, O, n, O["tau2"] * c * c, O["pi"], per_view)[:4]
     for fl in (0.2, 0.3, 0.5):
-        variants[f"PSDF, sigma floor {fl:g} mm"] = psdf_replay(h, O, n, np.maximum(O["tau2"], fl * fl), O["pi"],
+        variants[f"PSDF, tau floor {fl:g} mm"] = psdf_replay(h, O, n, np.maximum(O["tau2"], fl * fl), O["pi"],
                                                                per_view)[:4]
     variants["PSDF, tau = 0.5 mm"] = psdf_replay(h, O, n, np.where(np.isnan(O["tau2"]), np.nan, 0.25), O["pi"],
                                                  per_view)[:4]
@@ -191,7 +200,7 @@ def analyse(d):
                                                   per_view)[:4]
     variants["PSDF, C1 = 1 for the first 5 observations"] = psdf_replay(h, O, n, O["tau2"], O["pi"], per_view,
                                                                          warmup=5)[:4]
-    variants["PSDF, sigma floor 0.3 mm and C1 = 1 for the first 5"] = psdf_replay(
+    variants["PSDF, tau floor 0.3 mm and C1 = 1 for the first 5"] = psdf_replay(
         h, O, n, np.maximum(O["tau2"], 0.09), O["pi"], per_view, warmup=5)[:4]
     res["estimators"] = {k: {"band_error_mm": band_error(v, exact, both & np.isfinite(v))} for k, v in est.items()}
     for k, (m_, s2_, a_, b_) in variants.items():
@@ -203,14 +212,14 @@ def analyse(d):
                                 "tsdf_on_gated_mm": band_error(V["tsdf_sdf"], exact, g)}
 
     # 5. tau against the observations' real depth errors; C1 against the error.
-    tau_u = np.sqrt(O["tau2"][unclamped]); de = np.abs(depth_err[unclamped])
-    q = np.nanpercentile(tau_u, [0, 20, 40, 60, 80, 100])
+    # Quintiles by rank (ties at the sigma floor would fall into two bins by value).
+    keep = unclamped & ~np.isnan(O["tau2"])
+    tau_u = np.sqrt(O["tau2"][keep]); de = np.abs(depth_err[keep])
     res["tau_bins"] = []
-    for lo, hi in zip(q[:-1], q[1:]):
-        m = (tau_u >= lo) & (tau_u <= hi)
-        res["tau_bins"].append({"tau_lo": float(lo), "tau_hi": float(hi), "n": int(m.sum()),
-                                "median_tau": float(np.median(tau_u[m])),
-                                "rms_depth_error": float(np.sqrt(np.mean(de[m] ** 2)))})
+    for part in np.array_split(np.argsort(tau_u, kind="stable"), 5):
+        res["tau_bins"].append({"tau_lo": float(tau_u[part].min()), "tau_hi": float(tau_u[part].max()),
+                                "n": int(len(part)), "median_tau": float(np.median(tau_u[part])),
+                                "rms_depth_error": float(np.sqrt(np.mean(de[part] ** 2)))})
     good_c1 = ~np.isnan(C1)
     res["C1_bins"] = []
     for lo, hi in ((0, 0.1), (0.1, 0.5), (0.5, 0.9), (0.9, 1.0001)):
@@ -233,7 +242,7 @@ def main():
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in results:
         print(f"| {name(r)} | {r['views']} | {r['band_voxels_both']} | {r['tsdf_replay_max_diff_mm']:.0e} / "
-              f"{r['psdf_replay_p99_diff_mm']:.0e} | {r['band_error_tsdf_mm']:.3f} | {r['band_error_wthr_mm']:.3f} | "
+              f"{r['psdf_replay_p99_diff_mm']:.0e} (max {r['psdf_replay_max_diff_mm']:.0e}) | {r['band_error_tsdf_mm']:.3f} | {r['band_error_wthr_mm']:.3f} | "
               f"{r['band_error_psdf_mm']:.3f} | {100 * r['obs_share_error_over_half_mm']:.1f} % | "
               f"{100 * r['bad_first_share']:.1f} % | {r['bad_first_psdf_mm']:.3f} / {r['bad_first_tsdf_mm']:.3f} | "
               f"{100 * r['bad_first_stuck_share']:.0f} % | {r['good_first_psdf_mm']:.3f} / {r['good_first_tsdf_mm']:.3f} |")
@@ -253,7 +262,7 @@ def main():
     for r in results:
         print(f"| {name(r)} | " + ", ".join(f"{t['median_tau']:.3f} -> {t['rms_depth_error']:.3f}" for t in r["tau_bins"])
               + " |")
-    print("\n| scene | C1 < 0.1 | 0.1-0.5 | 0.5-0.9 | >= 0.9 (share of observations, mean abs error mm) |\n|---|---|---|---|---|")
+    print("\n| scene | C1 < 0.1 | 0.1-0.5 | 0.5-0.9 | >= 0.9 (share of the observations after a voxel's first, mean abs error mm) |\n|---|---|---|---|---|")
     for r in results:
         print(f"| {name(r)} | " + " | ".join(f"{100 * c['share']:.1f} %, {c['mean_abs_error']:.3f}" for c in r["C1_bins"]) + " |")
     if args.json:

@@ -8,7 +8,7 @@ cd "$(dirname "$0")/../.."
 S=build/release/bench/study_band_observations
 for s in Zigzag/Scene_1 Chrome_screw/Scene_1 Gear/Scene_1 Zigzag/Scene_4; do
   d=out/study/${s/\//_}
-  [ -f $d/header.json ] || $S out/bench-recon/data/$s $d --stride 4 --kappa 5 --distance incidence
+  [ -f $d/header.json ] || $S out/bench-recon/data/$s $d --stride 4 --kappa 5 --sdf-distance incidence
 done
 python3 scripts/band_observation_study.py out/study/Zigzag_Scene_1 out/study/Chrome_screw_Scene_1 \
   out/study/Gear_Scene_1 out/study/Zigzag_Scene_4 --json docs/fig8-study/summary.json > docs/fig8-study/tables.md

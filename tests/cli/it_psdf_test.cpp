@@ -65,7 +65,8 @@ TEST(CliPsdf, SimulatedSceneFusesWithEveryMethod) {
   // A negative tau floor is refused naming its flag (the library names min_tau_mm; main maps it).
   r = run("fuse " + scene + " --method psdf --min-tau-mm -0.2" + common + " --out " + out.string());
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("--min-tau-mm"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--min-tau-mm: the tau floor must be >= 0 mm"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("min_tau_mm"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 

@@ -73,12 +73,14 @@ TEST(FusionMethodTable, ThePolicyConfigIsDerivedFromTheMethodAndTheIntegration) 
   c.integration.truncation_mm = 2.25;
   c.psdf.kappa = 7.0;
   c.psdf.constant_tau_mm = 0.8;
+  c.psdf.min_tau_mm = 0.25;
   c.psdf.pi_clamp = 1e-3;
   const PsdfConfig p = c.psdf_config();
   EXPECT_EQ(p.variant, PsdfVariant::ConstantTau);
   EXPECT_EQ(p.truncation_mm, 2.25);
   EXPECT_EQ(p.kappa, 7.0);
   EXPECT_EQ(p.constant_tau_mm, 0.8);
+  EXPECT_EQ(p.min_tau_mm, 0.25);
   EXPECT_EQ(p.pi_clamp, 1e-3);
   EXPECT_EQ(p.constant_pi, PsdfParams{}.constant_pi);
   c.method = FusionMethod::Psdf;

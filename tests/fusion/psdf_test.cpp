@@ -230,6 +230,14 @@ TEST(Psdf, TauFloorRaisesSmallSigmasOnlyAndKeepsPixelsWithoutOne) {
   PsdfVoxel unfloored;
   PsdfPolicy(c, sigma, pi).update(unfloored, 0.2f, 0);
   EXPECT_NEAR(unfloored.sigma2, 0.0025f, 1e-8f);
+  // Constant tau has no sigma map: the floor does not apply to it (tau stays constant_tau_mm).
+  c.variant = PsdfVariant::ConstantTau;
+  c.constant_tau_mm = 0.1;
+  c.min_tau_mm = 0.3;
+  PsdfVoxel constant;
+  PsdfPolicy(c, FloatImage(), pi).update(constant, 0.2f, 0);
+  EXPECT_NEAR(constant.sigma2, 0.01f, 1e-8f);
+  c.variant = PsdfVariant::Ours;
   c.min_tau_mm = -0.1;
   EXPECT_THROW(c.validate(), Error);
   c.min_tau_mm = std::nan("");

@@ -266,7 +266,7 @@ def test_bad_inputs_of_detect_and_train(simulated):
     # over it is refused before it is built, naming the limit.
     expect_error(lambda: binfuse.PpfModel.train(pts, max_pair_table_mb=0.0), "memory limit",
                  where="PpfModel.max_pair_table_mb")
-    expect_error(lambda: binfuse.PpfModel.train(pts, max_pair_table_mb=1e-4), "pair table")
+    expect_error(lambda: binfuse.PpfModel.train(pts, max_pair_table_mb=1e-4), "above the limit of 0.0001 MB")
     assert binfuse.PpfModel.train(pts, max_pair_table_mb=4096.0).num_pairs > 0
 
 

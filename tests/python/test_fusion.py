@@ -200,9 +200,10 @@ def test_psdf_tau_floor_is_the_posterior_of_the_floored_taus():
     volume = binfuse.PsdfVolume(voxel_mm=1.0, truncation_mm=t, kappa=kappa, min_tau_mm=0.45)
     assert volume.min_tau_mm == 0.45
     vox, every, F = fuse_planes(volume, depths, taus, pis, t)
-    mu, sigma, _ = psdf_reference(F, np.array([0.45, 0.45, 0.5, 0.45]), np.array(pis), kappa, t)
+    mu, sigma, pi = psdf_reference(F, np.array([0.45, 0.45, 0.5, 0.45]), np.array(pis), kappa, t)
     np.testing.assert_allclose(vox["mu"][every], mu, rtol=1e-4, atol=1e-4)
     np.testing.assert_allclose(vox["sigma"][every], sigma, rtol=1e-3, atol=1e-5)
+    np.testing.assert_allclose(vox["inlier_probability"][every], pi, rtol=1e-4, atol=1e-5)
     unfloored = psdf_reference(F, np.array(taus), np.array(pis), kappa, t)[0]
     assert np.abs(unfloored - mu).max() > 0.01  # the floor changed the result
     with pytest.raises(binfuse.Error, match="min_tau_mm"):

@@ -201,12 +201,18 @@ class PsdfPolicy {
   void update_batch(Voxel* voxels, const uint32_t* local, const float* sdf_mm, const uint32_t* pixel_index,
                     size_t n) const;
 
+  // What the update uses at a pixel (row * width + column): tau^2 (NaN: no observation) and pi (for
+  // ConstantPi, the first observation's). For studies that record the observations
+  // (bench/band_observation_study.cpp), so that they never rebuild this table on their own.
+  float pixel_tau2(size_t pixel_index) const { return pixel_[2 * pixel_index]; }
+  float pixel_pi(size_t pixel_index) const { return pixel_[2 * pixel_index + 1]; }
+
  private:
   PsdfConfig config_;
   PsdfUpdateConstants constants_;
   bool constant_pi_variant_ = false;
   // Per pixel (tau^2, pi), interleaved so that a voxel's update reads one cache line: tau^2 =
-  // max(tau, sigma floor)^2 from the sigma map (ConstantTau: constant_tau_mm), pi clamped (guard 1)
+  // max(tau, min_tau_mm, min_sigma_mm)^2 from the sigma map (ConstantTau: constant_tau_mm), pi clamped (guard 1)
   // from the inlier probability map (ConstantPi: constant_pi, used for first observations);
   // tau^2 = NaN where the pixel gives no observation.
   std::vector<float> pixel_;
