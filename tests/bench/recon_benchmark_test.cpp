@@ -224,6 +224,37 @@ TEST(ReconWorkFolder, AFolderOfTheOldProgramResumesAndAnotherConfigurationIsRefu
   }
 }
 
+// The tau floor changes every PSDF result: a folder made with one is not resumed without it, nor
+// with another, nor a folder made without it with one; a folder of the old program (no key) still
+// resumes without it.
+TEST(ReconWorkFolder, ATauFloorIsPartOfTheConfiguration) {
+  test::TempDir dir;
+  ReconBenchmarkConfig c = paper_config();
+  c.work_dir = dir.path() / "work";
+  std::filesystem::create_directories(c.work_dir);
+  { std::ofstream(c.work_dir / "bench.json") << kOldBenchJson; }
+  c.fusion.integration.distance = fusion::SdfDistance::projective;
+  EXPECT_NO_THROW(check_work_folder(c));
+  auto refusal = [&c] {
+    try {
+      check_work_folder(c);
+    } catch (const Error& e) {
+      return e.problem();
+    }
+    return std::string("accepted");
+  };
+  c.fusion.psdf.min_tau_mm = 0.2;
+  EXPECT_NE(refusal().find("min_tau_mm unset (this run: 0.2)"), std::string::npos) << refusal();
+  std::filesystem::remove_all(c.work_dir);
+  EXPECT_NO_THROW(check_work_folder(c));  // a new folder records it
+  EXPECT_EQ(io::read_json_file(c.work_dir / "bench.json")["min_tau_mm"].get<double>(), 0.2);
+  EXPECT_NO_THROW(check_work_folder(c));
+  c.fusion.psdf.min_tau_mm = 0.3;
+  EXPECT_NE(refusal().find("min_tau_mm 0.2 (this run: 0.3)"), std::string::npos) << refusal();
+  c.fusion.psdf.min_tau_mm = 0.0;
+  EXPECT_NE(refusal().find("min_tau_mm 0.2 (this run: unset)"), std::string::npos) << refusal();
+}
+
 TEST(ReconWorkFolder, ANewFolderRecordsTheConfiguration) {
   test::TempDir dir;
   ReconBenchmarkConfig c = paper_config();

@@ -15,17 +15,21 @@
 namespace binfuse::bench {
 
 nlohmann::json work_configuration(const ReconBenchmarkConfig& c) {
-  return {{"preset", c.preset},
-          {"scale", c.image_scale},
-          {"voxel_size_mm", c.fusion.grid.voxel_size_mm},
-          {"truncation_mm", c.fusion.integration.truncation_mm},
-          {"sdf_distance", fusion::to_string(c.fusion.integration.distance)},
-          {"parts", c.parts},
-          {"full_bins", c.full_bins},
-          {"low_bins", c.low_bins},
-          {"train_per_bin", c.train_per_bin},
-          {"views", c.views_per_scene},
-          {"seed", c.seed}};
+  nlohmann::json j = {{"preset", c.preset},
+                      {"scale", c.image_scale},
+                      {"voxel_size_mm", c.fusion.grid.voxel_size_mm},
+                      {"truncation_mm", c.fusion.integration.truncation_mm},
+                      {"sdf_distance", fusion::to_string(c.fusion.integration.distance)},
+                      {"parts", c.parts},
+                      {"full_bins", c.full_bins},
+                      {"low_bins", c.low_bins},
+                      {"train_per_bin", c.train_per_bin},
+                      {"views", c.views_per_scene},
+                      {"seed", c.seed}};
+  // The PSDF's tau floor changes every PSDF result of the train and test phases. Recorded only when
+  // set, so that the folders of runs without it (every run before the flag) still resume.
+  if (c.fusion.psdf.min_tau_mm != 0.0) j["min_tau_mm"] = c.fusion.psdf.min_tau_mm;
+  return j;
 }
 
 void check_work_folder(const ReconBenchmarkConfig& c) {
@@ -47,6 +51,10 @@ void check_work_folder(const ReconBenchmarkConfig& c) {
     if (key != "preset" && (!theirs.contains(key) || theirs[key] != value))
       differ.push_back(fmt::format("{} {} (this run: {})", key, theirs.contains(key) ? theirs[key].dump() : "unset",
                                    value.dump()));
+  // A key recorded by the folder but not set by this run (min_tau_mm) differs too.
+  if (theirs.is_object())
+    for (const auto& [key, value] : theirs.items())
+      if (key != "preset" && !mine.contains(key)) differ.push_back(fmt::format("{} {} (this run: unset)", key, value.dump()));
   require(differ.empty(),
           "the work folder was made with another configuration: " + fmt::format("{}", fmt::join(differ, ", ")),
           path.string(),

@@ -11,12 +11,13 @@
 namespace binfuse::bench {
 
 // {"preset", "scale", "voxel_size_mm", "truncation_mm", "sdf_distance", "parts", "full_bins",
-//  "low_bins", "train_per_bin", "views", "seed"}: the contents of bench.json.
+//  "low_bins", "train_per_bin", "views", "seed"} and, when set, "min_tau_mm": the contents of bench.json.
 nlohmann::json work_configuration(const ReconBenchmarkConfig& config);
 
 // Creates the work folder and writes bench.json when there is none (under the claim "bench-json",
 // io::TaskClaim, so that two processes starting at once agree); otherwise throws
-// binfuse::Error when any key but "preset" differs from (or is missing in) the recorded one.
+// binfuse::Error when any key but "preset" differs from (or is missing in) the recorded one, or the
+// recorded one has a key this configuration does not set.
 void check_work_folder(const ReconBenchmarkConfig& config);
 
 // Adds `seconds` to the phase's total in <work>/phase_seconds.json ({"<phase>": {"seconds": total,
