@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "binfuse/core/error.h"
+#include "binfuse/eval/convergence.h"
 #include "binfuse/eval/truth_surface.h"
 #include "binfuse/fusion/incidence.h"
 #include "binfuse/fusion/integrator.h"
@@ -117,8 +118,8 @@ int run(int argc, char** argv) {
   fusion::PsdfConfig psdf;
   psdf.kappa = kappa;
   psdf.min_tau_mm = min_tau_mm;
-  psdf.validate();
   psdf.truncation_mm = integration.truncation_mm;
+  psdf.validate();
   const fusion::PsdfUpdateConstants constants(psdf);
   const float band = static_cast<float>(grid_config.voxel_size_mm);
 
@@ -130,6 +131,9 @@ int run(int argc, char** argv) {
   std::vector<fusion::VoxelIndex> voxel_index;
   tbb::enumerable_thread_specific<std::vector<float>> rows;
   const int bs = grid_config.block_size;
+  const size_t per_block = static_cast<size_t>(bs) * static_cast<size_t>(bs) * static_cast<size_t>(bs);
+  const eval::ExactVoxelDistances exact(
+      [&truth, band](const Eigen::Vector3f& p) { return truth.surface->signed_distance(p, 2 * band); }, grid_config);
 
   for (size_t k = 0; k < views.size(); ++k) {
     const fusion::Observation obs = fusion::build_observation(scene, views[k], model);
@@ -144,15 +148,12 @@ int run(int argc, char** argv) {
       const uint64_t mixed = (fusion::pack_block_index(recorder.block_indices()[slot]) * 0x9E3779B97F4A7C15ull) >> 32;
       if (mixed % static_cast<uint64_t>(stride) == 0) sampled.push_back(slot);
     }
-    const size_t per_block = static_cast<size_t>(bs) * static_cast<size_t>(bs) * static_cast<size_t>(bs);
+    // Exact distances of the sampled blocks' voxels, as the convergence curve computes them
+    // (eval::ExactVoxelDistances: the same centres, an undefined distance outside every band).
     std::vector<float> exact_sdf(sampled.size() * per_block);
     tbb::parallel_for(size_t{0}, sampled.size(), [&](size_t i) {
       const fusion::BlockIndex b = recorder.block_indices()[sampled[i]];
-      for (int z = 0; z < bs; ++z)
-        for (int y = 0; y < bs; ++y)
-          for (int x = 0; x < bs; ++x)
-            exact_sdf[i * per_block + recorder.local_index(x, y, z)] =
-                truth.surface->signed_distance(recorder.voxel_centre(b * bs + fusion::VoxelIndex(x, y, z)), 2 * band);
+      for (size_t local = 0; local < per_block; ++local) exact_sdf[i * per_block + local] = exact.compute(b, local);
     });
     for (size_t i = 0; i < sampled.size(); ++i) {
       const fusion::BlockIndex b = recorder.block_indices()[sampled[i]];
@@ -177,14 +178,14 @@ int run(int argc, char** argv) {
     const FloatImage cosine = integration.distance != fusion::SdfDistance::projective
                                   ? fusion::incidence_cosine(obs.depth_mm, obs.camera, integration.max_incidence_deg)
                                   : FloatImage();
-    DepthImage exact;
+    DepthImage exact_depth;
     if (fs::exists(scene.scene_dir / "Sim"))
-      exact = sim::read_sim_exact_depth(scene.scene_dir, scene.views[views[k]].name, scene.rig.depth_unit_mm);
+      exact_depth = sim::read_sim_exact_depth(scene.scene_dir, scene.views[views[k]].name, scene.rig.depth_unit_mm);
     RecordObservations record;
     record.policy = &policy;
     record.cosine = cosine.empty() ? nullptr : cosine.ptr<float>(0);
     record.depth = obs.depth_mm.ptr<float>(0);
-    record.exact = exact.empty() ? nullptr : exact.ptr<float>(0);
+    record.exact = exact_depth.empty() ? nullptr : exact_depth.ptr<float>(0);
     record.view = static_cast<float>(k);
     record.out = &rows;
     fusion::integrate(recorder, obs.depth_mm, obs.camera, obs.T_world_camera, integration, record);
