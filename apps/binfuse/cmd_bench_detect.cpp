@@ -44,6 +44,8 @@ void run_bench_detect(BenchDetectArgs& a) {
   c.model_cache_dir = a.cache_dir;
   c.poses_dir = a.poses_dir;
   c.icp = !a.no_icp;
+  // As detect's --sampling-ratio: a ratio finer than the ICP's default 0.01 takes the ICP's with it.
+  c.ppf.model.set_sampling_ratio(c.ppf.model.sampling_ratio);
   require(a.scenes != "test" || !a.fused.empty(), "--scenes test needs --fused", "--scenes",
           "pass --fused <dir> or list the scenes");
   c.validate();
@@ -88,13 +90,17 @@ const RegisterCommand reg("bench-detect", [](CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--reference-step", a->config.ppf.reference_point_step, "every N-th scene point is a reference point")
       ->capture_default_str();
+  sub->add_option("--sampling-ratio", a->config.ppf.model.sampling_ratio,
+                  "tau_d / d, the model's and the scene's sampling distance over the part's diameter (SPEC §10.1: 0.05)")
+      ->capture_default_str();
   sub->add_option("--max-pair-table-mb", a->config.ppf.model.max_pair_table_mb,
                   "refuse to train a part's model whose pair table would need more memory, MB (as detect's)")
       ->capture_default_str();
   sub->add_flag("--no-icp", a->no_icp, "skip the ICP refinement");
   sub->add_option("--threads", a->threads, "worker threads (0 = all)")->capture_default_str();
   sub->callback([a] { run_bench_detect(*a); });
-}, {{"ppf.reference_point_step", "--reference-step"}, {"ppf.model.max_pair_table_mb", "--max-pair-table-mb"},
+}, {{"ppf.reference_point_step", "--reference-step"}, {"ppf.model.sampling_ratio", "--sampling-ratio"},
+    {"ppf.model.max_pair_table_mb", "--max-pair-table-mb"},
     {"table2", "binfuse bench-detect"}});
 
 }  // namespace

@@ -330,6 +330,16 @@ TEST(CliBenchDetect, TableFromASimulatedScene) {
     EXPECT_NE(r.output.find(c.named), std::string::npos) << c.args << "\n" << r.output;
     EXPECT_FALSE(std::filesystem::exists(refused)) << c.args;
   }
+  // A model whose pair table is over the limit names the flags that change it (it named the library
+  // fields ppf.model.sampling_ratio and max_pair_table_mb, for which bench-detect had no flag).
+  r = test::run_binfuse("bench-detect --data " + data.string() + " --cache-dir " + (dir / "models_tight").string() +
+                        " --out-json " + refused.string() + " --scenes Gear/Scene_1 --inputs single-view --max-pair-table-mb 0.01");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--sampling-ratio: the model "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("above the limit of 0.01 MB"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(--max-pair-table-mb)"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("ppf.model"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(refused));
   // detect on the ROBI folder itself labels against its own GT_world2obj.json.
   const auto scene_dir = data / "Gear" / "Scene_1";
   r = test::run_binfuse("detect --model " + (dir / "models" / "Gear.ppf").string() + " --scene " + scene_dir.string() +

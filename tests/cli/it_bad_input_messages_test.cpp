@@ -340,10 +340,12 @@ TEST_F(CliMessages, DetectionTrainingAndBenchmarkMessagesNameTheFlag) {
            {" --floor-margin-mm -1", "--floor-margin-mm: the floor margin must be >= 0 mm"},
            {" --floor-margin-mm nan", "--floor-margin-mm: the floor margin must be >= 0 mm"},
            {" --reference-step 0", "--reference-step: the reference point step must be >= 1"},
+           {" --sampling-ratio 0.6", "--sampling-ratio: the PPF sampling ratio tau_d / d must be in [0.005, 0.5]"},
+           {" --sampling-ratio nan", "--sampling-ratio: the PPF sampling ratio tau_d / d must be in [0.005, 0.5]"},
            {" --max-pair-table-mb 0", "--max-pair-table-mb: the pair table's memory limit must be a positive number of MB"}})
     expect_the_error_without_fields(run_binfuse(bench_detect + flags), error,
                                     {"DetectionBenchmarkConfig", "floor_margin_mm", "reference_point_step",
-                                     "max_pair_table_mb"},
+                                     "sampling_ratio", "max_pair_table_mb"},
                                     flags);
   const std::string bench_nbv =
       "bench-nbv --data " + path("no_data") + " --work " + path("w") + " --out-json " + path("nbv.json");
