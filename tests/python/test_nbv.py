@@ -37,6 +37,22 @@ def test_plan_views_equals_the_cli(scene, tmp_path):
     assert sum(s["realised_bits"] for s in plan["steps"]) == pytest.approx(total, rel=1e-9)
 
 
+def test_plan_views_tau_floor_equals_the_cli(scene, tmp_path):
+    # min_tau_mm is `binfuse nbv --min-tau-mm`: the same plan from both, and a floor far above this
+    # scene's sigmas (0.05-1 mm) changes what the PSDF believes, so the gains differ from no floor.
+    plan = binfuse.plan_views(scene, budget=2, start="view_1", min_tau_mm=2.0, **QUICK)
+    out = tmp_path / "plan.json"
+    run_cli("nbv", scene, "--budget", 2, "--start", "view_1", "--out", out, "--voxel-mm", 1.5, "--truncation-mm", 4.5,
+            "--ray-stride-px", 4, "--min-tau-mm", 2.0)
+    cli = json.loads(out.read_text())
+    assert [s["view"] for s in plan["steps"]] == [s["view"] for s in cli["steps"]]
+    for a, b in zip(plan["steps"], cli["steps"]):
+        assert a["predicted_bits"] == b["predicted_bits"]
+        assert a["realised_bits"] == b["realised_bits"]
+    plain = binfuse.plan_views(scene, budget=2, start="view_1", **QUICK)
+    assert plain["steps"][1]["realised_bits"] != plan["steps"][1]["realised_bits"]
+
+
 def test_plan_views_bad_inputs(scene):
     with pytest.raises(binfuse.Error, match="budget_views"):
         binfuse.plan_views(scene, budget=0, **QUICK)
@@ -44,6 +60,8 @@ def test_plan_views_bad_inputs(scene):
         binfuse.plan_views(scene, budget=6, **QUICK)
     with pytest.raises(binfuse.Error, match="start_view"):
         binfuse.plan_views(scene, budget=2, start="view_9", **QUICK)
+    with pytest.raises(binfuse.Error, match="min_tau_mm"):
+        binfuse.plan_views(scene, budget=2, min_tau_mm=-1.0, **QUICK)
     with pytest.raises(binfuse.Error, match="roi_mm"):
         binfuse.plan_views(scene, budget=2, roi_mm=[0, 0, 0, 1, 1], **QUICK)
     with pytest.raises(binfuse.Error):
