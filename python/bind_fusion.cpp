@@ -2,6 +2,7 @@
 // integrator, TSDF / PSDF policies, marching cubes, volume files) driven frame by frame. The
 // defaults are those of `binfuse fuse` (fusion::MethodConfig), so the same frames give the same
 // volume and mesh as the CLI.
+#include <fmt/format.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
@@ -18,6 +19,7 @@
 #include "binfuse/fusion/scene_fusion.h"
 #include "binfuse/fusion/tsdf.h"
 #include "binfuse/fusion/volume_file.h"
+#include "binfuse/fusion/volume_parameters.h"
 #include "binfuse/io/ply.h"
 #include "binfuse/stereo/inlier_model.h"
 #include "bindings.h"
@@ -66,6 +68,18 @@ IntegrationConfig integration_config(double truncation_mm, double depth_min_mm, 
   return c;
 }
 
+// A load's keyword for an update setting: None keeps `value` (the volume's recorded setting, or the
+// default); a given value is used when the file records none, and refused when it records another.
+void resumed_value(const std::string& key, const std::optional<double>& asked, const VolumeParameters& recorded,
+                   double& value) {
+  if (!asked) return;
+  require(!recorded.count(key) || *asked == value,
+          fmt::format("{} = {} differs from the loaded volume's {} (the views fused so far used it)", key, *asked,
+                      value),
+          key, "leave " + key + " out (None) when loading a volume");
+  value = *asked;
+}
+
 // A voxel some view has updated (what observed_voxels and voxels report).
 bool observed(const TsdfVoxel& v) { return v.weight > 0.0f; }
 bool observed(const PsdfVoxel& v) { return v.count > 0; }
@@ -110,10 +124,10 @@ class Volume {
   void for_each_observed(Fn&& fn) const {
     for_each_voxel(*grid_, [](const Voxel& v) { return observed(v); }, fn);
   }
-  void save(const fs::path& path, const std::string& method) const {
+  void save(const fs::path& path, const std::string& method, const VolumeParameters& parameters) const {
     py::gil_scoped_release nogil;
     std::lock_guard lock(mutex_);
-    save_volume(path, *grid_, method, integration_.truncation_mm);
+    save_volume(path, *grid_, method, integration_.truncation_mm, parameters);
   }
 
   mutable std::mutex mutex_;
@@ -197,7 +211,9 @@ class TsdfVolume : public Volume<TsdfVoxel> {
     d["weight"] = vector_to_array(std::move(weight), {n});
     return d;
   }
-  void save(const fs::path& path) const { Volume::save(path, "tsdf"); }
+  void save(const fs::path& path) const {
+    Volume::save(path, "tsdf", volume_parameters(FusionMethod::Tsdf, integration_, tsdf_, kCli.psdf));
+  }
 
  private:
 
@@ -214,11 +230,11 @@ class PsdfVolume : public Volume<PsdfVoxel> {
       : Volume(grid, integration) {
     configure(variant, kappa, constant_tau_mm, min_tau_mm, sigma_threshold_mm, inlier_threshold, model);
   }
+  // A loaded volume: every PSDF parameter given (the file's recorded ones over the defaults).
   PsdfVolume(SparseGrid<PsdfVoxel>&& grid, const IntegrationConfig& integration, const std::string& variant,
-             double kappa, double constant_tau_mm, double min_tau_mm, double sigma_threshold_mm,
-             double inlier_threshold, const std::string& model)
+             const PsdfParams& params, double sigma_threshold_mm, double inlier_threshold, const std::string& model)
       : Volume(std::move(grid), integration) {
-    configure(variant, kappa, constant_tau_mm, min_tau_mm, sigma_threshold_mm, inlier_threshold, model);
+    configure(variant, params, sigma_threshold_mm, inlier_threshold, model);
   }
   const std::string& variant() const { return method_; }
   double kappa() const { return psdf_.kappa; }
@@ -298,7 +314,10 @@ class PsdfVolume : public Volume<PsdfVoxel> {
     d["count"] = vector_to_array(std::move(count), {n});
     return d;
   }
-  void save(const fs::path& path) const { Volume::save(path, method_); }
+  void save(const fs::path& path) const {
+    Volume::save(path, method_,
+                 volume_parameters(fusion_method_from_string(method_, "variant"), integration_, kCli.tsdf, psdf_));
+  }
 
  private:
   static void check_gate(double sigma_threshold_mm, double inlier_threshold) {
@@ -309,12 +328,17 @@ class PsdfVolume : public Volume<PsdfVoxel> {
   }
   void configure(const std::string& variant, double kappa, double constant_tau_mm, double min_tau_mm,
                  double sigma_threshold_mm, double inlier_threshold, const std::string& model) {
+    PsdfParams params = kCli.psdf;
+    params.kappa = kappa;
+    params.constant_tau_mm = constant_tau_mm;
+    params.min_tau_mm = min_tau_mm;
+    configure(variant, params, sigma_threshold_mm, inlier_threshold, model);
+  }
+  void configure(const std::string& variant, const PsdfParams& params, double sigma_threshold_mm,
+                 double inlier_threshold, const std::string& model) {
     method_ = variant;
-    static_cast<PsdfParams&>(psdf_) = kCli.psdf;
+    static_cast<PsdfParams&>(psdf_) = params;
     psdf_.variant = parse_psdf_variant(variant);
-    psdf_.kappa = kappa;
-    psdf_.constant_tau_mm = constant_tau_mm;
-    psdf_.min_tau_mm = min_tau_mm;
     psdf_.truncation_mm = integration_.truncation_mm;
     psdf_.validate();
     check_gate(sigma_threshold_mm, inlier_threshold);
@@ -434,19 +458,23 @@ void bind_fusion(py::module_& m) {
            "TSDF w/ W_thr).")
       .def_static(
           "load",
-          [](const fs::path& path, double depth_min_mm, double depth_max_mm, double max_weight, double min_weight) {
+          [](const fs::path& path, double depth_min_mm, double depth_max_mm, std::optional<double> max_weight,
+             double min_weight) {
             VolumeHeader h;
             SparseGrid<TsdfVoxel> grid = load_volume<TsdfVoxel>(path, h);
             require(h.method == "tsdf", "the volume was fused with method '" + h.method + "', not tsdf", path.string(),
                     "load it with binfuse.PsdfVolume.load");
+            IntegrationConfig integration = integration_config(h.truncation_mm, depth_min_mm, depth_max_mm);
             TsdfConfig t = kCli.tsdf;
-            t.max_weight = max_weight;
-            return std::make_unique<TsdfVolume>(std::move(grid),
-                                                integration_config(h.truncation_mm, depth_min_mm, depth_max_mm), t,
-                                                min_weight);
+            PsdfParams unused = kCli.psdf;
+            adopt_volume_parameters(h.parameters, path.string(), integration, t, unused);
+            resumed_value("max_weight", max_weight, h.parameters, t.max_weight);
+            return std::make_unique<TsdfVolume>(std::move(grid), integration, t, min_weight);
           },
           py::arg("path"), py::kw_only(), py::arg("depth_min_mm") = 0.0, py::arg("depth_max_mm") = inf,
-          py::arg("max_weight") = kCli.tsdf.max_weight, py::arg("min_weight") = 1.0)
+          py::arg("max_weight") = py::none(), py::arg("min_weight") = 1.0,
+          "Loads a saved TSDF volume to fuse more views into it, with the update settings it records "
+          "(max_weight None: the volume's; a different value is refused).")
       .def_property("min_weight", &TsdfVolume::min_weight, &TsdfVolume::set_min_weight)
       .def_property_readonly("max_weight", &TsdfVolume::max_weight);
   bind_volume_common<TsdfVolume>(tsdf);
@@ -486,19 +514,28 @@ void bind_fusion(py::module_& m) {
            "default: the volume's gate).")
       .def_static(
           "load",
-          [](const fs::path& path, double depth_min_mm, double depth_max_mm, double kappa, double constant_tau_mm,
-             double min_tau_mm, double sigma_threshold_mm, double inlier_threshold, const std::string& inlier_model) {
+          [](const fs::path& path, double depth_min_mm, double depth_max_mm, std::optional<double> kappa,
+             std::optional<double> constant_tau_mm, std::optional<double> min_tau_mm, double sigma_threshold_mm,
+             double inlier_threshold, const std::string& inlier_model) {
             VolumeHeader h;
             SparseGrid<PsdfVoxel> grid = load_volume<PsdfVoxel>(path, h);
-            return std::make_unique<PsdfVolume>(std::move(grid),
-                                                integration_config(h.truncation_mm, depth_min_mm, depth_max_mm),
-                                                h.method, kappa, constant_tau_mm, min_tau_mm, sigma_threshold_mm,
+            IntegrationConfig integration = integration_config(h.truncation_mm, depth_min_mm, depth_max_mm);
+            TsdfConfig unused = kCli.tsdf;
+            PsdfParams params = kCli.psdf;
+            adopt_volume_parameters(h.parameters, path.string(), integration, unused, params);
+            resumed_value("kappa", kappa, h.parameters, params.kappa);
+            resumed_value("constant_tau_mm", constant_tau_mm, h.parameters, params.constant_tau_mm);
+            resumed_value("min_tau_mm", min_tau_mm, h.parameters, params.min_tau_mm);
+            return std::make_unique<PsdfVolume>(std::move(grid), integration, h.method, params, sigma_threshold_mm,
                                                 inlier_threshold, inlier_model);
           },
           py::arg("path"), py::kw_only(), py::arg("depth_min_mm") = 0.0, py::arg("depth_max_mm") = inf,
-          py::arg("kappa") = kCli.psdf.kappa, py::arg("constant_tau_mm") = kCli.psdf.constant_tau_mm,
-          py::arg("min_tau_mm") = kCli.psdf.min_tau_mm, py::arg("sigma_threshold_mm") = kCli.sigma_threshold_mm,
-          py::arg("inlier_threshold") = kCli.inlier_threshold, py::arg("inlier_model") = "")
+          py::arg("kappa") = py::none(), py::arg("constant_tau_mm") = py::none(), py::arg("min_tau_mm") = py::none(),
+          py::arg("sigma_threshold_mm") = kCli.sigma_threshold_mm, py::arg("inlier_threshold") = kCli.inlier_threshold,
+          py::arg("inlier_model") = "",
+          "Loads a saved PSDF volume to fuse more views into it, with the update settings it records (kappa, "
+          "constant_tau_mm, min_tau_mm None: the volume's, else the defaults for a file that records none; a value "
+          "that differs from a recorded one is refused). The gate and the inlier model are the caller's.")
       .def_property_readonly("variant", &PsdfVolume::variant)
       .def_property_readonly("kappa", &PsdfVolume::kappa)
       .def_property_readonly("min_tau_mm", &PsdfVolume::min_tau_mm)

@@ -12,6 +12,7 @@
 #include "binfuse/core/error.h"
 #include "binfuse/core/parallel.h"
 #include "binfuse/fusion/fuse_views.h"
+#include "binfuse/fusion/incidence.h"
 #include "binfuse/fusion/scene_fusion.h"
 #include "binfuse/fusion/vertex_colours.h"
 #include "binfuse/io/depth_sequence.h"
@@ -139,6 +140,17 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
     check_resumed(sub, "--block-size", config.grid.block_size, fusion->config().grid.block_size, args.load_volume);
     check_resumed(sub, "--truncation-mm", config.integration.truncation_mm,
                   fusion->config().integration.truncation_mm, args.load_volume);
+    // The update settings the volume records (fusion/volume_parameters.h; none in a version-1 file).
+    const fusion::MethodConfig& resumed = fusion->config();
+    check_resumed(sub, "--sdf-distance", fusion::to_string(config.integration.distance),
+                  fusion::to_string(resumed.integration.distance), args.load_volume);
+    check_resumed(sub, "--max-incidence-deg", config.integration.max_incidence_deg,
+                  resumed.integration.max_incidence_deg, args.load_volume);
+    check_resumed(sub, "--max-weight", config.tsdf.max_weight, resumed.tsdf.max_weight, args.load_volume);
+    check_resumed(sub, "--kappa", config.psdf.kappa, resumed.psdf.kappa, args.load_volume);
+    check_resumed(sub, "--constant-tau-mm", config.psdf.constant_tau_mm, resumed.psdf.constant_tau_mm,
+                  args.load_volume);
+    check_resumed(sub, "--min-tau-mm", config.psdf.min_tau_mm, resumed.psdf.min_tau_mm, args.load_volume);
   }
   // The output folder is created (like every output path) once the input is known to be good.
   if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());

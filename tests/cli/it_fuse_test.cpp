@@ -148,6 +148,45 @@ TEST_F(CliFuse, SavedVolumeResumesToTheSameResult) {
   EXPECT_NE(r.output.find("v.bfv"), std::string::npos) << r.output;
 }
 
+// The volume records its update settings (volume format 2): a resume without the flags goes on with
+// them (the same mesh as one run with them, which differs from the defaults'), and a flag that
+// differs from a recorded setting is refused naming it, before anything is written.
+TEST_F(CliFuse, SavedVolumeResumesWithItsOwnUpdateSettings) {
+  const auto d = dir_->path();
+  const std::string settings = " --voxel-mm 2 --truncation-mm 6 --max-weight 2 --sdf-distance incidence";
+  Result r = run("fuse " + scene() + settings + " --out " + (d / "set_all.ply").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run("fuse " + scene() + " --voxel-mm 2 --truncation-mm 6 --out " + (d / "default_all.ply").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run("fuse " + scene() + settings + " --views 0-1 --save-volume " + (d / "set.bfv").string() + " --out " +
+          (d / "set_first.ply").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run("fuse " + scene() + " --views 2-3 --load-volume " + (d / "set.bfv").string() + " --out " +
+          (d / "set_resumed.ply").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Mesh all = io::read_ply_mesh(d / "set_all.ply");
+  const Mesh resumed = io::read_ply_mesh(d / "set_resumed.ply");
+  const Mesh defaults = io::read_ply_mesh(d / "default_all.ply");
+  EXPECT_EQ(all.vertices, resumed.vertices);
+  EXPECT_EQ(all.triangles, resumed.triangles);
+  EXPECT_NE(all.vertices, defaults.vertices);  // the settings matter, so the resume did use them
+  // The same values given again are fine.
+  r = run("fuse " + scene() + " --views 2-3 --max-weight 2 --sdf-distance incidence --load-volume " +
+          (d / "set.bfv").string() + " --out " + (d / "again.ply").string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  for (const auto& [flag, named] : std::vector<std::pair<std::string, std::string>>{
+           {" --max-weight 3", "--max-weight differs from the loaded volume's value 2"},
+           {" --sdf-distance projective", "--sdf-distance differs from the loaded volume's value incidence"},
+           {" --max-incidence-deg 60", "--max-incidence-deg differs from the loaded volume's value 75"}}) {
+    r = run("fuse " + scene() + " --views 2-3" + flag + " --load-volume " + (d / "set.bfv").string() + " --out " +
+            (d / "refused.ply").string());
+    EXPECT_EQ(r.status, 2) << flag << "\n" << r.output;
+    EXPECT_NE(r.output.find(named), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("set.bfv"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(d / "refused.ply")) << flag;
+  }
+}
+
 TEST_F(CliFuse, ConfigFileMapsOntoFlagsAndFlagsWin) {
   const auto config = dir_->path() / "fuse.json";
   std::ofstream(config) << R"({"voxel_size_mm": 2.0, "truncation_mm": 6.0, "views": "2"})";

@@ -68,6 +68,27 @@ TEST(CliPsdf, SimulatedSceneFusesWithEveryMethod) {
   EXPECT_NE(r.output.find("--min-tau-mm: the tau floor must be >= 0 mm"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("min_tau_mm"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(out));
+
+  // A saved PSDF volume records kappa and the tau floor (fusion/volume_parameters.h): resumed
+  // without the flags it ends where one run with them ends; --kappa 10 on it is refused.
+  const std::string settings = common + " --kappa 5 --min-tau-mm 0.3";
+  const auto volume = dir.path() / "k.bfv";
+  r = run("fuse " + scene + " --method psdf" + settings + " --out " + (dir.path() / "k_all.ply").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run("fuse " + scene + " --method psdf" + settings + " --views 0-1 --save-volume " + volume.string() + " --out " +
+          (dir.path() / "k_first.ply").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run("fuse " + scene + " --method psdf --inlier-model " + model + " --views 2-3 --load-volume " + volume.string() +
+          " --out " + (dir.path() / "k_resumed.ply").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Mesh all = io::read_ply_mesh(dir.path() / "k_all.ply");
+  EXPECT_EQ(all.vertices, io::read_ply_mesh(dir.path() / "k_resumed.ply").vertices);
+  EXPECT_NE(all.vertices, io::read_ply_mesh(dir.path() / "psdf.ply").vertices);  // kappa 10, no floor
+  r = run("fuse " + scene + " --method psdf --inlier-model " + model + " --kappa 10 --views 2-3 --load-volume " +
+          volume.string() + " --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("k.bfv: --kappa differs from the loaded volume's value 5"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 }  // namespace

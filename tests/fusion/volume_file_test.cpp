@@ -9,6 +9,7 @@
 #include "binfuse/fusion/integrator.h"
 #include "binfuse/fusion/psdf.h"
 #include "binfuse/fusion/tsdf.h"
+#include "binfuse/core/hash.h"
 #include "test_support.h"
 
 namespace binfuse::fusion {
@@ -76,12 +77,50 @@ TEST(VolumeFile, PsdfRoundTripAndVoxelTypeCheck) {
   EXPECT_THROW(load_volume<TsdfVoxel>(dir / "p.bfv", header), Error);
 }
 
+// Version 2 records the update settings (volume_parameters.h) byte for byte; a version-1 file (the
+// same layout without the parameter list) still loads, with no parameters.
+TEST(VolumeFile, ParametersRoundTripAndVersionOneStillLoads) {
+  SparseGrid<TsdfVoxel> grid(GridConfig{1.0, 4});
+  for (int b = 0; b < 3; ++b) grid.allocate_block({b, 1, -b});
+  grid.block(2)[7] = {-0.25f, 4.0f};
+  test::TempDir dir;
+  const std::map<std::string, std::string> parameters{{"max_weight", "0"}, {"sdf_distance", "incidence"},
+                                                      {"max_incidence_deg", "75.5"}};
+  save_volume(dir / "v2.bfv", grid, "tsdf", 3.0, parameters);
+  VolumeHeader header;
+  expect_identical(grid, load_volume<TsdfVoxel>(dir / "v2.bfv", header));
+  EXPECT_EQ(header.parameters, parameters);
+  // The version-1 layout of the same volume: version 1, no parameter count or list, checksum redone.
+  save_volume(dir / "none.bfv", grid, "tsdf", 3.0);
+  std::string v1 = read_all(dir / "none.bfv");
+  const size_t count_at = 8 + 4 + 4 + 4 + 4 + 4 + 8 + 8;  // magic, version, "tsdf" and its length, ..., truncation
+  uint32_t count = 99;
+  std::memcpy(&count, v1.data() + count_at, sizeof count);
+  ASSERT_EQ(count, 0u);
+  v1.erase(count_at, 4);
+  v1.resize(v1.size() - 8);
+  const uint32_t one = 1;
+  std::memcpy(v1.data() + 8, &one, sizeof one);
+  const uint64_t sum = fnv1a(v1.data(), v1.size());
+  v1.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+  write_all(dir / "v1.bfv", v1);
+  header.parameters = parameters;
+  expect_identical(grid, load_volume<TsdfVoxel>(dir / "v1.bfv", header));
+  EXPECT_TRUE(header.parameters.empty());
+  EXPECT_EQ(header.truncation_mm, 3.0);
+  // Names and values over the limits are refused when written, so every file written can be read.
+  EXPECT_THROW(save_volume(dir / "x.bfv", grid, "tsdf", 3.0, {{"", "1"}}), Error);
+  EXPECT_THROW(save_volume(dir / "x.bfv", grid, "tsdf", 3.0, {{std::string(65, 'k'), "1"}}), Error);
+  EXPECT_THROW(save_volume(dir / "x.bfv", grid, "tsdf", 3.0, {{"k", std::string(257, 'v')}}), Error);
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.bfv"));
+}
+
 TEST(VolumeFile, DamagedFilesAreRefused) {
   SparseGrid<TsdfVoxel> grid(GridConfig{1.0, 4});
   for (int b = 0; b < 3; ++b) grid.allocate_block({b, 0, 0});
   grid.block(1)[5] = {0.5f, 2.0f};
   test::TempDir dir;
-  save_volume(dir / "v.bfv", grid, "tsdf", 3.0);
+  save_volume(dir / "v.bfv", grid, "tsdf", 3.0, {{"max_weight", "0"}, {"sdf_distance", "projective"}});
   const std::string good = read_all(dir / "v.bfv");
   VolumeHeader header;
   auto expect_refused = [&](const std::string& bytes, const std::string& expected) {
@@ -105,6 +144,14 @@ TEST(VolumeFile, DamagedFilesAreRefused) {
   magic[0] = 'X';
   expect_refused(magic, "not a binfuse volume");
   expect_refused(good + "extra", "");
+  // A parameter name length past the limit (checksum redone, so only the length check can catch it).
+  std::string long_key = good.substr(0, good.size() - 8);
+  const size_t key_length_at = 8 + 4 + 4 + 4 + 4 + 4 + 8 + 8 + 4;
+  const uint32_t huge = 1000;
+  std::memcpy(long_key.data() + key_length_at, &huge, sizeof huge);
+  const uint64_t sum = fnv1a(long_key.data(), long_key.size());
+  long_key.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+  expect_refused(long_key, "implausible parameter name length");
   EXPECT_THROW(load_volume<TsdfVoxel>(dir / "missing.bfv", header), Error);
 }
 

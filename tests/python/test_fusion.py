@@ -249,6 +249,34 @@ def test_save_and_load_round_trip(tmp_path):
     np.testing.assert_array_equal(back.triangles, mesh.triangles)
 
 
+def test_a_loaded_volume_goes_on_with_its_recorded_settings(tmp_path):
+    # The file records kappa and the tau floor (TSDF: the weight cap): a load without them goes on
+    # with them, bit for bit as the volume that was saved; a different value is refused, naming it.
+    pi = np.full((H, W), 0.8, np.float32)
+    volume = binfuse.PsdfVolume(voxel_mm=1.0, truncation_mm=3.0, kappa=5.0, min_tau_mm=0.3)
+    volume.integrate(plane(500.0), CAM, np.eye(4), inlier_probability=pi)
+    volume.save(tmp_path / "k.bfv")
+    loaded = binfuse.PsdfVolume.load(tmp_path / "k.bfv")
+    assert (loaded.kappa, loaded.min_tau_mm) == (5.0, 0.3)
+    for v in (volume, loaded):
+        v.integrate(plane(500.6), CAM, np.eye(4), inlier_probability=pi)
+    volume.save(tmp_path / "k2.bfv")
+    loaded.save(tmp_path / "l2.bfv")
+    assert (tmp_path / "k2.bfv").read_bytes() == (tmp_path / "l2.bfv").read_bytes()
+    assert binfuse.PsdfVolume.load(tmp_path / "k.bfv", kappa=5.0).kappa == 5.0  # the same value: fine
+    with pytest.raises(binfuse.Error, match="kappa = 10 differs from the loaded volume's 5") as e:
+        binfuse.PsdfVolume.load(tmp_path / "k.bfv", kappa=10.0)
+    assert e.value.where == "kappa"
+    with pytest.raises(binfuse.Error, match="min_tau_mm"):
+        binfuse.PsdfVolume.load(tmp_path / "k.bfv", min_tau_mm=0.0)
+    capped = binfuse.TsdfVolume(voxel_mm=2.0, truncation_mm=6.0, max_weight=2.0)
+    capped.integrate(plane(450.0), CAM, np.eye(4))
+    capped.save(tmp_path / "c.bfv")
+    assert binfuse.TsdfVolume.load(tmp_path / "c.bfv").max_weight == 2.0
+    with pytest.raises(binfuse.Error, match="max_weight = 0 differs"):
+        binfuse.TsdfVolume.load(tmp_path / "c.bfv", max_weight=0.0)
+
+
 def test_mesh_arrays_outlive_the_mesh_and_volume():
     volume = binfuse.TsdfVolume(voxel_mm=2.0, truncation_mm=6.0)
     volume.integrate(plane(500.0), CAM, np.eye(4))

@@ -5,7 +5,7 @@
 # - fusion: the scene layer over it: observations built from ROBI scenes and stereo pairs (stereo,
 #   geometry), the observation cache, SceneFusion over io's depth sequences, vertex colours.
 set(fusion_core_sources gated_mesh.cpp incidence.cpp integrator.cpp marching_cubes_table.cpp method.cpp psdf.cpp
-    sparse_grid.cpp tsdf.cpp volume_file.cpp)
+    sparse_grid.cpp tsdf.cpp volume_file.cpp volume_parameters.cpp)
 binfuse_module(NAME fusion_core SOURCES ${fusion_core_sources} DEPS binfuse::core binfuse::io_files TBB::tbb)
 binfuse_module(NAME fusion EXCLUDE ${fusion_core_sources}
                DEPS binfuse::fusion_core binfuse::core binfuse::io binfuse::stereo binfuse::geometry TBB::tbb)

@@ -13,6 +13,7 @@
 #include "binfuse/fusion/observation.h"
 #include "binfuse/fusion/observation_cache.h"
 #include "binfuse/fusion/volume_file.h"
+#include "binfuse/fusion/volume_parameters.h"
 #include "binfuse/stereo/inlier_model.h"
 
 namespace binfuse::fusion {
@@ -82,6 +83,8 @@ SparseGrid<Voxel> start_grid(const std::filesystem::path& load, MethodConfig& co
   config.grid.voxel_size_mm = h.voxel_size_mm;
   config.grid.block_size = h.block_size;
   config.integration.truncation_mm = h.truncation_mm;
+  // The update settings it was fused with (a version-1 file records none: the config's stand).
+  adopt_volume_parameters(h.parameters, load.string(), config.integration, config.tsdf, config.psdf);
   return grid;
 }
 
@@ -95,7 +98,8 @@ class GridFusion : public SceneFusion {
   size_t num_blocks() const override { return grid_->num_blocks(); }
   size_t num_voxels() const override { return grid_->num_voxels(); }
   void save_volume(const std::filesystem::path& path) const override {
-    fusion::save_volume(path, *grid_, to_string(config_.volume_method()), config_.integration.truncation_mm);
+    fusion::save_volume(path, *grid_, to_string(config_.volume_method()), config_.integration.truncation_mm,
+                        volume_parameters(config_.method, config_.integration, config_.tsdf, config_.psdf));
   }
   BlockIndex block_index(size_t slot) const override { return grid_->block_indices()[slot]; }
   void observed_sdf(size_t slot, std::span<float> sdf_mm) const override {

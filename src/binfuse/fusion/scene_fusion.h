@@ -97,7 +97,8 @@ class SceneFusion {
   // stable: blocks are only ever appended.
   virtual BlockIndex block_index(size_t slot) const = 0;
   virtual void observed_sdf(size_t slot, std::span<float> sdf_mm) const = 0;
-  // The configuration in use (after a loaded volume's voxel size, block size and truncation).
+  // The configuration in use (after a loaded volume's voxel size, block size, truncation and the
+  // update settings it records: volume_parameters.h).
   const MethodConfig& config() const { return config_; }
 
  protected:
@@ -110,7 +111,9 @@ struct SceneFusionInputs {
   // The ROBI scene behind `sequence`; PSDF methods need it (stereo pattern pairs).
   const io::RobiScene* robi = nullptr;
   std::filesystem::path observation_cache;      // PSDF: per-view cache folder (empty: none)
-  std::filesystem::path load_volume;            // start from this saved volume (empty: empty grid)
+  // Start from this saved volume (empty: an empty grid); its grid, truncation and recorded update
+  // settings (volume_parameters.h) replace the config's, so that the fusion goes on as it began.
+  std::filesystem::path load_volume;
 };
 
 // Throws binfuse::Error when a PSDF method has no ROBI scene, or the loaded volume was fused with

@@ -10,7 +10,8 @@ namespace binfuse::fusion::detail {
 namespace {
 
 constexpr char kMagic[8] = {'B', 'I', 'N', 'F', 'U', 'S', 'E', 'V'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;
+constexpr uint32_t kMaxParameters = 64, kMaxKeyBytes = 64, kMaxValueBytes = 256;
 
 template <typename T>
 void put(std::string& out, const T& value) {
@@ -62,6 +63,18 @@ std::string encode_volume(const VolumeHeader& header, const std::vector<BlockInd
   put(out, static_cast<uint32_t>(header.block_size));
   put(out, header.voxel_size_mm);
   put(out, header.truncation_mm);
+  require(header.parameters.size() <= kMaxParameters, "too many volume parameters", "volume parameters",
+          "record at most 64 settings");
+  put(out, static_cast<uint32_t>(header.parameters.size()));
+  for (const auto& [key, value] : header.parameters) {
+    require(!key.empty() && key.size() <= kMaxKeyBytes && value.size() <= kMaxValueBytes,
+            "the volume parameter '" + key + "' has an empty or too long name or value", "volume parameters",
+            "use names of at most 64 and values of at most 256 bytes");
+    put(out, static_cast<uint32_t>(key.size()));
+    out += key;
+    put(out, static_cast<uint32_t>(value.size()));
+    out += value;
+  }
   put(out, static_cast<uint64_t>(blocks.size()));
   for (const BlockIndex& b : blocks) {
     put(out, static_cast<int32_t>(b.x()));
@@ -83,8 +96,9 @@ VolumeHeader decode_volume(const std::string& bytes, const std::string& where, s
   Reader r(bytes, body, where);
   r.get_string(sizeof(kMagic), "magic");
   const auto version = r.get<uint32_t>("version");
-  require(version == kVersion, "volume format version " + std::to_string(version) + " is not supported (this binfuse reads " +
-                                   std::to_string(kVersion) + ")",
+  require(version == 1 || version == kVersion,
+          "volume format version " + std::to_string(version) + " is not supported (this binfuse reads 1 and " +
+              std::to_string(kVersion) + ")",
           where, "fuse the views again with this binfuse");
   VolumeHeader h;
   const auto method_length = r.get<uint32_t>("method name length");
@@ -94,6 +108,21 @@ VolumeHeader decode_volume(const std::string& bytes, const std::string& where, s
   h.block_size = static_cast<int>(r.get<uint32_t>("block size"));
   h.voxel_size_mm = r.get<double>("voxel size");
   h.truncation_mm = r.get<double>("truncation");
+  if (version >= 2) {
+    const auto count = r.get<uint32_t>("parameter count");
+    require(count <= kMaxParameters, "implausible parameter count", where, "the file is damaged; fuse the views again");
+    for (uint32_t i = 0; i < count; ++i) {
+      const auto key_length = r.get<uint32_t>("parameter name length");
+      require(key_length >= 1 && key_length <= kMaxKeyBytes, "implausible parameter name length", where,
+              "the file is damaged; fuse the views again");
+      std::string key = r.get_string(key_length, "parameter name");
+      const auto value_length = r.get<uint32_t>("parameter value length");
+      require(value_length <= kMaxValueBytes, "implausible parameter value length", where,
+              "the file is damaged; fuse the views again");
+      require(h.parameters.emplace(std::move(key), r.get_string(value_length, "parameter value")).second,
+              "a volume parameter is listed twice", where, "the file is damaged; fuse the views again");
+    }
+  }
   h.num_blocks = r.get<uint64_t>("block count");
   require(h.block_size >= 2 && h.block_size <= kMaxBlockSize && h.voxel_bytes > 0 && h.voxel_bytes <= 256 &&
               std::isfinite(h.voxel_size_mm) && h.voxel_size_mm > 0.0 && std::isfinite(h.truncation_mm),

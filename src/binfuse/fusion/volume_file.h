@@ -2,11 +2,16 @@
 // method, so that more views can be fused into a saved volume later with the same result as
 // fusing them all at once.
 //
-// Format (little endian), version 1:
+// Format (little endian), version 2:
 //   "BINFUSEV" | u32 version | u32 method length | method bytes | u32 bytes per voxel |
-//   u32 block size | f64 voxel size mm | f64 truncation mm | u64 block count |
-//   block count x (i32 x, i32 y, i32 z) | block count x block_size^3 voxels (raw bytes) |
-//   u64 FNV-1a checksum of everything before it.
+//   u32 block size | f64 voxel size mm | f64 truncation mm |
+//   u32 parameter count | count x (u32 key length | key | u32 value length | value) |
+//   u64 block count | block count x (i32 x, i32 y, i32 z) | block count x block_size^3 voxels (raw
+//   bytes) | u64 FNV-1a checksum of everything before it.
+// The parameters (version 2) are the update settings that decided the voxels' values besides the
+// grid and the truncation (volume_parameters.h: the SDF distance, TSDF's weight cap, the PSDF's
+// kappa and tau floor, ...), as text, so that a resumed fusion cannot silently mix two settings.
+// Version 1 (no parameter list) is still read; its parameters are empty (unknown).
 // The reader checks the magic, version, every size against the file length (before allocating
 // anything) and the checksum, so a truncated or corrupted file is refused with an Error and never
 // crashes it.
@@ -15,6 +20,7 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -30,6 +36,9 @@ struct VolumeHeader {
   double voxel_size_mm = 0.0;
   double truncation_mm = 0.0;
   uint64_t num_blocks = 0;
+  // Update settings, key -> value as text (empty for a version-1 file). Keys and values are at
+  // most 64 / 256 bytes, at most 64 entries.
+  std::map<std::string, std::string> parameters;
 };
 
 namespace detail {
@@ -42,12 +51,13 @@ void write_volume_bytes(const std::filesystem::path& path, const std::string& by
 std::string read_volume_bytes(const std::filesystem::path& path);
 }  // namespace detail
 
+// `parameters`: the update settings to record (volume_parameters(); empty: none recorded).
 template <typename Voxel>
 void save_volume(const std::filesystem::path& path, const SparseGrid<Voxel>& grid, const std::string& method,
-                 double truncation_mm) {
+                 double truncation_mm, const std::map<std::string, std::string>& parameters = {}) {
   static_assert(std::is_trivially_copyable_v<Voxel>, "voxels are written as raw bytes");
   VolumeHeader header{method, static_cast<uint32_t>(sizeof(Voxel)), grid.block_size(), grid.config().voxel_size_mm,
-                      truncation_mm, grid.num_blocks()};
+                      truncation_mm, grid.num_blocks(), parameters};
   std::vector<const void*> data(grid.num_blocks());
   for (size_t s = 0; s < grid.num_blocks(); ++s) data[s] = grid.block(s);
   detail::write_volume_bytes(
