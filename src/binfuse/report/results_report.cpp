@@ -195,6 +195,13 @@ std::string sdf_distance_words(const nlohmann::json& settings) {
   return name;
 }
 
+// The PSDF's tau floor when the run set one (PsdfParams::min_tau_mm; absent or 0: SPEC §7's tau).
+std::string tau_floor_words(const nlohmann::json& settings) {
+  const nlohmann::json& fusion = settings.value("fusion", nlohmann::json::object());
+  const double floor = fusion.value("min_tau_mm", 0.0);
+  return floor > 0.0 ? fmt::format(", PSDF tau floored at {} mm (min_tau_mm; SPEC §7 has none)", floor) : "";
+}
+
 // The link from results.md in `out` to the nearest evaluation.md in it or a folder above it
 // (docs/ itself: "evaluation.md"; an archived report in docs/<run>/report: "../../evaluation.md").
 std::string evaluation_link(const std::filesystem::path& out) {
@@ -260,7 +267,7 @@ void write_results_markdown(const std::filesystem::path& out) {
     md += fmt::format(
         "Commit `{}`. Simulated ROBI-like data set: parts {}, {} full + {} low bins each, the first {} of each "
         "bin type for training; views per scene: {}; image scale {} ({}); scene n simulated with seed {} + n. Fusion: {} "
-        "mm voxels, truncation {} mm, {} signed distance, W_thr {}; PSDF gate and kappa from the train split (below). Ground truth: the "
+        "mm voxels, truncation {} mm, {} signed distance, W_thr {}{}; PSDF gate and kappa from the train split (below). Ground truth: the "
         "exact object meshes, object surface seen in at least one view, samples every {} mm (half a voxel, as SPEC §9's 0.25 mm for 0.5 mm voxels); inlier distance 2 mm. "
         "Metrics pooled over the scenes of a cell.\n\n",
         j.value("recon_commit", std::string("unknown")), fmt::join(st.value("parts", std::vector<std::string>{}), ", "),
@@ -271,7 +278,8 @@ void write_results_markdown(const std::filesystem::path& out) {
                                             " preset, below the paper's resolution: not comparable with the paper**",
         st.value("seed", 0),
         at(st, {"fusion", "voxel_size_mm"}).dump(), at(st, {"fusion", "truncation_mm"}).dump(),
-        sdf_distance_words(st), at(st, {"fusion", "weight_threshold"}).dump(), at(st, {"truth_sample_spacing_mm"}).dump());
+        sdf_distance_words(st), at(st, {"fusion", "weight_threshold"}).dump(), tau_floor_words(st),
+        at(st, {"truth_sample_spacing_mm"}).dump());
     md += table1_markdown(j["table1"]) + "\n" + comparison_markdown(j["table1"]) + "\n";
     md += "### Ablations (all test scenes)\n\n" + ablation_markdown(j["table1"]) + "\n";
     const auto missing = j.value("recon_missing", std::vector<std::string>{});
