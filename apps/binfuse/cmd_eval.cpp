@@ -3,6 +3,7 @@
 // mesh (--mesh) or for fusions that it runs itself (--methods), with the convergence curve.
 #include <fmt/format.h>
 #include <filesystem>
+#include <sstream>
 
 #include <iostream>
 
@@ -30,6 +31,23 @@ struct EvalArgs {
   eval::SurfaceMetricsConfig metrics;
 };
 
+// The --mesh values as files: a value that names an existing file is one mesh (its path may hold
+// commas), any other value is a comma-separated list (a.ply,b.ply); --mesh may also be repeated.
+std::vector<std::filesystem::path> mesh_files(const std::vector<std::string>& values) {
+  std::vector<std::filesystem::path> out;
+  for (const std::string& value : values) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(value, ec)) {
+      out.emplace_back(value);
+      continue;
+    }
+    std::stringstream items(value);
+    for (std::string item; std::getline(items, item, ',');)
+      if (!item.empty()) out.emplace_back(item);
+  }
+  return out;
+}
+
 void run_eval(EvalArgs& a) {
   require(a.meshes.empty() != a.methods.empty(), "give exactly one of --mesh and --methods", "binfuse eval",
           "--mesh m.ply (or a.ply,b.ply) evaluates meshes; --methods tsdf,psdf fuses and evaluates");
@@ -48,8 +66,7 @@ void run_eval(EvalArgs& a) {
 
   eval::SceneEvaluation e;
   if (!a.meshes.empty()) {
-    e = eval::evaluate_mesh_files(scene, std::vector<std::filesystem::path>(a.meshes.begin(), a.meshes.end()), views,
-                                  a.truth, a.metrics);
+    e = eval::evaluate_mesh_files(scene, mesh_files(a.meshes), views, a.truth, a.metrics);
   } else {
     eval::SceneEvaluationConfig c;
     c.methods = fusion::fusion_methods_from_list(a.methods, "--methods " + a.methods);
@@ -79,8 +96,8 @@ const RegisterCommand reg("eval", [](CLI::App& app) {
   CLI::App* sub = app.add_subcommand("eval", "accuracy / outliers / completeness of a mesh or of fusions against the truth");
   sub->add_option("scene", a->scene, "ROBI scene folder (simulated or real with GT_Depth_Raw)")->required();
   sub->add_option("--mesh", a->meshes,
-                  "evaluate this mesh (.ply, mm, world frame), or several against one truth: a.ply,b.ply")
-      ->delimiter(',');
+                  "evaluate this mesh (.ply, mm, world frame), or several against one truth: a.ply,b.ply or --mesh "
+                  "repeated (a path that is an existing file is taken whole, commas and all)");
   sub->add_option("--methods", a->methods, "fuse with these methods and evaluate each, e.g. tsdf,tsdf-wthr,psdf");
   sub->add_option("--json", a->json, "also write the results as JSON");
   sub->add_option("--mesh-dir", a->mesh_dir, "--methods: write <method>.ply into this folder");

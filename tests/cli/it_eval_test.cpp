@@ -74,6 +74,18 @@ TEST(CliEval, FusesEvaluatesAndRefusesBadInput) {
     EXPECT_NEAR(both[m]["mean_distance_mm"].get<double>(), j["methods"][m]["mean_distance_mm"].get<double>(), 1e-9);
     EXPECT_EQ(both[m]["truth_samples_reached"], j["methods"][m]["truth_samples_reached"]) << m;
   }
+  // A path with a comma in it is one mesh (it was split at the comma and refused as missing), and
+  // --mesh may be repeated: the same numbers as above.
+  std::filesystem::create_directories(dir.path() / "a,b");
+  std::filesystem::copy_file(psdf_mesh, dir.path() / "a,b" / "psdf.ply");
+  const std::string json4 = (dir.path() / "comma.json").string();
+  r = run_binfuse("eval " + scene + " --mesh " + tsdf_mesh + " --mesh " + (dir.path() / "a,b" / "psdf.ply").string() +
+                  " --json " + json4);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json comma = io::read_json_file(json4)["methods"];
+  ASSERT_EQ(comma.size(), 2u) << comma.dump(1);
+  for (const std::string m : {"tsdf", "psdf"})
+    EXPECT_EQ(comma[m]["mean_distance_mm"], both[m]["mean_distance_mm"]) << m;
   // A missing file in the list is named; a mesh given twice is refused (results are keyed by name).
   r = run_binfuse("eval " + scene + " --mesh " + tsdf_mesh + "," + (dir.path() / "nope.ply").string());
   EXPECT_EQ(r.status, 2) << r.output;
