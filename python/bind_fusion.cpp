@@ -71,11 +71,11 @@ IntegrationConfig integration_config(double truncation_mm, double depth_min_mm, 
 // A load's keyword for an update setting: None keeps `value` (the volume's recorded setting, or the
 // default); a given value is used when the file records none, and refused when it records another.
 void resumed_value(const std::string& key, const std::optional<double>& asked, const VolumeParameters& recorded,
-                   double& value) {
+                   double& value, const fs::path& file) {
   if (!asked) return;
   require(!recorded.count(key) || *asked == value,
-          fmt::format("{} = {} differs from the loaded volume's {} (the views fused so far used it)", key, *asked,
-                      value),
+          fmt::format("{} = {} differs from the loaded volume's {} (the views fused into {} so far used it)", key,
+                      *asked, value, file.string()),
           key, "leave " + key + " out (None) when loading a volume");
   value = *asked;
 }
@@ -468,7 +468,9 @@ void bind_fusion(py::module_& m) {
             TsdfConfig t = kCli.tsdf;
             PsdfParams unused = kCli.psdf;
             adopt_volume_parameters(h.parameters, path.string(), integration, t, unused);
-            resumed_value("max_weight", max_weight, h.parameters, t.max_weight);
+            resumed_value("max_weight", max_weight, h.parameters, t.max_weight, path);
+            require(std::isfinite(t.max_weight) && t.max_weight >= 0.0, "max_weight must be >= 0 (0 = no cap)",
+                    "max_weight", "leave it at 0 for the plain running mean");
             return std::make_unique<TsdfVolume>(std::move(grid), integration, t, min_weight);
           },
           py::arg("path"), py::kw_only(), py::arg("depth_min_mm") = 0.0, py::arg("depth_max_mm") = inf,
@@ -523,9 +525,9 @@ void bind_fusion(py::module_& m) {
             TsdfConfig unused = kCli.tsdf;
             PsdfParams params = kCli.psdf;
             adopt_volume_parameters(h.parameters, path.string(), integration, unused, params);
-            resumed_value("kappa", kappa, h.parameters, params.kappa);
-            resumed_value("constant_tau_mm", constant_tau_mm, h.parameters, params.constant_tau_mm);
-            resumed_value("min_tau_mm", min_tau_mm, h.parameters, params.min_tau_mm);
+            resumed_value("kappa", kappa, h.parameters, params.kappa, path);
+            resumed_value("constant_tau_mm", constant_tau_mm, h.parameters, params.constant_tau_mm, path);
+            resumed_value("min_tau_mm", min_tau_mm, h.parameters, params.min_tau_mm, path);
             return std::make_unique<PsdfVolume>(std::move(grid), integration, h.method, params, sigma_threshold_mm,
                                                 inlier_threshold, inlier_model);
           },

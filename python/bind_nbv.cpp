@@ -16,8 +16,8 @@ void bind_nbv(py::module_& m) {
       "plan_views",
       [](const std::filesystem::path& scene_dir, size_t budget, const std::optional<std::string>& start,
          double min_baseline_mm, const std::optional<std::vector<double>>& roi_mm, double voxel_mm,
-         double truncation_mm, double kappa, double min_tau_mm, int ray_stride_px,
-         const std::optional<std::filesystem::path>& match_model) {
+         double truncation_mm, double kappa, int ray_stride_px, const std::optional<std::filesystem::path>& match_model,
+         double min_tau_mm) {
         nbv::ScenePlanConfig c;
         c.plan.budget_views = budget;
         c.start_view = start.value_or("");
@@ -50,8 +50,8 @@ void bind_nbv(py::module_& m) {
       py::arg("min_baseline_mm") = defaults.plan.utility.min_baseline_mm, py::arg("roi_mm") = py::none(),
       py::arg("voxel_mm") = defaults.fusion.grid.voxel_size_mm,
       py::arg("truncation_mm") = defaults.fusion.integration.truncation_mm, py::arg("kappa") = defaults.fusion.psdf.kappa,
-      py::arg("min_tau_mm") = defaults.fusion.psdf.min_tau_mm,
       py::arg("ray_stride_px") = defaults.plan.utility.ray_stride_px, py::arg("match_model") = py::none(),
+      py::arg("min_tau_mm") = defaults.fusion.psdf.min_tau_mm,  // last: positional callers keep their meaning
       "Plans the next best views of a ROBI scene folder (its captured views are the candidates): greedy by the "
       "PSDF's expected information gain weighted by the match model, fusing each chosen view. Returns the plan "
       "as `binfuse nbv --out` writes it (steps: view, predicted_bits, realised_bits, ...) with 'mesh': the PSDF "

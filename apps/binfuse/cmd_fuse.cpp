@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <iostream>
 #include <optional>
+#include <set>
 #include <spdlog/spdlog.h>
 
 #include "binfuse/core/error.h"
@@ -46,13 +47,24 @@ std::filesystem::path snapshot_path(const std::filesystem::path& out, size_t vie
   return out.parent_path() / (out.stem().string() + "_views" + std::to_string(views) + ".ply");
 }
 
-// A flag given together with --load-volume must agree with the loaded volume's value.
-template <typename T>
-void check_resumed(const CLI::App& sub, const std::string& flag, T asked, T loaded, const std::string& volume) {
-  require(sub.count(flag) == 0 || asked == loaded,
-          flag + " differs from the loaded volume's value " + fmt::format("{}", loaded), volume,
-          "leave " + flag + " out when resuming a volume");
-}
+// A setting given together with --load-volume (as a flag, or by the --config file) must agree with
+// the loaded volume's value.
+struct ResumeCheck {
+  const CLI::App& sub;
+  const std::set<std::string>& from_config;  // flags whose value the --config file set
+  const std::string& config_file;
+  const std::string& volume;
+  template <typename T>
+  void operator()(const std::string& flag, T asked, T loaded) const {
+    if (asked == loaded) return;
+    require(sub.count(flag) == 0, flag + " differs from the loaded volume's value " + fmt::format("{}", loaded), volume,
+            "leave " + flag + " out when resuming a volume");
+    require(from_config.count(flag) == 0,
+            flag + " (" + fmt::format("{}", asked) + ", set by the --config file " + config_file +
+                ") differs from the loaded volume's value " + fmt::format("{}", loaded),
+            volume, "leave its key out of the --config file when resuming a volume");
+  }
+};
 
 // --colour-by ATTR: <out stem>_<ATTR>.ply with the attribute as turbo vertex colours (Fig. 10).
 void write_coloured(const std::filesystem::path& out, const Mesh& mesh, const std::string& attribute,
@@ -82,7 +94,8 @@ void check_colour_range(const std::vector<float>& range, const std::string& colo
 }
 
 void run_fuse(const CLI::App& sub, FuseArgs& args) {
-  if (!args.config_file.empty()) apply_config_file(args.config_file, sub, args.config);
+  std::set<std::string> from_config;
+  if (!args.config_file.empty()) from_config = apply_config_file(args.config_file, sub, args.config);
   const FuseConfig& config = args.config;
   config.validate();
   require(!args.out.empty(), "no output file given", "--out", "give --out mesh.ply");
@@ -136,21 +149,18 @@ void run_fuse(const CLI::App& sub, FuseArgs& args) {
   inputs.load_volume = args.load_volume;
   const auto fusion = fusion::make_scene_fusion(config, inputs);
   if (!args.load_volume.empty()) {
-    check_resumed(sub, "--voxel-mm", config.grid.voxel_size_mm, fusion->config().grid.voxel_size_mm, args.load_volume);
-    check_resumed(sub, "--block-size", config.grid.block_size, fusion->config().grid.block_size, args.load_volume);
-    check_resumed(sub, "--truncation-mm", config.integration.truncation_mm,
-                  fusion->config().integration.truncation_mm, args.load_volume);
-    // The update settings the volume records (fusion/volume_parameters.h; none in a version-1 file).
+    const ResumeCheck check{sub, from_config, args.config_file, args.load_volume};
     const fusion::MethodConfig& resumed = fusion->config();
-    check_resumed(sub, "--sdf-distance", fusion::to_string(config.integration.distance),
-                  fusion::to_string(resumed.integration.distance), args.load_volume);
-    check_resumed(sub, "--max-incidence-deg", config.integration.max_incidence_deg,
-                  resumed.integration.max_incidence_deg, args.load_volume);
-    check_resumed(sub, "--max-weight", config.tsdf.max_weight, resumed.tsdf.max_weight, args.load_volume);
-    check_resumed(sub, "--kappa", config.psdf.kappa, resumed.psdf.kappa, args.load_volume);
-    check_resumed(sub, "--constant-tau-mm", config.psdf.constant_tau_mm, resumed.psdf.constant_tau_mm,
-                  args.load_volume);
-    check_resumed(sub, "--min-tau-mm", config.psdf.min_tau_mm, resumed.psdf.min_tau_mm, args.load_volume);
+    check("--voxel-mm", config.grid.voxel_size_mm, resumed.grid.voxel_size_mm);
+    check("--block-size", config.grid.block_size, resumed.grid.block_size);
+    check("--truncation-mm", config.integration.truncation_mm, resumed.integration.truncation_mm);
+    // The update settings the volume records (fusion/volume_parameters.h; none in a version-1 file).
+    check("--sdf-distance", fusion::to_string(config.integration.distance), fusion::to_string(resumed.integration.distance));
+    check("--max-incidence-deg", config.integration.max_incidence_deg, resumed.integration.max_incidence_deg);
+    check("--max-weight", config.tsdf.max_weight, resumed.tsdf.max_weight);
+    check("--kappa", config.psdf.kappa, resumed.psdf.kappa);
+    check("--constant-tau-mm", config.psdf.constant_tau_mm, resumed.psdf.constant_tau_mm);
+    check("--min-tau-mm", config.psdf.min_tau_mm, resumed.psdf.min_tau_mm);
   }
   // The output folder is created (like every output path) once the input is known to be good.
   if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());

@@ -138,7 +138,8 @@ void add_fuse_flags(CLI::App& sub, FuseConfig& c) {
   sub.add_option("--threads", c.threads, "worker threads (0 = all cores)")->capture_default_str();
 }
 
-void apply_config_file(const std::filesystem::path& path, const CLI::App& sub, FuseConfig& config) {
+std::set<std::string> apply_config_file(const std::filesystem::path& path, const CLI::App& sub, FuseConfig& config) {
+  std::set<std::string> applied;
   // A folder or a missing file is refused naming the file (F7), before the parser reads it.
   const std::string text = io::read_file_bytes(path, "the --config file");
   nlohmann::json j;
@@ -157,6 +158,7 @@ void apply_config_file(const std::filesystem::path& path, const CLI::App& sub, F
     if (sub.count(it->flag) > 0) continue;  // the command line wins
     try {
       it->read(value, config);
+      applied.insert(it->flag);
     } catch (const NotAnInteger& e) {
       throw Error("key '" + key + "' " + e.problem, path.string(),
                   "give a whole number, as " + it->flag + " takes (see binfuse fuse --help)");
@@ -165,6 +167,7 @@ void apply_config_file(const std::filesystem::path& path, const CLI::App& sub, F
                   "give it the type of " + it->flag + " (see binfuse fuse --help)");
     }
   }
+  return applied;
 }
 
 nlohmann::json to_json(const FuseConfig& config) {

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <utility>
 
@@ -36,8 +37,9 @@ inline const std::pair<const std::string, std::string> kTruncationBandFieldFlags
 // the key itself when no flag maps to it.
 std::string flag_of_field(const std::string& key);
 // For every field whose flag was not given on the command line, takes the value from the JSON
-// file. Unknown keys and wrong types are errors naming the file and key.
-void apply_config_file(const std::filesystem::path& path, const CLI::App& sub, FuseConfig& config);
+// file; returns the flags of the fields it set. Unknown keys and wrong types are errors naming the
+// file and key.
+std::set<std::string> apply_config_file(const std::filesystem::path& path, const CLI::App& sub, FuseConfig& config);
 nlohmann::json to_json(const FuseConfig& config);
 
 }  // namespace binfuse::cli

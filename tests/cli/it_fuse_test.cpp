@@ -185,6 +185,19 @@ TEST_F(CliFuse, SavedVolumeResumesWithItsOwnUpdateSettings) {
     EXPECT_NE(r.output.find("set.bfv"), std::string::npos) << r.output;
     EXPECT_FALSE(std::filesystem::exists(d / "refused.ply")) << flag;
   }
+  // A --config file's value counts as given: refused as well, naming the file (it was dropped
+  // silently: the volume's value won).
+  std::ofstream(d / "weight.json") << R"({"max_weight": 3.0})";
+  r = run("fuse " + scene() + " --views 2-3 --config " + (d / "weight.json").string() + " --load-volume " +
+          (d / "set.bfv").string() + " --out " + (d / "refused.ply").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--max-weight (3, set by the --config file "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("weight.json) differs from the loaded volume's value 2"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(d / "refused.ply"));
+  std::ofstream(d / "same.json") << R"({"max_weight": 2.0, "sdf_distance": "incidence"})";
+  r = run("fuse " + scene() + " --views 2-3 --config " + (d / "same.json").string() + " --load-volume " +
+          (d / "set.bfv").string() + " --out " + (d / "same.ply").string());
+  EXPECT_EQ(r.status, 0) << r.output;
 }
 
 TEST_F(CliFuse, ConfigFileMapsOntoFlagsAndFlagsWin) {

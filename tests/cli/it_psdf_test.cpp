@@ -84,11 +84,15 @@ TEST(CliPsdf, SimulatedSceneFusesWithEveryMethod) {
   const Mesh all = io::read_ply_mesh(dir.path() / "k_all.ply");
   EXPECT_EQ(all.vertices, io::read_ply_mesh(dir.path() / "k_resumed.ply").vertices);
   EXPECT_NE(all.vertices, io::read_ply_mesh(dir.path() / "psdf.ply").vertices);  // kappa 10, no floor
-  r = run("fuse " + scene + " --method psdf --inlier-model " + model + " --kappa 10 --views 2-3 --load-volume " +
-          volume.string() + " --out " + out.string());
-  EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("k.bfv: --kappa differs from the loaded volume's value 5"), std::string::npos) << r.output;
-  EXPECT_FALSE(std::filesystem::exists(out));
+  for (const auto& [flag, named] : std::vector<std::pair<std::string, std::string>>{
+           {" --kappa 10", "k.bfv: --kappa differs from the loaded volume's value 5"},
+           {" --min-tau-mm 0", "k.bfv: --min-tau-mm differs from the loaded volume's value 0.3"}}) {
+    r = run("fuse " + scene + " --method psdf --inlier-model " + model + flag + " --views 2-3 --load-volume " +
+            volume.string() + " --out " + out.string());
+    EXPECT_EQ(r.status, 2) << flag << "\n" << r.output;
+    EXPECT_NE(r.output.find(named), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
 }
 
 }  // namespace

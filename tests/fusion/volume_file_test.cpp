@@ -152,6 +152,44 @@ TEST(VolumeFile, DamagedFilesAreRefused) {
   const uint64_t sum = fnv1a(long_key.data(), long_key.size());
   long_key.append(reinterpret_cast<const char*>(&sum), sizeof sum);
   expect_refused(long_key, "implausible parameter name length");
+  // The same for the count and a value's length: each field rewritten in a valid file and the
+  // checksum redone. Layout after the truncation: count 2 | 10 "max_weight" | 1 "0" | 12
+  // "sdf_distance" | 10 "projective".
+  auto rewritten = [&](size_t at, const std::string& bytes) {
+    std::string s = good.substr(0, good.size() - 8);
+    s.replace(at, bytes.size(), bytes);
+    const uint64_t h = fnv1a(s.data(), s.size());
+    s.append(reinterpret_cast<const char*>(&h), sizeof h);
+    return s;
+  };
+  auto u32 = [](uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), sizeof v); };
+  const size_t count_at = key_length_at - 4, value_length_at = key_length_at + 4 + 10;
+  ASSERT_EQ(good.substr(key_length_at + 4, 10), "max_weight");  // the offsets are the layout's
+  expect_refused(rewritten(count_at, u32(65)), "implausible parameter count");
+  expect_refused(rewritten(value_length_at, u32(257)), "implausible parameter value length");
+}
+
+TEST(VolumeFile, AKeyListedTwiceIsRefused) {
+  SparseGrid<TsdfVoxel> grid(GridConfig{1.0, 4});
+  grid.allocate_block({0, 0, 0});
+  test::TempDir dir;
+  // Two keys of the same length, then the second renamed to the first (checksum redone).
+  save_volume(dir / "v.bfv", grid, "tsdf", 3.0, {{"aa", "1"}, {"bb", "2"}});
+  std::string s = read_all(dir / "v.bfv");
+  s.resize(s.size() - 8);
+  const size_t bb = s.find("bb");
+  ASSERT_NE(bb, std::string::npos);
+  s.replace(bb, 2, "aa");
+  const uint64_t h = fnv1a(s.data(), s.size());
+  s.append(reinterpret_cast<const char*>(&h), sizeof h);
+  write_all(dir / "twice.bfv", s);
+  VolumeHeader header;
+  try {
+    load_volume<TsdfVoxel>(dir / "twice.bfv", header);
+    ADD_FAILURE() << "accepted a key listed twice";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("a volume parameter is listed twice"), std::string::npos) << e.what();
+  }
   EXPECT_THROW(load_volume<TsdfVoxel>(dir / "missing.bfv", header), Error);
 }
 

@@ -160,6 +160,30 @@ def test_files_are_checked(tmp_path):
     truncated = tmp_path / "truncated.bfv"
     truncated.write_bytes((tmp_path / "t.bfv").read_bytes()[:-100])
     expect_error(lambda: binfuse.TsdfVolume.load(truncated))
+    # A version-1 file records no settings, so load's max_weight is used as given: a negative or NaN
+    # one is refused (it would have been saved and then refused as damaged on the next load).
+    v1 = tmp_path / "v1.bfv"
+    v1.write_bytes(version_one(tmp_path / "t.bfv"))
+    assert binfuse.TsdfVolume.load(v1, max_weight=2.0).max_weight == 2.0
+    for bad in (-1.0, float("nan")):
+        expect_error(lambda: binfuse.TsdfVolume.load(v1, max_weight=bad), "max_weight must be >= 0", where="max_weight")
+
+
+def version_one(path):
+    """The version-1 layout of a saved volume (no parameter list), checksum (FNV-1a 64) redone."""
+    b = bytearray(path.read_bytes()[:-8])
+    method_length = int.from_bytes(b[12:16], "little")
+    at = 16 + method_length + 4 + 4 + 8 + 8  # the parameter count
+    end = at + 4
+    for _ in range(int.from_bytes(b[at:at + 4], "little")):
+        for _ in range(2):  # key, value
+            end += 4 + int.from_bytes(b[end:end + 4], "little")
+    del b[at:end]
+    b[8:12] = (1).to_bytes(4, "little")
+    h = 1469598103934665603
+    for byte in b:
+        h = ((h ^ byte) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
+    return bytes(b) + h.to_bytes(8, "little")
 
 
 def test_warnings_go_to_stderr(tmp_path):

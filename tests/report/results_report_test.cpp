@@ -39,7 +39,8 @@ TEST(ResultsMarkdown, ProseNamesTheDistanceAndATauFloorOnlyWhenSet) {
   EXPECT_EQ(markdown_with(fusion).find("tau floor"), std::string::npos);
   fusion["min_tau_mm"] = 0.2;
   md = markdown_with(fusion);
-  EXPECT_NE(md.find("W_thr 3.0, PSDF tau floored at 0.2 mm (min_tau_mm; SPEC §7 has none); PSDF gate"),
+  EXPECT_NE(md.find("W_thr 3.0, PSDF tau floored at 0.2 mm (min_tau_mm, not in SPEC §7; the constant-tau ablation keeps its "
+                    "constant); PSDF gate"),
             std::string::npos)
       << md;
 }

@@ -1,6 +1,7 @@
 #include "binfuse/fusion/scene_fusion.h"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <deque>
 #include <future>
@@ -83,7 +84,12 @@ SparseGrid<Voxel> start_grid(const std::filesystem::path& load, MethodConfig& co
   config.grid.voxel_size_mm = h.voxel_size_mm;
   config.grid.block_size = h.block_size;
   config.integration.truncation_mm = h.truncation_mm;
-  // The update settings it was fused with (a version-1 file records none: the config's stand).
+  // The update settings it was fused with (a version-1 file records none: the config's stand, and
+  // a save writes them as if every view had used them).
+  if (h.parameters.empty())
+    spdlog::warn("{} records no update settings (volume format 1): the views fused now use this run's (kappa, tau "
+                 "floor, weight cap, SDF distance); give the ones it was fused with",
+                 load.string());
   adopt_volume_parameters(h.parameters, load.string(), config.integration, config.tsdf, config.psdf);
   return grid;
 }

@@ -10,7 +10,9 @@
 //   bytes) | u64 FNV-1a checksum of everything before it.
 // The parameters (version 2) are the update settings that decided the voxels' values besides the
 // grid and the truncation (volume_parameters.h: the SDF distance, TSDF's weight cap, the PSDF's
-// kappa and tau floor, ...), as text, so that a resumed fusion cannot silently mix two settings.
+// kappa and tau floor, ...), as text, so that a resumed fusion cannot silently mix two update
+// rules. What makes each view's observation (the inlier model, the geometric sigma's settings) is
+// not recorded.
 // Version 1 (no parameter list) is still read; its parameters are empty (unknown).
 // The reader checks the magic, version, every size against the file length (before allocating
 // anything) and the checksum, so a truncated or corrupted file is refused with an Error and never

@@ -2,9 +2,8 @@
 
 #include <fmt/format.h>
 
-#include <cerrno>
+#include <charconv>
 #include <cmath>
-#include <cstdlib>
 
 #include "binfuse/core/error.h"
 #include "binfuse/fusion/incidence.h"
@@ -14,11 +13,12 @@ namespace {
 
 std::string text(double value) { return fmt::format("{}", value); }  // shortest form that reads back exactly
 
+// from_chars: the "C" locale's number whatever the process's locale (strtod would read "0.3" as 0
+// under a comma-decimal locale), no leading spaces, no hex.
 double number(const std::string& key, const std::string& value, const std::string& where) {
-  errno = 0;
-  char* end = nullptr;
-  const double x = std::strtod(value.c_str(), &end);
-  require(!value.empty() && end == value.c_str() + value.size() && errno == 0 && std::isfinite(x),
+  double x = 0.0;
+  const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), x);
+  require(!value.empty() && ec == std::errc() && end == value.data() + value.size() && std::isfinite(x),
           "the volume parameter " + key + " = '" + value + "' is not a number", where,
           "the file is damaged; fuse the views again");
   return x;

@@ -27,9 +27,10 @@ using VolumeParameters = std::map<std::string, std::string>;
 VolumeParameters volume_parameters(FusionMethod method, const IntegrationConfig& integration, const TsdfConfig& tsdf,
                                    const PsdfParams& psdf);
 
-// Sets the recorded settings in the configs (the others are left as they are). Throws
-// binfuse::Error naming `where` (the volume file) for a key this binfuse does not know or a value
-// that does not parse.
+// Sets the recorded settings in the configs (the others are left as they are). The configs must be
+// valid on entry (the caller validated them): after adoption they are validated again, and a
+// failure is reported as the file's. Throws binfuse::Error naming `where` (the volume file) for a
+// key this binfuse does not know, a value that does not parse or one the library would refuse.
 void adopt_volume_parameters(const VolumeParameters& recorded, const std::string& where, IntegrationConfig& integration,
                              TsdfConfig& tsdf, PsdfParams& psdf);
 

@@ -199,7 +199,7 @@ std::string sdf_distance_words(const nlohmann::json& settings) {
 std::string tau_floor_words(const nlohmann::json& settings) {
   const nlohmann::json& fusion = settings.value("fusion", nlohmann::json::object());
   const double floor = fusion.value("min_tau_mm", 0.0);
-  return floor > 0.0 ? fmt::format(", PSDF tau floored at {} mm (min_tau_mm; SPEC §7 has none)", floor) : "";
+  return floor > 0.0 ? fmt::format(", PSDF tau floored at {} mm (min_tau_mm, not in SPEC §7; the constant-tau ablation keeps its constant)", floor) : "";
 }
 
 // The link from results.md in `out` to the nearest evaluation.md in it or a folder above it
