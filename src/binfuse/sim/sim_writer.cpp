@@ -1,29 +1,15 @@
 #include "binfuse/sim/sim_writer.h"
 
 #include <cstring>
-#include <fstream>
 #include <opencv2/imgproc.hpp>
 
 #include "binfuse/core/error.h"
 #include "binfuse/io/atomic_file.h"
 #include "binfuse/io/depth_png.h"
-#include "binfuse/io/image_codec.h"
+#include "binfuse/io/image_files.h"
 #include "binfuse/io/json_util.h"
 
 namespace binfuse::sim {
-
-namespace {
-
-void write_png(const std::filesystem::path& path, const cv::Mat& image) {
-  io::write_file_atomically(path, [&](const std::filesystem::path& tmp) {
-    const std::vector<uint8_t> bytes = io::encode_png(image, path.string());
-    std::ofstream out(tmp, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    require(out.good(), "could not write the file", path.string(), "check disk space and permissions");
-  });
-}
-
-}  // namespace
 
 void write_sim_view(const std::filesystem::path& scene_dir, const std::string& view,
                     const DepthImage& exact_depth, const LabelImage& labels,
@@ -34,8 +20,8 @@ void write_sim_view(const std::filesystem::path& scene_dir, const std::string& v
   for (int y = 0; y < labels.rows; ++y)
     for (int x = 0; x < labels.cols; ++x)
       if (labels(y, x) > 0) mask(y, x) = static_cast<uint16_t>(std::min(labels(y, x), 65535));
-  write_png(sim / "Mask" / ("MASK_" + view + ".png"), mask);
-  write_png(sim / "Material" / ("MATERIAL_" + view + ".png"), material_ids);
+  io::write_png(sim / "Mask" / ("MASK_" + view + ".png"), mask);
+  io::write_png(sim / "Material" / ("MATERIAL_" + view + ".png"), material_ids);
 }
 
 void write_sim_json(const std::filesystem::path& scene_dir, const std::string& file_name,
@@ -90,7 +76,7 @@ void write_preview(const std::filesystem::path& path, const GrayImage& left, con
   cv::cvtColor(left, left_c, cv::COLOR_GRAY2BGR);
   cv::Mat strip;
   cv::hconcat(std::vector<cv::Mat>{left_c, depth_c, error_c}, strip);
-  write_png(path, strip);
+  io::write_png(path, strip);
 }
 
 LabelImage read_sim_mask(const std::filesystem::path& scene_dir, const std::string& view) {
